@@ -1,0 +1,110 @@
+//! Command-line interface: parse, check arguments into settings, call the
+//! library, write results. One file per subcommand.
+//!
+//! Exit codes: 0 success; 2 error (nothing or nothing useful written);
+//! 3 the run stopped early but wrote valid partial results.
+
+mod info;
+mod progress;
+mod simulate;
+
+use anyhow::{anyhow, Context, Result};
+use bifur::problem::{resolve_problem_path, Problem};
+use clap::{Args, Parser, Subcommand};
+
+/// Exit code for a run that stopped early but wrote valid partial results.
+pub const EXIT_PARTIAL: i32 = 3;
+
+#[derive(Parser)]
+#[command(
+    name = "bifur",
+    version,
+    about = "Continuation and bifurcation analysis for railway vehicle dynamics"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Integrate a problem in time and write the time series.
+    Simulate(simulate::SimulateArgs),
+    /// Print the states, parameters and symmetry of a problem.
+    Info(info::InfoArgs),
+}
+
+/// The problem and the overrides every subcommand takes.
+#[derive(Args, Clone, Debug)]
+pub struct ProblemArgs {
+    /// Problem file, or the name of a bundled problem in problems/ (e.g. lorenz).
+    pub problem: String,
+    /// Override a parameter: --set NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Override an initial state: --x0 NAME=VALUE (repeatable).
+    #[arg(long = "x0", value_name = "NAME=VALUE")]
+    pub x0: Vec<String>,
+}
+
+impl ProblemArgs {
+    /// Load the problem and apply the overrides.
+    pub fn load(&self) -> Result<Problem> {
+        let path = resolve_problem_path(&self.problem);
+        let mut problem = Problem::load(&path)?;
+        for assignment in &self.set {
+            let (name, value) = parse_assignment(assignment, "--set")?;
+            problem.set_parameter(name, value).map_err(|e| anyhow!("--set {assignment}: {e}"))?;
+        }
+        for assignment in &self.x0 {
+            let (name, value) = parse_assignment(assignment, "--x0")?;
+            problem
+                .set_initial_state(name, value)
+                .map_err(|e| anyhow!("--x0 {assignment}: {e}"))?;
+        }
+        Ok(problem)
+    }
+}
+
+/// `NAME=VALUE` into its parts.
+pub fn parse_assignment<'a>(text: &'a str, option: &str) -> Result<(&'a str, f64)> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| anyhow!("{option} {text}: expected NAME=VALUE, e.g. {option} mu=0.1"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .with_context(|| format!("{option} {text}: '{value}' is not a number"))?;
+    Ok((name.trim(), value))
+}
+
+/// The command line as typed, for result files.
+pub fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
+}
+
+/// Run the CLI and return the exit code.
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Info(args) => info::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(error) => {
+            eprintln!("error: {error}");
+            for cause in error.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            2
+        }
+    }
+}

@@ -1,0 +1,191 @@
+//! `bifur simulate`: integrate a problem in time and write the series.
+
+use super::progress::DelayedProgress;
+use super::{command_line, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{bail, Context, Result};
+use bifur::io::series::{SeriesHeader, SeriesWriter};
+use bifur::ode::{Control, Integrator, IntegratorParams, Method, Step, StepObserver, SystemOde};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// End time [s].
+    #[arg(long = "t-end", value_name = "T", allow_negative_numbers = true)]
+    pub t_end: f64,
+    /// Start time [s].
+    #[arg(long = "t-start", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub t_start: f64,
+    /// Integration method: dopri5 or dop853.
+    #[arg(long, default_value = "dop853")]
+    pub method: Method,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// Absolute tolerance.
+    #[arg(long, default_value_t = 1e-10)]
+    pub atol: f64,
+    /// Output interval [s]: rows at t_start + k·dt from the dense output.
+    /// Without it, one row per accepted step.
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Largest step [s].
+    #[arg(long = "max-step")]
+    pub max_step: Option<f64>,
+    /// Most integration steps.
+    #[arg(long = "max-steps", default_value_t = 10_000_000)]
+    pub max_steps: usize,
+    /// Output file: .json (bifur.series/1) or .csv. Without it only the final
+    /// state is printed.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+/// Writes rows (every step, or sampled every `dt`) and drives the progress bar.
+struct Recorder<'a> {
+    writer: Option<&'a mut SeriesWriter>,
+    dt: Option<f64>,
+    next_sample: f64,
+    t_start: f64,
+    t_end: f64,
+    sample: Vec<f64>,
+    progress: DelayedProgress,
+    steps: usize,
+    io_error: Option<std::io::Error>,
+}
+
+impl StepObserver for Recorder<'_> {
+    fn wants_dense_output(&self) -> bool {
+        self.dt.is_some() && self.writer.is_some()
+    }
+
+    fn on_step(&mut self, step: &Step<'_>) -> Control {
+        self.steps += 1;
+        if let Some(writer) = self.writer.as_deref_mut() {
+            let result = match self.dt {
+                None => writer.write_row(step.t_new, step.x_new),
+                Some(dt) => {
+                    let forward = self.t_end >= self.t_start;
+                    let mut result = Ok(());
+                    while result.is_ok()
+                        && (if forward { self.next_sample <= step.t_new } else { self.next_sample >= step.t_new })
+                    {
+                        step.interpolate(self.next_sample, &mut self.sample);
+                        result = writer.write_row(self.next_sample, &self.sample);
+                        let k = ((self.next_sample - self.t_start) / dt).round() + 1.0;
+                        self.next_sample = self.t_start + if forward { k * dt } else { -k * dt };
+                    }
+                    result
+                }
+            };
+            if let Err(e) = result {
+                self.io_error = Some(e);
+                return Control::Stop;
+            }
+        }
+        if self.steps % 64 == 0 {
+            let (t, t0) = (step.t_new, self.t_start);
+            self.progress.update((t - t0).abs(), || format!("t = {t:.4}"));
+        }
+        Control::Continue
+    }
+}
+
+pub fn run(args: SimulateArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    if !args.t_end.is_finite() || args.t_end == args.t_start {
+        bail!("--t-end {} must be finite and differ from --t-start {}", args.t_end, args.t_start);
+    }
+    if let Some(dt) = args.dt {
+        if !(dt > 0.0 && dt.is_finite()) {
+            bail!("--dt {dt} must be a positive number");
+        }
+    }
+    let params = IntegratorParams {
+        method: args.method,
+        rtol: args.rtol,
+        atol: args.atol,
+        max_step: args.max_step.unwrap_or(f64::INFINITY),
+        max_steps: args.max_steps,
+        ..IntegratorParams::default()
+    };
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut integrator = Integrator::new(params, n)?;
+    let names = system.state_names().to_vec();
+    let mut writer = match &args.output {
+        Some(path) => {
+            let header = SeriesHeader {
+                problem: problem.name.clone(),
+                command: command_line(),
+                states: names.clone(),
+                parameters: system
+                    .parameter_names()
+                    .iter()
+                    .cloned()
+                    .zip(problem.parameters.iter().copied())
+                    .collect(),
+                method: args.method.to_string(),
+                rtol: args.rtol,
+                atol: args.atol,
+            };
+            let mut writer = SeriesWriter::create(path, &header)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            writer.write_row(args.t_start, &problem.initial_state)?;
+            Some(writer)
+        }
+        None => None,
+    };
+    let ode = SystemOde::new(system, &problem.parameters);
+    let mut recorder = Recorder {
+        writer: writer.as_mut(),
+        dt: args.dt,
+        next_sample: args.t_start + args.dt.map_or(0.0, |dt| dt.copysign(args.t_end - args.t_start)),
+        t_start: args.t_start,
+        t_end: args.t_end,
+        sample: vec![0.0; n],
+        progress: DelayedProgress::new("simulate", (args.t_end - args.t_start).abs()),
+        steps: 0,
+        io_error: None,
+    };
+    let result = integrator.integrate(&ode, args.t_start, &problem.initial_state, args.t_end, &mut recorder);
+    recorder.progress.finish();
+    if let Some(e) = recorder.io_error.take() {
+        return Err(e).context("writing the series failed");
+    }
+    match result {
+        Ok(outcome) => {
+            if let Some(writer) = writer.as_mut() {
+                writer.finish(&outcome.stats, true, None)?;
+            }
+            println!(
+                "t = {} reached in {} steps ({} rejected, {} RHS evaluations)",
+                outcome.t, outcome.stats.steps, outcome.stats.rejected_steps, outcome.stats.rhs_evaluations
+            );
+            for (name, value) in names.iter().zip(&outcome.x) {
+                println!("  {name} = {value:.12e}");
+            }
+            if let Some(path) = &args.output {
+                println!("wrote {}", path.display());
+            }
+            Ok(0)
+        }
+        Err(error) => {
+            let message = error.describe(&names);
+            match writer.as_mut() {
+                Some(writer) => {
+                    writer.finish(&Default::default(), false, Some(&message))?;
+                    eprintln!("error: {message}");
+                    eprintln!(
+                        "the series up to the failure is in {}",
+                        args.output.as_ref().expect("writer has a path").display()
+                    );
+                    Ok(EXIT_PARTIAL)
+                }
+                None => bail!("{message}"),
+            }
+        }
+    }
+}

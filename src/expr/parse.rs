@@ -1,0 +1,502 @@
+//! Text to syntax tree: a recursive-descent parser for the arithmetic used in
+//! problem files.
+//!
+//! Grammar (lowest precedence first):
+//! ```text
+//! sum     := product (('+' | '-') product)*
+//! product := unary (('*' | '/') unary)*
+//! unary   := ('-' | '+') unary | power
+//! power   := primary ('^' unary)?          (right-associative; -x^2 = -(x^2))
+//! primary := number | name | name '(' sum (',' sum)* ')' | '(' sum ')'
+//! ```
+//! Names are `[A-Za-z_][A-Za-z0-9_.]*` (dots allow names like `ws1.y`).
+//! Numbers take any float syntax Rust accepts after a digit or a dot:
+//! `2`, `2.`, `.5`, `1e-3`, `6.02E+23`.
+
+use std::fmt;
+
+/// A function of one argument.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Function {
+    Sqrt,
+    Exp,
+    Ln,
+    Sin,
+    Cos,
+    Tan,
+    Tanh,
+    Sinh,
+    Cosh,
+    Atan,
+    Abs,
+    Sign,
+}
+
+impl Function {
+    /// The function called `name` in expressions (`log` is the natural logarithm).
+    pub fn from_name(name: &str) -> Option<Function> {
+        Some(match name {
+            "sqrt" => Function::Sqrt,
+            "exp" => Function::Exp,
+            "ln" | "log" => Function::Ln,
+            "sin" => Function::Sin,
+            "cos" => Function::Cos,
+            "tan" => Function::Tan,
+            "tanh" => Function::Tanh,
+            "sinh" => Function::Sinh,
+            "cosh" => Function::Cosh,
+            "atan" => Function::Atan,
+            "abs" => Function::Abs,
+            "sign" => Function::Sign,
+            _ => return None,
+        })
+    }
+
+    /// Evaluate the function.
+    pub fn apply(self, a: f64) -> f64 {
+        match self {
+            Function::Sqrt => a.sqrt(),
+            Function::Exp => a.exp(),
+            Function::Ln => a.ln(),
+            Function::Sin => a.sin(),
+            Function::Cos => a.cos(),
+            Function::Tan => a.tan(),
+            Function::Tanh => a.tanh(),
+            Function::Sinh => a.sinh(),
+            Function::Cosh => a.cosh(),
+            Function::Atan => a.atan(),
+            Function::Abs => a.abs(),
+            Function::Sign => sign(a),
+        }
+    }
+}
+
+/// Sign with `sign(0) = 0` (unlike `f64::signum`, which gives 1 at +0).
+pub fn sign(a: f64) -> f64 {
+    if a > 0.0 {
+        1.0
+    } else if a < 0.0 {
+        -1.0
+    } else {
+        a // 0 or NaN
+    }
+}
+
+/// A binary operation or two-argument function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BinaryOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Min,
+    Max,
+}
+
+/// Syntax tree of one expression. `column` is the 1-based character position
+/// in the source text, kept for error messages.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ast {
+    Number(f64),
+    Name { name: String, column: usize },
+    Neg(Box<Ast>),
+    Unary(Function, Box<Ast>),
+    Binary(BinaryOp, Box<Ast>, Box<Ast>),
+}
+
+impl Ast {
+    /// Every name used in the expression, with its column, in order of appearance.
+    pub fn names(&self) -> Vec<(&str, usize)> {
+        let mut out = Vec::new();
+        self.collect_names(&mut out);
+        out
+    }
+
+    fn collect_names<'a>(&'a self, out: &mut Vec<(&'a str, usize)>) {
+        match self {
+            Ast::Number(_) => {}
+            Ast::Name { name, column } => out.push((name, *column)),
+            Ast::Neg(a) | Ast::Unary(_, a) => a.collect_names(out),
+            Ast::Binary(_, a, b) => {
+                a.collect_names(out);
+                b.collect_names(out);
+            }
+        }
+    }
+}
+
+/// A syntax error at a 1-based character column.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParseError {
+    pub column: usize,
+    pub message: String,
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "column {}: {}", self.column, self.message)
+    }
+}
+
+impl std::error::Error for ParseError {}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Token {
+    Number(f64),
+    Name(String),
+    Plus,
+    Minus,
+    Star,
+    Slash,
+    Caret,
+    LeftParen,
+    RightParen,
+    Comma,
+    End,
+}
+
+fn describe(token: &Token) -> String {
+    match token {
+        Token::Number(v) => format!("number {v}"),
+        Token::Name(n) => format!("name '{n}'"),
+        Token::Plus => "'+'".into(),
+        Token::Minus => "'-'".into(),
+        Token::Star => "'*'".into(),
+        Token::Slash => "'/'".into(),
+        Token::Caret => "'^'".into(),
+        Token::LeftParen => "'('".into(),
+        Token::RightParen => "')'".into(),
+        Token::Comma => "','".into(),
+        Token::End => "end of expression".into(),
+    }
+}
+
+fn tokenize(text: &str) -> Result<Vec<(Token, usize)>, ParseError> {
+    let chars: Vec<char> = text.chars().collect();
+    let mut tokens = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        let column = i + 1;
+        if c.is_whitespace() {
+            i += 1;
+            continue;
+        }
+        let single = match c {
+            '+' => Some(Token::Plus),
+            '-' => Some(Token::Minus),
+            '*' => Some(Token::Star),
+            '/' => Some(Token::Slash),
+            '^' => Some(Token::Caret),
+            '(' => Some(Token::LeftParen),
+            ')' => Some(Token::RightParen),
+            ',' => Some(Token::Comma),
+            _ => None,
+        };
+        if let Some(token) = single {
+            tokens.push((token, column));
+            i += 1;
+        } else if c.is_ascii_digit() || c == '.' {
+            let start = i;
+            while i < chars.len() && (chars[i].is_ascii_digit() || chars[i] == '.') {
+                i += 1;
+            }
+            if i < chars.len() && (chars[i] == 'e' || chars[i] == 'E') {
+                let mut j = i + 1;
+                if j < chars.len() && (chars[j] == '+' || chars[j] == '-') {
+                    j += 1;
+                }
+                if j < chars.len() && chars[j].is_ascii_digit() {
+                    i = j;
+                    while i < chars.len() && chars[i].is_ascii_digit() {
+                        i += 1;
+                    }
+                }
+            }
+            let literal: String = chars[start..i].iter().collect();
+            let value: f64 = literal.parse().map_err(|_| ParseError {
+                column,
+                message: format!("'{literal}' is not a number"),
+            })?;
+            tokens.push((Token::Number(value), column));
+        } else if c.is_ascii_alphabetic() || c == '_' {
+            let start = i;
+            while i < chars.len()
+                && (chars[i].is_ascii_alphanumeric() || chars[i] == '_' || chars[i] == '.')
+            {
+                i += 1;
+            }
+            tokens.push((Token::Name(chars[start..i].iter().collect()), column));
+        } else {
+            return Err(ParseError {
+                column,
+                message: format!("unexpected character '{c}'"),
+            });
+        }
+    }
+    tokens.push((Token::End, chars.len() + 1));
+    Ok(tokens)
+}
+
+struct Parser {
+    tokens: Vec<(Token, usize)>,
+    position: usize,
+}
+
+impl Parser {
+    fn peek(&self) -> &Token {
+        &self.tokens[self.position].0
+    }
+
+    fn column(&self) -> usize {
+        self.tokens[self.position].1
+    }
+
+    fn advance(&mut self) -> (Token, usize) {
+        let token = self.tokens[self.position].clone();
+        if self.position + 1 < self.tokens.len() {
+            self.position += 1;
+        }
+        token
+    }
+
+    fn error<T>(&self, message: String) -> Result<T, ParseError> {
+        Err(ParseError {
+            column: self.column(),
+            message,
+        })
+    }
+
+    fn sum(&mut self) -> Result<Ast, ParseError> {
+        let mut left = self.product()?;
+        loop {
+            let op = match self.peek() {
+                Token::Plus => BinaryOp::Add,
+                Token::Minus => BinaryOp::Sub,
+                _ => return Ok(left),
+            };
+            self.advance();
+            let right = self.product()?;
+            left = Ast::Binary(op, Box::new(left), Box::new(right));
+        }
+    }
+
+    fn product(&mut self) -> Result<Ast, ParseError> {
+        let mut left = self.unary()?;
+        loop {
+            let op = match self.peek() {
+                Token::Star => BinaryOp::Mul,
+                Token::Slash => BinaryOp::Div,
+                _ => return Ok(left),
+            };
+            self.advance();
+            let right = self.unary()?;
+            left = Ast::Binary(op, Box::new(left), Box::new(right));
+        }
+    }
+
+    fn unary(&mut self) -> Result<Ast, ParseError> {
+        match self.peek() {
+            Token::Minus => {
+                self.advance();
+                Ok(match self.unary()? {
+                    Ast::Number(v) => Ast::Number(-v),
+                    other => Ast::Neg(Box::new(other)),
+                })
+            }
+            Token::Plus => {
+                self.advance();
+                self.unary()
+            }
+            _ => self.power(),
+        }
+    }
+
+    fn power(&mut self) -> Result<Ast, ParseError> {
+        let base = self.primary()?;
+        if *self.peek() == Token::Caret {
+            self.advance();
+            let exponent = self.unary()?;
+            return Ok(Ast::Binary(
+                BinaryOp::Pow,
+                Box::new(base),
+                Box::new(exponent),
+            ));
+        }
+        Ok(base)
+    }
+
+    fn expect_right_paren(&mut self, opened_at: usize) -> Result<(), ParseError> {
+        if *self.peek() == Token::RightParen {
+            self.advance();
+            Ok(())
+        } else {
+            self.error(format!(
+                "expected ')' to close the '(' at column {opened_at}, found {}",
+                describe(self.peek())
+            ))
+        }
+    }
+
+    fn primary(&mut self) -> Result<Ast, ParseError> {
+        let (token, column) = self.advance();
+        match token {
+            Token::Number(v) => Ok(Ast::Number(v)),
+            Token::LeftParen => {
+                let inner = self.sum()?;
+                self.expect_right_paren(column)?;
+                Ok(inner)
+            }
+            Token::Name(name) => {
+                if *self.peek() != Token::LeftParen {
+                    if name == "pi" {
+                        return Ok(Ast::Number(std::f64::consts::PI));
+                    }
+                    return Ok(Ast::Name { name, column });
+                }
+                let open = self.column();
+                self.advance();
+                let mut args = vec![self.sum()?];
+                while *self.peek() == Token::Comma {
+                    self.advance();
+                    args.push(self.sum()?);
+                }
+                self.expect_right_paren(open)?;
+                self.call(&name, column, args)
+            }
+            other => Err(ParseError {
+                column,
+                message: format!("expected a number, a name or '(', found {}", describe(&other)),
+            }),
+        }
+    }
+
+    fn call(&self, name: &str, column: usize, mut args: Vec<Ast>) -> Result<Ast, ParseError> {
+        let arity_error = |expected: usize, found: usize| ParseError {
+            column,
+            message: format!("function '{name}' takes {expected} argument(s), found {found}"),
+        };
+        if let Some(function) = Function::from_name(name) {
+            if args.len() != 1 {
+                return Err(arity_error(1, args.len()));
+            }
+            return Ok(Ast::Unary(function, Box::new(args.remove(0))));
+        }
+        let op = match name {
+            "min" => BinaryOp::Min,
+            "max" => BinaryOp::Max,
+            _ => {
+                return Err(ParseError {
+                    column,
+                    message: format!(
+                        "unknown function '{name}' (known: sqrt, exp, ln, log, sin, cos, tan, \
+                         tanh, sinh, cosh, atan, abs, sign, min, max)"
+                    ),
+                })
+            }
+        };
+        if args.len() != 2 {
+            return Err(arity_error(2, args.len()));
+        }
+        let b = args.pop().expect("two arguments");
+        let a = args.pop().expect("two arguments");
+        Ok(Ast::Binary(op, Box::new(a), Box::new(b)))
+    }
+}
+
+/// Parse one expression.
+pub fn parse(text: &str) -> Result<Ast, ParseError> {
+    let tokens = tokenize(text)?;
+    let mut parser = Parser {
+        tokens,
+        position: 0,
+    };
+    if *parser.peek() == Token::End {
+        return parser.error("the expression is empty".into());
+    }
+    let ast = parser.sum()?;
+    if *parser.peek() != Token::End {
+        return parser.error(format!(
+            "unexpected {} after a complete expression",
+            describe(parser.peek())
+        ));
+    }
+    Ok(ast)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(ast: &Ast) -> f64 {
+        match ast {
+            Ast::Number(v) => *v,
+            Ast::Name { .. } => panic!("no names here"),
+            Ast::Neg(a) => -eval(a),
+            Ast::Unary(f, a) => f.apply(eval(a)),
+            Ast::Binary(op, a, b) => {
+                let (a, b) = (eval(a), eval(b));
+                match op {
+                    BinaryOp::Add => a + b,
+                    BinaryOp::Sub => a - b,
+                    BinaryOp::Mul => a * b,
+                    BinaryOp::Div => a / b,
+                    BinaryOp::Pow => a.powf(b),
+                    BinaryOp::Min => a.min(b),
+                    BinaryOp::Max => a.max(b),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        let cases = [
+            ("1 + 2 * 3", 7.0),
+            ("(1 + 2) * 3", 9.0),
+            ("-2^2", -4.0),
+            ("2^3^2", 512.0),
+            ("2^-1", 0.5),
+            ("8 / 4 / 2", 1.0),
+            ("1 - 2 - 3", -4.0),
+            ("--3", 3.0),
+            ("+3", 3.0),
+            (".5 + 2. + 1e-1 + 1.5E+1", 18.1),
+            ("min(3, max(1, 2))", 2.0),
+            ("sign(-0.3) + sign(0) + abs(-2)", 1.0),
+            ("sqrt(16) + ln(exp(2)) + log(1)", 6.0),
+            ("2*pi", 2.0 * std::f64::consts::PI),
+        ];
+        for (text, expected) in cases {
+            let value = eval(&parse(text).unwrap());
+            assert!((value - expected).abs() < 1e-12, "{text}: {value}");
+        }
+    }
+
+    #[test]
+    fn errors_name_the_column() {
+        let cases = [
+            ("1 +", 4, "expected a number"),
+            ("(1 + 2", 7, "expected ')'"),
+            ("2 $ 3", 3, "unexpected character '$'"),
+            ("foo(1)", 1, "unknown function 'foo'"),
+            ("min(1)", 1, "takes 2 argument"),
+            ("1 2", 3, "unexpected number"),
+            ("", 1, "empty"),
+            ("1.2.3", 1, "not a number"),
+        ];
+        for (text, column, fragment) in cases {
+            let error = parse(text).unwrap_err();
+            assert_eq!(error.column, column, "{text}: {error}");
+            assert!(error.message.contains(fragment), "{text}: {error}");
+        }
+    }
+
+    #[test]
+    fn names_with_dots() {
+        let ast = parse("ws1.y * k_y").unwrap();
+        let names: Vec<_> = ast.names().into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, vec!["ws1.y", "k_y"]);
+    }
+}

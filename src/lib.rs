@@ -1,0 +1,23 @@
+//! bifur: continuation and bifurcation analysis for railway vehicle dynamics.
+//!
+//! The generic engine knows nothing of railways:
+//! - [`system`]: the [`system::System`] trait (named states and parameters,
+//!   right-hand side, Jacobian, Z2 symmetry).
+//! - [`ode`]: adaptive Runge–Kutta integration, dense output, events,
+//!   monodromy matrices.
+//! - [`expr`]: expressions from problem files compiled to fast tapes with exact
+//!   Jacobians.
+//! - [`problem`]: problem files (`bifur.problem/1`).
+//! - [`io`]: result files (`bifur.series/1`, ...), written as the run goes.
+//!
+//! The library never prints: progress and output are observers the CLI plugs in.
+
+pub mod expr;
+pub mod io;
+pub mod ode;
+pub mod problem;
+pub mod system;
+pub mod util;
+
+/// The crate version, recorded in every result file.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

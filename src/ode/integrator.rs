@@ -1,0 +1,707 @@
+//! The integration driver: one loop that takes Runge–Kutta steps, controls the
+//! step size, hands each accepted step to an observer, and stops with a clear
+//! error when the step size underflows, the state becomes non-finite, or the
+//! step budget runs out.
+//!
+//! Error norm: `‖e‖ = sqrt(mean_i (e_i / (atol + rtol·max(|x_i|, |x_new_i|)))²)`;
+//! a step is accepted when `‖e‖ ≤ 1`. Step-size control is the PI controller of
+//! Hairer, Nørsett & Wanner (vol. I, §II.4, eq. 4.13 with Gustafsson's
+//! stabilisation): `h_new = h · s · ‖e‖^(−α) · ‖e_prev‖^β`, `α = 1/q − 0.75β`.
+
+use super::tableau::*;
+use super::OdeFunction;
+use serde::Serialize;
+use std::fmt;
+use std::str::FromStr;
+use thiserror::Error;
+
+/// Which Runge–Kutta pair to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Dormand–Prince 5(4), 4th-order dense output: moderate tolerances.
+    Dopri5,
+    /// Dormand–Prince 8(5,3), 7th-order dense output: tight tolerances
+    /// (rtol ≤ 1e-7), the default for shooting.
+    Dop853,
+}
+
+impl Method {
+    /// Order of the propagated solution.
+    pub fn order(self) -> u32 {
+        match self {
+            Method::Dopri5 => 5,
+            Method::Dop853 => 8,
+        }
+    }
+
+    /// Name as used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
+    }
+
+    /// Number of stages computed per step, including the last-stage
+    /// evaluation `f(t+h, x_new)` reused as the next step's first stage.
+    fn stages(self) -> usize {
+        match self {
+            Method::Dopri5 => 7,
+            Method::Dop853 => 13,
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "dopri5" => Ok(Method::Dopri5),
+            "dop853" => Ok(Method::Dop853),
+            _ => Err(format!("unknown method '{s}' (use dopri5 or dop853)")),
+        }
+    }
+}
+
+/// How step sizes are chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepControl {
+    /// Error-controlled steps (the normal mode).
+    Adaptive,
+    /// Constant step `h` (the last step shortened to land on `t_end`); for
+    /// convergence-order studies.
+    Fixed(f64),
+    /// Exactly these step sizes, in order, ending at `t_end`; used to replay a
+    /// nominal trajectory's step sequence on perturbed initial states
+    /// (internal numerical differentiation).
+    Sequence(Vec<f64>),
+}
+
+/// Settings of one integration. Every default is documented on its field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntegratorParams {
+    /// Runge–Kutta pair. Default: DOP853.
+    pub method: Method,
+    /// Relative tolerance. Default: 1e-8.
+    pub rtol: f64,
+    /// Absolute tolerance (in the units of each state). Default: 1e-10.
+    pub atol: f64,
+    /// First step size; `None` lets the Hairer–Wanner starting-step algorithm
+    /// choose. Default: `None`.
+    pub initial_step: Option<f64>,
+    /// Largest step size magnitude. Default: unbounded.
+    pub max_step: f64,
+    /// Most accepted steps before giving up. Default: 1 000 000.
+    pub max_steps: usize,
+    /// Step-size selection. Default: adaptive.
+    pub step_control: StepControl,
+}
+
+impl Default for IntegratorParams {
+    fn default() -> Self {
+        Self {
+            method: Method::Dop853,
+            rtol: 1e-8,
+            atol: 1e-10,
+            initial_step: None,
+            max_step: f64::INFINITY,
+            max_steps: 1_000_000,
+            step_control: StepControl::Adaptive,
+        }
+    }
+}
+
+impl IntegratorParams {
+    /// Check the settings; the message says what to change.
+    pub fn validate(&self) -> Result<(), OdeError> {
+        let bad = |message: String| Err(OdeError::InvalidParams(message));
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return bad(format!("rtol = {} must lie in (0, 1), e.g. 1e-8", self.rtol));
+        }
+        if self.rtol < 10.0 * f64::EPSILON {
+            return bad(format!(
+                "rtol = {:e} is below what double precision can deliver; use rtol >= 1e-14",
+                self.rtol
+            ));
+        }
+        if !(self.atol > 0.0 && self.atol.is_finite()) {
+            return bad(format!("atol = {} must be positive, e.g. 1e-10", self.atol));
+        }
+        if !(self.max_step > 0.0) {
+            return bad(format!("max_step = {} must be positive", self.max_step));
+        }
+        if let Some(h) = self.initial_step {
+            if !(h > 0.0 && h.is_finite()) {
+                return bad(format!("initial_step = {h} must be positive and finite"));
+            }
+        }
+        match &self.step_control {
+            StepControl::Fixed(h) if !(*h > 0.0 && h.is_finite()) => {
+                bad(format!("fixed step = {h} must be positive and finite"))
+            }
+            StepControl::Sequence(steps) if steps.iter().any(|h| !h.is_finite() || *h == 0.0) => {
+                bad("a step sequence holds a zero or non-finite step".into())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What an integration cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct IntegrationStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected step attempts.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
+}
+
+impl IntegrationStats {
+    /// Add another run's counts to these.
+    pub fn add(&mut self, other: &IntegrationStats) {
+        self.steps += other.steps;
+        self.rejected_steps += other.rejected_steps;
+        self.rhs_evaluations += other.rhs_evaluations;
+    }
+}
+
+/// Why an integration failed. Each variant carries the time and the state, so a
+/// caller can name the states in its message.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum OdeError {
+    #[error("step size underflow at t = {time:e}: step {step:e} is too small to make progress")]
+    StepSizeTooSmall { time: f64, step: f64, state: Vec<f64> },
+    #[error("the state became non-finite (NaN or infinite) after t = {time:e}")]
+    NonFinite { time: f64, state: Vec<f64> },
+    #[error("step budget exhausted: {steps} steps taken, stopped at t = {time:e}")]
+    StepBudgetExhausted { time: f64, steps: usize, state: Vec<f64> },
+    #[error("invalid integrator settings: {0}")]
+    InvalidParams(String),
+}
+
+impl OdeError {
+    /// The message with the state written out against `names`.
+    pub fn describe(&self, names: &[String]) -> String {
+        let state = match self {
+            OdeError::StepSizeTooSmall { state, .. }
+            | OdeError::NonFinite { state, .. }
+            | OdeError::StepBudgetExhausted { state, .. } => state,
+            OdeError::InvalidParams(_) => return self.to_string(),
+        };
+        let listed: Vec<String> = names
+            .iter()
+            .zip(state)
+            .map(|(name, value)| format!("{name} = {value:e}"))
+            .collect();
+        format!("{self}; last state: {}", listed.join(", "))
+    }
+}
+
+/// An observer's answer after each accepted step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    Stop,
+}
+
+/// The dense-output polynomial of one step.
+#[derive(Clone, Debug, Default)]
+struct DenseStep {
+    /// `Some` when the coefficients of the method's own continuous extension
+    /// were computed for this step.
+    coefficients: Vec<Vec<f64>>,
+    valid: bool,
+}
+
+/// One accepted step, as observers see it.
+pub struct Step<'a> {
+    pub t_old: f64,
+    pub t_new: f64,
+    pub x_old: &'a [f64],
+    pub x_new: &'a [f64],
+    f_old: &'a [f64],
+    f_new: &'a [f64],
+    method: Method,
+    dense: &'a DenseStep,
+}
+
+impl Step<'_> {
+    /// The state at `t` in `[t_old, t_new]` from the method's continuous
+    /// extension (order 4 for Dopri5, 7 for DOP853) when the observer asked for
+    /// dense output, otherwise from cubic Hermite interpolation.
+    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let h = self.t_new - self.t_old;
+        let theta = if h == 0.0 { 1.0 } else { (t - self.t_old) / h };
+        let q = &self.dense.coefficients;
+        if !self.dense.valid {
+            // Cubic Hermite from the end values and slopes.
+            let (t2, t3) = (theta * theta, theta * theta * theta);
+            let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+            let h10 = t3 - 2.0 * t2 + theta;
+            let h01 = -2.0 * t3 + 3.0 * t2;
+            let h11 = t3 - t2;
+            for i in 0..out.len() {
+                out[i] = h00 * self.x_old[i]
+                    + h10 * h * self.f_old[i]
+                    + h01 * self.x_new[i]
+                    + h11 * h * self.f_new[i];
+            }
+            return;
+        }
+        match self.method {
+            Method::Dopri5 => {
+                for i in 0..out.len() {
+                    let poly = theta * (q[0][i] + theta * (q[1][i] + theta * (q[2][i] + theta * q[3][i])));
+                    out[i] = self.x_old[i] + h * poly;
+                }
+            }
+            Method::Dop853 => {
+                let s = 1.0 - theta;
+                for i in 0..out.len() {
+                    let mut y = q[6][i] * theta;
+                    y = (q[5][i] + y) * s;
+                    y = (q[4][i] + y) * theta;
+                    y = (q[3][i] + y) * s;
+                    y = (q[2][i] + y) * theta;
+                    y = (q[1][i] + y) * s;
+                    y = (q[0][i] + y) * theta;
+                    out[i] = self.x_old[i] + y;
+                }
+            }
+        }
+    }
+}
+
+/// Receives every accepted step.
+pub trait StepObserver {
+    /// Return true to have the method's high-order dense output computed for
+    /// every step (costs 3 extra evaluations per step for DOP853).
+    fn wants_dense_output(&self) -> bool {
+        false
+    }
+    /// Called after each accepted step; `Control::Stop` ends the integration.
+    fn on_step(&mut self, step: &Step<'_>) -> Control;
+}
+
+/// An observer that watches nothing.
+pub struct NoObserver;
+
+impl StepObserver for NoObserver {
+    fn on_step(&mut self, _step: &Step<'_>) -> Control {
+        Control::Continue
+    }
+}
+
+impl<F: FnMut(&Step<'_>) -> Control> StepObserver for F {
+    fn on_step(&mut self, step: &Step<'_>) -> Control {
+        self(step)
+    }
+}
+
+/// Where an integration ended.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Final time (`t_end`, or where an observer stopped).
+    pub t: f64,
+    /// Final state.
+    pub x: Vec<f64>,
+    /// True when an observer stopped the run before `t_end`.
+    pub stopped_early: bool,
+    pub stats: IntegrationStats,
+}
+
+/// An integrator with its work buffers, sized once for a dimension and reused.
+pub struct Integrator {
+    params: IntegratorParams,
+    n: usize,
+    /// Stage derivatives `k_s` (16 for DOP853 with dense output, 7 for Dopri5).
+    k: Vec<Vec<f64>>,
+    x: Vec<f64>,
+    x_new: Vec<f64>,
+    x_stage: Vec<f64>,
+    dense: DenseStep,
+    stats: IntegrationStats,
+}
+
+impl Integrator {
+    /// An integrator for dimension `n`.
+    pub fn new(params: IntegratorParams, n: usize) -> Result<Self, OdeError> {
+        params.validate()?;
+        let (stage_count, dense_count) = match params.method {
+            Method::Dopri5 => (7, 4),
+            Method::Dop853 => (16, 7),
+        };
+        Ok(Self {
+            params,
+            n,
+            k: vec![vec![0.0; n]; stage_count],
+            x: vec![0.0; n],
+            x_new: vec![0.0; n],
+            x_stage: vec![0.0; n],
+            dense: DenseStep {
+                coefficients: vec![vec![0.0; n]; dense_count],
+                valid: false,
+            },
+            stats: IntegrationStats::default(),
+        })
+    }
+
+    /// The settings in use.
+    pub fn params(&self) -> &IntegratorParams {
+        &self.params
+    }
+
+    /// Integrate `f` from `(t0, x0)` to `t_end` (which may be below `t0`),
+    /// calling `observer` after every accepted step.
+    pub fn integrate<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        t0: f64,
+        x0: &[f64],
+        t_end: f64,
+        observer: &mut dyn StepObserver,
+    ) -> Result<Outcome, OdeError> {
+        assert_eq!(x0.len(), self.n, "state length must match the integrator");
+        assert_eq!(f.dimension(), self.n, "system dimension must match the integrator");
+        self.stats = IntegrationStats::default();
+        self.x.copy_from_slice(x0);
+        let mut t = t0;
+        let direction = if t_end >= t0 { 1.0 } else { -1.0 };
+        let method = self.params.method;
+        let fsal = method.stages() - 1;
+        let wants_dense = observer.wants_dense_output();
+
+        f.eval(t, &self.x, &mut self.k[0]);
+        self.stats.rhs_evaluations += 1;
+        if !all_finite(&self.x) || !all_finite(&self.k[0]) {
+            return Err(OdeError::NonFinite {
+                time: t,
+                state: self.x.clone(),
+            });
+        }
+        if t == t_end {
+            return Ok(self.outcome(t, false));
+        }
+
+        let step_control = self.params.step_control.clone();
+        let mut h = match &step_control {
+            StepControl::Adaptive => self
+                .params
+                .initial_step
+                .unwrap_or_else(|| self.initial_step(f, t, t_end, direction)),
+            StepControl::Fixed(h) => *h,
+            StepControl::Sequence(steps) => steps.first().map_or(t_end - t0, |h| h.abs()),
+        }
+        .min(self.params.max_step)
+        .min((t_end - t).abs());
+        let order = method.order() as f64;
+        let beta = 0.04;
+        let alpha = 1.0 / order - 0.75 * beta;
+        let (safety, min_factor, max_factor) = (0.9, 0.2, 6.0);
+        let mut previous_error: f64 = 1e-4;
+        let mut rejected_last = false;
+        let mut last_failure_non_finite = false;
+        let mut sequence_index = 0;
+
+        loop {
+            // Choose this step's size and whether it lands on t_end.
+            let remaining = (t_end - t).abs();
+            let mut last = false;
+            match &step_control {
+                StepControl::Sequence(steps) => {
+                    h = steps.get(sequence_index).map_or(remaining, |s| s.abs());
+                    last = sequence_index + 1 >= steps.len();
+                }
+                _ => {
+                    // Land on t_end rather than leave a sliver of a last step
+                    // (Hairer's rule: stretch by up to 1 % of h).
+                    if 1.01 * h >= remaining {
+                        h = remaining;
+                        last = true;
+                    }
+                }
+            }
+            let signed_h = direction * h;
+            let t_new = if last { t_end } else { t + signed_h };
+            let minimum = 16.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
+            if h <= minimum {
+                let state = self.x.clone();
+                return Err(if last_failure_non_finite {
+                    OdeError::NonFinite { time: t, state }
+                } else {
+                    OdeError::StepSizeTooSmall { time: t, step: h, state }
+                });
+            }
+
+            let error = self.attempt(f, t, signed_h);
+            let adaptive = step_control == StepControl::Adaptive;
+            let finite = all_finite(&self.x_new) && all_finite(&self.k[fsal]);
+            if !finite && !adaptive {
+                return Err(OdeError::NonFinite {
+                    time: t,
+                    state: self.x.clone(),
+                });
+            }
+            if adaptive && (!finite || !(error <= 1.0)) {
+                // Reject: shrink and retry.
+                self.stats.rejected_steps += 1;
+                last_failure_non_finite = !finite;
+                let shrink = if finite {
+                    (error.powf(alpha) / safety).min(1.0 / min_factor)
+                } else {
+                    10.0
+                };
+                h /= shrink;
+                rejected_last = true;
+                continue;
+            }
+            last_failure_non_finite = false;
+
+            // Accept.
+            self.stats.steps += 1;
+            if wants_dense {
+                self.dense_output(f, t, signed_h);
+            }
+            self.dense.valid = wants_dense;
+            {
+                let step = Step {
+                    t_old: t,
+                    t_new,
+                    x_old: &self.x,
+                    x_new: &self.x_new,
+                    f_old: &self.k[0],
+                    f_new: &self.k[fsal],
+                    method,
+                    dense: &self.dense,
+                };
+                let control = observer.on_step(&step);
+                std::mem::swap(&mut self.x, &mut self.x_new);
+                self.k.swap(0, fsal);
+                t = t_new;
+                if control == Control::Stop {
+                    return Ok(self.outcome(t, !last));
+                }
+            }
+            if last {
+                return Ok(self.outcome(t, false));
+            }
+            if self.stats.steps >= self.params.max_steps {
+                return Err(OdeError::StepBudgetExhausted {
+                    time: t,
+                    steps: self.stats.steps,
+                    state: self.x.clone(),
+                });
+            }
+            match &step_control {
+                StepControl::Adaptive => {
+                    let error = error.max(1e-16);
+                    let factor = (error.powf(alpha) / previous_error.powf(beta) / safety)
+                        .clamp(1.0 / max_factor, 1.0 / min_factor);
+                    let mut h_new = h / factor;
+                    if rejected_last {
+                        h_new = h_new.min(h);
+                    }
+                    previous_error = error.max(1e-4);
+                    rejected_last = false;
+                    h = h_new.min(self.params.max_step);
+                }
+                StepControl::Fixed(fixed) => h = *fixed,
+                StepControl::Sequence(_) => sequence_index += 1,
+            }
+        }
+    }
+
+    fn outcome(&self, t: f64, stopped_early: bool) -> Outcome {
+        Outcome {
+            t,
+            x: self.x.clone(),
+            stopped_early,
+            stats: self.stats,
+        }
+    }
+
+    /// `x_stage = x + h Σ_j a_j k_j` over the given weights.
+    fn combine(&mut self, h: f64, weights: &[f64]) {
+        self.x_stage.copy_from_slice(&self.x);
+        for (j, &a) in weights.iter().enumerate() {
+            if a != 0.0 {
+                let ha = h * a;
+                for (xs, kj) in self.x_stage.iter_mut().zip(&self.k[j]) {
+                    *xs += ha * kj;
+                }
+            }
+        }
+    }
+
+    /// One step attempt from `(t, self.x)` with step `h`: fills `x_new`, the
+    /// stages (the last being `f(t+h, x_new)`) and returns the error norm.
+    fn attempt<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
+        let method = self.params.method;
+        let stages = method.stages();
+        for s in 1..stages - 1 {
+            self.combine(h, stage_weights(method, s));
+            f.eval(t + stage_node(method, s) * h, &self.x_stage, &mut self.k[s]);
+        }
+        // The solution: weights are the last row of A.
+        self.combine(h, stage_weights(method, stages - 1));
+        std::mem::swap(&mut self.x_new, &mut self.x_stage);
+        let fsal = stages - 1;
+        f.eval(t + h, &self.x_new, &mut self.k[fsal]);
+        self.stats.rhs_evaluations += stages - 1;
+
+        let n = self.n as f64;
+        let (rtol, atol) = (self.params.rtol, self.params.atol);
+        match method {
+            Method::Dopri5 => {
+                let mut sum = 0.0;
+                for i in 0..self.n {
+                    let mut e = 0.0;
+                    for (s, &w) in DOPRI5_E.iter().enumerate() {
+                        e += w * self.k[s][i];
+                    }
+                    let scale = atol + rtol * self.x[i].abs().max(self.x_new[i].abs());
+                    sum += (h * e / scale).powi(2);
+                }
+                (sum / n).sqrt()
+            }
+            Method::Dop853 => {
+                let (mut sum5, mut sum3) = (0.0, 0.0);
+                for i in 0..self.n {
+                    let (mut e5, mut e3) = (0.0, 0.0);
+                    for s in 0..13 {
+                        let k = self.k[s][i];
+                        e5 += DOP853_E5[s] * k;
+                        let b = if s < 12 { DOP853_A[12][s] } else { 0.0 };
+                        e3 += (b - DOP853_E3_SUBTRACT[s]) * k;
+                    }
+                    let scale = atol + rtol * self.x[i].abs().max(self.x_new[i].abs());
+                    sum5 += (e5 / scale).powi(2);
+                    sum3 += (e3 / scale).powi(2);
+                }
+                if sum5 == 0.0 && sum3 == 0.0 {
+                    return 0.0;
+                }
+                // Hairer's combined estimate: |h| e5² / sqrt(e5² + 0.01 e3²) per RMS.
+                h.abs() * sum5 / ((sum5 + 0.01 * sum3) * n).sqrt()
+            }
+        }
+    }
+
+    /// Coefficients of the continuous extension of the step just taken.
+    fn dense_output<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) {
+        match self.params.method {
+            Method::Dopri5 => {
+                for (m, q) in self.dense.coefficients.iter_mut().enumerate() {
+                    for i in 0..self.n {
+                        let mut v = 0.0;
+                        for s in 0..7 {
+                            v += DOPRI5_P[s][m] * self.k[s][i];
+                        }
+                        q[i] = v;
+                    }
+                }
+            }
+            Method::Dop853 => {
+                for s in 13..16 {
+                    self.combine(h, &DOP853_A[s][..s]);
+                    f.eval(t + DOP853_C[s] * h, &self.x_stage, &mut self.k[s]);
+                }
+                self.stats.rhs_evaluations += 3;
+                let q = &mut self.dense.coefficients;
+                for i in 0..self.n {
+                    let delta = self.x_new[i] - self.x[i];
+                    let f_old = self.k[0][i];
+                    let f_new = self.k[12][i];
+                    q[0][i] = delta;
+                    q[1][i] = h * f_old - delta;
+                    q[2][i] = 2.0 * delta - h * (f_new + f_old);
+                    for m in 0..4 {
+                        let mut v = 0.0;
+                        for s in 0..16 {
+                            v += DOP853_D[m][s] * self.k[s][i];
+                        }
+                        q[3 + m][i] = h * v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Starting step (Hairer, Nørsett & Wanner vol. I, §II.4, "starting step size").
+    fn initial_step<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        t: f64,
+        t_end: f64,
+        direction: f64,
+    ) -> f64 {
+        let (rtol, atol) = (self.params.rtol, self.params.atol);
+        let n = self.n as f64;
+        let scaled_norm = |v: &[f64], x: &[f64]| -> f64 {
+            (v.iter()
+                .zip(x)
+                .map(|(vi, xi)| (vi / (atol + rtol * xi.abs())).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt()
+        };
+        let d0 = scaled_norm(&self.x, &self.x);
+        let d1 = scaled_norm(&self.k[0], &self.x);
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min((t_end - t).abs());
+        for i in 0..self.n {
+            self.x_stage[i] = self.x[i] + direction * h0 * self.k[0][i];
+        }
+        let mut f1 = std::mem::take(&mut self.k[1]);
+        f.eval(t + direction * h0, &self.x_stage, &mut f1);
+        self.stats.rhs_evaluations += 1;
+        let difference: Vec<f64> = f1.iter().zip(&self.k[0]).map(|(a, b)| a - b).collect();
+        self.k[1] = f1;
+        let d2 = scaled_norm(&difference, &self.x) / h0;
+        let order = self.params.method.order() as f64;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / order)
+        };
+        let h = (100.0 * h0).min(h1);
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            1e-6
+        }
+    }
+}
+
+/// Weights `a_s,0..s` of stage `s` (the last stage's weights are `b`).
+fn stage_weights(method: Method, s: usize) -> &'static [f64] {
+    match method {
+        Method::Dopri5 => &DOPRI5_A[s][..s],
+        Method::Dop853 => &DOP853_A[s][..s],
+    }
+}
+
+/// Node `c_s` of stage `s`.
+fn stage_node(method: Method, s: usize) -> f64 {
+    match method {
+        Method::Dopri5 => DOPRI5_C[s],
+        Method::Dop853 => DOP853_C[s],
+    }
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}

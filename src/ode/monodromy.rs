@@ -1,0 +1,154 @@
+//! The flow `φ(T, x0)` together with its derivative `Φ = ∂φ/∂x0` (the
+//! monodromy matrix when `T` is a period), by two methods:
+//!
+//! - **Variational equations**: integrate `x' = f(x)`, `Φ' = J(x) Φ`,
+//!   `Φ(0) = I` together (dimension `n + n²`), with the system's Jacobian.
+//! - **Internal numerical differentiation** (Bock 1981): integrate the nominal
+//!   trajectory adaptively, then replay its exact step sequence from
+//!   `x0 ± δ_j e_j`; central differences of these discrete flows give `Φ`
+//!   column by column. Replaying the steps makes the flow a smooth function of
+//!   `x0`, so differences are accurate to `O(δ²)` instead of being swamped by
+//!   changing step-size choices. Columns run in parallel (rayon). Needs no
+//!   Jacobian.
+
+use super::integrator::{
+    Control, IntegrationStats, Integrator, IntegratorParams, NoObserver, OdeError, Step,
+    StepControl,
+};
+use super::{OdeFunction, SystemOde};
+use crate::system::System;
+use rayon::prelude::*;
+use std::cell::RefCell;
+
+/// How the derivative of the flow is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MonodromyMethod {
+    Variational,
+    InternalDifferentiation,
+}
+
+/// End point of a trajectory and the derivative of the flow.
+#[derive(Clone, Debug)]
+pub struct Flow {
+    /// `φ(T, x0)`.
+    pub x_end: Vec<f64>,
+    /// `∂φ(T, x0)/∂x0`, row-major `n × n`.
+    pub monodromy: Vec<f64>,
+    /// Cost, summed over every integration made.
+    pub stats: IntegrationStats,
+}
+
+thread_local! {
+    static JACOBIAN: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+/// `x' = f(x)`, `Φ' = J Φ` with `z = [x, Φ row-major]`.
+struct Variational<'a, S: System + ?Sized> {
+    system: &'a S,
+    parameters: &'a [f64],
+}
+
+impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
+    fn dimension(&self) -> usize {
+        let n = self.system.dimension();
+        n + n * n
+    }
+
+    fn eval(&self, t: f64, z: &[f64], dz: &mut [f64]) {
+        let n = self.system.dimension();
+        let (x, phi) = z.split_at(n);
+        let (dx, dphi) = dz.split_at_mut(n);
+        self.system.rhs(t, x, self.parameters, dx);
+        JACOBIAN.with(|cell| {
+            let mut jac = cell.borrow_mut();
+            jac.resize(n * n, 0.0);
+            self.system.jacobian(t, x, self.parameters, &mut jac);
+            dphi.fill(0.0);
+            for i in 0..n {
+                let out = &mut dphi[i * n..(i + 1) * n];
+                for k in 0..n {
+                    let a = jac[i * n + k];
+                    if a != 0.0 {
+                        let row = &phi[k * n..(k + 1) * n];
+                        for (o, r) in out.iter_mut().zip(row) {
+                            *o += a * r;
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// `φ(t0 + duration, x0)` and its derivative with respect to `x0`.
+pub fn flow_with_monodromy<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    t0: f64,
+    x0: &[f64],
+    duration: f64,
+    params: &IntegratorParams,
+    method: MonodromyMethod,
+) -> Result<Flow, OdeError> {
+    let n = system.dimension();
+    match method {
+        MonodromyMethod::Variational => {
+            let mut z0 = vec![0.0; n + n * n];
+            z0[..n].copy_from_slice(x0);
+            for i in 0..n {
+                z0[n + i * n + i] = 1.0;
+            }
+            let ode = Variational { system, parameters };
+            let mut integrator = Integrator::new(params.clone(), n + n * n)?;
+            let outcome = integrator.integrate(&ode, t0, &z0, t0 + duration, &mut NoObserver)?;
+            Ok(Flow {
+                x_end: outcome.x[..n].to_vec(),
+                monodromy: outcome.x[n..].to_vec(),
+                stats: outcome.stats,
+            })
+        }
+        MonodromyMethod::InternalDifferentiation => {
+            let ode = SystemOde::new(system, parameters);
+            let mut steps = Vec::new();
+            let mut record = |step: &Step<'_>| {
+                steps.push(step.t_new - step.t_old);
+                Control::Continue
+            };
+            let mut integrator = Integrator::new(params.clone(), n)?;
+            let nominal = integrator.integrate(&ode, t0, x0, t0 + duration, &mut record)?;
+            let mut replay = params.clone();
+            replay.step_control = StepControl::Sequence(steps);
+            let columns: Vec<Result<(Vec<f64>, IntegrationStats), OdeError>> = (0..n)
+                .into_par_iter()
+                .map(|j| {
+                    let delta = f64::EPSILON.cbrt() * x0[j].abs().max(1.0);
+                    let mut integrator = Integrator::new(replay.clone(), n)?;
+                    let mut x = x0.to_vec();
+                    x[j] = x0[j] + delta;
+                    let plus = integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                    x[j] = x0[j] - delta;
+                    let minus = integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                    let width = (x0[j] + delta) - (x0[j] - delta);
+                    let column = plus.x.iter().zip(&minus.x).map(|(a, b)| (a - b) / width).collect();
+                    let mut stats = plus.stats;
+                    stats.add(&minus.stats);
+                    Ok((column, stats))
+                })
+                .collect();
+            let mut monodromy = vec![0.0; n * n];
+            let mut stats = nominal.stats;
+            for (j, column) in columns.into_iter().enumerate() {
+                let (column, column_stats) = column?;
+                stats.add(&column_stats);
+                for i in 0..n {
+                    monodromy[i * n + j] = column[i];
+                }
+            }
+            Ok(Flow {
+                x_end: nominal.x,
+                monodromy,
+                stats,
+            })
+        }
+    }
+}

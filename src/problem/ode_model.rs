@@ -1,0 +1,285 @@
+//! `"kind": "ode"` models: equations written as expressions, compiled into a
+//! [`System`] with an exact symbolic Jacobian.
+
+use super::file::OdeModelSpec;
+use super::FieldError;
+use crate::expr::parse::{parse, Ast, Function};
+use crate::expr::{compile_model, signed_name, CompiledModel, RESERVED_NAMES};
+use crate::system::{central_difference_jacobian, Symmetry, System};
+
+/// A system whose right-hand side was compiled from text.
+#[derive(Clone, Debug)]
+pub struct ExpressionSystem {
+    states: Vec<String>,
+    parameters: Vec<String>,
+    defaults: Vec<f64>,
+    model: CompiledModel,
+    symmetry: Option<Symmetry>,
+}
+
+impl ExpressionSystem {
+    /// Values of the named definitions at `(t, x, p)`, in the order of
+    /// [`ExpressionSystem::definition_names`].
+    pub fn definitions(&self, t: f64, x: &[f64], p: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.model.definition_names.len()];
+        self.model.definitions.evaluate(t, x, p, &mut out);
+        out
+    }
+
+    pub fn definition_names(&self) -> &[String] {
+        &self.model.definition_names
+    }
+
+    /// Number of instructions in the right-hand-side and Jacobian tapes.
+    pub fn tape_lengths(&self) -> (usize, usize) {
+        (self.model.rhs.len(), self.model.jacobian.len())
+    }
+}
+
+impl System for ExpressionSystem {
+    fn dimension(&self) -> usize {
+        self.states.len()
+    }
+    fn state_names(&self) -> &[String] {
+        &self.states
+    }
+    fn parameter_names(&self) -> &[String] {
+        &self.parameters
+    }
+    fn default_parameters(&self) -> Vec<f64> {
+        self.defaults.clone()
+    }
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        self.model.rhs.evaluate(t, x, p, dx);
+    }
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
+        let n = self.states.len();
+        jac.fill(0.0);
+        let entries = &self.model.jacobian_entries;
+        self.model.jacobian.evaluate_with(t, x, p, |regs, outputs| {
+            for (&(i, j), &r) in entries.iter().zip(outputs) {
+                jac[i * n + j] = regs[r as usize];
+            }
+        });
+    }
+    fn has_exact_jacobian(&self) -> bool {
+        true
+    }
+    fn symmetry(&self) -> Option<&Symmetry> {
+        self.symmetry.as_ref()
+    }
+}
+
+/// True for names the expression language accepts as symbols.
+pub fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')
+}
+
+/// Why `name` cannot name a state, parameter or definition, if it cannot.
+fn name_problem(name: &str) -> Option<String> {
+    if !is_identifier(name) {
+        return Some(format!(
+            "'{name}' is not a valid name (letters, digits, '_' and '.', starting with a letter or '_')"
+        ));
+    }
+    if RESERVED_NAMES.contains(&name) || name == "min" || name == "max" {
+        return Some(format!("'{name}' is reserved by the expression language"));
+    }
+    if Function::from_name(name).is_some() {
+        return Some(format!("'{name}' is the name of a function"));
+    }
+    None
+}
+
+/// Build and check an expression system. `parameters` are the names and
+/// default values from the file, in file order.
+pub fn build_ode_system(
+    spec: &OdeModelSpec,
+    parameters: &[(String, f64)],
+) -> Result<ExpressionSystem, FieldError> {
+    let states = spec.states.clone();
+    if states.is_empty() {
+        return Err(FieldError::new("model.states", "a model needs at least one state"));
+    }
+    for (i, s) in states.iter().enumerate() {
+        if let Some(message) = name_problem(s) {
+            return Err(FieldError::new(format!("model.states[{i}]"), message));
+        }
+        if states[..i].contains(s) {
+            return Err(FieldError::new(
+                format!("model.states[{i}]"),
+                format!("duplicate state '{s}'"),
+            ));
+        }
+    }
+    for (name, value) in parameters {
+        let field = format!("parameters.{name}");
+        if let Some(message) = name_problem(name) {
+            return Err(FieldError::new(field, message));
+        }
+        if states.contains(name) {
+            return Err(FieldError::new(
+                field,
+                format!("parameter '{name}' has the same name as a state"),
+            ));
+        }
+        if !value.is_finite() {
+            return Err(FieldError::new(field, "the value must be a finite number"));
+        }
+    }
+    let parameter_names: Vec<String> = parameters.iter().map(|(n, _)| n.clone()).collect();
+    let mut definitions: Vec<(String, Ast)> = Vec::new();
+    for (name, text) in spec.definitions.iter() {
+        let field = format!("model.definitions.{name}");
+        if let Some(message) = name_problem(name) {
+            return Err(FieldError::new(field, message));
+        }
+        if states.iter().any(|s| s == name) {
+            return Err(FieldError::new(
+                field,
+                format!("definition '{name}' has the same name as a state"),
+            ));
+        }
+        if parameter_names.iter().any(|p| p == name) {
+            return Err(FieldError::new(
+                field,
+                format!("definition '{name}' has the same name as a parameter"),
+            ));
+        }
+        let ast = parse(text).map_err(|e| FieldError::new(&field, e.to_string()))?;
+        definitions.push((name.to_string(), ast));
+    }
+    for name in spec.equations.keys() {
+        if !states.iter().any(|s| s == name) {
+            return Err(FieldError::new(
+                format!("model.equations.{name}"),
+                format!("'{name}' is not a state (states: {})", states.join(", ")),
+            ));
+        }
+    }
+    let mut equations = Vec::with_capacity(states.len());
+    for state in &states {
+        let field = format!("model.equations.{state}");
+        let text = spec.equations.get(state).ok_or_else(|| {
+            FieldError::new("model.equations", format!("state '{state}' has no equation"))
+        })?;
+        equations.push(parse(text).map_err(|e| FieldError::new(&field, e.to_string()))?);
+    }
+    let model = compile_model(&states, &parameter_names, &definitions, &equations)
+        .map_err(|e| FieldError::new(e.field, e.message))?;
+    let mut system = ExpressionSystem {
+        states,
+        parameters: parameter_names,
+        defaults: parameters.iter().map(|(_, v)| *v).collect(),
+        model,
+        symmetry: None,
+    };
+    if let Some(map) = &spec.symmetry {
+        let symmetry = parse_symmetry(&system.states, map.iter())?;
+        check_invariance(&system, &symmetry)?;
+        system.symmetry = Some(symmetry);
+    }
+    Ok(system)
+}
+
+/// Read `"x": "-x"` style entries into a signed permutation.
+fn parse_symmetry<'a>(
+    states: &[String],
+    entries: impl Iterator<Item = (&'a str, &'a String)>,
+) -> Result<Symmetry, FieldError> {
+    let n = states.len();
+    let mut target: Vec<usize> = (0..n).collect();
+    let mut sign = vec![1.0; n];
+    for (key, value) in entries {
+        let field = format!("model.symmetry.{key}");
+        let i = states.iter().position(|s| s == key).ok_or_else(|| {
+            FieldError::new(&field, format!("'{key}' is not a state"))
+        })?;
+        let ast = parse(value).map_err(|e| FieldError::new(&field, e.to_string()))?;
+        let (name, s) = signed_name(&ast).ok_or_else(|| {
+            FieldError::new(
+                &field,
+                format!("'{value}' must be a state or its negative, like \"x\" or \"-x\""),
+            )
+        })?;
+        let j = states.iter().position(|st| st == name).ok_or_else(|| {
+            FieldError::new(&field, format!("'{name}' is not a state"))
+        })?;
+        target[i] = j;
+        sign[i] = s;
+    }
+    let symmetry = Symmetry { target, sign };
+    if !symmetry.is_involution() {
+        // Name the first state where S(S x) differs from x.
+        let culprit = (0..n)
+            .find(|&i| {
+                let j = symmetry.target[i];
+                symmetry.target[j] != i || symmetry.sign[i] * symmetry.sign[j] != 1.0
+            })
+            .unwrap_or(0);
+        return Err(FieldError::new(
+            "model.symmetry",
+            format!(
+                "the map is not an involution (applying it twice must give the identity): \
+                 '{}' maps to {}'{}', which does not map back to '{}'",
+                states[culprit],
+                if symmetry.sign[culprit] < 0.0 { "-" } else { "" },
+                states[symmetry.target[culprit]],
+                states[culprit]
+            ),
+        ));
+    }
+    Ok(symmetry)
+}
+
+/// Check `f(S x) = S f(x)` at a few pseudo-random states (fixed seed) and the
+/// file's parameter values. The tolerance `1e-9 (1 + |f|)` allows for rounding
+/// in long expressions while catching any real asymmetry.
+fn check_invariance(system: &ExpressionSystem, symmetry: &Symmetry) -> Result<(), FieldError> {
+    let n = system.dimension();
+    let p = system.default_parameters();
+    let mut random = crate::util::SplitMix64::new(0x5eed_b1f0);
+    let (mut fx, mut fsx, mut sx) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for _ in 0..8 {
+        let x: Vec<f64> = (0..n).map(|_| random.uniform(-1.0, 1.0)).collect();
+        symmetry.apply(&x, &mut sx);
+        system.rhs(0.0, &x, &p, &mut fx);
+        system.rhs(0.0, &sx, &p, &mut fsx);
+        for i in 0..n {
+            let expected = symmetry.sign[i] * fx[symmetry.target[i]];
+            if !expected.is_finite() || !fsx[i].is_finite() {
+                continue;
+            }
+            if (fsx[i] - expected).abs() > 1e-9 * (1.0 + expected.abs()) {
+                return Err(FieldError::new(
+                    "model.symmetry",
+                    format!(
+                        "the equations are not invariant under this symmetry: at a test point \
+                         f(Sx) = {:e} but S f(x) = {:e} in the equation for '{}'",
+                        fsx[i],
+                        expected,
+                        system.state_names()[i]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Largest relative difference between the system's Jacobian and central
+/// differences at `(t, x, p)`, `max |J - J_fd| / (1 + |J_fd|)`.
+pub fn jacobian_discrepancy<S: System + ?Sized>(system: &S, t: f64, x: &[f64], p: &[f64]) -> f64 {
+    let n = system.dimension();
+    let mut exact = vec![0.0; n * n];
+    let mut differences = vec![0.0; n * n];
+    system.jacobian(t, x, p, &mut exact);
+    central_difference_jacobian(system, t, x, p, &mut differences);
+    exact
+        .iter()
+        .zip(&differences)
+        .map(|(a, b)| (a - b).abs() / (1.0 + b.abs()))
+        .fold(0.0, f64::max)
+}

@@ -1,0 +1,151 @@
+//! The one trait the engine knows: a parameterised system of first-order ODEs
+//! `dx/dt = f(t, x; p)` with named states and parameters.
+//!
+//! Nothing railway-specific lives at or above this level: the integrators (`ode`),
+//! the continuation engine (`cont`) and the brute-force tools only ever see a
+//! [`System`].
+
+/// A Z2 symmetry given as a signed permutation of the states:
+/// `(S x)[i] = sign[i] * x[target[i]]`, with `f(S x) = S f(x)` for every `x`.
+///
+/// For railway vehicles on straight track `S` flips lateral, roll and yaw
+/// coordinates and swaps left/right element states.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Symmetry {
+    /// `target[i]` is the state whose value (times `sign[i]`) becomes state `i`.
+    pub target: Vec<usize>,
+    /// `+1.0` or `-1.0` for each state.
+    pub sign: Vec<f64>,
+}
+
+impl Symmetry {
+    /// Apply the symmetry: `out = S x`.
+    pub fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for i in 0..self.target.len() {
+            out[i] = self.sign[i] * x[self.target[i]];
+        }
+    }
+
+    /// `S x` as a new vector.
+    pub fn applied(&self, x: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; x.len()];
+        self.apply(x, &mut out);
+        out
+    }
+
+    /// True when `S` is a signed permutation with `S S = I`.
+    pub fn is_involution(&self) -> bool {
+        let n = self.target.len();
+        if self.sign.len() != n {
+            return false;
+        }
+        (0..n).all(|i| {
+            let j = self.target[i];
+            j < n && self.target[j] == i && self.sign[i] * self.sign[j] == 1.0
+        })
+    }
+}
+
+/// A parameterised ODE system `dx/dt = f(t, x; p)`.
+///
+/// Implementations must be `Sync`: shooting segments and numerical
+/// differentiation columns run on several threads at once.
+pub trait System: Sync {
+    /// Number of states `n`.
+    fn dimension(&self) -> usize;
+
+    /// Names of the states, in the order of the state vector (length `n`).
+    fn state_names(&self) -> &[String];
+
+    /// Names of the parameters, in the order of the parameter vector.
+    fn parameter_names(&self) -> &[String];
+
+    /// Default parameter values, in the order of [`System::parameter_names`].
+    fn default_parameters(&self) -> Vec<f64>;
+
+    /// Right-hand side: `dx = f(t, x; p)`.
+    fn rhs(&self, t: f64, x: &[f64], p: &[f64], dx: &mut [f64]);
+
+    /// Jacobian `J[i][j] = ∂f_i/∂x_j`, stored row-major in `jac` (length `n*n`).
+    ///
+    /// The default uses scaled central differences,
+    /// `h_j = ε^(1/3) max(|x_j|, 1)`, whose truncation and rounding errors
+    /// balance at about `ε^(2/3) ≈ 4e-11` relative.
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
+        central_difference_jacobian(self, t, x, p, jac);
+    }
+
+    /// True when [`System::jacobian`] is exact (analytic or symbolic), not a
+    /// finite-difference approximation.
+    fn has_exact_jacobian(&self) -> bool {
+        false
+    }
+
+    /// The Z2 symmetry of the system, if it has one.
+    fn symmetry(&self) -> Option<&Symmetry> {
+        None
+    }
+
+    /// Index of a state by name.
+    fn state_index(&self, name: &str) -> Option<usize> {
+        self.state_names().iter().position(|s| s == name)
+    }
+
+    /// Index of a parameter by name.
+    fn parameter_index(&self, name: &str) -> Option<usize> {
+        self.parameter_names().iter().position(|s| s == name)
+    }
+}
+
+/// Jacobian of `system` by scaled central differences (row-major, `n*n`).
+pub fn central_difference_jacobian<S: System + ?Sized>(
+    system: &S,
+    t: f64,
+    x: &[f64],
+    p: &[f64],
+    jac: &mut [f64],
+) {
+    let n = system.dimension();
+    let step_scale = f64::EPSILON.cbrt();
+    let mut xp = x.to_vec();
+    let mut f_plus = vec![0.0; n];
+    let mut f_minus = vec![0.0; n];
+    for j in 0..n {
+        let h = step_scale * x[j].abs().max(1.0);
+        xp[j] = x[j] + h;
+        let h_plus = xp[j] - x[j];
+        system.rhs(t, &xp, p, &mut f_plus);
+        xp[j] = x[j] - h;
+        let h_minus = x[j] - xp[j];
+        system.rhs(t, &xp, p, &mut f_minus);
+        xp[j] = x[j];
+        for i in 0..n {
+            jac[i * n + j] = (f_plus[i] - f_minus[i]) / (h_plus + h_minus);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn involution_check() {
+        let flip = Symmetry {
+            target: vec![1, 0, 2],
+            sign: vec![-1.0, -1.0, 1.0],
+        };
+        assert!(flip.is_involution());
+        assert_eq!(flip.applied(&[1.0, 2.0, 3.0]), vec![-2.0, -1.0, 3.0]);
+        let not_involution = Symmetry {
+            target: vec![1, 2, 0],
+            sign: vec![1.0; 3],
+        };
+        assert!(!not_involution.is_involution());
+        let odd_sign = Symmetry {
+            target: vec![1, 0],
+            sign: vec![1.0, -1.0],
+        };
+        assert!(!odd_sign.is_involution());
+    }
+}
