@@ -12,6 +12,10 @@
 //!
 //! The library never prints: progress and output are observers the CLI plugs in.
 
+// Numerical kernels index several arrays with one loop counter; iterator
+// chains would hide the mathematics.
+#![allow(clippy::needless_range_loop)]
+
 pub mod expr;
 pub mod io;
 pub mod ode;

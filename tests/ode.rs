@@ -38,8 +38,11 @@ fn harmonic_oscillator_100_periods_dop853() {
     };
     let mut integrator = Integrator::new(params, 2).unwrap();
     let t_end = 200.0 * PI;
-    let outcome = integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver).unwrap();
-    let error = ((outcome.x[0] - t_end.cos()).powi(2) + (outcome.x[1] + t_end.sin()).powi(2)).sqrt();
+    let outcome = integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver)
+        .unwrap();
+    let error =
+        ((outcome.x[0] - t_end.cos()).powi(2) + (outcome.x[1] + t_end.sin()).powi(2)).sqrt();
     assert!(error < 1e-8, "error {error:e}");
     assert!(outcome.stats.steps > 100 && outcome.stats.rhs_evaluations > 12 * outcome.stats.steps);
 }
@@ -55,8 +58,12 @@ fn dopri5_meets_moderate_tolerance() {
     };
     let mut integrator = Integrator::new(params, 2).unwrap();
     let t_end = 20.0 * PI;
-    let outcome = integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver).unwrap();
-    let error = (outcome.x[0] - t_end.cos()).abs().max((outcome.x[1] + t_end.sin()).abs());
+    let outcome = integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver)
+        .unwrap();
+    let error = (outcome.x[0] - t_end.cos())
+        .abs()
+        .max((outcome.x[1] + t_end.sin()).abs());
     assert!(error < 1e-6, "error {error:e}");
 }
 
@@ -70,7 +77,10 @@ fn fixed_step_error(method: Method, h: f64) -> f64 {
     };
     let mut integrator = Integrator::new(params, 2).unwrap();
     let t_end: f64 = 100.0;
-    let x = integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver).unwrap().x;
+    let x = integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], t_end, &mut NoObserver)
+        .unwrap()
+        .x;
     ((x[0] - t_end.cos()).powi(2) + (x[1] + t_end.sin()).powi(2)).sqrt()
 }
 
@@ -118,7 +128,9 @@ fn event_location_on_cosine_zero_crossings() {
     }
     let g: fn(f64, &[f64]) -> f64 = |_, x| x[0];
     let mut crossings = Crossings(EventLocator::new(g, Direction::Falling), Vec::new());
-    integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], 20.0, &mut crossings).unwrap();
+    integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], 20.0, &mut crossings)
+        .unwrap();
     assert_eq!(crossings.1.len(), 3);
     for (k, t) in crossings.1.iter().enumerate() {
         let exact = PI / 2.0 + 2.0 * PI * k as f64;
@@ -128,12 +140,23 @@ fn event_location_on_cosine_zero_crossings() {
 
 /// The period of a problem's attracting cycle from successive upward
 /// crossings of `state = 0`, after `transient`.
-fn period_by_events(problem: &Problem, state: usize, transient: f64, params: IntegratorParams) -> f64 {
+fn period_by_events(
+    problem: &Problem,
+    state: usize,
+    transient: f64,
+    params: IntegratorParams,
+) -> f64 {
     let system = problem.system.as_ref();
     let ode = SystemOde::new(system, &problem.parameters);
     let mut integrator = Integrator::new(params, system.dimension()).unwrap();
     let settled = integrator
-        .integrate(&ode, 0.0, &problem.initial_state, transient, &mut NoObserver)
+        .integrate(
+            &ode,
+            0.0,
+            &problem.initial_state,
+            transient,
+            &mut NoObserver,
+        )
         .unwrap();
     let mut times = Vec::new();
     let mut locator = EventLocator::new(move |_t: f64, x: &[f64]| x[state], Direction::Rising);
@@ -141,7 +164,11 @@ fn period_by_events(problem: &Problem, state: usize, transient: f64, params: Int
         if let Some(hit) = locator.check(step) {
             times.push(hit.t);
         }
-        if times.len() == 2 { Control::Stop } else { Control::Continue }
+        if times.len() == 2 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
     };
     // Closures do not ask for dense output: wrap to ask for it.
     struct Dense<'a, F: FnMut(&Step<'_>) -> Control>(&'a mut F);
@@ -154,7 +181,13 @@ fn period_by_events(problem: &Problem, state: usize, transient: f64, params: Int
         }
     }
     integrator
-        .integrate(&ode, transient, &settled.x, transient + 100.0, &mut Dense(&mut observer))
+        .integrate(
+            &ode,
+            transient,
+            &settled.x,
+            transient + 100.0,
+            &mut Dense(&mut observer),
+        )
         .unwrap();
     times[1] - times[0]
 }
@@ -172,7 +205,10 @@ fn van_der_pol_period_by_event_location() {
         ..Default::default()
     };
     let period = period_by_events(&problem, 0, 100.0, params);
-    assert!((period - 6.663286859323130).abs() < 1e-8, "period {period:.15}");
+    assert!(
+        (period - 6.663_286_859_323_13).abs() < 1e-8,
+        "period {period:.15}"
+    );
 }
 
 #[test]
@@ -190,7 +226,10 @@ fn hopf_monodromy_by_both_methods() {
         atol: 1e-14,
         ..Default::default()
     };
-    for method in [MonodromyMethod::Variational, MonodromyMethod::InternalDifferentiation] {
+    for method in [
+        MonodromyMethod::Variational,
+        MonodromyMethod::InternalDifferentiation,
+    ] {
         let flow = flow_with_monodromy(system, &p, 0.0, &x0, 2.0 * PI, &params, method).unwrap();
         // Back on the start after one period.
         assert!((flow.x_end[0] - x0[0]).abs() < 1e-10 && flow.x_end[1].abs() < 1e-10);
@@ -200,8 +239,14 @@ fn hopf_monodromy_by_both_methods() {
         let discriminant = (trace * trace / 4.0 - det).max(0.0).sqrt();
         let (large, small) = (trace / 2.0 + discriminant, trace / 2.0 - discriminant);
         let expected = (-4.0 * PI * mu).exp();
-        assert!((large - 1.0).abs() < 1e-7, "{method:?}: trivial multiplier {large}");
-        assert!((small - expected).abs() < 1e-7, "{method:?}: {small} vs {expected}");
+        assert!(
+            (large - 1.0).abs() < 1e-7,
+            "{method:?}: trivial multiplier {large}"
+        );
+        assert!(
+            (small - expected).abs() < 1e-7,
+            "{method:?}: {small} vs {expected}"
+        );
     }
 }
 
@@ -218,8 +263,26 @@ fn monodromy_methods_agree_on_lorenz() {
         ..Default::default()
     };
     let x0 = [1.0, 2.0, 20.0];
-    let a = flow_with_monodromy(system, &problem.parameters, 0.0, &x0, 1.0, &params, MonodromyMethod::Variational).unwrap();
-    let b = flow_with_monodromy(system, &problem.parameters, 0.0, &x0, 1.0, &params, MonodromyMethod::InternalDifferentiation).unwrap();
+    let a = flow_with_monodromy(
+        system,
+        &problem.parameters,
+        0.0,
+        &x0,
+        1.0,
+        &params,
+        MonodromyMethod::Variational,
+    )
+    .unwrap();
+    let b = flow_with_monodromy(
+        system,
+        &problem.parameters,
+        0.0,
+        &x0,
+        1.0,
+        &params,
+        MonodromyMethod::InternalDifferentiation,
+    )
+    .unwrap();
     let norm = a.monodromy.iter().map(|v| v.abs()).fold(0.0, f64::max);
     for (u, v) in a.monodromy.iter().zip(&b.monodromy) {
         assert!((u - v).abs() < 1e-6 * norm, "{u} vs {v}");
@@ -240,7 +303,9 @@ impl OdeFunction for BlowUp {
 #[test]
 fn blow_up_ends_with_a_clear_error() {
     let mut integrator = Integrator::new(IntegratorParams::default(), 1).unwrap();
-    let error = integrator.integrate(&BlowUp, 0.0, &[1.0], 2.0, &mut NoObserver).unwrap_err();
+    let error = integrator
+        .integrate(&BlowUp, 0.0, &[1.0], 2.0, &mut NoObserver)
+        .unwrap_err();
     let time = match &error {
         OdeError::StepSizeTooSmall { time, .. } | OdeError::NonFinite { time, .. } => *time,
         other => panic!("unexpected {other:?}"),
@@ -263,25 +328,47 @@ fn non_finite_start_and_step_budget() {
         }
     }
     let mut integrator = Integrator::new(IntegratorParams::default(), 1).unwrap();
-    let error = integrator.integrate(&Nan, 0.0, &[1.0], 1.0, &mut NoObserver).unwrap_err();
-    assert!(matches!(error, OdeError::NonFinite { time, .. } if time == 0.0), "{error:?}");
+    let error = integrator
+        .integrate(&Nan, 0.0, &[1.0], 1.0, &mut NoObserver)
+        .unwrap_err();
+    assert!(
+        matches!(error, OdeError::NonFinite { time, .. } if time == 0.0),
+        "{error:?}"
+    );
 
     let params = IntegratorParams {
         max_steps: 10,
         ..Default::default()
     };
     let mut integrator = Integrator::new(params, 2).unwrap();
-    let error = integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], 1e4, &mut NoObserver).unwrap_err();
-    assert!(matches!(error, OdeError::StepBudgetExhausted { steps: 10, .. }), "{error:?}");
+    let error = integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], 1e4, &mut NoObserver)
+        .unwrap_err();
+    assert!(
+        matches!(error, OdeError::StepBudgetExhausted { steps: 10, .. }),
+        "{error:?}"
+    );
 }
 
 #[test]
 fn invalid_settings_are_refused_with_advice() {
     for params in [
-        IntegratorParams { rtol: 0.0, ..Default::default() },
-        IntegratorParams { rtol: 1e-17, ..Default::default() },
-        IntegratorParams { atol: -1.0, ..Default::default() },
-        IntegratorParams { step_control: StepControl::Fixed(0.0), ..Default::default() },
+        IntegratorParams {
+            rtol: 0.0,
+            ..Default::default()
+        },
+        IntegratorParams {
+            rtol: 1e-17,
+            ..Default::default()
+        },
+        IntegratorParams {
+            atol: -1.0,
+            ..Default::default()
+        },
+        IntegratorParams {
+            step_control: StepControl::Fixed(0.0),
+            ..Default::default()
+        },
     ] {
         let error = Integrator::new(params, 1).err().expect("must be refused");
         assert!(matches!(error, OdeError::InvalidParams(_)), "{error}");
@@ -292,11 +379,27 @@ fn invalid_settings_are_refused_with_advice() {
 fn backward_integration_returns_to_start() {
     // Truth: the flow is invertible; forward then backward over 10 time units
     // returns to the start to within the tolerance-sized global error.
-    let mut integrator = Integrator::new(IntegratorParams { rtol: 1e-12, atol: 1e-14, ..Default::default() }, 2).unwrap();
-    let forward = integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], 10.0, &mut NoObserver).unwrap();
-    let back = integrator.integrate(&Harmonic, 10.0, &forward.x, 0.0, &mut NoObserver).unwrap();
+    let mut integrator = Integrator::new(
+        IntegratorParams {
+            rtol: 1e-12,
+            atol: 1e-14,
+            ..Default::default()
+        },
+        2,
+    )
+    .unwrap();
+    let forward = integrator
+        .integrate(&Harmonic, 0.0, &[1.0, 0.0], 10.0, &mut NoObserver)
+        .unwrap();
+    let back = integrator
+        .integrate(&Harmonic, 10.0, &forward.x, 0.0, &mut NoObserver)
+        .unwrap();
     assert_eq!(back.t, 0.0);
-    assert!((back.x[0] - 1.0).abs() < 1e-10 && back.x[1].abs() < 1e-10, "{:?}", back.x);
+    assert!(
+        (back.x[0] - 1.0).abs() < 1e-10 && back.x[1].abs() < 1e-10,
+        "{:?}",
+        back.x
+    );
 }
 
 #[test]
@@ -304,7 +407,12 @@ fn dense_output_matches_the_exact_solution_inside_steps() {
     // Truth: cos t at mid-step points; DOP853's 7th-order interpolant at rtol
     // 1e-10 is within 1e-9, Dopri5's 4th-order one at rtol 1e-8 within 1e-6.
     for (method, rtol, bound) in [(Method::Dop853, 1e-10, 1e-9), (Method::Dopri5, 1e-8, 1e-6)] {
-        let params = IntegratorParams { method, rtol, atol: rtol * 1e-2, ..Default::default() };
+        let params = IntegratorParams {
+            method,
+            rtol,
+            atol: rtol * 1e-2,
+            ..Default::default()
+        };
         let mut integrator = Integrator::new(params, 2).unwrap();
         struct Mid(f64, Vec<f64>);
         impl StepObserver for Mid {
@@ -319,7 +427,9 @@ fn dense_output_matches_the_exact_solution_inside_steps() {
             }
         }
         let mut mid = Mid(0.0, vec![0.0; 2]);
-        integrator.integrate(&Harmonic, 0.0, &[1.0, 0.0], 10.0, &mut mid).unwrap();
+        integrator
+            .integrate(&Harmonic, 0.0, &[1.0, 0.0], 10.0, &mut mid)
+            .unwrap();
         assert!(mid.0 < bound, "{method}: {:e}", mid.0);
     }
 }
@@ -329,7 +439,9 @@ fn system_rhs_matches_expected_values() {
     // A direct check of the compiled Lorenz right-hand side against the formula.
     let problem = bundled("lorenz");
     let mut dx = [0.0; 3];
-    problem.system.rhs(0.0, &[1.0, 2.0, 3.0], &problem.parameters, &mut dx);
+    problem
+        .system
+        .rhs(0.0, &[1.0, 2.0, 3.0], &problem.parameters, &mut dx);
     let (s, r, b) = (10.0, 28.0, 8.0 / 3.0);
     let expected = [s * (2.0 - 1.0), 1.0 * (r - 3.0) - 2.0, 1.0 * 2.0 - b * 3.0];
     for i in 0..3 {

@@ -39,7 +39,10 @@ fn every_bundled_problem_has_a_jacobian_matching_central_differences() {
         }
         count += 1;
     }
-    assert!(count >= 5, "expected the five bundled ODE problems, found {count}");
+    assert!(
+        count >= 5,
+        "expected the five bundled ODE problems, found {count}"
+    );
 }
 
 /// Load `text` as a problem and return the error message.
@@ -53,27 +56,40 @@ fn error_of(text: &str) -> String {
 /// A valid base file with one part replaced.
 fn bautin_with(replace: &str, with: &str) -> String {
     let base = std::fs::read_to_string(problems_dir().join("bautin.json")).unwrap();
-    assert!(base.contains(replace), "fixture text '{replace}' not in bautin.json");
+    assert!(
+        base.contains(replace),
+        "fixture text '{replace}' not in bautin.json"
+    );
     base.replacen(replace, with, 1)
 }
 
 fn assert_mentions(message: &str, fragments: &[&str]) {
-    assert!(message.starts_with("problems/broken.json"), "file not named: {message}");
+    assert!(
+        message.starts_with("problems/broken.json"),
+        "file not named: {message}"
+    );
     for fragment in fragments {
-        assert!(message.contains(fragment), "'{fragment}' missing from: {message}");
+        assert!(
+            message.contains(fragment),
+            "'{fragment}' missing from: {message}"
+        );
     }
 }
 
 #[test]
 fn json_syntax_error_gives_line_and_column() {
-    let message = error_of("{\n  \"format\": \"bifur.problem/1\",\n  \"name\": \"x\"\n  \"model\": {}\n}");
+    let message =
+        error_of("{\n  \"format\": \"bifur.problem/1\",\n  \"name\": \"x\"\n  \"model\": {}\n}");
     assert_mentions(&message, &["line 4", "column"]);
 }
 
 #[test]
 fn unknown_symbol_names_equation_and_symbol() {
     let message = error_of(&bautin_with("radial*x - y", "radial*x - y + gamma*x"));
-    assert_mentions(&message, &["model.equations.x", "unknown symbol 'gamma'", "column 16"]);
+    assert_mentions(
+        &message,
+        &["model.equations.x", "unknown symbol 'gamma'", "column 16"],
+    );
 }
 
 #[test]
@@ -84,13 +100,19 @@ fn state_without_equation() {
 
 #[test]
 fn equation_for_something_that_is_not_a_state() {
-    let message = error_of(&bautin_with("\"y\": \"x + radial*y\"", "\"y\": \"x + radial*y\", \"w\": \"1\""));
+    let message = error_of(&bautin_with(
+        "\"y\": \"x + radial*y\"",
+        "\"y\": \"x + radial*y\", \"w\": \"1\"",
+    ));
     assert_mentions(&message, &["model.equations.w", "'w' is not a state"]);
 }
 
 #[test]
 fn duplicate_state_name() {
-    let message = error_of(&bautin_with("\"states\": [\"x\", \"y\"]", "\"states\": [\"x\", \"y\", \"x\"]"));
+    let message = error_of(&bautin_with(
+        "\"states\": [\"x\", \"y\"]",
+        "\"states\": [\"x\", \"y\", \"x\"]",
+    ));
     assert_mentions(&message, &["model.states[2]", "duplicate state 'x'"]);
 }
 
@@ -108,19 +130,34 @@ fn parameter_colliding_with_a_state() {
 
 #[test]
 fn definition_colliding_with_a_parameter() {
-    let message = error_of(&bautin_with("\"r2\": \"x^2 + y^2\"", "\"r2\": \"x^2 + y^2\", \"mu\": \"1\""));
-    assert_mentions(&message, &["model.definitions.mu", "same name as a parameter"]);
+    let message = error_of(&bautin_with(
+        "\"r2\": \"x^2 + y^2\"",
+        "\"r2\": \"x^2 + y^2\", \"mu\": \"1\"",
+    ));
+    assert_mentions(
+        &message,
+        &["model.definitions.mu", "same name as a parameter"],
+    );
 }
 
 #[test]
 fn definitions_in_a_cycle() {
-    let message = error_of(&bautin_with("\"r2\": \"x^2 + y^2\"", "\"r2\": \"radial + x^2\""));
-    assert_mentions(&message, &["model.definitions", "cycle", "r2 -> radial -> r2"]);
+    let message = error_of(&bautin_with(
+        "\"r2\": \"x^2 + y^2\"",
+        "\"r2\": \"radial + x^2\"",
+    ));
+    assert_mentions(
+        &message,
+        &["model.definitions", "cycle", "r2 -> radial -> r2"],
+    );
 }
 
 #[test]
 fn symmetry_that_is_not_an_involution() {
-    let message = error_of(&bautin_with("\"symmetry\": {\"x\": \"-x\", \"y\": \"-y\"}", "\"symmetry\": {\"x\": \"y\", \"y\": \"-x\"}"));
+    let message = error_of(&bautin_with(
+        "\"symmetry\": {\"x\": \"-x\", \"y\": \"-y\"}",
+        "\"symmetry\": {\"x\": \"y\", \"y\": \"-x\"}",
+    ));
     assert_mentions(&message, &["model.symmetry", "not an involution"]);
 }
 
@@ -128,20 +165,33 @@ fn symmetry_that_is_not_an_involution() {
 fn symmetry_that_does_not_leave_the_equations_invariant() {
     // (x, y) -> (x, -y) is an involution but reverses the rotation of the
     // Bautin flow, so f(Sx) != S f(x).
-    let message = error_of(&bautin_with("\"symmetry\": {\"x\": \"-x\", \"y\": \"-y\"}", "\"symmetry\": {\"x\": \"x\", \"y\": \"-y\"}"));
+    let message = error_of(&bautin_with(
+        "\"symmetry\": {\"x\": \"-x\", \"y\": \"-y\"}",
+        "\"symmetry\": {\"x\": \"x\", \"y\": \"-y\"}",
+    ));
     assert_mentions(&message, &["model.symmetry", "not invariant"]);
 }
 
 #[test]
 fn symmetry_entry_that_is_not_a_signed_state() {
-    let message = error_of(&bautin_with("\"x\": \"-x\", \"y\": \"-y\"", "\"x\": \"-2*x\", \"y\": \"-y\""));
+    let message = error_of(&bautin_with(
+        "\"x\": \"-x\", \"y\": \"-y\"",
+        "\"x\": \"-2*x\", \"y\": \"-y\"",
+    ));
     assert_mentions(&message, &["model.symmetry.x", "a state or its negative"]);
 }
 
 #[test]
 fn wrong_format_string() {
     let message = error_of(&bautin_with("bifur.problem/1", "bifur.problem/9"));
-    assert_mentions(&message, &["field 'format'", "bifur.problem/9", "expected 'bifur.problem/1'"]);
+    assert_mentions(
+        &message,
+        &[
+            "field 'format'",
+            "bifur.problem/9",
+            "expected 'bifur.problem/1'",
+        ],
+    );
 }
 
 #[test]
@@ -158,14 +208,20 @@ fn parameter_of_the_wrong_type() {
 
 #[test]
 fn initial_state_for_an_unknown_state() {
-    let message = error_of(&bautin_with("\"initial_state\": {\"x\": 0.1", "\"initial_state\": {\"q\": 0.1"));
+    let message = error_of(&bautin_with(
+        "\"initial_state\": {\"x\": 0.1",
+        "\"initial_state\": {\"q\": 0.1",
+    ));
     assert_mentions(&message, &["initial_state.q", "'q' is not a state"]);
 }
 
 #[test]
 fn syntax_error_inside_an_equation() {
     let message = error_of(&bautin_with("x + radial*y", "x + radial*(y"));
-    assert_mentions(&message, &["model.equations.y", "column 14", "expected ')'"]);
+    assert_mentions(
+        &message,
+        &["model.equations.y", "column 14", "expected ')'"],
+    );
 }
 
 #[test]
@@ -178,7 +234,10 @@ fn unknown_model_kind() {
 fn reserved_and_invalid_names() {
     let message = error_of(&bautin_with("\"mu\": -0.1,", "\"mu\": -0.1, \"t\": 1.0,"));
     assert_mentions(&message, &["parameters.t", "reserved"]);
-    let message = error_of(&bautin_with("\"states\": [\"x\", \"y\"]", "\"states\": [\"x\", \"y\", \"2z\"]"));
+    let message = error_of(&bautin_with(
+        "\"states\": [\"x\", \"y\"]",
+        "\"states\": [\"x\", \"y\", \"2z\"]",
+    ));
     assert_mentions(&message, &["model.states[2]", "not a valid name"]);
 }
 
@@ -187,8 +246,14 @@ fn overrides_are_checked() {
     let mut problem = Problem::load(&problems_dir().join("lorenz.json")).unwrap();
     assert!(problem.set_parameter("r", 470.0 / 19.0).is_ok());
     let error = problem.set_parameter("rho", 1.0).unwrap_err();
-    assert!(error.contains("'rho' is not a parameter") && error.contains("sigma, r, b"), "{error}");
+    assert!(
+        error.contains("'rho' is not a parameter") && error.contains("sigma, r, b"),
+        "{error}"
+    );
     let error = problem.set_initial_state("w", 1.0).unwrap_err();
-    assert!(error.contains("'w' is not a state") && error.contains("x, y, z"), "{error}");
+    assert!(
+        error.contains("'w' is not a state") && error.contains("x, y, z"),
+        "{error}"
+    );
     assert!(problem.set_parameter("r", f64::NAN).is_err());
 }

@@ -22,12 +22,18 @@ pub fn run(args: InfoArgs) -> Result<i32> {
     }
     println!("states ({}):", system.dimension());
     for (name, value) in system.state_names().iter().zip(&problem.initial_state) {
-        let unit = problem.unit(name).map(|u| format!(" [{u}]")).unwrap_or_default();
+        let unit = problem
+            .unit(name)
+            .map(|u| format!(" [{u}]"))
+            .unwrap_or_default();
         println!("  {name}{unit}  (initial {value})");
     }
     println!("parameters ({}):", system.parameter_names().len());
     for (name, value) in system.parameter_names().iter().zip(&problem.parameters) {
-        let unit = problem.unit(name).map(|u| format!(" [{u}]")).unwrap_or_default();
+        let unit = problem
+            .unit(name)
+            .map(|u| format!(" [{u}]"))
+            .unwrap_or_default();
         println!("  {name} = {value}{unit}");
     }
     match system.symmetry() {
@@ -45,7 +51,11 @@ pub fn run(args: InfoArgs) -> Result<i32> {
     }
     println!(
         "jacobian: {}",
-        if system.has_exact_jacobian() { "exact (symbolic)" } else { "central differences" }
+        if system.has_exact_jacobian() {
+            "exact (symbolic)"
+        } else {
+            "central differences"
+        }
     );
     Ok(0)
 }

@@ -54,7 +54,9 @@ impl ProblemArgs {
         let mut problem = Problem::load(&path)?;
         for assignment in &self.set {
             let (name, value) = parse_assignment(assignment, "--set")?;
-            problem.set_parameter(name, value).map_err(|e| anyhow!("--set {assignment}: {e}"))?;
+            problem
+                .set_parameter(name, value)
+                .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
         }
         for assignment in &self.x0 {
             let (name, value) = parse_assignment(assignment, "--x0")?;

@@ -40,7 +40,11 @@ impl DelayedProgress {
             self.bar = Some(bar);
         }
         if let Some(bar) = &self.bar {
-            let fraction = if self.total > 0.0 { (done / self.total).clamp(0.0, 1.0) } else { 1.0 };
+            let fraction = if self.total > 0.0 {
+                (done / self.total).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
             bar.set_position((fraction * RESOLUTION as f64) as u64);
             bar.set_message(message());
         }

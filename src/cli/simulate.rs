@@ -70,7 +70,11 @@ impl StepObserver for Recorder<'_> {
                     let forward = self.t_end >= self.t_start;
                     let mut result = Ok(());
                     while result.is_ok()
-                        && (if forward { self.next_sample <= step.t_new } else { self.next_sample >= step.t_new })
+                        && (if forward {
+                            self.next_sample <= step.t_new
+                        } else {
+                            self.next_sample >= step.t_new
+                        })
                     {
                         step.interpolate(self.next_sample, &mut self.sample);
                         result = writer.write_row(self.next_sample, &self.sample);
@@ -85,9 +89,10 @@ impl StepObserver for Recorder<'_> {
                 return Control::Stop;
             }
         }
-        if self.steps % 64 == 0 {
+        if self.steps.is_multiple_of(64) {
             let (t, t0) = (step.t_new, self.t_start);
-            self.progress.update((t - t0).abs(), || format!("t = {t:.4}"));
+            self.progress
+                .update((t - t0).abs(), || format!("t = {t:.4}"));
         }
         Control::Continue
     }
@@ -96,7 +101,11 @@ impl StepObserver for Recorder<'_> {
 pub fn run(args: SimulateArgs) -> Result<i32> {
     let problem = args.problem.load()?;
     if !args.t_end.is_finite() || args.t_end == args.t_start {
-        bail!("--t-end {} must be finite and differ from --t-start {}", args.t_end, args.t_start);
+        bail!(
+            "--t-end {} must be finite and differ from --t-start {}",
+            args.t_end,
+            args.t_start
+        );
     }
     if let Some(dt) = args.dt {
         if !(dt > 0.0 && dt.is_finite()) {
@@ -142,7 +151,10 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
     let mut recorder = Recorder {
         writer: writer.as_mut(),
         dt: args.dt,
-        next_sample: args.t_start + args.dt.map_or(0.0, |dt| dt.copysign(args.t_end - args.t_start)),
+        next_sample: args.t_start
+            + args
+                .dt
+                .map_or(0.0, |dt| dt.copysign(args.t_end - args.t_start)),
         t_start: args.t_start,
         t_end: args.t_end,
         sample: vec![0.0; n],
@@ -150,7 +162,13 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         steps: 0,
         io_error: None,
     };
-    let result = integrator.integrate(&ode, args.t_start, &problem.initial_state, args.t_end, &mut recorder);
+    let result = integrator.integrate(
+        &ode,
+        args.t_start,
+        &problem.initial_state,
+        args.t_end,
+        &mut recorder,
+    );
     recorder.progress.finish();
     if let Some(e) = recorder.io_error.take() {
         return Err(e).context("writing the series failed");
@@ -162,7 +180,10 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
             }
             println!(
                 "t = {} reached in {} steps ({} rejected, {} RHS evaluations)",
-                outcome.t, outcome.stats.steps, outcome.stats.rejected_steps, outcome.stats.rhs_evaluations
+                outcome.t,
+                outcome.stats.steps,
+                outcome.stats.rejected_steps,
+                outcome.stats.rhs_evaluations
             );
             for (name, value) in names.iter().zip(&outcome.x) {
                 println!("  {name} = {value:.12e}");

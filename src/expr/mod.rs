@@ -271,9 +271,25 @@ mod tests {
     #[test]
     fn derivatives_of_every_function_match_differences() {
         let functions = [
-            "sqrt(x+3)", "exp(x)", "ln(x+3)", "sin(x)", "cos(x)", "tan(x)", "tanh(x)",
-            "sinh(x)", "cosh(x)", "atan(x)", "abs(x)", "sign(x)*x^2", "min(x, 0.1)",
-            "max(x^2, 0.1)", "x^2.5", "2^x", "x^x", "(x+1)^-3", "1/(1+x^2)",
+            "sqrt(x+3)",
+            "exp(x)",
+            "ln(x+3)",
+            "sin(x)",
+            "cos(x)",
+            "tan(x)",
+            "tanh(x)",
+            "sinh(x)",
+            "cosh(x)",
+            "atan(x)",
+            "abs(x)",
+            "sign(x)*x^2",
+            "min(x, 0.1)",
+            "max(x^2, 0.1)",
+            "x^2.5",
+            "2^x",
+            "x^x",
+            "(x+1)^-3",
+            "1/(1+x^2)",
         ];
         for text in functions {
             let eqs = vec![parse::parse(text).unwrap()];
@@ -289,7 +305,11 @@ mod tests {
                 model.rhs.evaluate(0.0, &[x - h], &[], &mut fm);
                 let fd = (fp[0] - fm[0]) / (2.0 * h);
                 // Central differences with h = 1e-6 are accurate to ~1e-9 here.
-                assert!((d[0] - fd).abs() < 1e-7 * (1.0 + fd.abs()), "{text} at {x}: {} vs {fd}", d[0]);
+                assert!(
+                    (d[0] - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                    "{text} at {x}: {} vs {fd}",
+                    d[0]
+                );
             }
         }
     }
@@ -298,7 +318,10 @@ mod tests {
     fn signed_names() {
         assert_eq!(signed_name(&parse::parse("-x").unwrap()), Some(("x", -1.0)));
         assert_eq!(signed_name(&parse::parse("y").unwrap()), Some(("y", 1.0)));
-        assert_eq!(signed_name(&parse::parse("-1*y").unwrap()), Some(("y", -1.0)));
+        assert_eq!(
+            signed_name(&parse::parse("-1*y").unwrap()),
+            Some(("y", -1.0))
+        );
         assert_eq!(signed_name(&parse::parse("2*y").unwrap()), None);
     }
 }

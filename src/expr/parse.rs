@@ -367,7 +367,10 @@ impl Parser {
             }
             other => Err(ParseError {
                 column,
-                message: format!("expected a number, a name or '(', found {}", describe(&other)),
+                message: format!(
+                    "expected a number, a name or '(', found {}",
+                    describe(&other)
+                ),
             }),
         }
     }
@@ -462,7 +465,7 @@ mod tests {
             ("1 - 2 - 3", -4.0),
             ("--3", 3.0),
             ("+3", 3.0),
-            (".5 + 2. + 1e-1 + 1.5E+1", 18.1),
+            (".5 + 2. + 1e-1 + 1.5E+1", 17.6),
             ("min(3, max(1, 2))", 2.0),
             ("sign(-0.3) + sign(0) + abs(-2)", 1.0),
             ("sqrt(16) + ln(exp(2)) + log(1)", 6.0),

@@ -82,12 +82,20 @@ impl JsonRecordFile {
         self.file.seek(SeekFrom::Start(self.records_end))?;
         let mut text = String::new();
         for record in self.pending.drain(..) {
-            text.push_str(if self.records_on_disk == 0 { "\n    " } else { ",\n    " });
+            text.push_str(if self.records_on_disk == 0 {
+                "\n    "
+            } else {
+                ",\n    "
+            });
             text.push_str(&record);
             self.records_on_disk += 1;
         }
         self.records_end += text.len() as u64;
-        text.push_str(if self.records_on_disk == 0 { "]" } else { "\n  ]" });
+        text.push_str(if self.records_on_disk == 0 {
+            "]"
+        } else {
+            "\n  ]"
+        });
         for (key, value) in &self.trailer {
             text.push_str(&format!(
                 ",\n  {}: {}",

@@ -123,7 +123,10 @@ impl IntegratorParams {
     pub fn validate(&self) -> Result<(), OdeError> {
         let bad = |message: String| Err(OdeError::InvalidParams(message));
         if !(self.rtol > 0.0 && self.rtol < 1.0) {
-            return bad(format!("rtol = {} must lie in (0, 1), e.g. 1e-8", self.rtol));
+            return bad(format!(
+                "rtol = {} must lie in (0, 1), e.g. 1e-8",
+                self.rtol
+            ));
         }
         if self.rtol < 10.0 * f64::EPSILON {
             return bad(format!(
@@ -134,7 +137,7 @@ impl IntegratorParams {
         if !(self.atol > 0.0 && self.atol.is_finite()) {
             return bad(format!("atol = {} must be positive, e.g. 1e-10", self.atol));
         }
-        if !(self.max_step > 0.0) {
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
             return bad(format!("max_step = {} must be positive", self.max_step));
         }
         if let Some(h) = self.initial_step {
@@ -178,12 +181,20 @@ impl IntegrationStats {
 /// caller can name the states in its message.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum OdeError {
-    #[error("step size underflow at t = {time:e}: step {step:e} is too small to make progress")]
-    StepSizeTooSmall { time: f64, step: f64, state: Vec<f64> },
-    #[error("the state became non-finite (NaN or infinite) after t = {time:e}")]
+    #[error("step size underflow at t = {time}: step {step:e} is too small to make progress")]
+    StepSizeTooSmall {
+        time: f64,
+        step: f64,
+        state: Vec<f64>,
+    },
+    #[error("the state became non-finite (NaN or infinite) after t = {time}")]
     NonFinite { time: f64, state: Vec<f64> },
-    #[error("step budget exhausted: {steps} steps taken, stopped at t = {time:e}")]
-    StepBudgetExhausted { time: f64, steps: usize, state: Vec<f64> },
+    #[error("step budget exhausted: {steps} steps taken, stopped at t = {time}")]
+    StepBudgetExhausted {
+        time: f64,
+        steps: usize,
+        state: Vec<f64>,
+    },
     #[error("invalid integrator settings: {0}")]
     InvalidParams(String),
 }
@@ -260,7 +271,8 @@ impl Step<'_> {
         match self.method {
             Method::Dopri5 => {
                 for i in 0..out.len() {
-                    let poly = theta * (q[0][i] + theta * (q[1][i] + theta * (q[2][i] + theta * q[3][i])));
+                    let poly =
+                        theta * (q[0][i] + theta * (q[1][i] + theta * (q[2][i] + theta * q[3][i])));
                     out[i] = self.x_old[i] + h * poly;
                 }
             }
@@ -371,7 +383,11 @@ impl Integrator {
         observer: &mut dyn StepObserver,
     ) -> Result<Outcome, OdeError> {
         assert_eq!(x0.len(), self.n, "state length must match the integrator");
-        assert_eq!(f.dimension(), self.n, "system dimension must match the integrator");
+        assert_eq!(
+            f.dimension(),
+            self.n,
+            "system dimension must match the integrator"
+        );
         self.stats = IntegrationStats::default();
         self.x.copy_from_slice(x0);
         let mut t = t0;
@@ -438,7 +454,11 @@ impl Integrator {
                 return Err(if last_failure_non_finite {
                     OdeError::NonFinite { time: t, state }
                 } else {
-                    OdeError::StepSizeTooSmall { time: t, step: h, state }
+                    OdeError::StepSizeTooSmall {
+                        time: t,
+                        step: h,
+                        state,
+                    }
                 });
             }
 
@@ -451,7 +471,7 @@ impl Integrator {
                     state: self.x.clone(),
                 });
             }
-            if adaptive && (!finite || !(error <= 1.0)) {
+            if adaptive && (!finite || error.is_nan() || error > 1.0) {
                 // Reject: shrink and retry.
                 self.stats.rejected_steps += 1;
                 last_failure_non_finite = !finite;

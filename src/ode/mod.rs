@@ -9,8 +9,8 @@ pub mod tableau;
 
 pub use events::{Direction, EventHit, EventLocator};
 pub use integrator::{
-    Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError,
-    Outcome, Step, StepControl, StepObserver,
+    Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Outcome,
+    Step, StepControl, StepObserver,
 };
 pub use monodromy::{flow_with_monodromy, Flow, MonodromyMethod};
 

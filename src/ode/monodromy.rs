@@ -125,11 +125,18 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
                     let mut integrator = Integrator::new(replay.clone(), n)?;
                     let mut x = x0.to_vec();
                     x[j] = x0[j] + delta;
-                    let plus = integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                    let plus =
+                        integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
                     x[j] = x0[j] - delta;
-                    let minus = integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                    let minus =
+                        integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
                     let width = (x0[j] + delta) - (x0[j] - delta);
-                    let column = plus.x.iter().zip(&minus.x).map(|(a, b)| (a - b) / width).collect();
+                    let column = plus
+                        .x
+                        .iter()
+                        .zip(&minus.x)
+                        .map(|(a, b)| (a - b) / width)
+                        .collect();
                     let mut stats = plus.stats;
                     stats.add(&minus.stats);
                     Ok((column, stats))

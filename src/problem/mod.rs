@@ -116,7 +116,10 @@ impl Problem {
         if file.format != PROBLEM_FORMAT {
             return Err(FieldError::new(
                 "format",
-                format!("'{}' is not a known format; expected '{PROBLEM_FORMAT}'", file.format),
+                format!(
+                    "'{}' is not a known format; expected '{PROBLEM_FORMAT}'",
+                    file.format
+                ),
             ));
         }
         if file.name.trim().is_empty() {
@@ -172,7 +175,11 @@ impl Problem {
             None => Err(format!(
                 "'{name}' is not a parameter of problem '{}' (parameters: {})",
                 self.name,
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
             )),
         }
     }
@@ -195,7 +202,10 @@ impl Problem {
 
     /// The unit of a parameter or state, if the file gives one.
     pub fn unit(&self, name: &str) -> Option<&str> {
-        self.units.iter().find(|(n, _)| n == name).map(|(_, u)| u.as_str())
+        self.units
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, u)| u.as_str())
     }
 }
 

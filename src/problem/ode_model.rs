@@ -101,7 +101,10 @@ pub fn build_ode_system(
 ) -> Result<ExpressionSystem, FieldError> {
     let states = spec.states.clone();
     if states.is_empty() {
-        return Err(FieldError::new("model.states", "a model needs at least one state"));
+        return Err(FieldError::new(
+            "model.states",
+            "a model needs at least one state",
+        ));
     }
     for (i, s) in states.iter().enumerate() {
         if let Some(message) = name_problem(s) {
@@ -163,7 +166,10 @@ pub fn build_ode_system(
     for state in &states {
         let field = format!("model.equations.{state}");
         let text = spec.equations.get(state).ok_or_else(|| {
-            FieldError::new("model.equations", format!("state '{state}' has no equation"))
+            FieldError::new(
+                "model.equations",
+                format!("state '{state}' has no equation"),
+            )
         })?;
         equations.push(parse(text).map_err(|e| FieldError::new(&field, e.to_string()))?);
     }
@@ -194,9 +200,10 @@ fn parse_symmetry<'a>(
     let mut sign = vec![1.0; n];
     for (key, value) in entries {
         let field = format!("model.symmetry.{key}");
-        let i = states.iter().position(|s| s == key).ok_or_else(|| {
-            FieldError::new(&field, format!("'{key}' is not a state"))
-        })?;
+        let i = states
+            .iter()
+            .position(|s| s == key)
+            .ok_or_else(|| FieldError::new(&field, format!("'{key}' is not a state")))?;
         let ast = parse(value).map_err(|e| FieldError::new(&field, e.to_string()))?;
         let (name, s) = signed_name(&ast).ok_or_else(|| {
             FieldError::new(
@@ -204,9 +211,10 @@ fn parse_symmetry<'a>(
                 format!("'{value}' must be a state or its negative, like \"x\" or \"-x\""),
             )
         })?;
-        let j = states.iter().position(|st| st == name).ok_or_else(|| {
-            FieldError::new(&field, format!("'{name}' is not a state"))
-        })?;
+        let j = states
+            .iter()
+            .position(|st| st == name)
+            .ok_or_else(|| FieldError::new(&field, format!("'{name}' is not a state")))?;
         target[i] = j;
         sign[i] = s;
     }
@@ -225,7 +233,11 @@ fn parse_symmetry<'a>(
                 "the map is not an involution (applying it twice must give the identity): \
                  '{}' maps to {}'{}', which does not map back to '{}'",
                 states[culprit],
-                if symmetry.sign[culprit] < 0.0 { "-" } else { "" },
+                if symmetry.sign[culprit] < 0.0 {
+                    "-"
+                } else {
+                    ""
+                },
                 states[symmetry.target[culprit]],
                 states[culprit]
             ),
