@@ -16,6 +16,7 @@
 // chains would hide the mathematics.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cont;
 pub mod expr;
 pub mod io;
 pub mod ode;

@@ -4,8 +4,10 @@
 //! Exit codes: 0 success; 2 error (nothing or nothing useful written);
 //! 3 the run stopped early but wrote valid partial results.
 
+mod eq;
 mod info;
 mod progress;
+mod ranges;
 mod simulate;
 
 use anyhow::{anyhow, Context, Result};
@@ -32,6 +34,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Print the states, parameters and symmetry of a problem.
     Info(info::InfoArgs),
+    /// Continue equilibria in one parameter: eigenvalues, Hopf points, folds.
+    Eq(eq::EqArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -98,6 +102,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Info(args) => info::run(args),
+        Command::Eq(args) => eq::run(args),
     };
     match result {
         Ok(code) => code,

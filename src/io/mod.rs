@@ -6,5 +6,6 @@
 //! (see [`stream::JsonRecordFile`]), so an interrupted run keeps what it
 //! computed.
 
+pub mod branch;
 pub mod series;
 pub mod stream;

@@ -1,0 +1,166 @@
+//! Equilibria `f(x; p) = 0` as a continuation problem, with eigenvalues at
+//! every point and the test functions for folds (LP), branch points (BP) and
+//! Hopf points (HB).
+//!
+//! Test functions:
+//! - LP: the parameter component of the unit tangent, `τ_p` (changes sign at a
+//!   turning point of the branch);
+//! - BP: the sign of `det [F_y; τᵀ]` (changes sign at a simple branch point,
+//!   not at a fold);
+//! - HB: the parity of the number of complex-conjugate pairs with positive real
+//!   part; a candidate is confirmed only if the located point has a pair on the
+//!   imaginary axis (two real eigenvalues colliding off the axis also change
+//!   the parity).
+
+use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
+use crate::system::System;
+use faer::Mat;
+
+/// `f(x; p) = 0` with `p` = parameter `index` of `parameters`.
+pub struct EquilibriumProblem<'a, S: System + ?Sized> {
+    pub system: &'a S,
+    /// All parameter values; the continued one is overwritten from `y`.
+    pub parameters: Vec<f64>,
+    /// Index of the continued parameter.
+    pub index: usize,
+    jac: Vec<f64>,
+    f_plus: Vec<f64>,
+    f_minus: Vec<f64>,
+}
+
+impl<'a, S: System + ?Sized> EquilibriumProblem<'a, S> {
+    pub fn new(system: &'a S, parameters: Vec<f64>, index: usize) -> Self {
+        let n = system.dimension();
+        Self {
+            system,
+            parameters,
+            index,
+            jac: vec![0.0; n * n],
+            f_plus: vec![0.0; n],
+            f_minus: vec![0.0; n],
+        }
+    }
+
+    /// The parameter vector at `y`.
+    pub fn parameters_at(&self, y: &[f64]) -> Vec<f64> {
+        let mut p = self.parameters.clone();
+        p[self.index] = y[y.len() - 1];
+        p
+    }
+}
+
+/// Imaginary parts below this (relative to |λ|) count as a real eigenvalue.
+const REAL_TOLERANCE: f64 = 1e-9;
+
+fn is_complex(z: Complex) -> bool {
+    z[1].abs() > REAL_TOLERANCE * (1.0 + z[0].hypot(z[1]))
+}
+
+impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
+    fn equations(&self) -> usize {
+        self.system.dimension()
+    }
+
+    fn evaluate(&mut self, y: &[f64], residual: &mut [f64], jacobian: &mut Mat<f64>) -> Result<(), ContError> {
+        let n = self.system.dimension();
+        let x = &y[..n];
+        let mut p = self.parameters_at(y);
+        self.system.rhs(0.0, x, &p, residual);
+        self.system.jacobian(0.0, x, &p, &mut self.jac);
+        for i in 0..n {
+            for j in 0..n {
+                jacobian[(i, j)] = self.jac[i * n + j];
+            }
+        }
+        // ∂f/∂p by central differences (truncation and rounding balance at
+        // about 1e-11 relative).
+        let p0 = p[self.index];
+        let h = f64::EPSILON.cbrt() * p0.abs().max(1.0);
+        p[self.index] = p0 + h;
+        self.system.rhs(0.0, x, &p, &mut self.f_plus);
+        p[self.index] = p0 - h;
+        self.system.rhs(0.0, x, &p, &mut self.f_minus);
+        let width = (p0 + h) - (p0 - h);
+        for i in 0..n {
+            jacobian[(i, n)] = (self.f_plus[i] - self.f_minus[i]) / width;
+        }
+        if residual.iter().any(|r| !r.is_finite()) {
+            return Err(ContError::Evaluation(format!(
+                "the right-hand side is not finite at parameter {}",
+                y[n]
+            )));
+        }
+        Ok(())
+    }
+
+    fn analyse(&mut self, _y: &[f64], jacobian: &Mat<f64>, tangent: &[f64]) -> Result<PointAnalysis, ContError> {
+        let n = self.system.dimension();
+        let jx = Mat::from_fn(n, n, |i, j| jacobian[(i, j)]);
+        let spectrum = eigenvalues(&jx)
+            .ok_or_else(|| ContError::Evaluation("the eigenvalue solver failed".into()))?;
+        let stable = spectrum.iter().all(|z| z[0] < 0.0);
+        let mut bordered = Mat::zeros(n + 1, n + 1);
+        for i in 0..n {
+            for j in 0..=n {
+                bordered[(i, j)] = jacobian[(i, j)];
+            }
+        }
+        for j in 0..=n {
+            bordered[(n, j)] = tangent[j];
+        }
+        let unstable_pairs = spectrum
+            .iter()
+            .filter(|z| is_complex(**z) && z[1] > 0.0 && z[0] > 0.0)
+            .count();
+        let tests = vec![
+            TestValue { kind: SpecialKind::Fold, value: tangent[n] },
+            TestValue { kind: SpecialKind::BranchPoint, value: determinant_sign(&bordered) },
+            TestValue {
+                kind: SpecialKind::Hopf,
+                value: if unstable_pairs % 2 == 0 { 1.0 } else { -1.0 },
+            },
+        ];
+        Ok(PointAnalysis { stable, spectrum, accuracy: None, tests, reliable: true })
+    }
+
+    fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
+        match kind {
+            SpecialKind::Hopf => analysis
+                .spectrum
+                .iter()
+                .any(|z| is_complex(*z) && z[0].abs() <= 1e-5 * z[1].abs().max(1.0)),
+            _ => true,
+        }
+    }
+}
+
+/// The Hopf data at an equilibrium: the angular frequency `ω` of the pair
+/// nearest the imaginary axis and its eigenvector `v = re + i·im`
+/// (`J v = iω v`), rotated so that `re` is as long as possible and scaled so
+/// that `|re| = 1`.
+pub fn hopf_eigenvector<S: System + ?Sized>(system: &S, x: &[f64], p: &[f64]) -> Option<(f64, Vec<f64>, Vec<f64>)> {
+    let n = system.dimension();
+    let mut jac = vec![0.0; n * n];
+    system.jacobian(0.0, x, p, &mut jac);
+    let pairs = eigenpairs(&Mat::from_fn(n, n, |i, j| jac[i * n + j]))?;
+    let (value, re, im) = pairs
+        .into_iter()
+        .filter(|(z, _, _)| is_complex(*z) && z[1] > 0.0)
+        .min_by(|a, b| a.0[0].abs().total_cmp(&b.0[0].abs()))?;
+    let (a, b, c) = (
+        re.iter().map(|v| v * v).sum::<f64>(),
+        im.iter().map(|v| v * v).sum::<f64>(),
+        re.iter().zip(&im).map(|(u, v)| u * v).sum::<f64>(),
+    );
+    // Multiply by e^{iθ}: Re(e^{iθ} v) = cos θ re − sin θ im; its squared
+    // length a cos²θ + b sin²θ − 2c sinθ cosθ is largest at this θ.
+    let theta = 0.5 * (-2.0 * c).atan2(a - b);
+    let (s, co) = theta.sin_cos();
+    let mut new_re: Vec<f64> = re.iter().zip(&im).map(|(u, v)| co * u - s * v).collect();
+    let mut new_im: Vec<f64> = re.iter().zip(&im).map(|(u, v)| s * u + co * v).collect();
+    let length = new_re.iter().map(|v| v * v).sum::<f64>().sqrt();
+    new_re.iter_mut().for_each(|v| *v /= length);
+    new_im.iter_mut().for_each(|v| *v /= length);
+    Some((value[1], new_re, new_im))
+}

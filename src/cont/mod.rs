@@ -1,0 +1,13 @@
+//! The continuation engine: a generic pseudo-arclength driver
+//! ([`driver::trace_branch`]) and the problems that plug into it —
+//! equilibria ([`equilibrium`]) and periodic orbits by shooting
+//! ([`periodic`]) — with Floquet multipliers ([`floquet`]).
+
+pub mod driver;
+pub mod equilibrium;
+pub mod linalg;
+
+pub use driver::{
+    trace_branch, BranchPoint, BranchSummary, ContError, ContinuationObserver, ContinuationParams,
+    ContinuationProblem, PointAnalysis, SpecialKind, SpecialPoint, StopReason, TestValue,
+};
