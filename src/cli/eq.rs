@@ -90,7 +90,13 @@ impl ContinuationObserver for EqRecorder<'_> {
         }
         let p = point.parameter();
         let stable = point.analysis.stable;
-        self.progress.update(index as f64, || format!("{} points, par = {p:.6}, {}", index + 1, if stable { "stable" } else { "unstable" }));
+        self.progress.update(index as f64, || {
+            format!(
+                "{} points, par = {p:.6}, {}",
+                index + 1,
+                if stable { "stable" } else { "unstable" }
+            )
+        });
         true
     }
 
@@ -102,8 +108,14 @@ impl ContinuationObserver for EqRecorder<'_> {
         record.insert("run".into(), json!(self.run));
         record.insert("par".into(), json!(special.point.parameter()));
         record.insert("state".into(), json!(x));
-        record.insert("bracket".into(), json!([special.bracket.0, special.bracket.1]));
-        record.insert("eigenvalues".into(), spectrum_json(&special.point.analysis.spectrum));
+        record.insert(
+            "bracket".into(),
+            json!([special.bracket.0, special.bracket.1]),
+        );
+        record.insert(
+            "eigenvalues".into(),
+            spectrum_json(&special.point.analysis.spectrum),
+        );
         let mut omega = None;
         if special.kind == SpecialKind::Hopf {
             let mut p = self.parameters.clone();
@@ -125,14 +137,24 @@ impl ContinuationObserver for EqRecorder<'_> {
 pub fn run(args: EqArgs) -> Result<i32> {
     let problem = args.problem.load()?;
     let system = problem.system.as_ref();
-    let index = system
-        .parameter_index(&args.par)
-        .ok_or_else(|| anyhow!("--par {}: not a parameter of '{}' (parameters: {})", args.par, problem.name, system.parameter_names().join(", ")))?;
+    let index = system.parameter_index(&args.par).ok_or_else(|| {
+        anyhow!(
+            "--par {}: not a parameter of '{}' (parameters: {})",
+            args.par,
+            problem.name,
+            system.parameter_names().join(", ")
+        )
+    })?;
     let (low, high) = parse_range(&args.range, "--range")?;
     let mut parameters = problem.parameters.clone();
     let p0 = parameters[index];
     if p0 < low || p0 > high {
-        bail!("the starting value {} = {p0} lies outside --range {}; set it with --set {}=VALUE", args.par, args.range, args.par);
+        bail!(
+            "the starting value {} = {p0} lies outside --range {}; set it with --set {}=VALUE",
+            args.par,
+            args.range,
+            args.par
+        );
     }
     parameters[index] = p0;
     let params = ContinuationParams {
@@ -191,8 +213,20 @@ pub fn run(args: EqArgs) -> Result<i32> {
             labels: Vec::new(),
             error: None,
         };
-        let summary = trace_branch(&mut eq, &guess, &constraint, &orientation, &params, &mut recorder)
-            .map_err(|e| anyhow!("no equilibrium near the initial state at {} = {p0}: {e}", args.par))?;
+        let summary = trace_branch(
+            &mut eq,
+            &guess,
+            &constraint,
+            &orientation,
+            &params,
+            &mut recorder,
+        )
+        .map_err(|e| {
+            anyhow!(
+                "no equilibrium near the initial state at {} = {p0}: {e}",
+                args.par
+            )
+        })?;
         recorder.progress.finish();
         if let Some(e) = recorder.error.take() {
             return Err(e).context("writing the branch file failed");
@@ -201,27 +235,51 @@ pub fn run(args: EqArgs) -> Result<i32> {
         points_written += summary.points - usize::from(run > 0);
         newton_iterations += summary.newton_iterations;
         failed |= summary.stop.is_failure();
-        stops.push(format!("{}: {}", if *direction > 0.0 { "up" } else { "down" }, summary.stop));
+        stops.push(format!(
+            "{}: {}",
+            if *direction > 0.0 { "up" } else { "down" },
+            summary.stop
+        ));
     }
     let stats = json!({"points": points_written, "newton_iterations": newton_iterations});
     writer.finish(&stops.join("; "), !failed, &stats)?;
-    println!("{points_written} equilibria written to {}", args.output.display());
+    println!(
+        "{points_written} equilibria written to {}",
+        args.output.display()
+    );
     for stop in &stops {
         println!("  {stop}");
     }
-    let hopf: Vec<_> = labels.iter().filter(|(l, _, _)| l.starts_with("HB")).collect();
+    let hopf: Vec<_> = labels
+        .iter()
+        .filter(|(l, _, _)| l.starts_with("HB"))
+        .collect();
     for (label, p, omega) in &labels {
         match omega {
-            Some(w) => println!("  {label}: {} = {p:.10} (omega = {w:.8}, period {:.8})", args.par, 2.0 * std::f64::consts::PI / w),
+            Some(w) => println!(
+                "  {label}: {} = {p:.10} (omega = {w:.8}, period {:.8})",
+                args.par,
+                2.0 * std::f64::consts::PI / w
+            ),
             None => println!("  {label}: {} = {p:.10}", args.par),
         }
     }
     if let Some((label, p, _)) = hopf.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
-        println!("linear critical value of {} (lowest Hopf point, {label}): {p:.10}", args.par);
+        println!(
+            "linear critical value of {} (lowest Hopf point, {label}): {p:.10}",
+            args.par
+        );
     } else {
         println!("no Hopf point in {} = {}", args.par, args.range);
     }
     let summary: Vec<&str> = labels.iter().map(|(l, _, _)| l.as_str()).collect();
-    println!("special points: {}", if summary.is_empty() { "none".into() } else { summary.join(" ") });
+    println!(
+        "special points: {}",
+        if summary.is_empty() {
+            "none".into()
+        } else {
+            summary.join(" ")
+        }
+    );
     Ok(if failed { EXIT_PARTIAL } else { 0 })
 }

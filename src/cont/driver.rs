@@ -407,10 +407,22 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
 ) -> Result<BranchSummary, ContError> {
     params.validate()?;
     let n = problem.equations();
-    assert_eq!(guess.len(), n + 1, "guess must hold the unknowns and the parameter");
-    let start = correct(problem, guess.to_vec(), start_constraint, guess, 0.0, params)?;
-    let mut tau = tangent(&start.jacobian, start_constraint)
-        .ok_or(ContError::Singular { parameter: start.y[n] })?;
+    assert_eq!(
+        guess.len(),
+        n + 1,
+        "guess must hold the unknowns and the parameter"
+    );
+    let start = correct(
+        problem,
+        guess.to_vec(),
+        start_constraint,
+        guess,
+        0.0,
+        params,
+    )?;
+    let mut tau = tangent(&start.jacobian, start_constraint).ok_or(ContError::Singular {
+        parameter: start.y[n],
+    })?;
     if dot(&tau, orientation) < 0.0 {
         tau.iter_mut().for_each(|v| *v = -*v);
     }
@@ -434,7 +446,9 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
     }
     let in_range = |p: f64| p >= params.parameter_min && p <= params.parameter_max;
     if !in_range(previous.parameter()) {
-        summary.stop = StopReason::LeftRange { parameter: previous.parameter() };
+        summary.stop = StopReason::LeftRange {
+            parameter: previous.parameter(),
+        };
         return Ok(summary);
     }
     let mut ds = params.ds;
@@ -447,9 +461,18 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
                 .zip(&previous.tangent)
                 .map(|(y, t)| y + ds * t)
                 .collect();
-            let corrected = correct(problem, predicted, &previous.tangent, &previous.y, ds, params)?;
-            let new_tangent = tangent(&corrected.jacobian, &previous.tangent)
-                .ok_or(ContError::Singular { parameter: corrected.y[n] })?;
+            let corrected = correct(
+                problem,
+                predicted,
+                &previous.tangent,
+                &previous.y,
+                ds,
+                params,
+            )?;
+            let new_tangent =
+                tangent(&corrected.jacobian, &previous.tangent).ok_or(ContError::Singular {
+                    parameter: corrected.y[n],
+                })?;
             // A sharp turn means the corrector jumped to another branch.
             if dot(&new_tangent, &previous.tangent) < 0.8 {
                 return Err(ContError::Evaluation(
@@ -517,9 +540,15 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
                 .enumerate()
             {
                 if sign(a.value) != sign(b.value) && sign(a.value) != 0 {
-                    if let Some(special) =
-                        locate(problem, &previous, &point, k, ds, summary.points - 1, params)
-                    {
+                    if let Some(special) = locate(
+                        problem,
+                        &previous,
+                        &point,
+                        k,
+                        ds,
+                        summary.points - 1,
+                        params,
+                    ) {
                         if problem.confirm(special.kind, &special.point.analysis) {
                             found.push(special);
                         }
@@ -544,7 +573,9 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
             return Ok(summary);
         }
         if last {
-            summary.stop = StopReason::LeftRange { parameter: point.parameter() };
+            summary.stop = StopReason::LeftRange {
+                parameter: point.parameter(),
+            };
             return Ok(summary);
         }
         if point.newton_iterations <= 3 {
@@ -578,9 +609,7 @@ fn locate<P: ContinuationProblem + ?Sized>(
     let mut retained_side = 0i8;
     for _ in 0..80 {
         let slope = lo.tangent[n].abs().max(hi.tangent[n].abs());
-        if (s_hi - s_lo) * slope <= params.locate_tolerance
-            || (s_hi - s_lo) <= 1e-14 * (1.0 + ds)
-        {
+        if (s_hi - s_lo) * slope <= params.locate_tolerance || (s_hi - s_lo) <= 1e-14 * (1.0 + ds) {
             break;
         }
         // Regula falsi with the Illinois modification, kept inside the
@@ -595,7 +624,9 @@ fn locate<P: ContinuationProblem + ?Sized>(
         let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
         let corrected = correct(problem, predicted, &a.tangent, &a.y, s, params).ok()?;
         let t = tangent(&corrected.jacobian, &a.tangent)?;
-        let analysis = problem.analyse(&corrected.y, &corrected.jacobian, &t).ok()?;
+        let analysis = problem
+            .analyse(&corrected.y, &corrected.jacobian, &t)
+            .ok()?;
         let v = analysis.tests[k].value;
         let point = BranchPoint {
             y: corrected.y,

@@ -62,7 +62,12 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
         self.system.dimension()
     }
 
-    fn evaluate(&mut self, y: &[f64], residual: &mut [f64], jacobian: &mut Mat<f64>) -> Result<(), ContError> {
+    fn evaluate(
+        &mut self,
+        y: &[f64],
+        residual: &mut [f64],
+        jacobian: &mut Mat<f64>,
+    ) -> Result<(), ContError> {
         let n = self.system.dimension();
         let x = &y[..n];
         let mut p = self.parameters_at(y);
@@ -94,7 +99,12 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
         Ok(())
     }
 
-    fn analyse(&mut self, _y: &[f64], jacobian: &Mat<f64>, tangent: &[f64]) -> Result<PointAnalysis, ContError> {
+    fn analyse(
+        &mut self,
+        _y: &[f64],
+        jacobian: &Mat<f64>,
+        tangent: &[f64],
+    ) -> Result<PointAnalysis, ContError> {
         let n = self.system.dimension();
         let jx = Mat::from_fn(n, n, |i, j| jacobian[(i, j)]);
         let spectrum = eigenvalues(&jx)
@@ -114,14 +124,26 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             .filter(|z| is_complex(**z) && z[1] > 0.0 && z[0] > 0.0)
             .count();
         let tests = vec![
-            TestValue { kind: SpecialKind::Fold, value: tangent[n] },
-            TestValue { kind: SpecialKind::BranchPoint, value: determinant_sign(&bordered) },
+            TestValue {
+                kind: SpecialKind::Fold,
+                value: tangent[n],
+            },
+            TestValue {
+                kind: SpecialKind::BranchPoint,
+                value: determinant_sign(&bordered),
+            },
             TestValue {
                 kind: SpecialKind::Hopf,
                 value: if unstable_pairs % 2 == 0 { 1.0 } else { -1.0 },
             },
         ];
-        Ok(PointAnalysis { stable, spectrum, accuracy: None, tests, reliable: true })
+        Ok(PointAnalysis {
+            stable,
+            spectrum,
+            accuracy: None,
+            tests,
+            reliable: true,
+        })
     }
 
     fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
@@ -139,7 +161,11 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
 /// nearest the imaginary axis and its eigenvector `v = re + i·im`
 /// (`J v = iω v`), rotated so that `re` is as long as possible and scaled so
 /// that `|re| = 1`.
-pub fn hopf_eigenvector<S: System + ?Sized>(system: &S, x: &[f64], p: &[f64]) -> Option<(f64, Vec<f64>, Vec<f64>)> {
+pub fn hopf_eigenvector<S: System + ?Sized>(
+    system: &S,
+    x: &[f64],
+    p: &[f64],
+) -> Option<(f64, Vec<f64>, Vec<f64>)> {
     let n = system.dimension();
     let mut jac = vec![0.0; n * n];
     system.jacobian(0.0, x, p, &mut jac);

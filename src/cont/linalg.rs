@@ -92,7 +92,9 @@ mod tests {
         // Rotation generator: eigenvalues ±i.
         let r = from_row_major(2, 2, &[0.0, -1.0, 1.0, 0.0]);
         let values = eigenvalues(&r).unwrap();
-        assert!(values.iter().all(|z| z[0].abs() < 1e-14 && (z[1].abs() - 1.0).abs() < 1e-14));
+        assert!(values
+            .iter()
+            .all(|z| z[0].abs() < 1e-14 && (z[1].abs() - 1.0).abs() < 1e-14));
         assert_eq!(determinant_sign(&a), 1.0);
         let singular = from_row_major(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         assert!(solve(&singular, &[1.0, 1.0]).is_none());

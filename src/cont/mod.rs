@@ -5,7 +5,10 @@
 
 pub mod driver;
 pub mod equilibrium;
+pub mod floquet;
 pub mod linalg;
+pub mod orbit_start;
+pub mod periodic;
 
 pub use driver::{
     trace_branch, BranchPoint, BranchSummary, ContError, ContinuationObserver, ContinuationParams,

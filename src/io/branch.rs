@@ -49,7 +49,11 @@ impl BranchWriter {
         fields.insert("kind".into(), json!(header.kind));
         fields.insert("problem".into(), json!(header.problem));
         fields.insert("parameter".into(), json!(header.parameter));
-        let fixed: Map<String, Value> = header.fixed.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
+        let fixed: Map<String, Value> = header
+            .fixed
+            .iter()
+            .map(|(k, v)| (k.clone(), json!(v)))
+            .collect();
         fields.insert("fixed".into(), Value::Object(fixed));
         fields.insert("states".into(), json!(header.states));
         fields.insert("command".into(), json!(header.command));
@@ -61,7 +65,11 @@ impl BranchWriter {
         file.set_trailer("special", &Vec::<Value>::new())?;
         file.set_trailer("complete", &false)?;
         file.flush()?;
-        Ok(Self { file, special: Vec::new(), counts: HashMap::new() })
+        Ok(Self {
+            file,
+            special: Vec::new(),
+            counts: HashMap::new(),
+        })
     }
 
     /// Append a point record and flush.
@@ -72,7 +80,11 @@ impl BranchWriter {
 
     /// Record a special point of type `stem` (HB, LPC, ...); returns its label
     /// (HB1, HB2, ...). Written with the next point or at the finish.
-    pub fn push_special(&mut self, stem: &str, mut record: Map<String, Value>) -> io::Result<String> {
+    pub fn push_special(
+        &mut self,
+        stem: &str,
+        mut record: Map<String, Value>,
+    ) -> io::Result<String> {
         let count = self.counts.entry(stem.to_string()).or_insert(0);
         *count += 1;
         let label = format!("{stem}{count}");
@@ -102,32 +114,56 @@ impl BranchWriter {
 
 /// Read a branch file, checking its format.
 pub fn read_branch(path: &Path) -> Result<Value, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read the file: {e}", path.display()))?;
-    let value: Value = serde_json::from_str(&text).map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the file: {e}", path.display()))?;
+    let value: Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
     match value.get("format").and_then(Value::as_str) {
         Some(BRANCH_FORMAT) => Ok(value),
-        Some(other) => Err(format!("{}: field 'format' is '{other}', expected '{BRANCH_FORMAT}'", path.display())),
-        None => Err(format!("{}: field 'format' is missing; not a branch file", path.display())),
+        Some(other) => Err(format!(
+            "{}: field 'format' is '{other}', expected '{BRANCH_FORMAT}'",
+            path.display()
+        )),
+        None => Err(format!(
+            "{}: field 'format' is missing; not a branch file",
+            path.display()
+        )),
     }
 }
 
 /// The special point `label` of a branch; the error lists the labels present.
 pub fn find_special<'a>(branch: &'a Value, label: &str, path: &Path) -> Result<&'a Value, String> {
-    let special = branch.get("special").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+    let special = branch
+        .get("special")
+        .and_then(Value::as_array)
+        .map(Vec::as_slice)
+        .unwrap_or(&[]);
     special
         .iter()
         .find(|s| s.get("label").and_then(Value::as_str) == Some(label))
         .ok_or_else(|| {
-            let labels: Vec<&str> = special.iter().filter_map(|s| s.get("label").and_then(Value::as_str)).collect();
+            let labels: Vec<&str> = special
+                .iter()
+                .filter_map(|s| s.get("label").and_then(Value::as_str))
+                .collect();
             format!(
                 "{}: no special point '{label}' (the branch has: {})",
                 path.display(),
-                if labels.is_empty() { "none".to_string() } else { labels.join(", ") }
+                if labels.is_empty() {
+                    "none".to_string()
+                } else {
+                    labels.join(", ")
+                }
             )
         })
 }
 
 /// A numeric array field of a JSON object.
 pub fn number_array(value: &Value, field: &str) -> Option<Vec<f64>> {
-    value.get(field)?.as_array()?.iter().map(Value::as_f64).collect()
+    value
+        .get(field)?
+        .as_array()?
+        .iter()
+        .map(Value::as_f64)
+        .collect()
 }

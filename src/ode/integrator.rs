@@ -239,8 +239,9 @@ pub struct Step<'a> {
     pub t_new: f64,
     pub x_old: &'a [f64],
     pub x_new: &'a [f64],
-    f_old: &'a [f64],
-    f_new: &'a [f64],
+    /// `f(t_old, x_old)` and `f(t_new, x_new)`.
+    pub f_old: &'a [f64],
+    pub f_new: &'a [f64],
     method: Method,
     dense: &'a DenseStep,
 }

@@ -12,7 +12,7 @@ pub use integrator::{
     Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Outcome,
     Step, StepControl, StepObserver,
 };
-pub use monodromy::{flow_with_monodromy, Flow, MonodromyMethod};
+pub use monodromy::{flow_with_monodromy, flow_with_sensitivities, Flow, MonodromyMethod};
 
 use crate::system::System;
 

@@ -34,6 +34,8 @@ pub struct Flow {
     pub x_end: Vec<f64>,
     /// `∂φ(T, x0)/∂x0`, row-major `n × n`.
     pub monodromy: Vec<f64>,
+    /// `∂φ(T, x0)/∂p` for the parameter asked for, if one was.
+    pub parameter_sensitivity: Option<Vec<f64>>,
     /// Cost, summed over every integration made.
     pub stats: IntegrationStats,
 }
@@ -42,22 +44,27 @@ thread_local! {
     static JACOBIAN: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }
 
-/// `x' = f(x)`, `Φ' = J Φ` with `z = [x, Φ row-major]`.
+/// `x' = f(x)`, `Φ' = J Φ`, and optionally `φ_p' = J φ_p + ∂f/∂p`, with
+/// `z = [x, Φ row-major, φ_p]`.
 struct Variational<'a, S: System + ?Sized> {
     system: &'a S,
     parameters: &'a [f64],
+    /// Parameter vectors `p ± h e_k` and `2h`, for `∂f/∂p` by central differences.
+    perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
 }
 
 impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
     fn dimension(&self) -> usize {
         let n = self.system.dimension();
-        n + n * n
+        n + n * n + if self.perturbed.is_some() { n } else { 0 }
     }
 
     fn eval(&self, t: f64, z: &[f64], dz: &mut [f64]) {
         let n = self.system.dimension();
-        let (x, phi) = z.split_at(n);
-        let (dx, dphi) = dz.split_at_mut(n);
+        let (x, rest) = z.split_at(n);
+        let (phi, phi_p) = rest.split_at(n * n);
+        let (dx, drest) = dz.split_at_mut(n);
+        let (dphi, dphi_p) = drest.split_at_mut(n * n);
         self.system.rhs(t, x, self.parameters, dx);
         JACOBIAN.with(|cell| {
             let mut jac = cell.borrow_mut();
@@ -76,6 +83,19 @@ impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
                     }
                 }
             }
+            if let Some((plus, minus, width)) = &self.perturbed {
+                // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds f(p+h), then the result.
+                let mut f_minus = vec![0.0; n];
+                self.system.rhs(t, x, plus, dphi_p);
+                self.system.rhs(t, x, minus, &mut f_minus);
+                for i in 0..n {
+                    let mut v = (dphi_p[i] - f_minus[i]) / width;
+                    for k in 0..n {
+                        v += jac[i * n + k] * phi_p[k];
+                    }
+                    dphi_p[i] = v;
+                }
+            }
         });
     }
 }
@@ -90,20 +110,55 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
     params: &IntegratorParams,
     method: MonodromyMethod,
 ) -> Result<Flow, OdeError> {
+    flow_with_sensitivities(system, parameters, None, t0, x0, duration, params, method)
+}
+
+/// Parameter vectors `p ± h e_k` with `h = ε^(1/3) max(|p_k|, 1)`, and the
+/// actual distance between them.
+fn perturbed_parameters(parameters: &[f64], k: usize) -> (Vec<f64>, Vec<f64>, f64) {
+    let h = f64::EPSILON.cbrt() * parameters[k].abs().max(1.0);
+    let mut plus = parameters.to_vec();
+    let mut minus = parameters.to_vec();
+    plus[k] += h;
+    minus[k] -= h;
+    let width = plus[k] - minus[k];
+    (plus, minus, width)
+}
+
+/// `φ(t0 + duration, x0)`, its derivative with respect to `x0` and, when
+/// `parameter` names one, its derivative with respect to that parameter.
+#[allow(clippy::too_many_arguments)]
+pub fn flow_with_sensitivities<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    parameter: Option<usize>,
+    t0: f64,
+    x0: &[f64],
+    duration: f64,
+    params: &IntegratorParams,
+    method: MonodromyMethod,
+) -> Result<Flow, OdeError> {
     let n = system.dimension();
+    let perturbed = parameter.map(|k| perturbed_parameters(parameters, k));
     match method {
         MonodromyMethod::Variational => {
-            let mut z0 = vec![0.0; n + n * n];
+            let extra = if perturbed.is_some() { n } else { 0 };
+            let mut z0 = vec![0.0; n + n * n + extra];
             z0[..n].copy_from_slice(x0);
             for i in 0..n {
                 z0[n + i * n + i] = 1.0;
             }
-            let ode = Variational { system, parameters };
-            let mut integrator = Integrator::new(params.clone(), n + n * n)?;
+            let ode = Variational {
+                system,
+                parameters,
+                perturbed,
+            };
+            let mut integrator = Integrator::new(params.clone(), z0.len())?;
             let outcome = integrator.integrate(&ode, t0, &z0, t0 + duration, &mut NoObserver)?;
             Ok(Flow {
                 x_end: outcome.x[..n].to_vec(),
-                monodromy: outcome.x[n..].to_vec(),
+                monodromy: outcome.x[n..n + n * n].to_vec(),
+                parameter_sensitivity: (extra > 0).then(|| outcome.x[n + n * n..].to_vec()),
                 stats: outcome.stats,
             })
         }
@@ -118,19 +173,43 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
             let nominal = integrator.integrate(&ode, t0, x0, t0 + duration, &mut record)?;
             let mut replay = params.clone();
             replay.step_control = StepControl::Sequence(steps);
-            let columns: Vec<Result<(Vec<f64>, IntegrationStats), OdeError>> = (0..n)
+            // Columns 0..n perturb x0; column n (if asked) perturbs the parameter.
+            let columns = n + usize::from(perturbed.is_some());
+            let results: Vec<Result<(Vec<f64>, IntegrationStats), OdeError>> = (0..columns)
                 .into_par_iter()
                 .map(|j| {
-                    let delta = f64::EPSILON.cbrt() * x0[j].abs().max(1.0);
                     let mut integrator = Integrator::new(replay.clone(), n)?;
-                    let mut x = x0.to_vec();
-                    x[j] = x0[j] + delta;
-                    let plus =
-                        integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
-                    x[j] = x0[j] - delta;
-                    let minus =
-                        integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
-                    let width = (x0[j] + delta) - (x0[j] - delta);
+                    let (plus, minus, width) = if j < n {
+                        let delta = f64::EPSILON.cbrt() * x0[j].abs().max(1.0);
+                        let mut x = x0.to_vec();
+                        x[j] = x0[j] + delta;
+                        let plus =
+                            integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                        x[j] = x0[j] - delta;
+                        let minus =
+                            integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
+                        (plus, minus, (x0[j] + delta) - (x0[j] - delta))
+                    } else {
+                        let (p_plus, p_minus, width) =
+                            perturbed.as_ref().expect("parameter column");
+                        let ode_plus = SystemOde::new(system, p_plus);
+                        let ode_minus = SystemOde::new(system, p_minus);
+                        let plus = integrator.integrate(
+                            &ode_plus,
+                            t0,
+                            x0,
+                            t0 + duration,
+                            &mut NoObserver,
+                        )?;
+                        let minus = integrator.integrate(
+                            &ode_minus,
+                            t0,
+                            x0,
+                            t0 + duration,
+                            &mut NoObserver,
+                        )?;
+                        (plus, minus, *width)
+                    };
                     let column = plus
                         .x
                         .iter()
@@ -143,17 +222,23 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
                 })
                 .collect();
             let mut monodromy = vec![0.0; n * n];
+            let mut parameter_sensitivity = None;
             let mut stats = nominal.stats;
-            for (j, column) in columns.into_iter().enumerate() {
-                let (column, column_stats) = column?;
+            for (j, result) in results.into_iter().enumerate() {
+                let (column, column_stats) = result?;
                 stats.add(&column_stats);
-                for i in 0..n {
-                    monodromy[i * n + j] = column[i];
+                if j < n {
+                    for i in 0..n {
+                        monodromy[i * n + j] = column[i];
+                    }
+                } else {
+                    parameter_sensitivity = Some(column);
                 }
             }
             Ok(Flow {
                 x_end: nominal.x,
                 monodromy,
+                parameter_sensitivity,
                 stats,
             })
         }

@@ -1,0 +1,304 @@
+//! Where periodic-orbit branches start: at a Hopf point (the small orbit along
+//! the critical eigenvector), at a period-doubling or symmetry-breaking point
+//! of another orbit branch (branch switching), or at an orbit found by time
+//! integration.
+
+use super::driver::{ContError, SpecialKind};
+use super::linalg::norm;
+use super::periodic::{sample_trajectory, symmetry_defects, OrbitSymmetry, ShootingSettings};
+use crate::ode::{
+    Control, Direction, EventLocator, Integrator, IntegratorParams, NoObserver, Step, StepObserver,
+    SystemOde,
+};
+use crate::system::System;
+use std::f64::consts::PI;
+
+/// A first guess for `trace_branch`, with the constraint that fixes the start
+/// and the phase reference.
+#[derive(Clone, Debug)]
+pub struct OrbitStart {
+    /// `(x_0, …, x_(m−1), T, p)`.
+    pub guess: Vec<f64>,
+    /// Row that fixes the start (`constraint·(y − guess) = 0`).
+    pub constraint: Vec<f64>,
+    /// The branch runs where the tangent has a positive product with this.
+    pub orientation: Vec<f64>,
+    /// How the orbit relates to the symmetry.
+    pub symmetry: OrbitSymmetry,
+    /// Phase reference `x_ref`.
+    pub reference: Vec<f64>,
+}
+
+fn close(a: &[f64], b: &[f64], tolerance: f64) -> bool {
+    a.iter().zip(b).all(|(u, v)| (u - v).abs() <= tolerance)
+}
+
+fn unknowns(segments: &[f64], period: f64, parameter: f64) -> Vec<f64> {
+    let mut y = segments.to_vec();
+    y.push(period);
+    y.push(parameter);
+    y
+}
+
+/// The small orbit born at a Hopf point `x_h` with frequency `omega` and
+/// critical eigenvector `re + i·im` (|re| = 1): `x(t) = x_h + ε (re cos ωt −
+/// im sin ωt)`, started with its amplitude along `re` fixed to `amplitude`.
+/// The branch then runs the way the orbits grow.
+#[allow(clippy::too_many_arguments)]
+pub fn start_from_hopf<S: System + ?Sized>(
+    system: &S,
+    parameter: f64,
+    x_h: &[f64],
+    omega: f64,
+    re: &[f64],
+    im: &[f64],
+    amplitude: f64,
+    settings: &ShootingSettings,
+) -> Result<OrbitStart, ContError> {
+    let n = system.dimension();
+    if !(omega > 0.0) || re.len() != n || im.len() != n || x_h.len() != n {
+        return Err(ContError::Evaluation(
+            "the Hopf point record lacks omega or its eigenvector".into(),
+        ));
+    }
+    let scale = 1e-7 * (1.0 + norm(x_h));
+    let symmetry = match system.symmetry() {
+        Some(s) if close(&s.applied(x_h), x_h, scale) => {
+            let minus_re: Vec<f64> = re.iter().map(|v| -v).collect();
+            let minus_im: Vec<f64> = im.iter().map(|v| -v).collect();
+            if close(&s.applied(re), &minus_re, 1e-6) && close(&s.applied(im), &minus_im, 1e-6) {
+                OrbitSymmetry::HalfPeriod
+            } else if close(&s.applied(re), re, 1e-6) && close(&s.applied(im), im, 1e-6) {
+                OrbitSymmetry::Spatial
+            } else {
+                OrbitSymmetry::None
+            }
+        }
+        _ => OrbitSymmetry::None,
+    };
+    let period = 2.0 * PI / omega;
+    let m = settings.segments;
+    let fraction = if symmetry == OrbitSymmetry::HalfPeriod {
+        0.5 / m as f64
+    } else {
+        1.0 / m as f64
+    };
+    let mut segments = Vec::with_capacity(m * n);
+    for i in 0..m {
+        let t = i as f64 * fraction * period;
+        let (s, c) = (omega * t).sin_cos();
+        for k in 0..n {
+            segments.push(x_h[k] + amplitude * (re[k] * c - im[k] * s));
+        }
+    }
+    let guess = unknowns(&segments, period, parameter);
+    let mut constraint = vec![0.0; guess.len()];
+    constraint[..n].copy_from_slice(re);
+    Ok(OrbitStart {
+        reference: guess[..n].to_vec(),
+        orientation: constraint.clone(),
+        guess,
+        constraint,
+        symmetry,
+    })
+}
+
+/// Decide how an orbit through `x0` with period `period` relates to the
+/// symmetry (relative defects below 1e-6 count as symmetric).
+pub fn classify_symmetry<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x0: &[f64],
+    period: f64,
+    params: &IntegratorParams,
+) -> OrbitSymmetry {
+    let scale = 1e-6 * (1.0 + x0.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    match symmetry_defects(system, parameters, x0, period, params) {
+        Some((_, spatial)) if spatial <= scale => OrbitSymmetry::Spatial,
+        Some((half, _)) if half <= scale => OrbitSymmetry::HalfPeriod,
+        _ => OrbitSymmetry::None,
+    }
+}
+
+/// A known orbit through `x0` with period `period` at fixed parameter; the
+/// branch runs in the direction `direction` (+1 up, −1 down) of the
+/// parameter.
+#[allow(clippy::too_many_arguments)]
+pub fn start_from_orbit<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    x0: &[f64],
+    period: f64,
+    symmetry: OrbitSymmetry,
+    direction: f64,
+    settings: &ShootingSettings,
+) -> Result<OrbitStart, ContError> {
+    let m = settings.segments;
+    let fraction = if symmetry == OrbitSymmetry::HalfPeriod {
+        0.5 / m as f64
+    } else {
+        1.0 / m as f64
+    };
+    let segments = sample_trajectory(
+        system,
+        parameters,
+        x0,
+        fraction * period,
+        m,
+        &settings.integrator,
+    )?;
+    let guess = unknowns(&segments, period, parameters[index]);
+    let mut constraint = vec![0.0; guess.len()];
+    let last = guess.len() - 1;
+    constraint[last] = 1.0;
+    let mut orientation = vec![0.0; guess.len()];
+    orientation[last] = direction;
+    Ok(OrbitStart {
+        reference: x0.to_vec(),
+        guess,
+        constraint,
+        orientation,
+        symmetry,
+    })
+}
+
+/// The new branch at a PD point (period 2T, displaced along the eigenvector
+/// of the multiplier −1) or a BPC point (period T, displaced along the
+/// eigenvector that breaks the symmetry), from the orbit `(x0, period)`.
+#[allow(clippy::too_many_arguments)]
+pub fn start_from_switch<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    kind: SpecialKind,
+    x0: &[f64],
+    period: f64,
+    direction: &[f64],
+    amplitude: f64,
+    settings: &ShootingSettings,
+) -> Result<OrbitStart, ContError> {
+    let n = system.dimension();
+    let new_period = match kind {
+        SpecialKind::PeriodDoubling => 2.0 * period,
+        SpecialKind::BranchPointOfCycles => period,
+        other => {
+            return Err(ContError::Evaluation(format!(
+                "cannot switch branches at a {other} point"
+            )))
+        }
+    };
+    if direction.len() != n {
+        return Err(ContError::Evaluation(
+            "the special point record lacks its eigenvector".into(),
+        ));
+    }
+    let length = norm(direction);
+    let w: Vec<f64> = direction.iter().map(|v| v / length).collect();
+    let start: Vec<f64> = x0.iter().zip(&w).map(|(x, v)| x + amplitude * v).collect();
+    let m = settings.segments;
+    let segments = sample_trajectory(
+        system,
+        parameters,
+        &start,
+        new_period / m as f64,
+        m,
+        &settings.integrator,
+    )?;
+    let guess = unknowns(&segments, new_period, parameters[index]);
+    let mut constraint = vec![0.0; guess.len()];
+    constraint[..n].copy_from_slice(&w);
+    Ok(OrbitStart {
+        reference: start,
+        orientation: constraint.clone(),
+        guess,
+        constraint,
+        symmetry: OrbitSymmetry::None,
+    })
+}
+
+/// Settle on an attractor for `transient` time units, then find its period
+/// from returns to the section through the current point, normal to the
+/// flow. Returns `(x0, T)` once a return closes to within 1e-6 relative; an
+/// error when the motion settles to an equilibrium or does not close (chaos,
+/// a torus) within 50 returns.
+pub fn orbit_from_simulation<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x_start: &[f64],
+    transient: f64,
+    params: &IntegratorParams,
+) -> Result<(Vec<f64>, f64), ContError> {
+    let n = system.dimension();
+    let ode = SystemOde::new(system, parameters);
+    let mut integrator =
+        Integrator::new(params.clone(), n).map_err(|e| ContError::Evaluation(e.to_string()))?;
+    let mut x = integrator
+        .integrate(&ode, 0.0, x_start, transient, &mut NoObserver)
+        .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?
+        .x;
+    struct Returns<G: Fn(f64, &[f64]) -> f64> {
+        locator: EventLocator<G>,
+        hit: Option<(f64, Vec<f64>)>,
+    }
+    impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Returns<G> {
+        fn wants_dense_output(&self) -> bool {
+            true
+        }
+        fn on_step(&mut self, step: &Step<'_>) -> Control {
+            match self.locator.check(step) {
+                Some(hit) => {
+                    self.hit = Some((hit.t, hit.x));
+                    Control::Stop
+                }
+                None => Control::Continue,
+            }
+        }
+    }
+    let mut t = transient;
+    for _ in 0..50 {
+        let mut velocity = vec![0.0; n];
+        system.rhs(t, &x, parameters, &mut velocity);
+        let speed = norm(&velocity);
+        if speed <= 1e-10 * (1.0 + norm(&x)) {
+            return Err(ContError::Evaluation(format!(
+                "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
+            )));
+        }
+        let anchor = x.clone();
+        let normal = velocity.clone();
+        let section = move |_t: f64, y: &[f64]| -> f64 {
+            y.iter()
+                .zip(&anchor)
+                .zip(&normal)
+                .map(|((a, b), c)| (a - b) * c)
+                .sum()
+        };
+        let mut returns = Returns {
+            locator: EventLocator::new(section, Direction::Rising),
+            hit: None,
+        };
+        integrator
+            .integrate(&ode, t, &x, t + 1e6, &mut returns)
+            .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?;
+        let (t_return, x_return) = returns
+            .hit
+            .ok_or_else(|| ContError::Evaluation("no return to the Poincaré section".into()))?;
+        let gap = x_return
+            .iter()
+            .zip(&x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        if gap <= 1e-6 * (1.0 + size) {
+            return Ok((x_return, t_return - t));
+        }
+        x = x_return;
+        t = t_return;
+    }
+    Err(ContError::Evaluation(
+        "the simulated motion does not close on itself within 50 returns (not periodic, or not settled: \
+         raise --t-transient)"
+            .into(),
+    ))
+}

@@ -1,0 +1,585 @@
+//! Periodic orbits by single or multiple shooting, as a continuation problem.
+//!
+//! Unknowns `u = (x_0, …, x_(m−1), T)`, parameter `p`. With segment duration
+//! `τ = T/m` (or `T/(2m)` for a symmetric orbit) the residual is
+//! ```text
+//! φ(τ, x_i) − x_(i+1) = 0,  i = 0 … m−2
+//! G φ(τ, x_(m−1)) − x_0 = 0,   G = I, or G = S for a symmetric orbit
+//! ⟨f(x_ref), x_0 − x_ref⟩ = 0   (phase condition, x_ref the previous point)
+//! ```
+//! A symmetric orbit (`S x(t) = x(t + T/2)`, e.g. a railway vehicle hunting
+//! on straight track) is shot over half a period; its half-period map
+//! `H = S Φ(T/2)` (with `H² = M`) classifies the bifurcations: an eigenvalue
+//! of `H` at −1 is a symmetry-breaking pitchfork (BPC), a complex pair on the
+//! circle a torus (NS), a fold shows as a turning point (LPC). For an
+//! asymmetric orbit, `M`'s eigenvalue −1 is a period doubling (PD). An orbit
+//! inside the fixed space of `S` (`S x(t) = x(t)`) has a BPC where the
+//! restriction of `M` to the antisymmetric subspace has an eigenvalue +1.
+//!
+//! The Newton matrix is built from the segment maps `Φ_i` and the parameter
+//! sensitivities `∂φ/∂p` (variational equations, or internal numerical
+//! differentiation); segments are integrated in parallel.
+
+use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::floquet::{product, product_eigenvalues, real_eigenvector};
+use super::linalg::{dot, Complex};
+use crate::ode::{
+    flow_with_sensitivities, Control, IntegrationStats, Integrator, IntegratorParams,
+    MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
+};
+use crate::system::{Symmetry, System};
+use faer::Mat;
+use rayon::prelude::*;
+
+/// How the orbit relates to the system's symmetry `S`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OrbitSymmetry {
+    /// No symmetry used: full-period shooting, classification with `M`.
+    None,
+    /// `S x(t) = x(t + T/2)`: half-period shooting, classification with `H`.
+    HalfPeriod,
+    /// `S x(t) = x(t)`: full-period shooting, plus the BPC test on the
+    /// antisymmetric subspace.
+    Spatial,
+}
+
+/// Numerical settings of shooting. Defaults documented per field.
+#[derive(Clone, Debug)]
+pub struct ShootingSettings {
+    /// Number of shooting segments. Default: 1.
+    pub segments: usize,
+    /// Integrator for the segments. Default: DOP853, rtol 1e-11, atol 1e-13.
+    pub integrator: IntegratorParams,
+    /// How segment maps are computed. Default: variational equations when the
+    /// system has an exact Jacobian, internal differentiation otherwise.
+    pub monodromy: MonodromyMethod,
+    /// Above this distance of the trivial multiplier from 1, bifurcation
+    /// detection is suspended. Default: 1e-3.
+    pub trivial_multiplier_threshold: f64,
+}
+
+impl ShootingSettings {
+    /// Defaults for `system`.
+    pub fn for_system<S: System + ?Sized>(system: &S) -> Self {
+        Self {
+            segments: 1,
+            integrator: IntegratorParams {
+                rtol: 1e-11,
+                atol: 1e-13,
+                ..Default::default()
+            },
+            monodromy: if system.has_exact_jacobian() {
+                MonodromyMethod::Variational
+            } else {
+                MonodromyMethod::InternalDifferentiation
+            },
+            trivial_multiplier_threshold: 1e-3,
+        }
+    }
+}
+
+/// Periodic orbits of `system` in parameter `index`.
+pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
+    pub system: &'a S,
+    pub parameters: Vec<f64>,
+    pub index: usize,
+    pub settings: ShootingSettings,
+    pub orbit_symmetry: OrbitSymmetry,
+    symmetry: Option<Symmetry>,
+    reference: Vec<f64>,
+    reference_velocity: Vec<f64>,
+    /// Segment maps from the last evaluation (the last one times `S` for a
+    /// half-period orbit).
+    factors: Vec<Mat<f64>>,
+    /// Orthonormal basis of the antisymmetric subspace (spatial symmetry).
+    antisymmetric_basis: Option<Mat<f64>>,
+    /// Integration cost so far.
+    pub stats: IntegrationStats,
+}
+
+impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
+    /// A problem whose phase reference is `x_ref`.
+    pub fn new(
+        system: &'a S,
+        parameters: Vec<f64>,
+        index: usize,
+        settings: ShootingSettings,
+        orbit_symmetry: OrbitSymmetry,
+        x_ref: &[f64],
+    ) -> Self {
+        let symmetry = match orbit_symmetry {
+            OrbitSymmetry::None => None,
+            _ => system.symmetry().cloned(),
+        };
+        let n = system.dimension();
+        let antisymmetric_basis = match (orbit_symmetry, &symmetry) {
+            (OrbitSymmetry::Spatial, Some(s)) => Some(antisymmetric_basis(s, n)),
+            _ => None,
+        };
+        let mut problem = Self {
+            system,
+            parameters,
+            index,
+            settings,
+            orbit_symmetry,
+            symmetry,
+            reference: Vec::new(),
+            reference_velocity: Vec::new(),
+            factors: Vec::new(),
+            antisymmetric_basis,
+            stats: IntegrationStats::default(),
+        };
+        problem.set_reference(x_ref, problem.parameters[index]);
+        problem
+    }
+
+    fn set_reference(&mut self, x: &[f64], p: f64) {
+        let n = self.system.dimension();
+        let mut params = self.parameters.clone();
+        params[self.index] = p;
+        self.reference = x[..n].to_vec();
+        self.reference_velocity = vec![0.0; n];
+        self.system
+            .rhs(0.0, &self.reference, &params, &mut self.reference_velocity);
+    }
+
+    /// State dimension `n`.
+    pub fn dimension(&self) -> usize {
+        self.system.dimension()
+    }
+
+    /// The period `T` from `y`.
+    pub fn period(&self, y: &[f64]) -> f64 {
+        y[self.settings.segments * self.dimension()]
+    }
+
+    /// The parameter vector at `y`.
+    pub fn parameters_at(&self, y: &[f64]) -> Vec<f64> {
+        let mut p = self.parameters.clone();
+        p[self.index] = y[y.len() - 1];
+        p
+    }
+
+    /// Fraction of the period one segment covers.
+    fn segment_fraction(&self) -> f64 {
+        let m = self.settings.segments as f64;
+        match self.orbit_symmetry {
+            OrbitSymmetry::HalfPeriod => 0.5 / m,
+            _ => 1.0 / m,
+        }
+    }
+
+    /// The matrix whose eigenvalues are the multipliers used for
+    /// classification (`M`, or `H` for half-period orbits): its factors.
+    pub fn factors(&self) -> &[Mat<f64>] {
+        &self.factors
+    }
+
+    /// Eigenvector for a switch at a PD (`M`, eigenvalue −1) or BPC (`H`,
+    /// eigenvalue −1; antisymmetric `M` block, eigenvalue +1) point: the
+    /// displacement of `x_0`.
+    pub fn switching_direction(&self, kind: SpecialKind) -> Option<Vec<f64>> {
+        let n = self.dimension();
+        match (kind, self.orbit_symmetry) {
+            (SpecialKind::BranchPointOfCycles, OrbitSymmetry::Spatial) => {
+                let basis = self.antisymmetric_basis.as_ref()?;
+                let restricted = basis.transpose() * product(&self.factors) * basis;
+                let (_, w) = real_eigenvector(&restricted, 1.0)?;
+                let full = basis * Mat::from_fn(w.len(), 1, |i, _| w[i]);
+                Some((0..n).map(|i| full[(i, 0)]).collect())
+            }
+            (SpecialKind::PeriodDoubling, _) | (SpecialKind::BranchPointOfCycles, _) => {
+                real_eigenvector(&product(&self.factors), -1.0).map(|(_, v)| v)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Orthonormal basis of `{v : S v = −v}` for a signed permutation `S`.
+fn antisymmetric_basis(symmetry: &Symmetry, n: usize) -> Mat<f64> {
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    for i in 0..n {
+        let j = symmetry.target[i];
+        // v = e_i − S e_i; S e_i has sign[j'] at j' where target[j'] = i, i.e. j' = target[i] for an involution.
+        let mut v = vec![0.0; n];
+        v[i] += 1.0;
+        v[j] -= symmetry.sign[j];
+        let length = dot(&v, &v).sqrt();
+        if length < 1e-12 || (j < i) {
+            continue;
+        }
+        v.iter_mut().for_each(|x| *x /= length);
+        columns.push(v);
+    }
+    Mat::from_fn(n, columns.len(), |i, k| columns[k][i])
+}
+
+/// Classification thresholds: multipliers within this of the critical value
+/// confirm a located candidate.
+const CONFIRM: f64 = 2e-3;
+
+fn is_real(z: Complex) -> bool {
+    z[1].abs() <= 1e-8 * (1.0 + z[0].abs())
+}
+
+fn parity(count: usize) -> f64 {
+    if count % 2 == 0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
+    fn equations(&self) -> usize {
+        self.settings.segments * self.dimension() + 1
+    }
+
+    fn evaluate(
+        &mut self,
+        y: &[f64],
+        residual: &mut [f64],
+        jacobian: &mut Mat<f64>,
+    ) -> Result<(), ContError> {
+        let n = self.dimension();
+        let m = self.settings.segments;
+        let period = y[m * n];
+        if !(period > 0.0 && period.is_finite()) {
+            return Err(ContError::Evaluation(format!("the period became {period}")));
+        }
+        let parameters = self.parameters_at(y);
+        let fraction = self.segment_fraction();
+        let duration = period * fraction;
+        let system = self.system;
+        let settings = &self.settings;
+        let flows: Vec<_> = (0..m)
+            .into_par_iter()
+            .map(|i| {
+                flow_with_sensitivities(
+                    system,
+                    &parameters,
+                    Some(self.index),
+                    0.0,
+                    &y[i * n..(i + 1) * n],
+                    duration,
+                    &settings.integrator,
+                    settings.monodromy,
+                )
+            })
+            .collect();
+        jacobian.fill(0.0);
+        self.factors.clear();
+        let mut end_velocity = vec![0.0; n];
+        for (i, flow) in flows.into_iter().enumerate() {
+            let flow = flow.map_err(|e| {
+                ContError::Evaluation(format!(
+                    "{} (segment {i})",
+                    e.describe(system.state_names())
+                ))
+            })?;
+            self.stats.add(&flow.stats);
+            system.rhs(0.0, &flow.x_end, &parameters, &mut end_velocity);
+            let mut end = flow.x_end;
+            let mut phi = Mat::from_fn(n, n, |r, c| flow.monodromy[r * n + c]);
+            let mut sensitivity = flow.parameter_sensitivity.expect("asked for");
+            let last = i + 1 == m;
+            if last && self.orbit_symmetry == OrbitSymmetry::HalfPeriod {
+                let s = self.symmetry.as_ref().expect("half-period orbits need S");
+                end = s.applied(&end);
+                end_velocity = s.applied(&end_velocity);
+                sensitivity = s.applied(&sensitivity);
+                phi = Mat::from_fn(n, n, |r, c| s.sign[r] * phi[(s.target[r], c)]);
+            }
+            let next = (i + 1) % m;
+            for r in 0..n {
+                residual[i * n + r] = end[r] - y[next * n + r];
+                for c in 0..n {
+                    jacobian[(i * n + r, i * n + c)] += phi[(r, c)];
+                }
+                jacobian[(i * n + r, next * n + r)] -= 1.0;
+                jacobian[(i * n + r, m * n)] = end_velocity[r] * fraction;
+                jacobian[(i * n + r, m * n + 1)] = sensitivity[r];
+            }
+            self.factors.push(phi);
+        }
+        let offset: Vec<f64> = y[..n]
+            .iter()
+            .zip(&self.reference)
+            .map(|(a, b)| a - b)
+            .collect();
+        residual[m * n] = dot(&self.reference_velocity, &offset);
+        for c in 0..n {
+            jacobian[(m * n, c)] = self.reference_velocity[c];
+        }
+        Ok(())
+    }
+
+    fn analyse(
+        &mut self,
+        _y: &[f64],
+        _jacobian: &Mat<f64>,
+        tangent: &[f64],
+    ) -> Result<PointAnalysis, ContError> {
+        let spectrum = product_eigenvalues(&self.factors)
+            .ok_or_else(|| ContError::Evaluation("the Floquet eigenvalue solver failed".into()))?;
+        let trivial = spectrum
+            .iter()
+            .enumerate()
+            .min_by(|a, b| {
+                let da = (a.1[0] - 1.0).hypot(a.1[1]);
+                let db = (b.1[0] - 1.0).hypot(b.1[1]);
+                da.total_cmp(&db)
+            })
+            .map(|(k, _)| k)
+            .unwrap_or(0);
+        let accuracy = (spectrum[trivial][0] - 1.0).hypot(spectrum[trivial][1]);
+        let others: Vec<Complex> = spectrum
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != trivial)
+            .map(|(_, z)| *z)
+            .collect();
+        let modulus = |z: &Complex| z[0].hypot(z[1]);
+        let stable = others.iter().all(|z| modulus(z) < 1.0);
+        let n_tangent = tangent.len() - 1;
+        let mut tests = vec![TestValue {
+            kind: SpecialKind::FoldOfCycles,
+            value: tangent[n_tangent],
+        }];
+        let negative_real = others
+            .iter()
+            .filter(|z| is_real(**z) && z[0] < -1.0)
+            .count();
+        let outside_pairs = others
+            .iter()
+            .filter(|z| !is_real(**z) && z[1] > 0.0 && modulus(z) > 1.0)
+            .count();
+        let flip_kind = if self.orbit_symmetry == OrbitSymmetry::HalfPeriod {
+            SpecialKind::BranchPointOfCycles
+        } else {
+            SpecialKind::PeriodDoubling
+        };
+        tests.push(TestValue {
+            kind: flip_kind,
+            value: parity(negative_real),
+        });
+        tests.push(TestValue {
+            kind: SpecialKind::NeimarkSacker,
+            value: parity(outside_pairs),
+        });
+        if let Some(basis) = &self.antisymmetric_basis {
+            let restricted: Vec<Mat<f64>> = self
+                .factors
+                .iter()
+                .map(|phi| basis.transpose() * phi * basis)
+                .collect();
+            let anti = product_eigenvalues(&restricted).unwrap_or_default();
+            let above = anti.iter().filter(|z| is_real(**z) && z[0] > 1.0).count();
+            tests.push(TestValue {
+                kind: SpecialKind::BranchPointOfCycles,
+                value: parity(above),
+            });
+        }
+        Ok(PointAnalysis {
+            stable,
+            spectrum,
+            accuracy: Some(accuracy),
+            tests,
+            reliable: accuracy <= self.settings.trivial_multiplier_threshold,
+        })
+    }
+
+    fn accept(&mut self, y: &[f64]) {
+        let p = y[y.len() - 1];
+        self.set_reference(&y[..self.dimension()], p);
+    }
+
+    fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
+        let near = |target: f64| {
+            analysis
+                .spectrum
+                .iter()
+                .any(|z| is_real(*z) && (z[0] - target).abs() < CONFIRM)
+        };
+        match kind {
+            SpecialKind::PeriodDoubling => near(-1.0),
+            SpecialKind::BranchPointOfCycles
+                if self.orbit_symmetry == OrbitSymmetry::HalfPeriod =>
+            {
+                near(-1.0)
+            }
+            SpecialKind::NeimarkSacker => analysis
+                .spectrum
+                .iter()
+                .any(|z| !is_real(*z) && (z[0].hypot(z[1]) - 1.0).abs() < CONFIRM),
+            _ => true,
+        }
+    }
+}
+
+/// States at `count` equally spaced times `0, Δ, 2Δ, …` along the trajectory
+/// from `x0` (the segment starts of a shooting guess), flattened.
+pub fn sample_trajectory<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x0: &[f64],
+    spacing: f64,
+    count: usize,
+    params: &IntegratorParams,
+) -> Result<Vec<f64>, ContError> {
+    let n = system.dimension();
+    let ode = SystemOde::new(system, parameters);
+    let mut integrator =
+        Integrator::new(params.clone(), n).map_err(|e| ContError::Evaluation(e.to_string()))?;
+    let mut out = x0.to_vec();
+    let mut x = x0.to_vec();
+    for k in 1..count {
+        let t0 = (k - 1) as f64 * spacing;
+        x = integrator
+            .integrate(&ode, t0, &x, t0 + spacing, &mut NoObserver)
+            .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?
+            .x;
+        out.extend_from_slice(&x);
+    }
+    Ok(out)
+}
+
+/// Extremes and size of an orbit over one period.
+#[derive(Clone, Debug)]
+pub struct OrbitProfile {
+    /// Largest value of each state over the period.
+    pub max: Vec<f64>,
+    /// Smallest value of each state over the period.
+    pub min: Vec<f64>,
+    /// `sqrt((1/T) ∫ |x|² dt)` (trapezoidal rule on the integrator's steps).
+    pub l2_norm: f64,
+}
+
+struct ProfileObserver {
+    max: Vec<f64>,
+    min: Vec<f64>,
+    integral: f64,
+    work: Vec<f64>,
+}
+
+impl StepObserver for ProfileObserver {
+    fn wants_dense_output(&self) -> bool {
+        true
+    }
+    fn on_step(&mut self, step: &Step<'_>) -> Control {
+        let n = self.max.len();
+        let h = step.t_new - step.t_old;
+        let square = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+        self.integral += 0.5 * h * (square(step.x_old) + square(step.x_new));
+        for i in 0..n {
+            for x in [step.x_old[i], step.x_new[i]] {
+                self.max[i] = self.max[i].max(x);
+                self.min[i] = self.min[i].min(x);
+            }
+            // An interior extremum when the slope changes sign: golden-section
+            // search on the 7th-order dense output.
+            let (f0, f1) = (step.f_old[i], step.f_new[i]);
+            if f0 * f1 < 0.0 {
+                let maximum = f0 > 0.0;
+                let value = |t: f64, work: &mut Vec<f64>| {
+                    step.interpolate(t, work);
+                    if maximum {
+                        work[i]
+                    } else {
+                        -work[i]
+                    }
+                };
+                let (mut a, mut b) = (step.t_old, step.t_new);
+                let ratio = 0.5 * (5f64.sqrt() - 1.0);
+                let mut c = b - ratio * (b - a);
+                let mut d = a + ratio * (b - a);
+                let (mut fc, mut fd) = (value(c, &mut self.work), value(d, &mut self.work));
+                for _ in 0..60 {
+                    if (b - a).abs() <= 1e-14 * (1.0 + a.abs()) {
+                        break;
+                    }
+                    if fc > fd {
+                        b = d;
+                        d = c;
+                        fd = fc;
+                        c = b - ratio * (b - a);
+                        fc = value(c, &mut self.work);
+                    } else {
+                        a = c;
+                        c = d;
+                        fc = fd;
+                        d = a + ratio * (b - a);
+                        fd = value(d, &mut self.work);
+                    }
+                }
+                let best = fc.max(fd);
+                if maximum {
+                    self.max[i] = self.max[i].max(best);
+                } else {
+                    self.min[i] = self.min[i].min(-best);
+                }
+            }
+        }
+        Control::Continue
+    }
+}
+
+/// Integrate one period from `x0` and record each state's extremes and the
+/// orbit's L2 norm.
+pub fn orbit_profile<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x0: &[f64],
+    period: f64,
+    params: &IntegratorParams,
+) -> Result<OrbitProfile, ContError> {
+    let n = system.dimension();
+    let ode = SystemOde::new(system, parameters);
+    let mut integrator =
+        Integrator::new(params.clone(), n).map_err(|e| ContError::Evaluation(e.to_string()))?;
+    let mut observer = ProfileObserver {
+        max: x0.to_vec(),
+        min: x0.to_vec(),
+        integral: 0.0,
+        work: vec![0.0; n],
+    };
+    integrator
+        .integrate(&ode, 0.0, x0, period, &mut observer)
+        .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?;
+    Ok(OrbitProfile {
+        max: observer.max,
+        min: observer.min,
+        l2_norm: (observer.integral / period).sqrt(),
+    })
+}
+
+/// How far `x0` is from being a point of a symmetric orbit:
+/// `|S φ(T/2, x0) − x0|∞` (half-period) and `|S x0 − x0|∞` (spatial).
+pub fn symmetry_defects<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x0: &[f64],
+    period: f64,
+    params: &IntegratorParams,
+) -> Option<(f64, f64)> {
+    let s = system.symmetry()?;
+    let ode = SystemOde::new(system, parameters);
+    let mut integrator = Integrator::new(params.clone(), x0.len()).ok()?;
+    let half = integrator
+        .integrate(&ode, 0.0, x0, 0.5 * period, &mut NoObserver)
+        .ok()?;
+    let mapped = s.applied(&half.x);
+    let half_defect = mapped
+        .iter()
+        .zip(x0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let spatial = s.applied(x0);
+    let spatial_defect = spatial
+        .iter()
+        .zip(x0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    Some((half_defect, spatial_defect))
+}

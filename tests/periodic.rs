@@ -1,0 +1,486 @@
+//! Periodic orbits by shooting against normal forms with known orbits, folds
+//! and multipliers.
+
+use bifur::cont::orbit_start::{start_from_hopf, start_from_orbit, start_from_switch, OrbitStart};
+use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
+use bifur::cont::{
+    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
+};
+use bifur::problem::Problem;
+use bifur::system::System;
+use std::f64::consts::PI;
+use std::path::Path;
+
+fn bundled(name: &str) -> Problem {
+    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+        .unwrap()
+}
+
+#[derive(Default)]
+struct Collect {
+    points: Vec<BranchPoint>,
+    special: Vec<SpecialPoint>,
+}
+
+impl ContinuationObserver for Collect {
+    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
+        self.points.push(point.clone());
+        true
+    }
+    fn on_special(&mut self, special: &SpecialPoint) {
+        self.special.push(special.clone());
+    }
+}
+
+fn run<'a>(
+    problem: &'a Problem,
+    index: usize,
+    start: &OrbitStart,
+    settings: ShootingSettings,
+    params: &ContinuationParams,
+) -> (Collect, PeriodicOrbitProblem<'a, dyn System + Send + Sync>) {
+    let mut parameters = problem.parameters.clone();
+    parameters[index] = start.guess[start.guess.len() - 1];
+    let mut orbits = PeriodicOrbitProblem::new(
+        problem.system.as_ref(),
+        parameters,
+        index,
+        settings,
+        start.symmetry,
+        &start.reference,
+    );
+    let mut collect = Collect::default();
+    trace_branch(
+        &mut orbits,
+        &start.guess,
+        &start.constraint,
+        &start.orientation,
+        params,
+        &mut collect,
+    )
+    .unwrap();
+    (collect, orbits)
+}
+
+fn amplitude(point: &BranchPoint) -> f64 {
+    point.y[0].hypot(point.y[1])
+}
+
+#[test]
+fn hopf_normal_form_orbits_from_the_hopf_point() {
+    // Truth: r' = r(μ − r²), θ' = 1: the cycle has r = √μ, T = 2π and the
+    // nontrivial multiplier exp(−4πμ) (radial linearisation −2μ). The issue
+    // asks for 1e-6; the shooting tolerances (rtol 1e-11) allow far better.
+    let problem = bundled("hopf");
+    let settings = ShootingSettings::for_system(problem.system.as_ref());
+    // At μ = 0: J = [[0, −1], [1, 0]], eigenvalue i with v = (1, −i)/√2:
+    // re = (1, 0), im = (0, −1) after scaling.
+    let start = start_from_hopf(
+        problem.system.as_ref(),
+        0.0,
+        &[0.0, 0.0],
+        1.0,
+        &[1.0, 0.0],
+        &[0.0, -1.0],
+        1e-3,
+        &settings,
+    )
+    .unwrap();
+    assert_eq!(
+        start.symmetry,
+        OrbitSymmetry::HalfPeriod,
+        "the Hopf orbit is symmetric under (x,y) -> (-x,-y)"
+    );
+    let params = ContinuationParams {
+        parameter_min: -0.1,
+        parameter_max: 1.0,
+        ds: 0.01,
+        ds_max: 0.2,
+        ..Default::default()
+    };
+    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let last = collect.points.last().unwrap();
+    assert!(
+        (last.parameter() - 1.0).abs() < 1e-9,
+        "the branch ends on the range end"
+    );
+    assert!(collect.points.len() > 5);
+    for point in &collect.points {
+        let mu = point.parameter();
+        assert!(mu > 0.0, "supercritical: orbits exist for μ > 0 only");
+        assert!(
+            (amplitude(point) - mu.sqrt()).abs() < 1e-6,
+            "amplitude at μ = {mu}"
+        );
+        assert!((point.y[2] - 2.0 * PI).abs() < 1e-6, "period at μ = {mu}");
+        // Half-period map H: multipliers ±exp(−2πμ) ... H's nontrivial
+        // eigenvalue is exp(−2πμ), M's is its square exp(−4πμ).
+        let h = point
+            .analysis
+            .spectrum
+            .iter()
+            .map(|z| z[0])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (h * h - (-4.0 * PI * mu).exp()).abs() < 1e-6,
+            "multiplier at μ = {mu}: {h}"
+        );
+        assert!(point.analysis.stable);
+        assert!(point.analysis.accuracy.unwrap() < 1e-8);
+    }
+}
+
+#[test]
+fn hopf_normal_form_at_fixed_parameter_values() {
+    // Same truth at exactly μ = 0.1, 0.5, 1: start from the known orbit
+    // with the parameter fixed; the start point is then at μ exactly.
+    let problem = bundled("hopf");
+    for mu in [0.1f64, 0.5, 1.0] {
+        let settings = ShootingSettings::for_system(problem.system.as_ref());
+        let mut parameters = problem.parameters.clone();
+        parameters[0] = mu;
+        // A slightly wrong guess, to make Newton work for it.
+        let x0 = [1.02 * mu.sqrt(), 0.0];
+        let start = start_from_orbit(
+            problem.system.as_ref(),
+            &parameters,
+            0,
+            &x0,
+            6.2,
+            OrbitSymmetry::None,
+            1.0,
+            &settings,
+        )
+        .unwrap();
+        let params = ContinuationParams {
+            max_points: 1,
+            ..Default::default()
+        };
+        let (collect, _) = run(&problem, 0, &start, settings, &params);
+        let point = &collect.points[0];
+        assert!((point.parameter() - mu).abs() < 1e-14);
+        let profile = orbit_profile(
+            problem.system.as_ref(),
+            &parameters,
+            &point.y[..2],
+            point.y[2],
+            &Default::default(),
+        )
+        .unwrap();
+        assert!(
+            (profile.max[0] - mu.sqrt()).abs() < 1e-6,
+            "max x at μ = {mu}: {}",
+            profile.max[0]
+        );
+        assert!((point.y[2] - 2.0 * PI).abs() < 1e-6);
+        let nontrivial = point
+            .analysis
+            .spectrum
+            .iter()
+            .map(|z| z[0])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (nontrivial - (-4.0 * PI * mu).exp()).abs() < 1e-6,
+            "μ = {mu}: {nontrivial}"
+        );
+    }
+}
+
+#[test]
+fn bautin_branch_folds_at_minus_beta_squared_over_four() {
+    // Truth (β = 1): r' = r(μ + βr² − r⁴). Cycles r² = (β ± √(β² + 4μ))/2
+    // exist for μ ≥ −β²/4; the small one (born at the subcritical HB μ = 0)
+    // is unstable, the branch turns at μ = −β²/4 = −0.25 with r = √(β/2),
+    // and the large one is stable. Multipliers exp(2π·2ρ(β − 2ρ)), ρ = r².
+    let problem = bundled("bautin");
+    let settings = ShootingSettings::for_system(problem.system.as_ref());
+    let start = start_from_hopf(
+        problem.system.as_ref(),
+        0.0,
+        &[0.0, 0.0],
+        1.0,
+        &[1.0, 0.0],
+        &[0.0, -1.0],
+        1e-3,
+        &settings,
+    )
+    .unwrap();
+    let params = ContinuationParams {
+        parameter_min: -0.5,
+        parameter_max: 0.5,
+        ds: 0.01,
+        ds_max: 0.1,
+        ..Default::default()
+    };
+    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let folds: Vec<_> = collect
+        .special
+        .iter()
+        .filter(|s| s.kind == SpecialKind::FoldOfCycles)
+        .collect();
+    assert_eq!(
+        folds.len(),
+        1,
+        "one fold: {:?}",
+        collect.special.iter().map(|s| s.kind).collect::<Vec<_>>()
+    );
+    let fold = &folds[0].point;
+    assert!(
+        (fold.parameter() + 0.25).abs() < 1e-6,
+        "fold at {}",
+        fold.parameter()
+    );
+    assert!(
+        (amplitude(fold) - 0.5f64.sqrt()).abs() < 1e-4,
+        "fold amplitude {}",
+        amplitude(fold)
+    );
+    for point in &collect.points {
+        let rho = amplitude(point).powi(2);
+        let mu = point.parameter();
+        let expected_stable = rho > 0.5 + 1e-6;
+        if (rho - 0.5).abs() > 1e-3 {
+            assert_eq!(
+                point.analysis.stable, expected_stable,
+                "μ = {mu}, ρ = {rho}"
+            );
+        }
+    }
+    // Multipliers at μ = −0.1 on both branches: ρ = (1 ± √0.6)/2.
+    for rho in [(1.0 - 0.6f64.sqrt()) / 2.0, (1.0 + 0.6f64.sqrt()) / 2.0] {
+        let mut parameters = problem.parameters.clone();
+        parameters[0] = -0.1;
+        let settings = ShootingSettings::for_system(problem.system.as_ref());
+        let start = start_from_orbit(
+            problem.system.as_ref(),
+            &parameters,
+            0,
+            &[rho.sqrt() * 1.001, 0.0],
+            2.0 * PI,
+            OrbitSymmetry::None,
+            1.0,
+            &settings,
+        )
+        .unwrap();
+        let (collect, _) = run(
+            &problem,
+            0,
+            &start,
+            settings,
+            &ContinuationParams {
+                max_points: 1,
+                ..Default::default()
+            },
+        );
+        let point = &collect.points[0];
+        assert!((amplitude(point) - rho.sqrt()).abs() < 1e-8);
+        let expected = (2.0 * PI * 2.0 * rho * (1.0 - 2.0 * rho)).exp();
+        let nontrivial = point
+            .analysis
+            .spectrum
+            .iter()
+            .map(|z| z[0])
+            .min_by(|a, b| (a - 1.0).abs().total_cmp(&(b - 1.0).abs()).reverse())
+            .unwrap();
+        assert!(
+            ((nontrivial - expected) / expected).abs() < 1e-5,
+            "ρ = {rho}: {nontrivial} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn one_and_eight_segments_give_the_same_branch() {
+    // Truth: the discretisation is exact up to integration error, so single
+    // and multiple shooting must land on the same orbits: compare the orbit
+    // at the range end μ = 0.3 (1e-7).
+    let problem = bundled("bautin");
+    let mut ends = Vec::new();
+    for segments in [1, 8] {
+        let mut settings = ShootingSettings::for_system(problem.system.as_ref());
+        settings.segments = segments;
+        let start = start_from_hopf(
+            problem.system.as_ref(),
+            0.0,
+            &[0.0, 0.0],
+            1.0,
+            &[1.0, 0.0],
+            &[0.0, -1.0],
+            1e-3,
+            &settings,
+        )
+        .unwrap();
+        let params = ContinuationParams {
+            parameter_min: -0.5,
+            parameter_max: 0.3,
+            ds: 0.01,
+            ds_max: 0.1,
+            ..Default::default()
+        };
+        let (collect, _) = run(&problem, 0, &start, settings, &params);
+        let last = collect.points.last().unwrap().clone();
+        assert!((last.parameter() - 0.3).abs() < 1e-9);
+        let folds = collect
+            .special
+            .iter()
+            .filter(|s| s.kind == SpecialKind::FoldOfCycles)
+            .count();
+        assert_eq!(folds, 1, "{segments} segments");
+        ends.push((amplitude(&last), last.y[segments * 2], last.analysis.stable));
+    }
+    assert!((ends[0].0 - ends[1].0).abs() < 1e-7, "{ends:?}");
+    assert!((ends[0].1 - ends[1].1).abs() < 1e-7, "{ends:?}");
+    assert_eq!(ends[0].2, ends[1].2);
+}
+
+#[test]
+fn lorenz_hopf_orbits_are_unstable_and_exist_below_the_hopf_point() {
+    // Truth: the Hopf bifurcation of C± at r = 470/19 is subcritical
+    // (Sparrow 1982): the orbit branch born there is unstable and lies at
+    // r < 470/19.
+    let problem = bundled("lorenz");
+    let system = problem.system.as_ref();
+    let r: f64 = 470.0 / 19.0;
+    let b: f64 = 8.0 / 3.0;
+    let c = (b * (r - 1.0)).sqrt();
+    let x_h = [c, c, r - 1.0];
+    let mut parameters = problem.parameters.clone();
+    parameters[1] = r;
+    let (omega, re, im) =
+        bifur::cont::equilibrium::hopf_eigenvector(system, &x_h, &parameters).unwrap();
+    let settings = ShootingSettings::for_system(system);
+    let start = start_from_hopf(system, r, &x_h, omega, &re, &im, 1e-3, &settings).unwrap();
+    let params = ContinuationParams {
+        parameter_min: 20.0,
+        parameter_max: 30.0,
+        max_points: 12,
+        ..Default::default()
+    };
+    let (collect, _) = run(&problem, 1, &start, settings, &params);
+    assert!(collect.points.len() >= 10);
+    for point in &collect.points[1..] {
+        assert!(
+            point.parameter() < r,
+            "orbit at r = {} above the Hopf point",
+            point.parameter()
+        );
+        assert!(!point.analysis.stable);
+    }
+}
+
+#[test]
+fn switching_at_a_located_special_point() {
+    // Truth (problems/pitchfork-cycle.json): the symmetric cycle (cos t, sin t, 0)
+    // has H-eigenvalue −exp(πλ) in z, so a BPC at λ = 0; the asymmetric
+    // orbits born there have z = ±√λ. And (problems/period-doubling.json):
+    // the cycle's multipliers are −exp(2πα), −exp(−2π), so a PD at α = 0; the
+    // doubled orbit (period 4π) has max z = √α. Both derived in the files.
+    for (name, kind, value_at_end) in [
+        ("pitchfork-cycle", SpecialKind::BranchPointOfCycles, 0.5),
+        ("period-doubling", SpecialKind::PeriodDoubling, 0.5),
+    ] {
+        let problem = bundled(name);
+        let system = problem.system.as_ref();
+        let settings = ShootingSettings::for_system(system);
+        let mut parameters = problem.parameters.clone();
+        parameters[0] = -0.2;
+        let symmetry = bifur::cont::orbit_start::classify_symmetry(
+            system,
+            &parameters,
+            &[1.0, 0.0, 0.0],
+            2.0 * PI,
+            &settings.integrator,
+        );
+        let start = start_from_orbit(
+            system,
+            &parameters,
+            0,
+            &[1.0, 0.0, 0.0],
+            2.0 * PI,
+            symmetry,
+            1.0,
+            &settings,
+        )
+        .unwrap();
+        let params = ContinuationParams {
+            parameter_min: -0.2,
+            parameter_max: 0.3,
+            ds: 0.05,
+            ds_max: 0.1,
+            ..Default::default()
+        };
+        let (collect, orbits) = run(&problem, 0, &start, settings.clone(), &params);
+        let special: Vec<_> = collect.special.iter().filter(|s| s.kind == kind).collect();
+        assert_eq!(
+            special.len(),
+            1,
+            "{name}: {:?}",
+            collect.special.iter().map(|s| s.kind).collect::<Vec<_>>()
+        );
+        let point = &special[0].point;
+        assert!(
+            point.parameter().abs() < 1e-6,
+            "{name}: located at {}",
+            point.parameter()
+        );
+        // Re-evaluate at the special point to get its eigenvector.
+        let mut orbits = orbits;
+        let n = system.dimension();
+        let mut residual = vec![0.0; point.y.len() - 1];
+        let mut jacobian = faer::Mat::zeros(point.y.len() - 1, point.y.len());
+        bifur::cont::ContinuationProblem::evaluate(
+            &mut orbits,
+            &point.y,
+            &mut residual,
+            &mut jacobian,
+        )
+        .unwrap();
+        let direction = orbits.switching_direction(kind).unwrap();
+        let period = orbits.period(&point.y);
+        let mut at = problem.parameters.clone();
+        at[0] = point.parameter();
+        let switch = start_from_switch(
+            system,
+            &at,
+            0,
+            kind,
+            &point.y[..n],
+            period,
+            &direction,
+            1e-2,
+            &settings,
+        )
+        .unwrap();
+        let params = ContinuationParams {
+            parameter_min: -0.1,
+            parameter_max: 0.25,
+            ds: 0.01,
+            ds_max: 0.05,
+            ..Default::default()
+        };
+        let (collect, _) = run(&problem, 0, &switch, settings.clone(), &params);
+        let last = collect.points.last().unwrap();
+        assert!(
+            (last.parameter() - 0.25).abs() < 1e-9,
+            "{name}: ended at {}",
+            last.parameter()
+        );
+        let m = settings.segments;
+        let mut end_parameters = problem.parameters.clone();
+        end_parameters[0] = 0.25;
+        let profile = orbit_profile(
+            system,
+            &end_parameters,
+            &last.y[..n],
+            last.y[m * n],
+            &Default::default(),
+        )
+        .unwrap();
+        let z = profile.max[2].max(-profile.min[2]);
+        assert!((z - value_at_end).abs() < 1e-6, "{name}: max |z| = {z}");
+        assert!(
+            last.analysis.stable,
+            "{name}: the bifurcated orbit is stable"
+        );
+    }
+}
