@@ -141,3 +141,175 @@ fn failure_mid_run_keeps_a_valid_partial_file_and_exits_3() {
         .contains("t = 1.0000000"));
     assert!(series["rows"].as_array().unwrap().len() > 10);
 }
+
+#[test]
+fn eq_then_continue_on_bautin() {
+    // Truth: HB at μ = 0 and the fold of cycles at μ = −β²/4 = −0.25.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("bautin");
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("linear critical value of mu (lowest Hopf point, HB1)"),
+        "{stdout}"
+    );
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
+            "--point", "HB1", "-o", "po.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
+            .unwrap();
+    assert_eq!(branch["format"], "bifur.branch/1");
+    assert_eq!(branch["kind"], "periodic");
+    assert_eq!(branch["complete"], true);
+    let special = branch["special"].as_array().unwrap();
+    assert_eq!(special.len(), 1);
+    assert_eq!(special[0]["label"], "LPC1");
+    assert!((special[0]["par"].as_f64().unwrap() + 0.25).abs() < 1e-6);
+    let points = branch["points"].as_array().unwrap();
+    assert!(points
+        .iter()
+        .all(|p| p["symmetric"] == true && p["multipliers"].as_array().unwrap().len() == 2));
+    // The branch starts unstable (subcritical) and ends stable.
+    assert_eq!(points[0]["stable"], false);
+    assert_eq!(points.last().unwrap()["stable"], true);
+
+    // Wrong labels and files are named in the error.
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
+            "--point", "HB7",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("no special point 'HB7' (the branch has: HB1)"));
+    let out = bifur(
+        dir.path(),
+        &["eq", &problem, "--par", "nu", "--range", "-0.5:0.5"],
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--par nu: not a parameter"));
+    let out = bifur(
+        dir.path(),
+        &["eq", &problem, "--par", "mu", "--range", "0.5:-0.5"],
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("MIN < MAX"));
+}
+
+#[test]
+fn continue_from_simulation_finds_the_stable_cycle() {
+    // Truth: van der Pol μ = 1 has the stable cycle of period 6.663286859323130.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("vanderpol");
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "mu",
+            "--range",
+            "0.5:1.5",
+            "--from-simulation",
+            "--at",
+            "mu=1",
+            "--t-transient",
+            "50",
+            "--max-points",
+            "3",
+            "-o",
+            "po.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
+            .unwrap();
+    let first = &branch["points"][0];
+    assert!(
+        (first["period"].as_f64().unwrap() - 6.663286859323130).abs() < 1e-8,
+        "{first}"
+    );
+    assert_eq!(first["stable"], true);
+    assert_eq!(first["symmetric"], true);
+}
+
+#[test]
+fn failing_continuation_keeps_its_points_and_exits_3() {
+    // The right-hand side is NaN beyond μ = 0.5 (sqrt of a negative number),
+    // so the branch cannot pass there: steps shrink to the minimum and the
+    // run ends with a message and the points computed so far.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = r#"{"format": "bifur.problem/1", "name": "wall",
+        "model": {"kind": "ode", "states": ["x", "y"],
+                  "equations": {"x": "mu*x - y - x*(x^2 + y^2) + 0.01*sqrt(0.5 - mu)*x",
+                                "y": "x + mu*y - y*(x^2 + y^2)"}},
+        "parameters": {"mu": 0.2}, "initial_state": {"x": 0.45, "y": 0.0}}"#;
+    std::fs::write(dir.path().join("wall.json"), problem).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            "wall.json",
+            "--par",
+            "mu",
+            "--range",
+            "0:2",
+            "--from-simulation",
+            "--at",
+            "mu=0.2",
+            "-o",
+            "po.json",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("step size fell below its minimum"),
+        "{stdout}"
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
+            .unwrap();
+    assert_eq!(branch["complete"], false);
+    assert!(
+        branch["stop_reason"]
+            .as_str()
+            .unwrap()
+            .contains("non-finite"),
+        "{}",
+        branch["stop_reason"]
+    );
+    let points = branch["points"].as_array().unwrap();
+    assert!(points.len() > 3);
+    assert!(points.iter().all(|p| p["par"].as_f64().unwrap() <= 0.5));
+}

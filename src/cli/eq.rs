@@ -5,9 +5,9 @@ use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
-use bifur::cont::equilibrium::{hopf_eigenvector, EquilibriumProblem};
+use bifur::cont::equilibrium::EquilibriumProblem;
 use bifur::cont::{
-    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
+    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
 };
 use bifur::io::branch::{BranchHeader, BranchWriter};
 use bifur::system::System;
@@ -53,8 +53,6 @@ pub struct EqArgs {
 struct EqRecorder<'a> {
     writer: &'a mut BranchWriter,
     system: &'a dyn System,
-    parameters: Vec<f64>,
-    index: usize,
     run: usize,
     offset: usize,
     skip_first: bool,
@@ -117,14 +115,12 @@ impl ContinuationObserver for EqRecorder<'_> {
             spectrum_json(&special.point.analysis.spectrum),
         );
         let mut omega = None;
-        if special.kind == SpecialKind::Hopf {
-            let mut p = self.parameters.clone();
-            p[self.index] = special.point.parameter();
-            if let Some((w, re, im)) = hopf_eigenvector(self.system, x, &p) {
-                record.insert("omega".into(), json!(w));
-                record.insert("eigenvector_re".into(), json!(re));
-                record.insert("eigenvector_im".into(), json!(im));
-                omega = Some(w);
+        for (name, values) in &special.data {
+            if *name == "omega" {
+                omega = values.first().copied();
+                record.insert((*name).into(), json!(values[0]));
+            } else {
+                record.insert((*name).into(), json!(values));
             }
         }
         match self.writer.push_special(special.kind.label(), record) {
@@ -204,8 +200,6 @@ pub fn run(args: EqArgs) -> Result<i32> {
         let mut recorder = EqRecorder {
             writer: &mut writer,
             system,
-            parameters: parameters.clone(),
-            index,
             run,
             offset: points_written,
             skip_first: run > 0,

@@ -6,6 +6,7 @@
 
 mod eq;
 mod info;
+mod orbits;
 mod progress;
 mod ranges;
 mod simulate;
@@ -36,6 +37,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Continue equilibria in one parameter: eigenvalues, Hopf points, folds.
     Eq(eq::EqArgs),
+    /// Continue periodic orbits by shooting (from HB, PD, BPC or a simulation).
+    Continue(orbits::ContinueArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -103,6 +106,7 @@ pub fn run() -> i32 {
         Command::Simulate(args) => simulate::run(args),
         Command::Info(args) => info::run(args),
         Command::Eq(args) => eq::run(args),
+        Command::Continue(args) => orbits::run(args),
     };
     match result {
         Ok(code) => code,

@@ -145,6 +145,12 @@ pub trait ContinuationProblem {
     fn confirm(&self, _kind: SpecialKind, _analysis: &PointAnalysis) -> bool {
         true
     }
+
+    /// Extra data to store with a located special point (the Hopf frequency
+    /// and eigenvector, a branch-switching direction), as named vectors.
+    fn special_data(&mut self, _kind: SpecialKind, _y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
+        Vec::new()
+    }
 }
 
 /// Settings of one continuation run. Each default is documented.
@@ -243,6 +249,8 @@ pub struct SpecialPoint {
     pub after_index: usize,
     /// Parameter values bracketing it when location stopped.
     pub bracket: (f64, f64),
+    /// Named data from [`ContinuationProblem::special_data`].
+    pub data: Vec<(&'static str, Vec<f64>)>,
 }
 
 /// Receives points and special points as they are found.
@@ -550,6 +558,8 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
                         params,
                     ) {
                         if problem.confirm(special.kind, &special.point.analysis) {
+                            let mut special = special;
+                            special.data = problem.special_data(special.kind, &special.point.y);
                             found.push(special);
                         }
                     }
@@ -670,5 +680,6 @@ fn locate<P: ContinuationProblem + ?Sized>(
         point: chosen,
         after_index,
         bracket,
+        data: Vec::new(),
     })
 }

@@ -146,6 +146,22 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
         })
     }
 
+    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
+        if kind != SpecialKind::Hopf {
+            return Vec::new();
+        }
+        let n = self.system.dimension();
+        let p = self.parameters_at(y);
+        match hopf_eigenvector(self.system, &y[..n], &p) {
+            Some((omega, re, im)) => vec![
+                ("omega", vec![omega]),
+                ("eigenvector_re", re),
+                ("eigenvector_im", im),
+            ],
+            None => Vec::new(),
+        }
+    }
+
     fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
         match kind {
             SpecialKind::Hopf => analysis

@@ -395,6 +395,24 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         self.set_reference(&y[..self.dimension()], p);
     }
 
+    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
+        if !matches!(
+            kind,
+            SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles
+        ) {
+            return Vec::new();
+        }
+        let mut residual = vec![0.0; self.equations()];
+        let mut jacobian = Mat::zeros(self.equations(), self.equations() + 1);
+        if self.evaluate(y, &mut residual, &mut jacobian).is_err() {
+            return Vec::new();
+        }
+        match self.switching_direction(kind) {
+            Some(direction) => vec![("direction", direction)],
+            None => Vec::new(),
+        }
+    }
+
     fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
         let near = |target: f64| {
             analysis
