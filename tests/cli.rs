@@ -251,7 +251,7 @@ fn continue_from_simulation_finds_the_stable_cycle() {
             .unwrap();
     let first = &branch["points"][0];
     assert!(
-        (first["period"].as_f64().unwrap() - 6.663286859323130).abs() < 1e-8,
+        (first["period"].as_f64().unwrap() - 6.663_286_859_323_13).abs() < 1e-8,
         "{first}"
     );
     assert_eq!(first["stable"], true);

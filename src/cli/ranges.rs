@@ -16,7 +16,7 @@ pub fn parse_range(text: &str, option: &str) -> Result<(f64, f64)> {
         .trim()
         .parse()
         .with_context(|| format!("{option} {text}: '{high}' is not a number"))?;
-    if !(low < high) || !low.is_finite() || !high.is_finite() {
+    if low >= high || !low.is_finite() || !high.is_finite() {
         bail!("{option} {text}: need MIN < MAX (both finite)");
     }
     Ok((low, high))

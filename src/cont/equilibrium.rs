@@ -134,7 +134,11 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             },
             TestValue {
                 kind: SpecialKind::Hopf,
-                value: if unstable_pairs % 2 == 0 { 1.0 } else { -1.0 },
+                value: if unstable_pairs.is_multiple_of(2) {
+                    1.0
+                } else {
+                    -1.0
+                },
             },
         ];
         Ok(PointAnalysis {

@@ -102,6 +102,7 @@ pub fn real_eigenvector(matrix: &Mat<f64>, target: f64) -> Option<(f64, Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::linalg::solvers::DenseSolveCore;
 
     fn rotation(angle: f64) -> Mat<f64> {
         let (s, c) = angle.sin_cos();

@@ -34,8 +34,11 @@ pub fn eigenvalues(a: &Mat<f64>) -> Option<Vec<Complex>> {
     Some(out)
 }
 
-/// Eigenvalues with their (complex) eigenvectors, as `(value, re(v), im(v))`.
-pub fn eigenpairs(a: &Mat<f64>) -> Option<Vec<(Complex, Vec<f64>, Vec<f64>)>> {
+/// An eigenvalue with its eigenvector `re + i·im`.
+pub type EigenPair = (Complex, Vec<f64>, Vec<f64>);
+
+/// Eigenvalues with their (complex) eigenvectors.
+pub fn eigenpairs(a: &Mat<f64>) -> Option<Vec<EigenPair>> {
     let eigen = a.eigen().ok()?;
     let n = a.nrows();
     let values = eigen.S();

@@ -56,7 +56,7 @@ pub fn start_from_hopf<S: System + ?Sized>(
     settings: &ShootingSettings,
 ) -> Result<OrbitStart, ContError> {
     let n = system.dimension();
-    if !(omega > 0.0) || re.len() != n || im.len() != n || x_h.len() != n {
+    if omega.is_nan() || omega <= 0.0 || re.len() != n || im.len() != n || x_h.len() != n {
         return Err(ContError::Evaluation(
             "the Hopf point record lacks omega or its eigenvector".into(),
         ));

@@ -224,7 +224,7 @@ fn is_real(z: Complex) -> bool {
 }
 
 fn parity(count: usize) -> f64 {
-    if count % 2 == 0 {
+    if count.is_multiple_of(2) {
         1.0
     } else {
         -1.0
