@@ -484,3 +484,156 @@ fn switching_at_a_located_special_point() {
         );
     }
 }
+
+#[test]
+fn neimark_sacker_of_the_torus_problem() {
+    // Truth (problems/torus.json): multipliers exp(2πα)·exp(±2πi·0.3), so a
+    // complex pair leaves the unit circle at α = 0 with argument ±0.6π.
+    let problem = bundled("torus");
+    let system = problem.system.as_ref();
+    let settings = ShootingSettings::for_system(system);
+    let start = start_from_orbit(
+        system,
+        &problem.parameters,
+        0,
+        &[1.0, 0.0, 0.0],
+        2.0 * PI,
+        OrbitSymmetry::None,
+        1.0,
+        &settings,
+    )
+    .unwrap();
+    let params = ContinuationParams {
+        parameter_min: -0.2,
+        parameter_max: 0.2,
+        ds: 0.05,
+        ds_max: 0.1,
+        ..Default::default()
+    };
+    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let ns: Vec<_> = collect
+        .special
+        .iter()
+        .filter(|s| s.kind == SpecialKind::NeimarkSacker)
+        .collect();
+    assert_eq!(
+        ns.len(),
+        1,
+        "{:?}",
+        collect.special.iter().map(|s| s.kind).collect::<Vec<_>>()
+    );
+    let point = &ns[0].point;
+    assert!(
+        point.parameter().abs() < 1e-6,
+        "NS at {}",
+        point.parameter()
+    );
+    let pair = point
+        .analysis
+        .spectrum
+        .iter()
+        .find(|z| z[1] > 1e-3)
+        .unwrap();
+    assert!((pair[1].atan2(pair[0]) - 0.6 * PI).abs() < 1e-6, "{pair:?}");
+    assert!((pair[0].hypot(pair[1]) - 1.0).abs() < 1e-6);
+    assert!(collect.points.last().map(|p| !p.analysis.stable).unwrap());
+}
+
+#[test]
+fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
+    // Truth: pitchfork-cycle with S = (x, y, −z) only: the cycle lies in
+    // Fix(S) (S x(t) = x(t)); its antisymmetric multiplier exp(2πλ) crosses
+    // +1 at λ = 0 (BPC), and the bifurcated orbits have z = ±√λ.
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/pitchfork-cycle.json"),
+    )
+    .unwrap();
+    let text = base.replace(
+        r#""symmetry": {"x": "-x", "y": "-y", "z": "-z"}"#,
+        r#""symmetry": {"z": "-z"}"#,
+    );
+    assert_ne!(text, base);
+    let problem = Problem::from_text(&text, Path::new("pitchfork-plane.json")).unwrap();
+    let system = problem.system.as_ref();
+    let settings = ShootingSettings::for_system(system);
+    let symmetry = bifur::cont::orbit_start::classify_symmetry(
+        system,
+        &problem.parameters,
+        &[1.0, 0.0, 0.0],
+        2.0 * PI,
+        &settings.integrator,
+    );
+    assert_eq!(symmetry, OrbitSymmetry::Spatial);
+    let start = start_from_orbit(
+        system,
+        &problem.parameters,
+        0,
+        &[1.0, 0.0, 0.0],
+        2.0 * PI,
+        symmetry,
+        1.0,
+        &settings,
+    )
+    .unwrap();
+    let params = ContinuationParams {
+        parameter_min: -0.2,
+        parameter_max: 0.3,
+        ds: 0.05,
+        ds_max: 0.1,
+        ..Default::default()
+    };
+    let (collect, mut orbits) = run(&problem, 0, &start, settings.clone(), &params);
+    let bpc: Vec<_> = collect
+        .special
+        .iter()
+        .filter(|s| s.kind == SpecialKind::BranchPointOfCycles)
+        .collect();
+    assert_eq!(
+        bpc.len(),
+        1,
+        "{:?}",
+        collect.special.iter().map(|s| s.kind).collect::<Vec<_>>()
+    );
+    let point = &bpc[0].point;
+    assert!(
+        point.parameter().abs() < 1e-6,
+        "BPC at {}",
+        point.parameter()
+    );
+    let direction = bpc[0]
+        .data
+        .iter()
+        .find(|(name, _)| *name == "direction")
+        .map(|(_, v)| v.clone())
+        .unwrap();
+    assert!(
+        direction[2].abs() > 0.99,
+        "the direction breaks the symmetry: {direction:?}"
+    );
+    let _ = &mut orbits;
+    let mut at = problem.parameters.clone();
+    at[0] = point.parameter();
+    let switch = start_from_switch(
+        system,
+        &at,
+        0,
+        SpecialKind::BranchPointOfCycles,
+        &point.y[..3],
+        point.y[3],
+        &direction,
+        1e-2,
+        &settings,
+    )
+    .unwrap();
+    let params = ContinuationParams {
+        parameter_min: -0.1,
+        parameter_max: 0.25,
+        ds: 0.01,
+        ds_max: 0.05,
+        ..Default::default()
+    };
+    let (collect, _) = run(&problem, 0, &switch, settings, &params);
+    let last = collect.points.last().unwrap();
+    assert!((last.parameter() - 0.25).abs() < 1e-9);
+    assert!((last.y[2].abs() - 0.5).abs() < 1e-6, "z = {}", last.y[2]);
+}
