@@ -145,11 +145,11 @@ def run_auto(workdir, n_osc):
 
 def main():
     oscillators = [int(a) for a in sys.argv[1:]] or [2, 8, 16, 32]
-    print("| dim | bifur, symmetric shooting, IND | bifur, no symmetry, IND | bifur, no symmetry, variational | AUTO-07p (NTST 20, NCOL 4) | AUTO / bifur (no symmetry, best) | LPC: bifur / AUTO |")
+    print("| dim | bifur, symmetric shooting, variational (default) | bifur, no symmetry, IND | bifur, no symmetry, variational | AUTO-07p (NTST 20, NCOL 4) | AUTO / bifur (no symmetry, best) | LPC: bifur / AUTO |")
     print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as workdir:
         for n_osc in oscillators:
-            sym = run_bifur(workdir, n_osc, True, "ind")
+            sym = run_bifur(workdir, n_osc, True, "variational")
             ind = run_bifur(workdir, n_osc, False, "ind")
             var = run_bifur(workdir, n_osc, False, "variational")
             auto = run_auto(workdir, n_osc)

@@ -102,6 +102,12 @@ pub struct IntegratorParams {
     pub max_steps: usize,
     /// Step-size selection. Default: adaptive.
     pub step_control: StepControl,
+    /// Error control over the first `k` components only (`None`: all).
+    /// Variational equations use it: with steps chosen by the state alone,
+    /// the sensitivities are the exact derivatives of the discrete flow
+    /// (Bock's internal numerical differentiation), which is what Newton's
+    /// method needs. Default: `None`.
+    pub controlled_components: Option<usize>,
 }
 
 impl Default for IntegratorParams {
@@ -114,6 +120,7 @@ impl Default for IntegratorParams {
             max_step: f64::INFINITY,
             max_steps: 1_000_000,
             step_control: StepControl::Adaptive,
+            controlled_components: None,
         }
     }
 }
@@ -579,12 +586,13 @@ impl Integrator {
         f.eval(t + h, &self.x_new, &mut self.k[fsal]);
         self.stats.rhs_evaluations += stages - 1;
 
-        let n = self.n as f64;
+        let controlled = self.params.controlled_components.unwrap_or(self.n).min(self.n);
+        let n = controlled as f64;
         let (rtol, atol) = (self.params.rtol, self.params.atol);
         match method {
             Method::Dopri5 => {
                 let mut sum = 0.0;
-                for i in 0..self.n {
+                for i in 0..controlled {
                     let mut e = 0.0;
                     for (s, &w) in DOPRI5_E.iter().enumerate() {
                         e += w * self.k[s][i];
@@ -596,7 +604,7 @@ impl Integrator {
             }
             Method::Dop853 => {
                 let (mut sum5, mut sum3) = (0.0, 0.0);
-                for i in 0..self.n {
+                for i in 0..controlled {
                     let (mut e5, mut e3) = (0.0, 0.0);
                     for s in 0..13 {
                         let k = self.k[s][i];
