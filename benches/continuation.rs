@@ -4,7 +4,9 @@
 use bifur::cont::equilibrium::EquilibriumProblem;
 use bifur::cont::orbit_start::{start_from_hopf, start_from_orbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
-use bifur::cont::{trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint};
+use bifur::cont::{
+    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
+};
 use bifur::problem::Problem;
 use bifur::system::System;
 use std::path::Path;
@@ -39,11 +41,19 @@ fn chain_problem(oscillators: usize) -> Problem {
     let mut definitions = Vec::new();
     let mean_x: Vec<String> = (0..oscillators).map(|i| format!("x{i}")).collect();
     let mean_y: Vec<String> = (0..oscillators).map(|i| format!("y{i}")).collect();
-    definitions.push(format!("\"mx\": \"({})/{oscillators}\"", mean_x.join(" + ")));
-    definitions.push(format!("\"my\": \"({})/{oscillators}\"", mean_y.join(" + ")));
+    definitions.push(format!(
+        "\"mx\": \"({})/{oscillators}\"",
+        mean_x.join(" + ")
+    ));
+    definitions.push(format!(
+        "\"my\": \"({})/{oscillators}\"",
+        mean_y.join(" + ")
+    ));
     for i in 0..oscillators {
         states.push(format!("\"x{i}\", \"y{i}\""));
-        definitions.push(format!("\"g{i}\": \"mu + beta*(x{i}^2 + y{i}^2) - (x{i}^2 + y{i}^2)^2\""));
+        definitions.push(format!(
+            "\"g{i}\": \"mu + beta*(x{i}^2 + y{i}^2) - (x{i}^2 + y{i}^2)^2\""
+        ));
         equations.push(format!("\"x{i}\": \"g{i}*x{i} - y{i} + 0.5*(mx - x{i})\""));
         equations.push(format!("\"y{i}\": \"x{i} + g{i}*y{i} + 0.5*(my - y{i})\""));
     }
@@ -73,14 +83,51 @@ fn main() {
     for _ in 0..7 {
         let start = Instant::now();
         let mut eq = EquilibriumProblem::new(system, bautin.parameters.clone(), 0);
-        let params = ContinuationParams { parameter_min: -0.5, parameter_max: 0.5, ..Default::default() };
+        let params = ContinuationParams {
+            parameter_min: -0.5,
+            parameter_max: 0.5,
+            ..Default::default()
+        };
         let mut count = Count::default();
-        trace_branch(&mut eq, &[0.0, 0.0, -0.1], &[0.0, 0.0, 1.0], &[0.0, 0.0, 1.0], &params, &mut count).unwrap();
+        trace_branch(
+            &mut eq,
+            &[0.0, 0.0, -0.1],
+            &[0.0, 0.0, 1.0],
+            &[0.0, 0.0, 1.0],
+            &params,
+            &mut count,
+        )
+        .unwrap();
         let settings = ShootingSettings::for_system(system);
-        let orbit = start_from_hopf(system, 0.0, &[0.0, 0.0], 1.0, &[1.0, 0.0], &[0.0, -1.0], 1e-3, &settings).unwrap();
-        let mut orbits = PeriodicOrbitProblem::new(system, vec![0.0, 1.0], 0, settings, orbit.symmetry, &orbit.reference);
+        let orbit = start_from_hopf(
+            system,
+            0.0,
+            &[0.0, 0.0],
+            1.0,
+            &[1.0, 0.0],
+            &[0.0, -1.0],
+            1e-3,
+            &settings,
+        )
+        .unwrap();
+        let mut orbits = PeriodicOrbitProblem::new(
+            system,
+            vec![0.0, 1.0],
+            0,
+            settings,
+            orbit.symmetry,
+            &orbit.reference,
+        );
         let mut count = Count::default();
-        trace_branch(&mut orbits, &orbit.guess, &orbit.constraint, &orbit.orientation, &params, &mut count).unwrap();
+        trace_branch(
+            &mut orbits,
+            &orbit.guess,
+            &orbit.constraint,
+            &orbit.orientation,
+            &params,
+            &mut count,
+        )
+        .unwrap();
         assert_eq!(count.special, 1);
         points = count.points;
         times.push(start.elapsed().as_secs_f64());
@@ -99,17 +146,50 @@ fn main() {
     }
     x0[24] = r / 2.0f64.sqrt();
     for (segments, threads) in [(1usize, 1usize), (1, 2), (8, 1), (8, 2)] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let (seconds, count) = pool.install(|| {
             let mut settings = ShootingSettings::for_system(system);
             settings.segments = segments;
             let parameters = chain.parameters.clone();
-            let start = start_from_orbit(system, &parameters, 0, &x0, 2.0 * std::f64::consts::PI, OrbitSymmetry::None, 1.0, &settings).unwrap();
-            let mut orbits = PeriodicOrbitProblem::new(system, parameters, 0, settings, start.symmetry, &start.reference);
-            let params = ContinuationParams { parameter_min: 0.0, parameter_max: 2.0, max_points: 20, ..Default::default() };
+            let start = start_from_orbit(
+                system,
+                &parameters,
+                0,
+                &x0,
+                2.0 * std::f64::consts::PI,
+                OrbitSymmetry::None,
+                1.0,
+                &settings,
+            )
+            .unwrap();
+            let mut orbits = PeriodicOrbitProblem::new(
+                system,
+                parameters,
+                0,
+                settings,
+                start.symmetry,
+                &start.reference,
+            );
+            let params = ContinuationParams {
+                parameter_min: 0.0,
+                parameter_max: 2.0,
+                max_points: 20,
+                ..Default::default()
+            };
             let mut count = Count::default();
             let begin = Instant::now();
-            trace_branch(&mut orbits, &start.guess, &start.constraint, &start.orientation, &params, &mut count).unwrap();
+            trace_branch(
+                &mut orbits,
+                &start.guess,
+                &start.constraint,
+                &start.orientation,
+                &params,
+                &mut count,
+            )
+            .unwrap();
             (begin.elapsed().as_secs_f64(), count.points)
         });
         println!(

@@ -2,7 +2,9 @@
 //! points.
 
 use bifur::cont::equilibrium::EquilibriumProblem;
-use bifur::cont::{trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint};
+use bifur::cont::{
+    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
+};
 use bifur::problem::Problem;
 use std::path::Path;
 
@@ -24,7 +26,14 @@ impl ContinuationObserver for Collect {
 
 /// Trace equilibria of `problem` in parameter `par` from state `x0` at value
 /// `p0`, upwards, over `range`.
-fn trace(problem: &Problem, par: &str, x0: &[f64], p0: f64, range: (f64, f64), direction: f64) -> Collect {
+fn trace(
+    problem: &Problem,
+    par: &str,
+    x0: &[f64],
+    p0: f64,
+    range: (f64, f64),
+    direction: f64,
+) -> Collect {
     let system = problem.system.as_ref();
     let index = system.parameter_index(par).unwrap();
     let mut parameters = problem.parameters.clone();
@@ -35,14 +44,28 @@ fn trace(problem: &Problem, par: &str, x0: &[f64], p0: f64, range: (f64, f64), d
     let mut constraint = vec![0.0; guess.len()];
     *constraint.last_mut().unwrap() = 1.0;
     let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
-    let params = ContinuationParams { parameter_min: range.0, parameter_max: range.1, max_points: 2000, ..Default::default() };
+    let params = ContinuationParams {
+        parameter_min: range.0,
+        parameter_max: range.1,
+        max_points: 2000,
+        ..Default::default()
+    };
     let mut collect = Collect::default();
-    trace_branch(&mut eq, &guess, &constraint, &orientation, &params, &mut collect).unwrap();
+    trace_branch(
+        &mut eq,
+        &guess,
+        &constraint,
+        &orientation,
+        &params,
+        &mut collect,
+    )
+    .unwrap();
     collect
 }
 
 fn bundled(name: &str) -> Problem {
-    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json"))).unwrap()
+    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+        .unwrap()
 }
 
 fn inline(text: &str) -> Problem {
@@ -51,7 +74,16 @@ fn inline(text: &str) -> Problem {
 
 fn only(collect: &Collect, kind: SpecialKind) -> &SpecialPoint {
     let found: Vec<_> = collect.special.iter().filter(|s| s.kind == kind).collect();
-    assert_eq!(found.len(), 1, "{:?}", collect.special.iter().map(|s| (s.kind, s.point.parameter())).collect::<Vec<_>>());
+    assert_eq!(
+        found.len(),
+        1,
+        "{:?}",
+        collect
+            .special
+            .iter()
+            .map(|s| (s.kind, s.point.parameter()))
+            .collect::<Vec<_>>()
+    );
     found[0]
 }
 
@@ -66,13 +98,25 @@ fn lorenz_hopf_point_of_the_nontrivial_equilibria() {
     let collect = trace(&problem, "r", &[c, c, 27.0], 28.0, (20.0, 30.0), -1.0);
     let hopf = only(&collect, SpecialKind::Hopf);
     let r_hopf = 470.0 / 19.0;
-    assert!((hopf.point.parameter() - r_hopf).abs() < 1e-7, "HB at {}", hopf.point.parameter());
+    assert!(
+        (hopf.point.parameter() - r_hopf).abs() < 1e-7,
+        "HB at {}",
+        hopf.point.parameter()
+    );
     let omega = hopf.data.iter().find(|(n, _)| *n == "omega").unwrap().1[0];
-    assert!((omega - (b * (10.0 + r_hopf)).sqrt()).abs() < 1e-6, "omega {omega}");
+    assert!(
+        (omega - (b * (10.0 + r_hopf)).sqrt()).abs() < 1e-6,
+        "omega {omega}"
+    );
     // Stable below, unstable above.
     for point in &collect.points {
         if (point.parameter() - r_hopf).abs() > 1e-6 {
-            assert_eq!(point.analysis.stable, point.parameter() < r_hopf, "r = {}", point.parameter());
+            assert_eq!(
+                point.analysis.stable,
+                point.parameter() < r_hopf,
+                "r = {}",
+                point.parameter()
+            );
         }
     }
 }
@@ -88,7 +132,11 @@ fn brusselator_hopf_point() {
         let b0 = 0.5 + a * a;
         let collect = trace(&problem_a, "B", &[a, b0 / a], b0, (0.1, 2.0 + a * a), 1.0);
         let hopf = only(&collect, SpecialKind::Hopf);
-        assert!((hopf.point.parameter() - (1.0 + a * a)).abs() < 1e-7, "A = {a}: HB at {}", hopf.point.parameter());
+        assert!(
+            (hopf.point.parameter() - (1.0 + a * a)).abs() < 1e-7,
+            "A = {a}: HB at {}",
+            hopf.point.parameter()
+        );
         let omega = hopf.data.iter().find(|(n, _)| *n == "omega").unwrap().1[0];
         assert!((omega - a).abs() < 1e-6);
     }
@@ -97,12 +145,18 @@ fn brusselator_hopf_point() {
 #[test]
 fn fold_of_a_saddle_node() {
     // Truth: x' = μ − x² has equilibria x = ±√μ meeting in a fold at μ = 0.
-    let problem = inline(r#"{"format": "bifur.problem/1", "name": "saddle-node",
+    let problem = inline(
+        r#"{"format": "bifur.problem/1", "name": "saddle-node",
         "model": {"kind": "ode", "states": ["x"], "equations": {"x": "mu - x^2"}},
-        "parameters": {"mu": 1.0}}"#);
+        "parameters": {"mu": 1.0}}"#,
+    );
     let collect = trace(&problem, "mu", &[1.0], 1.0, (-1.0, 2.0), -1.0);
     let fold = only(&collect, SpecialKind::Fold);
-    assert!(fold.point.parameter().abs() < 1e-8, "LP at {}", fold.point.parameter());
+    assert!(
+        fold.point.parameter().abs() < 1e-8,
+        "LP at {}",
+        fold.point.parameter()
+    );
     assert!(fold.point.y[0].abs() < 1e-4);
     // The branch comes back on x < 0, unstable.
     let last = collect.points.last().unwrap();
@@ -113,10 +167,16 @@ fn fold_of_a_saddle_node() {
 fn transcritical_branch_point() {
     // Truth: x' = μx − x² has the branches x = 0 and x = μ crossing at μ = 0,
     // a branch point; stability passes from x = 0 to x = μ.
-    let problem = inline(r#"{"format": "bifur.problem/1", "name": "transcritical",
+    let problem = inline(
+        r#"{"format": "bifur.problem/1", "name": "transcritical",
         "model": {"kind": "ode", "states": ["x"], "equations": {"x": "mu*x - x^2"}},
-        "parameters": {"mu": -1.0}}"#);
+        "parameters": {"mu": -1.0}}"#,
+    );
     let collect = trace(&problem, "mu", &[0.0], -1.0, (-1.0, 1.0), 1.0);
     let bp = only(&collect, SpecialKind::BranchPoint);
-    assert!(bp.point.parameter().abs() < 1e-7, "BP at {}", bp.point.parameter());
+    assert!(
+        bp.point.parameter().abs() < 1e-7,
+        "BP at {}",
+        bp.point.parameter()
+    );
 }

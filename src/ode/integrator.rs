@@ -586,7 +586,11 @@ impl Integrator {
         f.eval(t + h, &self.x_new, &mut self.k[fsal]);
         self.stats.rhs_evaluations += stages - 1;
 
-        let controlled = self.params.controlled_components.unwrap_or(self.n).min(self.n);
+        let controlled = self
+            .params
+            .controlled_components
+            .unwrap_or(self.n)
+            .min(self.n);
         let n = controlled as f64;
         let (rtol, atol) = (self.params.rtol, self.params.atol);
         match method {

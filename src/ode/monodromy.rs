@@ -70,11 +70,36 @@ impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
             let mut jac = cell.borrow_mut();
             jac.resize(n * n, 0.0);
             self.system.jacobian(t, x, self.parameters, &mut jac);
-            // dΦ = J Φ (row-major n × n), by faer's blocked product.
-            let j = faer::MatRef::from_row_major_slice(&jac[..], n, n);
-            let phi_ref = faer::MatRef::from_row_major_slice(phi, n, n);
-            let out = faer::MatMut::from_row_major_slice_mut(dphi, n, n);
-            faer::linalg::matmul::matmul(out, faer::Accum::Replace, j, phi_ref, 1.0, faer::Par::Seq);
+            // dΦ = J Φ (row-major n × n): row by row over the non-zeros of J
+            // when J is sparse (railway models), by faer's blocked product
+            // when it is dense.
+            let nonzeros = jac.iter().filter(|v| **v != 0.0).count();
+            if 4 * nonzeros < n * n {
+                dphi.fill(0.0);
+                for i in 0..n {
+                    let out = &mut dphi[i * n..(i + 1) * n];
+                    for k in 0..n {
+                        let a = jac[i * n + k];
+                        if a != 0.0 {
+                            for (o, r) in out.iter_mut().zip(&phi[k * n..(k + 1) * n]) {
+                                *o += a * r;
+                            }
+                        }
+                    }
+                }
+            } else {
+                let j = faer::MatRef::from_row_major_slice(&jac[..], n, n);
+                let phi_ref = faer::MatRef::from_row_major_slice(phi, n, n);
+                let out = faer::MatMut::from_row_major_slice_mut(dphi, n, n);
+                faer::linalg::matmul::matmul(
+                    out,
+                    faer::Accum::Replace,
+                    j,
+                    phi_ref,
+                    1.0,
+                    faer::Par::Seq,
+                );
+            }
             if let Some((plus, minus, width)) = &self.perturbed {
                 // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds f(p+h), then the result.
                 let mut f_minus = vec![0.0; n];
