@@ -8,7 +8,6 @@ use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
 };
 use bifur::problem::Problem;
-use bifur::system::System;
 use std::path::Path;
 use std::time::Instant;
 
