@@ -8,7 +8,7 @@
 //! - BP: the sign of `det [F_y; τᵀ]` (changes sign at a simple branch point,
 //!   not at a fold);
 //! - HB: the parity of the number of complex-conjugate pairs with positive real
-//!   part; a candidate is confirmed only if the located point has a pair on the
+//!   part, times the distance of the nearest pair from the axis; a candidate is confirmed only if the located point has a pair on the
 //!   imaginary axis (two real eigenvalues colliding off the axis also change
 //!   the parity).
 
@@ -123,6 +123,15 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             .iter()
             .filter(|z| is_complex(**z) && z[1] > 0.0 && z[0] > 0.0)
             .count();
+        // Parity times the distance of the nearest pair from the axis: its
+        // sign flips when a pair crosses, and it passes through zero there,
+        // so the locator converges superlinearly.
+        let nearest_pair = spectrum
+            .iter()
+            .filter(|z| is_complex(**z))
+            .map(|z| z[0].abs())
+            .fold(f64::INFINITY, f64::min)
+            .min(1.0);
         let tests = vec![
             TestValue {
                 kind: SpecialKind::Fold,
@@ -135,9 +144,9 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             TestValue {
                 kind: SpecialKind::Hopf,
                 value: if unstable_pairs.is_multiple_of(2) {
-                    1.0
+                    nearest_pair
                 } else {
-                    -1.0
+                    -nearest_pair
                 },
             },
         ];

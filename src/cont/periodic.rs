@@ -355,6 +355,19 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             .iter()
             .filter(|z| !is_real(**z) && z[1] > 0.0 && modulus(z) > 1.0)
             .count();
+        // Each test is a parity (its sign) times the distance of the nearest
+        // candidate from its critical value: continuous through zero at a
+        // crossing, so the locator converges superlinearly.
+        let near_minus_one = others
+            .iter()
+            .filter(|z| is_real(**z) && z[0] < 0.0)
+            .map(|z| (z[0] + 1.0).abs())
+            .fold(1.0, f64::min);
+        let near_circle = others
+            .iter()
+            .filter(|z| !is_real(**z))
+            .map(|z| (modulus(z) - 1.0).abs())
+            .fold(1.0, f64::min);
         let flip_kind = if self.orbit_symmetry == OrbitSymmetry::HalfPeriod {
             SpecialKind::BranchPointOfCycles
         } else {
@@ -362,11 +375,11 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         };
         tests.push(TestValue {
             kind: flip_kind,
-            value: parity(negative_real),
+            value: parity(negative_real) * near_minus_one,
         });
         tests.push(TestValue {
             kind: SpecialKind::NeimarkSacker,
-            value: parity(outside_pairs),
+            value: parity(outside_pairs) * near_circle,
         });
         if let Some(basis) = &self.antisymmetric_basis {
             let restricted: Vec<Mat<f64>> = self
@@ -376,9 +389,14 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
                 .collect();
             let anti = product_eigenvalues(&restricted).unwrap_or_default();
             let above = anti.iter().filter(|z| is_real(**z) && z[0] > 1.0).count();
+            let near_one = anti
+                .iter()
+                .filter(|z| is_real(**z) && z[0] > 0.0)
+                .map(|z| (z[0] - 1.0).abs())
+                .fold(1.0, f64::min);
             tests.push(TestValue {
                 kind: SpecialKind::BranchPointOfCycles,
-                value: parity(above),
+                value: parity(above) * near_one,
             });
         }
         Ok(PointAnalysis {
