@@ -4,6 +4,7 @@
 //! Exit codes: 0 success; 2 error (nothing or nothing useful written);
 //! 3 the run stopped early but wrote valid partial results.
 
+mod conicity;
 mod eq;
 mod info;
 mod orbits;
@@ -39,6 +40,8 @@ enum Command {
     Eq(eq::EqArgs),
     /// Continue periodic orbits by shooting (from HB, PD, BPC or a simulation).
     Continue(orbits::ContinueArgs),
+    /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
+    Conicity(conicity::ConicityArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -107,6 +110,7 @@ pub fn run() -> i32 {
         Command::Info(args) => info::run(args),
         Command::Eq(args) => eq::run(args),
         Command::Continue(args) => orbits::run(args),
+        Command::Conicity(args) => conicity::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,9 @@
+//! The railway model: wheel/rail contact (geometry from profiles, Hertz,
+//! creep forces), and later suspensions, bodies, track and the vehicle
+//! assembly that implements [`crate::system::System`].
+//!
+//! The reference is Slivsgaard (1995), *On the interaction between wheels and
+//! rails in railway dynamics*, DTU; equation numbers in doc comments refer
+//! to it.
+
+pub mod conicity;
