@@ -4,7 +4,12 @@ use bifur::rail::conicity::{ConicityError, ConicityMethod, DeltaR};
 use std::path::Path;
 
 fn data(name: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/en15302").join(name)).unwrap()
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/en15302")
+            .join(name),
+    )
+    .unwrap()
 }
 
 /// (amplitude mm, expected, lower bound, upper bound), the bounds being the
@@ -36,7 +41,10 @@ fn en15302_reference_cases_within_their_tolerance_bands() {
             let amplitude = amplitude_mm * 1e-3;
             let result = delta_r.equivalent_conicity(amplitude, ConicityMethod::Integration);
             if amplitude > high.min(-low) + 1e-12 {
-                assert!(matches!(result, Err(ConicityError::OutOfRange { .. })), "{case} {amplitude_mm}");
+                assert!(
+                    matches!(result, Err(ConicityError::OutOfRange { .. })),
+                    "{case} {amplitude_mm}"
+                );
                 continue;
             }
             let value = result.unwrap();
@@ -47,7 +55,9 @@ fn en15302_reference_cases_within_their_tolerance_bands() {
             worst = worst.max((value - expected_value).abs());
             checked += 1;
         }
-        eprintln!("{case}: {checked} amplitudes, largest deviation from the expected value {worst:.4}");
+        eprintln!(
+            "{case}: {checked} amplitudes, largest deviation from the expected value {worst:.4}"
+        );
         assert!(checked >= 55, "{case}: only {checked} amplitudes checked");
     }
 }
@@ -57,8 +67,12 @@ fn harmonic_linearisation_agrees_in_the_linear_range() {
     // Truth: for small amplitudes on a nearly linear Δr both methods see the
     // same slope; E1 at 1 mm: within 0.01 of each other.
     let delta_r = DeltaR::from_text_mm(&data("delta-r-E1.dat")).unwrap();
-    let a = delta_r.equivalent_conicity(1e-3, ConicityMethod::Integration).unwrap();
-    let b = delta_r.equivalent_conicity(1e-3, ConicityMethod::Harmonic).unwrap();
+    let a = delta_r
+        .equivalent_conicity(1e-3, ConicityMethod::Integration)
+        .unwrap();
+    let b = delta_r
+        .equivalent_conicity(1e-3, ConicityMethod::Harmonic)
+        .unwrap();
     assert!((a - b).abs() < 0.01, "{a} vs {b}");
 }
 

@@ -39,22 +39,30 @@ pub struct ConicityArgs {
 pub fn run(args: ConicityArgs) -> Result<i32> {
     let text = std::fs::read_to_string(&args.delta_r)
         .with_context(|| format!("{}: cannot read the file", args.delta_r.display()))?;
-    let delta_r = DeltaR::from_text_mm(&text).map_err(|e| anyhow!("{}: {e}", args.delta_r.display()))?;
-    if !(args.amplitude_step > 0.0) || args.amplitude_min <= 0.0 || args.amplitude_max < args.amplitude_min {
+    let delta_r =
+        DeltaR::from_text_mm(&text).map_err(|e| anyhow!("{}: {e}", args.delta_r.display()))?;
+    if !(args.amplitude_step > 0.0)
+        || args.amplitude_min <= 0.0
+        || args.amplitude_max < args.amplitude_min
+    {
         bail!("need 0 < --amplitude-min <= --amplitude-max and --amplitude-step > 0");
     }
     let method = match args.method {
         Method::Integration => ConicityMethod::Integration,
         Method::Harmonic => ConicityMethod::Harmonic,
     };
-    let count = ((args.amplitude_max - args.amplitude_min) / args.amplitude_step + 1e-9).floor() as usize + 1;
+    let count = ((args.amplitude_max - args.amplitude_min) / args.amplitude_step + 1e-9).floor()
+        as usize
+        + 1;
     let mut rows = Vec::new();
     let mut refused = Vec::new();
     for k in 0..count {
         let amplitude_mm = args.amplitude_min + k as f64 * args.amplitude_step;
         match delta_r.equivalent_conicity(amplitude_mm * 1e-3, method) {
             Ok(value) => rows.push((amplitude_mm, value)),
-            Err(error @ ConicityError::OutOfRange { .. }) => refused.push((amplitude_mm, error.to_string())),
+            Err(error @ ConicityError::OutOfRange { .. }) => {
+                refused.push((amplitude_mm, error.to_string()))
+            }
             Err(error) => bail!("{}: {error}", args.delta_r.display()),
         }
     }
@@ -69,7 +77,8 @@ pub fn run(args: ConicityArgs) -> Result<i32> {
         );
     }
     if let Some(path) = &args.output {
-        let mut file = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+        let mut file = std::fs::File::create(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         writeln!(file, "amplitude_mm,tan_gamma_e")?;
         for (a, v) in &rows {
             writeln!(file, "{a:.4},{v:.6}")?;

@@ -53,7 +53,11 @@ impl fmt::Display for ConicityError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ConicityError::BadData(m) => write!(f, "{m}"),
-            ConicityError::OutOfRange { amplitude, low, high } => write!(
+            ConicityError::OutOfRange {
+                amplitude,
+                low,
+                high,
+            } => write!(
                 f,
                 "amplitude {:.2} mm needs Δr beyond the data range [{:.2}, {:.2}] mm",
                 amplitude * 1e3,
@@ -101,10 +105,14 @@ impl DeltaR {
     /// From samples `y` [m] (strictly increasing) and `Δr` [m].
     pub fn new(y: Vec<f64>, delta_r: Vec<f64>) -> Result<Self, ConicityError> {
         if y.len() < 3 || y.len() != delta_r.len() {
-            return Err(ConicityError::BadData("Δr needs at least 3 (y, Δr) pairs".into()));
+            return Err(ConicityError::BadData(
+                "Δr needs at least 3 (y, Δr) pairs".into(),
+            ));
         }
         if y.iter().chain(&delta_r).any(|v| !v.is_finite()) {
-            return Err(ConicityError::BadData("Δr data holds a non-finite value".into()));
+            return Err(ConicityError::BadData(
+                "Δr data holds a non-finite value".into(),
+            ));
         }
         if let Some(k) = (1..y.len()).find(|&k| y[k] <= y[k - 1]) {
             return Err(ConicityError::BadData(format!(
@@ -118,7 +126,11 @@ impl DeltaR {
         for k in 1..y.len() {
             integral[k] = integral[k - 1] + 0.5 * (delta_r[k] + delta_r[k - 1]) * (y[k] - y[k - 1]);
         }
-        Ok(Self { y, delta_r, integral })
+        Ok(Self {
+            y,
+            delta_r,
+            integral,
+        })
     }
 
     /// Read a two-column text file `y Δr` in millimetres (`#` starts a
@@ -130,9 +142,15 @@ impl DeltaR {
             if line.is_empty() {
                 continue;
             }
-            let fields: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == ',' || c == ';').filter(|s| !s.is_empty()).collect();
+            let fields: Vec<&str> = line
+                .split(|c: char| c.is_whitespace() || c == ',' || c == ';')
+                .filter(|s| !s.is_empty())
+                .collect();
             let parse = |s: &str| s.parse::<f64>().ok();
-            match (fields.first().and_then(|s| parse(s)), fields.get(1).and_then(|s| parse(s))) {
+            match (
+                fields.first().and_then(|s| parse(s)),
+                fields.get(1).and_then(|s| parse(s)),
+            ) {
                 (Some(a), Some(b)) if fields.len() == 2 => {
                     y.push(a * 1e-3);
                     d.push(b * 1e-3);
@@ -184,15 +202,25 @@ impl DeltaR {
         let (a, b) = self.range();
         let slack = 1e-12 * (b - a);
         if low < a - slack || high > b + slack {
-            return Err(ConicityError::OutOfRange { amplitude, low: a, high: b });
+            return Err(ConicityError::OutOfRange {
+                amplitude,
+                low: a,
+                high: b,
+            });
         }
         Ok(())
     }
 
     /// tanγe for amplitude `amplitude` [m].
-    pub fn equivalent_conicity(&self, amplitude: f64, method: ConicityMethod) -> Result<f64, ConicityError> {
+    pub fn equivalent_conicity(
+        &self,
+        amplitude: f64,
+        method: ConicityMethod,
+    ) -> Result<f64, ConicityError> {
         if !(amplitude > 0.0) {
-            return Err(ConicityError::BadData(format!("amplitude {amplitude} must be positive")));
+            return Err(ConicityError::BadData(format!(
+                "amplitude {amplitude} must be positive"
+            )));
         }
         let nodes = gauss_legendre(48);
         match method {
@@ -202,7 +230,10 @@ impl DeltaR {
                 // each quarter (Δr is only piecewise smooth).
                 let mut sum = 0.0;
                 for quarter in 0..4 {
-                    let (a, b) = (quarter as f64 * std::f64::consts::FRAC_PI_2, (quarter + 1) as f64 * std::f64::consts::FRAC_PI_2);
+                    let (a, b) = (
+                        quarter as f64 * std::f64::consts::FRAC_PI_2,
+                        (quarter + 1) as f64 * std::f64::consts::FRAC_PI_2,
+                    );
                     for &(x, w) in &nodes {
                         let phi = 0.5 * (a + b) + 0.5 * (b - a) * x;
                         sum += 0.5 * (b - a) * w * self.value(amplitude * phi.sin()) * phi.sin();
@@ -240,7 +271,8 @@ impl DeltaR {
                     let theta = 0.5 * std::f64::consts::PI * x;
                     let y = c + amplitude * theta.sin();
                     let gap = top - self.integral(y);
-                    let tolerance = 1e-14 * amplitude * self.delta_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let tolerance =
+                        1e-14 * amplitude * self.delta_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                     if gap < -tolerance {
                         return Err(ConicityError::NoOscillation { amplitude });
                     }
@@ -272,7 +304,10 @@ mod tests {
         for amplitude in [1e-3, 3e-3, 9.9e-3] {
             for method in [ConicityMethod::Integration, ConicityMethod::Harmonic] {
                 let value = delta_r.equivalent_conicity(amplitude, method).unwrap();
-                assert!((value - lambda).abs() < 1e-10, "{method:?} {amplitude}: {value}");
+                assert!(
+                    (value - lambda).abs() < 1e-10,
+                    "{method:?} {amplitude}: {value}"
+                );
             }
         }
         assert!((delta_r.slope_conicity(0.0, 1e-4) - lambda).abs() < 1e-12);

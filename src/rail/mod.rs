@@ -7,3 +7,5 @@
 //! to it.
 
 pub mod conicity;
+pub mod creep;
+pub mod hertz;

@@ -1,0 +1,305 @@
+//! Creep forces (thesis §3.3.2): Kalker's linear theory (eq. 3.17),
+//! Shen–Hedrick–Elkins saturation (eqs. 3.19–3.21) and Kalker's simplified
+//! theory FASTSIM, plus the wear index `W = Tx ξx + Ty ξy + Mz ξsp` (§4.2.1).
+//!
+//! Sign convention (eq. 3.17): forces act on the wheel and oppose the
+//! creepages, `T = −G c² C ξ` in the linear range, `c = √(ab)`.
+//! Creepages are dimensionless (`ξx`, `ξy`) and the spin `ξsp` is in 1/m.
+
+use super::hertz::Material;
+
+/// The creep law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CreepLaw {
+    /// Kalker's linear theory, unbounded.
+    Linear,
+    /// Linear theory saturated by the Johnson–Vermeulen cubic (SHE).
+    ShenHedrickElkins,
+    /// Kalker's simplified theory on a grid over the ellipse.
+    Fastsim { strips: usize, elements: usize },
+}
+
+/// The contact patch and load a creep law needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CreepContact {
+    /// Longitudinal semi-axis [m].
+    pub a: f64,
+    /// Lateral semi-axis [m].
+    pub b: f64,
+    /// Normal force [N].
+    pub normal_force: f64,
+    /// Coefficient of friction [-].
+    pub friction: f64,
+}
+
+/// Creepages of one contact.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Creepages {
+    /// Longitudinal creepage ξx [-].
+    pub longitudinal: f64,
+    /// Lateral creepage ξy [-].
+    pub lateral: f64,
+    /// Spin creepage ξsp [1/m].
+    pub spin: f64,
+}
+
+/// Creep forces on the wheel in the contact plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CreepForces {
+    /// Longitudinal force Tx [N].
+    pub longitudinal: f64,
+    /// Lateral force Ty [N].
+    pub lateral: f64,
+    /// Spin moment Mz [N m].
+    pub spin_moment: f64,
+}
+
+impl CreepForces {
+    /// Frictional power per unit speed, the wear index `Tx ξx + Ty ξy + Mz ξsp`
+    /// [N] (thesis §4.2.1; non-positive: the forces oppose the creepages).
+    pub fn wear_index(&self, creepages: &Creepages) -> f64 {
+        self.longitudinal * creepages.longitudinal
+            + self.lateral * creepages.lateral
+            + self.spin_moment * creepages.spin
+    }
+}
+
+/// Kalker's creep coefficients for ν = 0.25 against the semi-axis ratio:
+/// `(a/b, C11, C22, C23, C33)` (Kalker, *Three-dimensional elastic bodies in
+/// rolling contact*, 1990, table E3; the rows for a/b > 1 are tabulated
+/// there against b/a).
+const KALKER_NU_025: [(f64, f64, f64, f64, f64); 19] = [
+    (0.1, 3.31, 2.52, 0.473, 8.28),
+    (0.2, 3.37, 2.63, 0.603, 4.27),
+    (0.3, 3.44, 2.75, 0.715, 2.96),
+    (0.4, 3.53, 2.88, 0.823, 2.32),
+    (0.5, 3.62, 3.01, 0.929, 1.93),
+    (0.6, 3.72, 3.14, 1.03, 1.68),
+    (0.7, 3.81, 3.28, 1.14, 1.50),
+    (0.8, 3.91, 3.41, 1.25, 1.37),
+    (0.9, 4.01, 3.54, 1.36, 1.27),
+    (1.0, 4.12, 3.67, 1.47, 1.19),
+    (1.0 / 0.9, 4.22, 3.81, 1.59, 1.11),
+    (1.0 / 0.8, 4.36, 3.99, 1.75, 1.04),
+    (1.0 / 0.7, 4.54, 4.21, 1.95, 0.965),
+    (1.0 / 0.6, 4.78, 4.50, 2.23, 0.892),
+    (1.0 / 0.5, 5.10, 4.90, 2.62, 0.819),
+    (1.0 / 0.4, 5.57, 5.48, 3.24, 0.747),
+    (1.0 / 0.3, 6.34, 6.40, 4.32, 0.674),
+    (1.0 / 0.2, 7.78, 8.14, 6.63, 0.601),
+    (1.0 / 0.1, 11.7, 12.8, 14.6, 0.526),
+];
+
+/// Kalker's coefficients `[C11, C22, C23, C33]` for the ratio `a/b`,
+/// interpolated linearly in the tabulated variable (a/b up to 1, b/a above);
+/// `None` outside the table (0.1 ≤ a/b ≤ 10): no extrapolation.
+pub fn kalker_coefficients(a_over_b: f64) -> Option<[f64; 4]> {
+    let table = &KALKER_NU_025;
+    if !(a_over_b >= table[0].0 * (1.0 - 1e-12) && a_over_b <= table[18].0 * (1.0 + 1e-12)) {
+        return None;
+    }
+    let k = table
+        .iter()
+        .position(|row| row.0 >= a_over_b)
+        .unwrap_or(18)
+        .max(1);
+    let (lo, hi) = (table[k - 1], table[k]);
+    // Interpolation variable: a/b below 1, b/a above (as tabulated).
+    let t = if hi.0 <= 1.0 {
+        (a_over_b - lo.0) / (hi.0 - lo.0)
+    } else {
+        (1.0 / a_over_b - 1.0 / lo.0) / (1.0 / hi.0 - 1.0 / lo.0)
+    };
+    let t = t.clamp(0.0, 1.0);
+    let mix = |x: f64, y: f64| x + t * (y - x);
+    Some([
+        mix(lo.1, hi.1),
+        mix(lo.2, hi.2),
+        mix(lo.3, hi.3),
+        mix(lo.4, hi.4),
+    ])
+}
+
+/// Why creep forces could not be computed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CreepError {
+    /// The semi-axis ratio lies outside Kalker's table.
+    RatioOutOfTable { a_over_b: f64 },
+    /// A non-positive or non-finite input.
+    BadInput(String),
+}
+
+impl std::fmt::Display for CreepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CreepError::RatioOutOfTable { a_over_b } => write!(
+                f,
+                "semi-axis ratio a/b = {a_over_b:.4} lies outside Kalker's table (0.1 to 10)"
+            ),
+            CreepError::BadInput(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for CreepError {}
+
+/// Creep forces by `law`.
+pub fn creep_forces(
+    law: CreepLaw,
+    contact: &CreepContact,
+    creepages: &Creepages,
+    material: &Material,
+) -> Result<CreepForces, CreepError> {
+    let CreepContact {
+        a,
+        b,
+        normal_force,
+        friction,
+    } = *contact;
+    if !(a > 0.0 && b > 0.0 && normal_force >= 0.0 && friction >= 0.0)
+        || !(a.is_finite() && b.is_finite())
+    {
+        return Err(CreepError::BadInput(format!(
+            "need a > 0, b > 0, N >= 0, mu >= 0 (got a = {a}, b = {b}, N = {normal_force}, mu = {friction})"
+        )));
+    }
+    let [c11, c22, c23, c33] =
+        kalker_coefficients(a / b).ok_or(CreepError::RatioOutOfTable { a_over_b: a / b })?;
+    let g = material.shear_modulus();
+    let c = (a * b).sqrt();
+    let Creepages {
+        longitudinal: xi_x,
+        lateral: xi_y,
+        spin,
+    } = *creepages;
+    // Eq. 3.17.
+    let linear = CreepForces {
+        longitudinal: -g * c * c * c11 * xi_x,
+        lateral: -g * c * c * (c22 * xi_y + c * c23 * spin),
+        spin_moment: -g * c * c * (-c * c23 * xi_y + c * c * c33 * spin),
+    };
+    match law {
+        CreepLaw::Linear => Ok(linear),
+        CreepLaw::ShenHedrickElkins => {
+            // Eqs. 3.19–3.21; the spin moment is scaled like the forces.
+            let limit = friction * normal_force;
+            let resultant = linear.longitudinal.hypot(linear.lateral);
+            if resultant == 0.0 || limit == 0.0 {
+                let factor = if limit == 0.0 { 0.0 } else { 1.0 };
+                return Ok(CreepForces {
+                    longitudinal: linear.longitudinal * factor,
+                    lateral: linear.lateral * factor,
+                    spin_moment: linear.spin_moment * factor,
+                });
+            }
+            let x = resultant / limit;
+            let saturated = if x < 3.0 {
+                limit * (x - x * x / 3.0 + x * x * x / 27.0)
+            } else {
+                limit
+            };
+            let factor = saturated / resultant;
+            Ok(CreepForces {
+                longitudinal: linear.longitudinal * factor,
+                lateral: linear.lateral * factor,
+                spin_moment: linear.spin_moment * factor,
+            })
+        }
+        CreepLaw::Fastsim { strips, elements } => {
+            if strips < 1 || elements < 1 {
+                return Err(CreepError::BadInput(
+                    "FASTSIM needs at least one strip and one element".into(),
+                ));
+            }
+            Ok(fastsim(
+                a,
+                b,
+                normal_force,
+                friction,
+                [c11, c22, c23],
+                g,
+                creepages,
+                strips,
+                elements,
+            ))
+        }
+    }
+}
+
+/// Kalker's FASTSIM (Kalker 1982): strips across the ellipse, each swept
+/// from the leading edge; the surface traction grows by the rigid slip over
+/// the flexibilities `L1 = 8a/(3 G C11)`, `L2 = 8a/(3 G C22)`,
+/// `L3 = π a √(a/b)/(4 G C23)` and is capped by `μ p_z` with the parabolic
+/// pressure of the simplified theory. Tractions are taken at element centres
+/// (exact for the linear growth of the adhesion zone); the pressure is
+/// normalised on the grid so that full sliding gives exactly `μN`.
+#[allow(clippy::too_many_arguments)]
+fn fastsim(
+    a: f64,
+    b: f64,
+    normal_force: f64,
+    friction: f64,
+    [c11, c22, c23]: [f64; 3],
+    g: f64,
+    creepages: &Creepages,
+    strips: usize,
+    elements: usize,
+) -> CreepForces {
+    let l1 = 8.0 * a / (3.0 * g * c11);
+    let l2 = 8.0 * a / (3.0 * g * c22);
+    let l3 = std::f64::consts::PI * a * (a / b).sqrt() / (4.0 * g * c23);
+    let Creepages {
+        longitudinal: xi_x,
+        lateral: xi_y,
+        spin,
+    } = *creepages;
+    let dy = 2.0 * b / strips as f64;
+    // Normalisation of the parabolic pressure on this grid.
+    let mut pressure_sum = 0.0;
+    for j in 0..strips {
+        let y = -b + (j as f64 + 0.5) * dy;
+        let half = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
+        let dx = 2.0 * half / elements as f64;
+        for i in 0..elements {
+            let x = half - (i as f64 + 0.5) * dx;
+            pressure_sum += (1.0 - (x / a).powi(2) - (y / b).powi(2)).max(0.0) * dx * dy;
+        }
+    }
+    let pressure_scale = if pressure_sum > 0.0 {
+        normal_force / pressure_sum
+    } else {
+        0.0
+    };
+    let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+    for j in 0..strips {
+        let y = -b + (j as f64 + 0.5) * dy;
+        let half = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
+        let dx = 2.0 * half / elements as f64;
+        let (mut px, mut py) = (0.0, 0.0);
+        for i in 0..elements {
+            let x = half - (i as f64 + 0.5) * dx;
+            // Growth over this step (half a step for the first centre).
+            let step = if i == 0 { 0.5 * dx } else { dx };
+            let x_mid = x + 0.5 * step;
+            px += step * (xi_x / l1 - spin * y / l3);
+            py += step * (xi_y / l2 + spin * x_mid / l3);
+            let bound =
+                friction * pressure_scale * (1.0 - (x / a).powi(2) - (y / b).powi(2)).max(0.0);
+            let size = px.hypot(py);
+            if size > bound {
+                let factor = if size > 0.0 { bound / size } else { 0.0 };
+                px *= factor;
+                py *= factor;
+            }
+            let area = dx * dy;
+            fx += px * area;
+            fy += py * area;
+            mz += (x * py - y * px) * area;
+        }
+    }
+    CreepForces {
+        longitudinal: -fx,
+        lateral: -fy,
+        spin_moment: -mz,
+    }
+}
