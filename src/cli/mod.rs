@@ -5,6 +5,7 @@
 //! 3 the run stopped early but wrote valid partial results.
 
 mod conicity;
+mod creep;
 mod eq;
 mod info;
 mod orbits;
@@ -42,6 +43,8 @@ enum Command {
     Continue(orbits::ContinueArgs),
     /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
     Conicity(conicity::ConicityArgs),
+    /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM).
+    Creep(creep::CreepArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -111,6 +114,7 @@ pub fn run() -> i32 {
         Command::Eq(args) => eq::run(args),
         Command::Continue(args) => orbits::run(args),
         Command::Conicity(args) => conicity::run(args),
+        Command::Creep(args) => creep::run(args),
     };
     match result {
         Ok(code) => code,
