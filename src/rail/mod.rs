@@ -9,3 +9,4 @@
 pub mod conicity;
 pub mod creep;
 pub mod hertz;
+pub mod profile;
