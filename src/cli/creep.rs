@@ -55,10 +55,18 @@ pub struct CreepArgs {
     #[arg(long, default_value_t = 0.25)]
     pub poisson: f64,
     /// Surface mode: range of ξx, MIN:MAX.
-    #[arg(long = "xi-x-range", allow_hyphen_values = true, requires = "xi_y_range")]
+    #[arg(
+        long = "xi-x-range",
+        allow_hyphen_values = true,
+        requires = "xi_y_range"
+    )]
     pub xi_x_range: Option<String>,
     /// Surface mode: range of ξy, MIN:MAX.
-    #[arg(long = "xi-y-range", allow_hyphen_values = true, requires = "xi_x_range")]
+    #[arg(
+        long = "xi-y-range",
+        allow_hyphen_values = true,
+        requires = "xi_x_range"
+    )]
     pub xi_y_range: Option<String>,
     /// Surface mode: points per axis.
     #[arg(long, default_value_t = 41)]
@@ -69,15 +77,26 @@ pub struct CreepArgs {
 }
 
 pub fn run(args: CreepArgs) -> Result<i32> {
-    let material = Material { young_modulus: args.young, poisson_ratio: args.poisson };
+    let material = Material {
+        young_modulus: args.young,
+        poisson_ratio: args.poisson,
+    };
     if (args.poisson - 0.25).abs() > 1e-12 {
         eprintln!("note: Kalker's coefficients are those for Poisson's ratio 0.25; --poisson only changes G");
     }
-    let contact = CreepContact { a: args.a, b: args.b, normal_force: args.normal_force, friction: args.mu };
+    let contact = CreepContact {
+        a: args.a,
+        b: args.b,
+        normal_force: args.normal_force,
+        friction: args.mu,
+    };
     let law = match args.law {
         Law::Linear => CreepLaw::Linear,
         Law::She => CreepLaw::ShenHedrickElkins,
-        Law::Fastsim => CreepLaw::Fastsim { strips: args.grid, elements: args.grid },
+        Law::Fastsim => CreepLaw::Fastsim {
+            strips: args.grid,
+            elements: args.grid,
+        },
     };
     if let (Some(x_range), Some(y_range)) = (&args.xi_x_range, &args.xi_y_range) {
         let (x0, x1) = parse_range(x_range, "--xi-x-range")?;
@@ -85,28 +104,57 @@ pub fn run(args: CreepArgs) -> Result<i32> {
         if args.steps < 2 {
             bail!("--steps {} must be at least 2", args.steps);
         }
-        let path = args.output.as_ref().ok_or_else(|| anyhow!("surface mode writes a CSV: give -o FILE.csv"))?;
-        let mut file = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+        let path = args
+            .output
+            .as_ref()
+            .ok_or_else(|| anyhow!("surface mode writes a CSV: give -o FILE.csv"))?;
+        let mut file = std::fs::File::create(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         writeln!(file, "xi_x,xi_y,Tx,Ty,Mz,Ty_over_muN")?;
         let limit = args.mu * args.normal_force;
         for i in 0..args.steps {
             for j in 0..args.steps {
                 let xi_x = x0 + (x1 - x0) * i as f64 / (args.steps - 1) as f64;
                 let xi_y = y0 + (y1 - y0) * j as f64 / (args.steps - 1) as f64;
-                let creepages = Creepages { longitudinal: xi_x, lateral: xi_y, spin: args.spin };
-                let f = creep_forces(law, &contact, &creepages, &material).map_err(|e| anyhow!("{e}"))?;
-                writeln!(file, "{xi_x:e},{xi_y:e},{:e},{:e},{:e},{:e}", f.longitudinal, f.lateral, f.spin_moment, f.lateral / limit)?;
+                let creepages = Creepages {
+                    longitudinal: xi_x,
+                    lateral: xi_y,
+                    spin: args.spin,
+                };
+                let f = creep_forces(law, &contact, &creepages, &material)
+                    .map_err(|e| anyhow!("{e}"))?;
+                writeln!(
+                    file,
+                    "{xi_x:e},{xi_y:e},{:e},{:e},{:e},{:e}",
+                    f.longitudinal,
+                    f.lateral,
+                    f.spin_moment,
+                    f.lateral / limit
+                )?;
             }
         }
-        println!("wrote {} ({}×{} points, spin {} 1/m)", path.display(), args.steps, args.steps, args.spin);
+        println!(
+            "wrote {} ({}×{} points, spin {} 1/m)",
+            path.display(),
+            args.steps,
+            args.steps,
+            args.spin
+        );
         return Ok(0);
     }
-    let creepages = Creepages { longitudinal: args.xi_x, lateral: args.xi_y, spin: args.spin };
+    let creepages = Creepages {
+        longitudinal: args.xi_x,
+        lateral: args.xi_y,
+        spin: args.spin,
+    };
     let f = creep_forces(law, &contact, &creepages, &material).map_err(|e| anyhow!("{e}"))?;
     println!("Tx = {:.6e} N", f.longitudinal);
     println!("Ty = {:.6e} N", f.lateral);
     println!("Mz = {:.6e} N m", f.spin_moment);
-    println!("|T|/(mu N) = {:.6}", f.longitudinal.hypot(f.lateral) / (args.mu * args.normal_force));
+    println!(
+        "|T|/(mu N) = {:.6}",
+        f.longitudinal.hypot(f.lateral) / (args.mu * args.normal_force)
+    );
     println!("wear index W = {:.6e} N", f.wear_index(&creepages));
     Ok(0)
 }

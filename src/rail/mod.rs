@@ -8,5 +8,6 @@
 
 pub mod conicity;
 pub mod creep;
+pub mod geometry;
 pub mod hertz;
 pub mod profile;

@@ -38,7 +38,13 @@ pub struct ProfileOptions {
 
 impl Default for ProfileOptions {
     fn default() -> Self {
-        Self { mirror_y: false, z_up: false, shift_y: 0.0, shift_z: 0.0, smoothing: 0.0 }
+        Self {
+            mirror_y: false,
+            z_up: false,
+            shift_y: 0.0,
+            shift_z: 0.0,
+            smoothing: 0.0,
+        }
     }
 }
 
@@ -94,16 +100,31 @@ fn read_simpack(text: &str) -> Result<(Vec<(f64, f64)>, Option<ProfileKind>), Pr
                 .split_whitespace()
                 .map(|v| v.parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|_| ProfileError(format!("line {}: expected numbers 'y z [weight]', found '{content}'", number + 1)))?;
+                .map_err(|_| {
+                    ProfileError(format!(
+                        "line {}: expected numbers 'y z [weight]', found '{content}'",
+                        number + 1
+                    ))
+                })?;
             if values.len() < 2 {
-                return Err(ProfileError(format!("line {}: a point needs y and z", number + 1)));
+                return Err(ProfileError(format!(
+                    "line {}: a point needs y and z",
+                    number + 1
+                )));
             }
             points.push((values[0], values[1]));
             continue;
         }
         if let Some((key, value)) = content.split_once('=') {
             let (key, value) = (key.trim(), value.trim().trim_matches('\''));
-            let number_value = || value.parse::<f64>().map_err(|_| ProfileError(format!("line {}: '{key}' needs a number, found '{value}'", number + 1)));
+            let number_value = || {
+                value.parse::<f64>().map_err(|_| {
+                    ProfileError(format!(
+                        "line {}: '{key}' needs a number, found '{value}'",
+                        number + 1
+                    ))
+                })
+            };
             match key {
                 "mirror.y" => mirror_y = number_value()? != 0.0,
                 "mirror.z" => mirror_z = number_value()? != 0.0,
@@ -111,14 +132,20 @@ fn read_simpack(text: &str) -> Result<(Vec<(f64, f64)>, Option<ProfileKind>), Pr
                 "shift.z" => shift_z = number_value()?,
                 "units.len.f" => factor = number_value()?,
                 "type" if kind.is_none() => {
-                    kind = Some(if number_value()? == 1.0 { ProfileKind::Wheel } else { ProfileKind::Rail })
+                    kind = Some(if number_value()? == 1.0 {
+                        ProfileKind::Wheel
+                    } else {
+                        ProfileKind::Rail
+                    })
                 }
                 _ => {}
             }
         }
     }
     if !(factor > 0.0) {
-        return Err(ProfileError(format!("units.len.f = {factor} must be positive")));
+        return Err(ProfileError(format!(
+            "units.len.f = {factor} must be positive"
+        )));
     }
     let oriented = points
         .into_iter()
@@ -144,9 +171,17 @@ fn read_columns(text: &str) -> Result<Vec<(f64, f64)>, ProfileError> {
             .filter(|v| !v.is_empty())
             .map(|v| v.parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| ProfileError(format!("line {}: expected two numbers 'y z' in mm, found '{line}'", number + 1)))?;
+            .map_err(|_| {
+                ProfileError(format!(
+                    "line {}: expected two numbers 'y z' in mm, found '{line}'",
+                    number + 1
+                ))
+            })?;
         if values.len() < 2 {
-            return Err(ProfileError(format!("line {}: expected two numbers 'y z' in mm", number + 1)));
+            return Err(ProfileError(format!(
+                "line {}: expected two numbers 'y z' in mm",
+                number + 1
+            )));
         }
         points.push((values[0] * 1e-3, values[1] * 1e-3));
     }
@@ -156,15 +191,27 @@ fn read_columns(text: &str) -> Result<Vec<(f64, f64)>, ProfileError> {
 impl Profile {
     /// Read a profile file: SIMPACK when the text holds `point.begin`,
     /// two columns in mm otherwise. `kind` must match a SIMPACK file's type.
-    pub fn from_text(text: &str, kind: ProfileKind, options: &ProfileOptions) -> Result<Profile, ProfileError> {
+    pub fn from_text(
+        text: &str,
+        kind: ProfileKind,
+        options: &ProfileOptions,
+    ) -> Result<Profile, ProfileError> {
         let mut points = if text.contains("point.begin") {
             let (points, file_kind) = read_simpack(text)?;
             if let Some(file_kind) = file_kind {
                 if file_kind != kind {
                     return Err(ProfileError(format!(
                         "the file is a {} profile (header type), not a {} profile",
-                        if file_kind == ProfileKind::Wheel { "wheel" } else { "rail" },
-                        if kind == ProfileKind::Wheel { "wheel" } else { "rail" }
+                        if file_kind == ProfileKind::Wheel {
+                            "wheel"
+                        } else {
+                            "rail"
+                        },
+                        if kind == ProfileKind::Wheel {
+                            "wheel"
+                        } else {
+                            "rail"
+                        }
                     )));
                 }
             }
@@ -182,26 +229,40 @@ impl Profile {
             p.0 += options.shift_y;
             p.1 += options.shift_z;
         }
+        if points.len() >= 2 {
+            let span = points.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max)
+                - points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+            if span < 1e-3 {
+                return Err(ProfileError(format!(
+                    "the lateral extent is only {:.3} mm: the numbers look like metres, profiles are read in mm",
+                    span * 1e3
+                )));
+            }
+            if span > 10.0 {
+                return Err(ProfileError(format!("the lateral extent is {:.1} m: the numbers look like µm or wrong units; profiles are read in mm", span)));
+            }
+        }
         Self::from_points(points, kind, options.smoothing)
     }
 
     /// Build from canonical points `(s, z)` [m], in file order.
-    pub fn from_points(mut points: Vec<(f64, f64)>, kind: ProfileKind, smoothing: f64) -> Result<Profile, ProfileError> {
-        if let Some((k, _)) = points.iter().enumerate().find(|(_, p)| !p.0.is_finite() || !p.1.is_finite()) {
+    pub fn from_points(
+        mut points: Vec<(f64, f64)>,
+        kind: ProfileKind,
+        smoothing: f64,
+    ) -> Result<Profile, ProfileError> {
+        if let Some((k, _)) = points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.0.is_finite() || !p.1.is_finite())
+        {
             return Err(ProfileError(format!("point {} is not finite", k + 1)));
         }
         if points.len() < 10 {
-            return Err(ProfileError(format!("too few points ({}); a profile needs at least 10", points.len())));
-        }
-        let span = points.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max) - points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
-        if span < 1e-3 {
             return Err(ProfileError(format!(
-                "the lateral extent is only {:.3} mm: the numbers look like metres, profiles are read in mm",
-                span * 1e3
+                "too few points ({}); a profile needs at least 10",
+                points.len()
             )));
-        }
-        if span > 10.0 {
-            return Err(ProfileError(format!("the lateral extent is {:.1} m: the numbers look like µm or wrong units; profiles are read in mm", span)));
         }
         // Order by s; files may run either way.
         if points.first().map(|p| p.0) > points.last().map(|p| p.0) {
@@ -227,10 +288,14 @@ impl Profile {
             )));
         }
         if points.len() < 10 {
-            return Err(ProfileError("fewer than 10 points remain once vertical ends are removed".into()));
+            return Err(ProfileError(
+                "fewer than 10 points remain once vertical ends are removed".into(),
+            ));
         }
         if !(smoothing >= 0.0) {
-            return Err(ProfileError(format!("smoothing {smoothing} must be non-negative")));
+            return Err(ProfileError(format!(
+                "smoothing {smoothing} must be non-negative"
+            )));
         }
         let s: Vec<f64> = points.iter().map(|p| p.0).collect();
         let data: Vec<f64> = points.iter().map(|p| p.1).collect();
@@ -238,9 +303,10 @@ impl Profile {
         Ok(Profile { kind, s, z, second })
     }
 
-    /// Analytic profiles for tests, sampled every 0.1 mm over `[s0, s1]`.
+    /// Analytic profiles for tests, sampled every 0.1 mm over `[s0, s1]`
+    /// (at least 200 points).
     fn sampled(kind: ProfileKind, s0: f64, s1: f64, f: impl Fn(f64) -> f64) -> Profile {
-        let count = ((s1 - s0) / 1e-4).round() as usize;
+        let count = (((s1 - s0) / 1e-4).round() as usize).max(200);
         let points = (0..=count).map(|k| {
             let s = s0 + (s1 - s0) * k as f64 / count as f64;
             (s, f(s))
@@ -255,12 +321,16 @@ impl Profile {
 
     /// A rail head that is a circular arc of radius `radius` [m].
     pub fn circular_rail(radius: f64, half_width: f64) -> Profile {
-        Self::sampled(ProfileKind::Rail, -half_width, half_width, |s| radius - (radius * radius - s * s).sqrt())
+        Self::sampled(ProfileKind::Rail, -half_width, half_width, |s| {
+            radius - (radius * radius - s * s).sqrt()
+        })
     }
 
     /// A knife-edge rail: a very sharp crown (radius `radius`, e.g. 1 mm).
     pub fn knife_edge(radius: f64) -> Profile {
-        Self::sampled(ProfileKind::Rail, -0.9 * radius, 0.9 * radius, |s| radius - (radius * radius - s * s).sqrt())
+        Self::sampled(ProfileKind::Rail, -0.9 * radius, 0.9 * radius, |s| {
+            radius - (radius * radius - s * s).sqrt()
+        })
     }
 
     /// `[s_min, s_max]` [m].
@@ -284,8 +354,11 @@ impl Profile {
         let h = self.s[k + 1] - self.s[k];
         let (a, b) = ((self.s[k + 1] - s) / h, (s - self.s[k]) / h);
         let (m0, m1) = (self.second[k], self.second[k + 1]);
-        let z = a * self.z[k] + b * self.z[k + 1] + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
-        let slope = (self.z[k + 1] - self.z[k]) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
+        let z = a * self.z[k]
+            + b * self.z[k + 1]
+            + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+        let slope = (self.z[k + 1] - self.z[k]) / h
+            + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
         let second = a * m0 + b * m1;
         (z, slope, second)
     }
@@ -433,7 +506,10 @@ mod tests {
         for s in [0.003, 0.01, 0.015] {
             let (z, slope, second) = profile.evaluate(s);
             assert!((z - 0.05 * s).abs() < 1e-5, "{z}");
-            assert!((slope - 0.05).abs() < 1e-2 && second.abs() < 1.0, "{slope} {second}");
+            assert!(
+                (slope - 0.05).abs() < 1e-2 && second.abs() < 1.0,
+                "{slope} {second}"
+            );
         }
     }
 }

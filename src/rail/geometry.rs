@@ -1,0 +1,534 @@
+//! Rigid wheel/rail contact-point search and geometry tables (thesis §3.1,
+//! like Kik's RSGEO): for each lateral wheelset displacement `y` (yaw
+//! neglected) the roll angle `φ` and vertical position `z` at which both
+//! wheels touch their rails, and per side the rolling radius, contact angle,
+//! contact positions and profile curvatures.
+//!
+//! Cross-section in track axes: `Y` to the right, `Z` up. The right wheel's
+//! surface in wheelset axes is `(d_w + s, −(r0 + ρ(s)))`, `d_w` the lateral
+//! position of the tread datum (half the flange-back spacing plus the datum
+//! offset), `ρ` the wheel profile; the left wheel is its mirror image. The
+//! wheelset is placed at `(y, z)` and rolled by `φ` (positive lifts the right
+//! wheel). The right rail surface is `(g, 0) + R(β)(s', −d(s'))`, `d` the rail
+//! profile (depth), `β` the inclination (the rail leans towards the track
+//! centre), `g` fixed by the gauge measured `gauge_depth` below the rail top.
+//! Contact is where the vertical gap between wheel and rail is smallest, and
+//! zero on both sides: for a trial roll angle the gaps fix `z`, and `φ` is
+//! found by the secant method until both minima vanish together.
+
+use super::profile::Profile;
+use serde::Serialize;
+
+/// How the rails are placed laterally.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RailPlacement {
+    /// Gauge [m] between the gauge faces, measured `depth` [m] below the top.
+    Gauge { gauge: f64, depth: f64 },
+    /// The rail profile origin at `Y = ±position` [m] (analytic tests).
+    Position(f64),
+}
+
+/// Track and wheelset set-up of a geometry computation. Defaults: the
+/// Manchester benchmark (gauge 1435 mm at 14 mm, flange-back spacing 1360 mm,
+/// datum 70 mm from the flange back, r0 = 460 mm) on rails inclined 1:40.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackSetup {
+    pub rails: RailPlacement,
+    /// Rail inclination angle β [rad] (atan(1/40) for 1:40; 0 for a profile
+    /// already canted).
+    pub inclination: f64,
+    /// Flange-back spacing [m].
+    pub flange_back_spacing: f64,
+    /// Lateral distance of the wheel profile datum (s = 0) from the flange back [m].
+    pub datum_offset: f64,
+    /// Nominal rolling radius at the datum [m].
+    pub nominal_radius: f64,
+}
+
+impl Default for TrackSetup {
+    fn default() -> Self {
+        Self {
+            rails: RailPlacement::Gauge {
+                gauge: 1.435,
+                depth: 0.014,
+            },
+            inclination: (1.0f64 / 40.0).atan(),
+            flange_back_spacing: 1.360,
+            datum_offset: 0.070,
+            nominal_radius: 0.460,
+        }
+    }
+}
+
+impl TrackSetup {
+    /// Lateral position of the wheel datum from the wheelset centre [m].
+    pub fn datum_position(&self) -> f64 {
+        0.5 * self.flange_back_spacing + self.datum_offset
+    }
+}
+
+/// Settings of the table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GeometryParams {
+    /// Largest |y| [m]. Default 0.010.
+    pub range: f64,
+    /// Step in y [m]. Default 0.05e-3.
+    pub step: f64,
+    /// A second contact within this vertical gap [m] is flagged as two-point
+    /// contact. Default 0.1e-3.
+    pub two_point_gap: f64,
+    /// A move of the contact point on the wheel larger than this between
+    /// neighbouring rows is flagged as a jump [m]. Default 1e-3.
+    pub jump: f64,
+}
+
+impl Default for GeometryParams {
+    fn default() -> Self {
+        Self {
+            range: 0.010,
+            step: 0.05e-3,
+            two_point_gap: 0.1e-3,
+            jump: 1e-3,
+        }
+    }
+}
+
+/// One side's contact.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SideContact {
+    /// Rolling radius [m].
+    pub rolling_radius: f64,
+    /// Contact angle [rad] (positive towards flange contact).
+    pub contact_angle: f64,
+    /// Lateral distance of the contact point from the wheelset centre [m].
+    pub lateral_distance: f64,
+    /// Contact position on the wheel profile (canonical s) [m].
+    pub wheel_position: f64,
+    /// Contact position on the rail profile (canonical s) [m].
+    pub rail_position: f64,
+    /// Height of the contact point in track axes [m].
+    pub height: f64,
+    /// Wheel profile curvature at the contact [1/m] (positive convex).
+    pub wheel_curvature: f64,
+    /// Rail profile curvature at the contact [1/m] (positive convex).
+    pub rail_curvature: f64,
+    /// A second contact point lies within the two-point gap.
+    pub two_point: bool,
+}
+
+/// One row of the geometry table.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GeometryRow {
+    /// Lateral wheelset displacement [m] (positive towards the right rail).
+    pub y: f64,
+    /// Roll angle [rad].
+    pub roll: f64,
+    /// Vertical position of the wheelset centre relative to y = 0 [m].
+    pub z: f64,
+    pub right: SideContact,
+    pub left: SideContact,
+}
+
+/// Why a table could not be computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryError(pub String);
+
+impl std::fmt::Display for GeometryError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for GeometryError {}
+
+/// A computed table with its flagged intervals.
+#[derive(Clone, Debug)]
+pub struct GeometryTable {
+    pub rows: Vec<GeometryRow>,
+    /// `(y_before, y_after, side)` where the contact point jumps on the wheel.
+    pub jumps: Vec<(f64, f64, &'static str)>,
+    /// `(y_from, y_to, side)` intervals of two-point contact.
+    pub two_point: Vec<(f64, f64, &'static str)>,
+}
+
+/// Wheel and rail of one side, placed.
+struct Pair<'a> {
+    wheel: &'a Profile,
+    rail: &'a Profile,
+    /// Lateral offset of the rail profile origin [m].
+    rail_offset: f64,
+    inclination: f64,
+    datum: f64,
+    radius: f64,
+}
+
+/// Vertical gap samples of one side: `(wheel s, gap)` per sample, and the
+/// refined minimum.
+struct SideGaps {
+    samples: Vec<(f64, f64)>,
+    best_s: f64,
+    best_gap: f64,
+}
+
+impl Pair<'_> {
+    /// Rail surface `(Y, Z)` in track axes at rail coordinate `s'` (right
+    /// side, before mirroring), with its slope `dZ/dY`.
+    fn rail_point(&self, s: f64) -> (f64, f64, f64) {
+        let (d, d1, _) = self.rail.evaluate(s);
+        let (sb, cb) = self.inclination.sin_cos();
+        let y = self.rail_offset + s * cb + d * sb;
+        let z = s * sb - d * cb;
+        let slope = (sb - d1 * cb) / (cb + d1 * sb);
+        (y, z, slope)
+    }
+
+    /// The rail coordinate at track position `Y`, if the rail is there.
+    fn rail_at(&self, target: f64) -> Option<f64> {
+        let (lo, hi) = self.rail.range();
+        let (sb, cb) = self.inclination.sin_cos();
+        let mut s = ((target - self.rail_offset) / cb).clamp(lo, hi);
+        for _ in 0..30 {
+            let (d, d1, _) = self.rail.evaluate(s);
+            let value = self.rail_offset + s * cb + d * sb - target;
+            let step = value / (cb + d1 * sb);
+            s -= step;
+            if step.abs() < 1e-13 {
+                break;
+            }
+        }
+        (s >= lo - 1e-12 && s <= hi + 1e-12).then_some(s)
+    }
+
+    /// Wheel surface point in track axes for wheelset `(y, φ)` (z = 0), with
+    /// `side` = +1 right, −1 left (mirrored in Y).
+    fn wheel_point(&self, s: f64, y: f64, roll: f64, side: f64) -> (f64, f64) {
+        let (rho, _, _) = self.wheel.evaluate(s);
+        let (qy, qz) = (side * (self.datum + s), -(self.radius + rho));
+        let (sr, cr) = roll.sin_cos();
+        (y + qy * cr - qz * sr, qy * sr + qz * cr)
+    }
+
+    /// Vertical gap between wheel and rail at wheel coordinate `s`.
+    fn gap(&self, s: f64, y: f64, roll: f64, side: f64) -> Option<f64> {
+        let (wy, wz) = self.wheel_point(s, y, roll, side);
+        let rail_s = self.rail_at(side * wy)?;
+        let (_, rz, _) = self.rail_point(rail_s);
+        Some(wz - rz)
+    }
+
+    fn gaps(&self, y: f64, roll: f64, side: f64, spacing: f64) -> SideGaps {
+        // Sample the wheel only where it can lie over the rail: the rail's
+        // lateral extent mapped to wheel coordinates, widened by the roll's
+        // lateral shift (r φ) and 2 mm; at least 60 samples, and ten across
+        // the rail, so that narrow rails (a knife edge) are resolved.
+        let (wheel_lo, wheel_hi) = self.wheel.range();
+        let (rail_lo, rail_hi) = self.rail.range();
+        let (y_a, _, _) = self.rail_point(rail_lo);
+        let (y_b, _, _) = self.rail_point(rail_hi);
+        let margin = self.radius * roll.abs() + 2e-3;
+        let to_wheel = |track_y: f64| side * track_y - side * y - self.datum;
+        let (w_a, w_b) = (to_wheel(side * y_a.min(y_b)), to_wheel(side * y_a.max(y_b)));
+        let lo = wheel_lo.max(w_a.min(w_b) - margin);
+        let hi = wheel_hi.min(w_a.max(w_b) + margin);
+        if !(hi > lo) {
+            return SideGaps {
+                samples: Vec::new(),
+                best_s: f64::NAN,
+                best_gap: f64::INFINITY,
+            };
+        }
+        let rail_width = (y_b - y_a).abs().max(1e-9);
+        let count =
+            (((hi - lo) / spacing.min(0.1 * rail_width)).ceil() as usize).clamp(60, 200_000);
+        let mut samples = Vec::with_capacity(count + 1);
+        let mut best = (f64::NAN, f64::INFINITY);
+        let mut best_index = 0;
+        for k in 0..=count {
+            let s = lo + (hi - lo) * k as f64 / count as f64;
+            if let Some(g) = self.gap(s, y, roll, side) {
+                if g < best.1 {
+                    best = (s, g);
+                    best_index = samples.len();
+                }
+                samples.push((s, g));
+            }
+        }
+        if samples.is_empty() {
+            return SideGaps {
+                samples,
+                best_s: f64::NAN,
+                best_gap: f64::INFINITY,
+            };
+        }
+        // Golden-section refinement between the neighbouring samples.
+        let left = samples[best_index.saturating_sub(1)].0;
+        let right = samples[(best_index + 1).min(samples.len() - 1)].0;
+        let f = |s: f64| self.gap(s, y, roll, side).unwrap_or(f64::INFINITY);
+        let ratio = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (left, right);
+        let mut c = b - ratio * (b - a);
+        let mut d = a + ratio * (b - a);
+        let (mut fc, mut fd) = (f(c), f(d));
+        for _ in 0..80 {
+            if (b - a).abs() < 1e-12 {
+                break;
+            }
+            if fc < fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - ratio * (b - a);
+                fc = f(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + ratio * (b - a);
+                fd = f(d);
+            }
+        }
+        let (s_best, g_best) = if fc < fd { (c, fc) } else { (d, fd) };
+        let (best_s, best_gap) = if g_best <= best.1 {
+            (s_best, g_best)
+        } else {
+            best
+        };
+        SideGaps {
+            samples,
+            best_s,
+            best_gap,
+        }
+    }
+
+    fn contact(
+        &self,
+        gaps: &SideGaps,
+        y: f64,
+        roll: f64,
+        side: f64,
+        z: f64,
+        two_point_gap: f64,
+    ) -> SideContact {
+        let s = gaps.best_s;
+        let (rho, _, _) = self.wheel.evaluate(s);
+        let (wy, wz) = self.wheel_point(s, y, roll, side);
+        let rail_s = self.rail_at(side * wy).unwrap_or(f64::NAN);
+        let (_, _, rail_slope) = self.rail_point(rail_s);
+        // The wheel's slope in the same (mirrored for the left) axes. At a
+        // tangent contact both are equal; take the one of the flatter surface,
+        // which the location error of the minimum disturbs least.
+        let (_, rho1, _) = self.wheel.evaluate(s);
+        let (sr, cr) = (side * roll).sin_cos();
+        let wheel_slope = (sr - rho1 * cr) / (cr + rho1 * sr);
+        let slope = if self.wheel.curvature(s).abs() <= self.rail.curvature(rail_s).abs() {
+            wheel_slope
+        } else {
+            rail_slope
+        };
+        // Another local minimum of the gap, away from the contact, within the
+        // two-point gap.
+        let mut two_point = false;
+        for w in gaps.samples.windows(3) {
+            let (s1, g1) = w[1];
+            if g1 <= w[0].1
+                && g1 <= w[2].1
+                && (s1 - s).abs() > 2e-3
+                && g1 - gaps.best_gap < two_point_gap
+            {
+                two_point = true;
+            }
+        }
+        SideContact {
+            rolling_radius: self.radius + rho,
+            contact_angle: slope.atan(),
+            lateral_distance: self.datum + s,
+            wheel_position: s,
+            rail_position: rail_s,
+            height: wz + z,
+            wheel_curvature: -self.wheel.curvature(s),
+            rail_curvature: self.rail.curvature(rail_s),
+            two_point,
+        }
+    }
+}
+
+/// Lateral offset of the rail profile origin for a placement.
+fn rail_offset(rail: &Profile, setup: &TrackSetup) -> Result<f64, GeometryError> {
+    match setup.rails {
+        RailPlacement::Position(p) => Ok(p),
+        RailPlacement::Gauge { gauge, depth } => {
+            let probe = Pair {
+                wheel: rail,
+                rail,
+                rail_offset: 0.0,
+                inclination: setup.inclination,
+                datum: 0.0,
+                radius: 0.0,
+            };
+            let (lo, hi) = rail.range();
+            let count = 4000;
+            let points: Vec<(f64, f64, f64)> = (0..=count)
+                .map(|k| lo + (hi - lo) * k as f64 / count as f64)
+                .map(|s| {
+                    let (y, z, _) = probe.rail_point(s);
+                    (s, y, z)
+                })
+                .collect();
+            let (top_index, top) = points
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1 .2.total_cmp(&b.1 .2))
+                .map(|(k, p)| (k, p.2))
+                .expect("points");
+            let level = top - depth;
+            // Walk from the top towards the gauge side (smaller s).
+            for k in (1..=top_index).rev() {
+                let (a, b) = (points[k - 1], points[k]);
+                if (a.2 - level) * (b.2 - level) <= 0.0 && a.2 != b.2 {
+                    let t = (level - a.2) / (b.2 - a.2);
+                    let y_gauge = a.1 + t * (b.1 - a.1);
+                    return Ok(0.5 * gauge - y_gauge);
+                }
+            }
+            Err(GeometryError(format!(
+                "the rail profile does not reach {:.1} mm below its top on the gauge side; cannot place it by the gauge",
+                depth * 1e3
+            )))
+        }
+    }
+}
+
+/// Contact of the wheelset at lateral displacement `y`, starting the roll
+/// search at `roll_guess`.
+fn solve_row(
+    right: &Pair,
+    left: &Pair,
+    y: f64,
+    roll_guess: f64,
+    params: &GeometryParams,
+) -> Option<GeometryRow> {
+    let spacing = 0.1e-3;
+    let mismatch = |roll: f64| -> Option<(f64, SideGaps, SideGaps)> {
+        let r = right.gaps(y, roll, 1.0, spacing);
+        let l = left.gaps(y, roll, -1.0, spacing);
+        if !r.best_gap.is_finite() || !l.best_gap.is_finite() {
+            return None;
+        }
+        Some((l.best_gap - r.best_gap, r, l))
+    };
+    // Secant on the roll angle, safeguarded by a bracket.
+    let (mut a, mut b) = (roll_guess, roll_guess + 1e-5);
+    let mut fa = mismatch(a)?.0;
+    let mut fb = mismatch(b)?.0;
+    for _ in 0..60 {
+        if (fb - fa).abs() < 1e-18 {
+            break;
+        }
+        let c = b - fb * (b - a) / (fb - fa);
+        let c = c.clamp(b - 0.02, b + 0.02);
+        a = b;
+        fa = fb;
+        b = c;
+        fb = mismatch(b)?.0;
+        if fb.abs() < 1e-13 || (b - a).abs() < 1e-15 {
+            break;
+        }
+    }
+    let (_, r, l) = mismatch(b)?;
+    // Lower the wheelset until it touches: z = −min gap (right = left now).
+    let z = -r.best_gap;
+    Some(GeometryRow {
+        y,
+        roll: b,
+        z,
+        right: right.contact(&r, y, b, 1.0, z, params.two_point_gap),
+        left: left.contact(&l, y, b, -1.0, z, params.two_point_gap),
+    })
+}
+
+/// The geometry table of `wheel` on `rail` (the same profiles on both sides,
+/// mirrored for the left).
+pub fn geometry_table(
+    wheel: &Profile,
+    rail: &Profile,
+    setup: &TrackSetup,
+    params: &GeometryParams,
+) -> Result<GeometryTable, GeometryError> {
+    if !(params.step > 0.0 && params.range > 0.0) {
+        return Err(GeometryError("the range and step must be positive".into()));
+    }
+    let offset = rail_offset(rail, setup)?;
+    let pair = |_: ()| Pair {
+        wheel,
+        rail,
+        rail_offset: offset,
+        inclination: setup.inclination,
+        datum: setup.datum_position(),
+        radius: setup.nominal_radius,
+    };
+    let (right, left) = (pair(()), pair(()));
+    let count = (params.range / params.step).round() as usize;
+    let centre = solve_row(&right, &left, 0.0, 0.0, params).ok_or_else(|| {
+        GeometryError(
+            "no contact with the wheelset centred: check the gauge, inclination and profiles"
+                .into(),
+        )
+    })?;
+    let mut rows = vec![centre];
+    // March outwards from the centre in both directions (warm starts).
+    let mut up = Vec::new();
+    let mut roll = centre.roll;
+    for k in 1..=count {
+        let y = k as f64 * params.step;
+        let row = solve_row(&right, &left, y, roll, params)
+            .ok_or_else(|| GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3)))?;
+        roll = row.roll;
+        up.push(row);
+    }
+    let mut down = Vec::new();
+    roll = centre.roll;
+    for k in 1..=count {
+        let y = -(k as f64) * params.step;
+        let row = solve_row(&right, &left, y, roll, params)
+            .ok_or_else(|| GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3)))?;
+        roll = row.roll;
+        down.push(row);
+    }
+    down.reverse();
+    let mut all = down;
+    all.append(&mut rows);
+    all.append(&mut up);
+    let z0 = centre.z;
+    for row in &mut all {
+        row.z -= z0;
+    }
+    let mut jumps = Vec::new();
+    let mut two_point = Vec::new();
+    for (side, pick) in [("right", 0usize), ("left", 1usize)] {
+        let get = |row: &GeometryRow| if pick == 0 { row.right } else { row.left };
+        for w in all.windows(2) {
+            if (get(&w[1]).wheel_position - get(&w[0]).wheel_position).abs() > params.jump {
+                jumps.push((w[0].y, w[1].y, side));
+            }
+        }
+        let mut start: Option<f64> = None;
+        for (k, row) in all.iter().enumerate() {
+            match (get(row).two_point, start) {
+                (true, None) => start = Some(row.y),
+                (false, Some(s)) => {
+                    two_point.push((s, all[k - 1].y, side));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            two_point.push((s, all[all.len() - 1].y, side));
+        }
+    }
+    Ok(GeometryTable {
+        rows: all,
+        jumps,
+        two_point,
+    })
+}

@@ -1,0 +1,140 @@
+//! Contact geometry from profiles: analytic cone on knife edge and the
+//! Manchester benchmark pair S1002 / UIC60.
+
+use bifur::rail::geometry::{geometry_table, GeometryParams, RailPlacement, TrackSetup};
+use bifur::rail::profile::{Profile, ProfileKind, ProfileOptions};
+use std::path::Path;
+
+#[test]
+fn cone_on_knife_edge() {
+    // Truth: a cone of conicity λ touching knife-edge rails (contact fixed at
+    // the rail edges Y = ±g). With roll included exactly, the two contact
+    // conditions give r_r − r_l = λ(2y + (r_r + r_l) sin φ)/cos φ, which is
+    // 2λy to first order; and the contact angle is the cone angle turned by
+    // the roll: δ_r = atan λ + φ, δ_l = atan λ − φ. The knife is a 0.01 mm
+    // arc, which moves the contact by ~r·δ: 1e-9 in Δr, 1e-6 in the angle.
+    let lambda = 0.05;
+    let wheel = Profile::cone(lambda, -0.03, 0.03);
+    let rail = Profile::knife_edge(1e-5);
+    let setup = TrackSetup {
+        rails: RailPlacement::Position(0.75),
+        inclination: 0.0,
+        ..Default::default()
+    };
+    let params = GeometryParams {
+        range: 0.005,
+        step: 0.5e-3,
+        ..Default::default()
+    };
+    let table = geometry_table(&wheel, &rail, &setup, &params).unwrap();
+    for row in &table.rows {
+        let (rr, rl) = (row.right.rolling_radius, row.left.rolling_radius);
+        let exact = lambda * (2.0 * row.y + (rr + rl) * row.roll.sin()) / row.roll.cos();
+        assert!(
+            (rr - rl - exact).abs() < 2e-9,
+            "y = {}: {} vs {exact}",
+            row.y,
+            rr - rl
+        );
+        assert!(
+            (rr - rl - 2.0 * lambda * row.y).abs() <= 0.05 * (2.0 * lambda * row.y).abs() + 1e-12
+        );
+        assert!(
+            (row.right.contact_angle - lambda.atan() - row.roll).abs() < 1e-6,
+            "{:?}",
+            row.right
+        );
+        assert!(
+            (row.left.contact_angle - lambda.atan() + row.roll).abs() < 1e-6,
+            "{:?}",
+            row.left
+        );
+    }
+    assert!(table.jumps.is_empty() && table.two_point.is_empty());
+}
+
+fn reference(name: &str) -> String {
+    let local = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/profiles")
+        .join(name);
+    std::fs::read_to_string(local).unwrap()
+}
+
+#[test]
+fn s1002_on_uic60_manchester_benchmark() {
+    // Truth (Manchester contact benchmark set-up, the rail already canted):
+    // the roll angle stays small and smooth up to flange contact, the contact
+    // point jumps to the flange between 6 and 7 mm of lateral displacement,
+    // and the table is symmetric (right at +y equals left at −y).
+    let wheel = Profile::from_text(
+        &reference("MBench_S1002_v3.prw"),
+        ProfileKind::Wheel,
+        &ProfileOptions::default(),
+    )
+    .unwrap();
+    let rail = Profile::from_text(
+        &reference("MBench_UIC60_v3.prr"),
+        ProfileKind::Rail,
+        &ProfileOptions::default(),
+    )
+    .unwrap();
+    let setup = TrackSetup {
+        inclination: 0.0,
+        ..Default::default()
+    };
+    let params = GeometryParams {
+        range: 0.010,
+        step: 0.1e-3,
+        ..Default::default()
+    };
+    let table = geometry_table(&wheel, &rail, &setup, &params).unwrap();
+    // Flange contact: the first row (y > 0) whose right contact angle exceeds
+    // 0.6 rad (the flange flank) must lie between 6 and 7 mm and be reached
+    // by a jump of the contact point.
+    let first = table
+        .rows
+        .iter()
+        .find(|r| r.y > 0.0 && r.right.contact_angle > 0.6)
+        .expect("flange contact within 10 mm");
+    assert!(
+        first.y > 0.006 && first.y <= 0.007,
+        "flange contact from {:.2} mm",
+        first.y * 1e3
+    );
+    assert!(
+        table
+            .jumps
+            .iter()
+            .any(|j| j.2 == "right" && (j.1 - first.y).abs() < 1e-12),
+        "no jump into flange contact at {:.2} mm: {:?}",
+        first.y * 1e3,
+        table.jumps
+    );
+    let n = table.rows.len();
+    for k in 0..n {
+        let (a, b) = (&table.rows[k], &table.rows[n - 1 - k]);
+        assert!((a.y + b.y).abs() < 1e-12);
+        assert!(
+            (a.right.rolling_radius - b.left.rolling_radius).abs() < 1e-7,
+            "y = {}",
+            a.y
+        );
+        assert!(
+            (a.right.contact_angle - b.left.contact_angle).abs() < 1e-5,
+            "y = {}",
+            a.y
+        );
+        assert!((a.roll + b.roll).abs() < 1e-7);
+    }
+    // Small, smooth roll before flange contact.
+    for w in table.rows.windows(2) {
+        if w[1].y.abs() < 0.006 && w[0].y.abs() < 0.006 {
+            assert!(w[0].roll.abs() < 2e-3);
+            assert!(
+                (w[1].roll - w[0].roll).abs() < 1e-4,
+                "roll jumps at y = {}",
+                w[1].y
+            );
+        }
+    }
+}
