@@ -18,7 +18,10 @@ pub enum Method {
 pub struct ConicityArgs {
     /// Rolling radius difference file: two columns y [mm], Δr [mm]; '#' comments.
     #[arg(long = "delta-r")]
-    pub delta_r: PathBuf,
+    pub delta_r: Option<PathBuf>,
+    /// Or compute Δr = r_r − r_l from wheel and rail profiles.
+    #[command(flatten)]
+    pub setup: super::geometry::SetupArgs,
     /// How tanγe is computed.
     #[arg(long, value_enum, default_value_t = Method::Integration)]
     pub method: Method,
@@ -37,11 +40,34 @@ pub struct ConicityArgs {
 }
 
 pub fn run(args: ConicityArgs) -> Result<i32> {
-    let text = std::fs::read_to_string(&args.delta_r)
-        .with_context(|| format!("{}: cannot read the file", args.delta_r.display()))?;
-    let delta_r =
-        DeltaR::from_text_mm(&text).map_err(|e| anyhow!("{}: {e}", args.delta_r.display()))?;
-    if !(args.amplitude_step > 0.0)
+    let setup = &args.setup;
+    let (delta_r, source) = match (&args.delta_r, setup.wheel.is_some() || setup.rail.is_some()) {
+        (Some(_), true) => bail!("give either --delta-r FILE or --wheel/--rail, not both"),
+        (Some(path), false) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read the file", path.display()))?;
+            let delta_r =
+                DeltaR::from_text_mm(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            (delta_r, path.display().to_string())
+        }
+        (None, true) => {
+            let table = setup.table()?;
+            let y = table.rows.iter().map(|r| r.y).collect();
+            let d = table
+                .rows
+                .iter()
+                .map(|r| r.right.rolling_radius - r.left.rolling_radius)
+                .collect();
+            let source = format!("{:?} on {:?}", setup.wheel, setup.rail);
+            (
+                DeltaR::new(y, d).map_err(|e| anyhow!("{source}: {e}"))?,
+                source,
+            )
+        }
+        (None, false) => bail!("give --delta-r FILE, or --wheel FILE --rail FILE"),
+    };
+    if args.amplitude_step.is_nan()
+        || args.amplitude_step <= 0.0
         || args.amplitude_min <= 0.0
         || args.amplitude_max < args.amplitude_min
     {
@@ -63,7 +89,7 @@ pub fn run(args: ConicityArgs) -> Result<i32> {
             Err(error @ ConicityError::OutOfRange { .. }) => {
                 refused.push((amplitude_mm, error.to_string()))
             }
-            Err(error) => bail!("{}: {error}", args.delta_r.display()),
+            Err(error) => bail!("{source}: {error}"),
         }
     }
     println!("amplitude_mm  tan_gamma_e");

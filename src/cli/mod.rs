@@ -7,6 +7,7 @@
 mod conicity;
 mod creep;
 mod eq;
+mod geometry;
 mod info;
 mod orbits;
 mod progress;
@@ -45,6 +46,8 @@ enum Command {
     Conicity(conicity::ConicityArgs),
     /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM).
     Creep(creep::CreepArgs),
+    /// Wheel/rail contact geometry table from wheel and rail profiles.
+    Geometry(geometry::GeometryArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -115,6 +118,7 @@ pub fn run() -> i32 {
         Command::Continue(args) => orbits::run(args),
         Command::Conicity(args) => conicity::run(args),
         Command::Creep(args) => creep::run(args),
+        Command::Geometry(args) => geometry::run(args),
     };
     match result {
         Ok(code) => code,

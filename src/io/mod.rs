@@ -7,5 +7,6 @@
 //! computed.
 
 pub mod branch;
+pub mod geometry;
 pub mod series;
 pub mod stream;

@@ -217,7 +217,7 @@ impl DeltaR {
         amplitude: f64,
         method: ConicityMethod,
     ) -> Result<f64, ConicityError> {
-        if !(amplitude > 0.0) {
+        if amplitude.is_nan() || amplitude <= 0.0 {
             return Err(ConicityError::BadData(format!(
                 "amplitude {amplitude} must be positive"
             )));
@@ -249,7 +249,7 @@ impl DeltaR {
                 let mut c = 0.0;
                 if balance(0.0).abs() > 1e-15 * amplitude {
                     let (mut lo, mut hi) = (a + amplitude, b - amplitude);
-                    if !(lo < hi) || balance(lo) * balance(hi) > 0.0 {
+                    if lo >= hi || balance(lo) * balance(hi) > 0.0 {
                         return Err(ConicityError::NoOscillation { amplitude });
                     }
                     for _ in 0..200 {

@@ -68,6 +68,7 @@ impl CreepForces {
 /// `(a/b, C11, C22, C23, C33)` (Kalker, *Three-dimensional elastic bodies in
 /// rolling contact*, 1990, table E3; the rows for a/b > 1 are tabulated
 /// there against b/a).
+#[allow(clippy::approx_constant)] // 3.14 is Kalker's C22 at a/b = 0.6, not π
 const KALKER_NU_025: [(f64, f64, f64, f64, f64); 19] = [
     (0.1, 3.31, 2.52, 0.473, 8.28),
     (0.2, 3.37, 2.63, 0.603, 4.27),
@@ -156,9 +157,13 @@ pub fn creep_forces(
         normal_force,
         friction,
     } = *contact;
-    if !(a > 0.0 && b > 0.0 && normal_force >= 0.0 && friction >= 0.0)
-        || !(a.is_finite() && b.is_finite())
-    {
+    let valid = a > 0.0
+        && b > 0.0
+        && a.is_finite()
+        && b.is_finite()
+        && normal_force >= 0.0
+        && friction >= 0.0;
+    if !valid {
         return Err(CreepError::BadInput(format!(
             "need a > 0, b > 0, N >= 0, mu >= 0 (got a = {a}, b = {b}, N = {normal_force}, mu = {friction})"
         )));

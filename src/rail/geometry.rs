@@ -230,7 +230,7 @@ impl Pair<'_> {
         let (w_a, w_b) = (to_wheel(side * y_a.min(y_b)), to_wheel(side * y_a.max(y_b)));
         let lo = wheel_lo.max(w_a.min(w_b) - margin);
         let hi = wheel_hi.min(w_a.max(w_b) + margin);
-        if !(hi > lo) {
+        if hi.is_nan() || lo.is_nan() || hi <= lo {
             return SideGaps {
                 samples: Vec::new(),
                 best_s: f64::NAN,

@@ -74,7 +74,10 @@ pub struct Profile {
 }
 
 /// Raw points of a SIMPACK file with its orientation flags applied.
-fn read_simpack(text: &str) -> Result<(Vec<(f64, f64)>, Option<ProfileKind>), ProfileError> {
+/// Points `(y, z)` [m] and the header's profile kind.
+type SimpackPoints = (Vec<(f64, f64)>, Option<ProfileKind>);
+
+fn read_simpack(text: &str) -> Result<SimpackPoints, ProfileError> {
     let mut points = Vec::new();
     let (mut mirror_y, mut mirror_z) = (false, false);
     let (mut shift_y, mut shift_z) = (0.0, 0.0);
@@ -142,7 +145,7 @@ fn read_simpack(text: &str) -> Result<(Vec<(f64, f64)>, Option<ProfileKind>), Pr
             }
         }
     }
-    if !(factor > 0.0) {
+    if factor.is_nan() || factor <= 0.0 {
         return Err(ProfileError(format!(
             "units.len.f = {factor} must be positive"
         )));
@@ -292,7 +295,7 @@ impl Profile {
                 "fewer than 10 points remain once vertical ends are removed".into(),
             ));
         }
-        if !(smoothing >= 0.0) {
+        if smoothing.is_nan() || smoothing < 0.0 {
             return Err(ProfileError(format!(
                 "smoothing {smoothing} must be non-negative"
             )));

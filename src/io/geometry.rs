@@ -1,0 +1,100 @@
+//! Geometry tables, `bifur.geometry/1` JSON or CSV (SI units).
+//!
+//! Columns: `y roll z r_r r_l delta_r delta_l a_r a_l curv_wheel_r
+//! curv_wheel_l curv_rail_r curv_rail_l s_wheel_r s_wheel_l s_rail_r s_rail_l
+//! z_contact_r z_contact_l two_point_r two_point_l` ([m], [rad], [1/m];
+//! two-point flags 0/1). JSON adds `jumps` and `two_point` intervals.
+
+use crate::rail::geometry::{GeometryRow, GeometryTable};
+use serde_json::json;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// The format string of geometry tables.
+pub const GEOMETRY_FORMAT: &str = "bifur.geometry/1";
+
+/// Column names, in order.
+pub const COLUMNS: [&str; 21] = [
+    "y",
+    "roll",
+    "z",
+    "r_r",
+    "r_l",
+    "delta_r",
+    "delta_l",
+    "a_r",
+    "a_l",
+    "curv_wheel_r",
+    "curv_wheel_l",
+    "curv_rail_r",
+    "curv_rail_l",
+    "s_wheel_r",
+    "s_wheel_l",
+    "s_rail_r",
+    "s_rail_l",
+    "z_contact_r",
+    "z_contact_l",
+    "two_point_r",
+    "two_point_l",
+];
+
+fn values(row: &GeometryRow) -> [f64; 21] {
+    let (r, l) = (&row.right, &row.left);
+    [
+        row.y,
+        row.roll,
+        row.z,
+        r.rolling_radius,
+        l.rolling_radius,
+        r.contact_angle,
+        l.contact_angle,
+        r.lateral_distance,
+        l.lateral_distance,
+        r.wheel_curvature,
+        l.wheel_curvature,
+        r.rail_curvature,
+        l.rail_curvature,
+        r.wheel_position,
+        l.wheel_position,
+        r.rail_position,
+        l.rail_position,
+        r.height,
+        l.height,
+        f64::from(u8::from(r.two_point)),
+        f64::from(u8::from(l.two_point)),
+    ]
+}
+
+/// Write `table` to `path` (CSV when it ends in `.csv`).
+pub fn write_geometry(path: &Path, table: &GeometryTable, command: &str) -> io::Result<()> {
+    let mut out = io::BufWriter::new(std::fs::File::create(path)?);
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        writeln!(out, "{}", COLUMNS.join(","))?;
+        for row in &table.rows {
+            let line: Vec<String> = values(row).iter().map(|v| format!("{v:e}")).collect();
+            writeln!(out, "{}", line.join(","))?;
+        }
+    } else {
+        let rows: Vec<Vec<f64>> = table.rows.iter().map(|r| values(r).to_vec()).collect();
+        let jumps: Vec<_> = table
+            .jumps
+            .iter()
+            .map(|(a, b, s)| json!({"y_before": a, "y_after": b, "side": s}))
+            .collect();
+        let two: Vec<_> = table
+            .two_point
+            .iter()
+            .map(|(a, b, s)| json!({"y_from": a, "y_to": b, "side": s}))
+            .collect();
+        let document = json!({
+            "format": GEOMETRY_FORMAT, "command": command, "version": crate::VERSION,
+            "columns": COLUMNS, "rows": rows, "jumps": jumps, "two_point": two,
+        });
+        serde_json::to_writer(&mut out, &document)?;
+        writeln!(out)?;
+    }
+    out.flush()
+}
