@@ -138,3 +138,56 @@ fn s1002_on_uic60_manchester_benchmark() {
         }
     }
 }
+
+#[test]
+fn table_interpolation_linear_and_spline() {
+    // Truth: for the cone on knife edge, r_r is very nearly linear in y, so
+    // both interpolants reproduce the rows at the knots exactly and agree
+    // between them to 1e-9 m; outside the table the lookup is refused.
+    use bifur::rail::table::{ContactTable, Interpolation, Side};
+    let wheel = Profile::cone(0.05, -0.03, 0.03);
+    let rail = Profile::knife_edge(1e-5);
+    let setup = TrackSetup {
+        rails: RailPlacement::Position(0.75),
+        inclination: 0.0,
+        ..Default::default()
+    };
+    let params = GeometryParams {
+        range: 0.005,
+        step: 0.5e-3,
+        ..Default::default()
+    };
+    let table = geometry_table(&wheel, &rail, &setup, &params).unwrap();
+    let linear = ContactTable::new(&table, Interpolation::Linear).unwrap();
+    let spline = ContactTable::new(&table, Interpolation::CubicSpline).unwrap();
+    for row in &table.rows {
+        for t in [&linear, &spline] {
+            let g = t.side(Side::Right, row.y).unwrap();
+            assert!((g.rolling_radius - row.right.rolling_radius).abs() < 1e-15);
+            assert!(
+                (t.side(Side::Left, row.y).unwrap().contact_angle - row.left.contact_angle).abs()
+                    < 1e-15
+            );
+        }
+    }
+    for k in 0..40 {
+        let y = -0.0049 + k as f64 * 0.00025;
+        let (a, b) = (
+            linear.side(Side::Right, y).unwrap(),
+            spline.side(Side::Right, y).unwrap(),
+        );
+        assert!(
+            (a.rolling_radius - b.rolling_radius).abs() < 1e-9,
+            "y = {y}"
+        );
+    }
+    let error = linear.side(Side::Left, 0.0051).unwrap_err();
+    assert!(
+        error.to_string().contains("outside the geometry table"),
+        "{error}"
+    );
+    assert_eq!(
+        ContactTable::contact_coordinate(0.004, 0.001, 0.0005),
+        0.0025
+    );
+}

@@ -11,3 +11,4 @@ pub mod creep;
 pub mod geometry;
 pub mod hertz;
 pub mod profile;
+pub mod table;

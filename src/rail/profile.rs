@@ -383,7 +383,7 @@ impl Profile {
 /// minimise `Σ (z_i − f(s_i))² + λ ∫ f''² ds`. Returns the fitted values and
 /// second derivatives at the knots (natural ends). `λ = 0` interpolates.
 /// The banded system `(R + λ QᵀQ) γ = Qᵀ z` is solved by a band Cholesky.
-fn smoothing_spline(s: &[f64], z: &[f64], lambda: f64) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn smoothing_spline(s: &[f64], z: &[f64], lambda: f64) -> (Vec<f64>, Vec<f64>) {
     let n = s.len();
     let m = n - 2;
     let h: Vec<f64> = (0..n - 1).map(|i| s[i + 1] - s[i]).collect();

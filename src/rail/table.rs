@@ -1,0 +1,177 @@
+//! Interpolation of a geometry table inside the right-hand side.
+//!
+//! Each side's quantities are looked up at that side's own table coordinate
+//! (thesis eq. 3.6) `y_contact = y_w − y_rail − y_irr`, which with the
+//! gauge-shift approximation of eq. 3.5 accounts for rail motion, gauge
+//! variation and lateral irregularities with one table. Two interpolants, as
+//! thesis §5.3 compares: piecewise linear (continuous, kinks at the knots) and
+//! natural cubic spline (continuous slope and curvature, but overshoot next to
+//! jumps). A coordinate outside the table is an error, never an extrapolation.
+
+use super::geometry::{GeometryRow, GeometryTable};
+use super::profile::smoothing_spline;
+
+/// The interpolant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    Linear,
+    CubicSpline,
+}
+
+/// Which wheel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Right,
+    Left,
+}
+
+/// One side's interpolated geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SideGeometry {
+    /// Rolling radius [m].
+    pub rolling_radius: f64,
+    /// Contact angle [rad].
+    pub contact_angle: f64,
+    /// Lateral distance of the contact from the wheelset centre [m].
+    pub lateral_distance: f64,
+    /// Wheel and rail profile curvatures at the contact [1/m].
+    pub wheel_curvature: f64,
+    pub rail_curvature: f64,
+    /// Wheelset roll [rad] and centre height [m] at this coordinate.
+    pub roll: f64,
+    pub height: f64,
+}
+
+/// A coordinate outside the table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutOfTable {
+    pub y: f64,
+    pub low: f64,
+    pub high: f64,
+}
+
+impl std::fmt::Display for OutOfTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "table coordinate y = {:.3} mm lies outside the geometry table [{:.3}, {:.3}] mm",
+            self.y * 1e3,
+            self.low * 1e3,
+            self.high * 1e3
+        )
+    }
+}
+
+impl std::error::Error for OutOfTable {}
+
+const COLUMNS: usize = 7;
+
+/// A geometry table prepared for fast lookup.
+#[derive(Clone, Debug)]
+pub struct ContactTable {
+    y: Vec<f64>,
+    /// Per side, per column, values at the knots.
+    values: [[Vec<f64>; COLUMNS]; 2],
+    /// Second derivatives for the spline (zeros for linear).
+    second: [[Vec<f64>; COLUMNS]; 2],
+    interpolation: Interpolation,
+}
+
+fn side_columns(row: &GeometryRow, side: Side) -> [f64; COLUMNS] {
+    let c = if side == Side::Right {
+        &row.right
+    } else {
+        &row.left
+    };
+    [
+        c.rolling_radius,
+        c.contact_angle,
+        c.lateral_distance,
+        c.wheel_curvature,
+        c.rail_curvature,
+        row.roll,
+        row.z,
+    ]
+}
+
+impl ContactTable {
+    /// From a computed table (rows must have increasing, evenly or unevenly spaced y).
+    pub fn new(table: &GeometryTable, interpolation: Interpolation) -> Result<Self, String> {
+        let rows = &table.rows;
+        if rows.len() < 3 {
+            return Err("a geometry table needs at least 3 rows".into());
+        }
+        if rows.windows(2).any(|w| w[1].y <= w[0].y) {
+            return Err("the geometry table's y must increase".into());
+        }
+        let y: Vec<f64> = rows.iter().map(|r| r.y).collect();
+        let mut values: [[Vec<f64>; COLUMNS]; 2] = Default::default();
+        let mut second: [[Vec<f64>; COLUMNS]; 2] = Default::default();
+        for (s, side) in [Side::Right, Side::Left].into_iter().enumerate() {
+            for c in 0..COLUMNS {
+                let column: Vec<f64> = rows.iter().map(|r| side_columns(r, side)[c]).collect();
+                second[s][c] = match interpolation {
+                    Interpolation::Linear => vec![0.0; column.len()],
+                    Interpolation::CubicSpline => smoothing_spline(&y, &column, 0.0).1,
+                };
+                values[s][c] = column;
+            }
+        }
+        Ok(Self {
+            y,
+            values,
+            second,
+            interpolation,
+        })
+    }
+
+    /// The table's range of y [m].
+    pub fn range(&self) -> (f64, f64) {
+        (self.y[0], self.y[self.y.len() - 1])
+    }
+
+    /// `side`'s geometry at table coordinate `y_contact` [m] (eq. 3.6).
+    pub fn side(&self, side: Side, y_contact: f64) -> Result<SideGeometry, OutOfTable> {
+        let (low, high) = self.range();
+        if !(y_contact >= low && y_contact <= high) {
+            return Err(OutOfTable {
+                y: y_contact,
+                low,
+                high,
+            });
+        }
+        let n = self.y.len();
+        let k = match self.y.binary_search_by(|v| v.total_cmp(&y_contact)) {
+            Ok(k) => k.min(n - 2),
+            Err(k) => k.clamp(1, n - 1) - 1,
+        };
+        let h = self.y[k + 1] - self.y[k];
+        let (a, b) = ((self.y[k + 1] - y_contact) / h, (y_contact - self.y[k]) / h);
+        let s = if side == Side::Right { 0 } else { 1 };
+        let value = |c: usize| {
+            let (v, m) = (&self.values[s][c], &self.second[s][c]);
+            let linear = a * v[k] + b * v[k + 1];
+            match self.interpolation {
+                Interpolation::Linear => linear,
+                Interpolation::CubicSpline => {
+                    linear + ((a * a * a - a) * m[k] + (b * b * b - b) * m[k + 1]) * h * h / 6.0
+                }
+            }
+        };
+        Ok(SideGeometry {
+            rolling_radius: value(0),
+            contact_angle: value(1),
+            lateral_distance: value(2),
+            wheel_curvature: value(3),
+            rail_curvature: value(4),
+            roll: value(5),
+            height: value(6),
+        })
+    }
+
+    /// Eq. 3.6: the table coordinate of a side from the wheelset's lateral
+    /// position, that rail's lateral position and its lateral irregularity [m].
+    pub fn contact_coordinate(wheelset_y: f64, rail_y: f64, irregularity_y: f64) -> f64 {
+        wheelset_y - rail_y - irregularity_y
+    }
+}
