@@ -10,5 +10,6 @@ pub mod conicity;
 pub mod creep;
 pub mod geometry;
 pub mod hertz;
+pub mod normal_contact;
 pub mod profile;
 pub mod table;

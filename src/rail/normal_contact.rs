@@ -1,0 +1,214 @@
+//! Non-Hertzian normal contact on a grid: the reference that validates Hertz
+//! where Hertz applies and gives the patch where it does not (a jump of rail
+//! curvature, thesis fig. 5.9).
+//!
+//! Elastic half-spaces (Boussinesq): a uniform pressure on a rectangle gives
+//! the combined surface displacement `u(x) = (1/(π E*)) ∫∫ p/|x − x'| dA`,
+//! integrated in closed form (Love 1929) with the antiderivative
+//! `G(x, y) = x asinh(y/|x|) + y asinh(x/|y|)`. With element forces `F ≥ 0`,
+//! influence matrix `C` and undeformed separation `h`, the contact problem
+//! (separation `h + C F − δ ≥ 0`, complementary to `F ≥ 0`, `Σ F = N`) is the
+//! convex QP of Kalker's variational principle
+//! ```text
+//! minimise ½ Fᵀ C F + hᵀ F   subject to  Σ F = N,  F ≥ 0,
+//! ```
+//! whose multiplier of the load constraint is the approach `δ`. Solved with
+//! Clarabel's interior-point method on the nondimensional form.
+
+use super::hertz::Material;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// A rectangular grid of `nx × ny` elements over `[x0, x1] × [y0, y1]` [m]
+/// (x longitudinal, y lateral).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactGrid {
+    pub x0: f64,
+    pub x1: f64,
+    pub nx: usize,
+    pub y0: f64,
+    pub y1: f64,
+    pub ny: usize,
+}
+
+impl ContactGrid {
+    /// Element centre `(x, y)` of element `k` (row-major in y then x).
+    pub fn centre(&self, k: usize) -> (f64, f64) {
+        let (i, j) = (k % self.nx, k / self.nx);
+        let dx = (self.x1 - self.x0) / self.nx as f64;
+        let dy = (self.y1 - self.y0) / self.ny as f64;
+        (
+            self.x0 + (i as f64 + 0.5) * dx,
+            self.y0 + (j as f64 + 0.5) * dy,
+        )
+    }
+
+    /// Element size `(dx, dy)` [m].
+    pub fn element(&self) -> (f64, f64) {
+        (
+            (self.x1 - self.x0) / self.nx as f64,
+            (self.y1 - self.y0) / self.ny as f64,
+        )
+    }
+
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// True when the grid has no element.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The solved contact.
+#[derive(Clone, Debug)]
+pub struct NormalContactSolution {
+    /// Pressure per element [Pa] (row-major as [`ContactGrid::centre`]).
+    pub pressure: Vec<f64>,
+    /// Approach of the bodies δ [m].
+    pub approach: f64,
+    /// Area of the elements carrying pressure [m²].
+    pub contact_area: f64,
+    /// Largest element pressure [Pa].
+    pub peak_pressure: f64,
+}
+
+/// Why the contact could not be solved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NormalContactError(pub String);
+
+impl std::fmt::Display for NormalContactError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for NormalContactError {}
+
+fn antiderivative(x: f64, y: f64) -> f64 {
+    let term = |a: f64, b: f64| {
+        if a == 0.0 {
+            0.0
+        } else {
+            a * (b / a.abs()).asinh()
+        }
+    };
+    term(x, y) + term(y, x)
+}
+
+/// `∫∫ dA / r` over the rectangle `[x1, x2] × [y1, y2]` relative to the
+/// field point.
+fn rectangle_integral(x1: f64, x2: f64, y1: f64, y2: f64) -> f64 {
+    antiderivative(x2, y2) - antiderivative(x1, y2) - antiderivative(x2, y1)
+        + antiderivative(x1, y1)
+}
+
+/// Solve the normal contact for the undeformed separation `separation(x, y)`
+/// [m] and the load `normal_force` [N].
+pub fn solve_normal_contact(
+    grid: &ContactGrid,
+    separation: impl Fn(f64, f64) -> f64,
+    normal_force: f64,
+    material: &Material,
+) -> Result<NormalContactSolution, NormalContactError> {
+    let n = grid.len();
+    if n == 0 || !(normal_force > 0.0) || grid.x1 <= grid.x0 || grid.y1 <= grid.y0 {
+        return Err(NormalContactError(
+            "need a non-empty grid and a positive normal force".into(),
+        ));
+    }
+    let (dx, dy) = grid.element();
+    let area = dx * dy;
+    let e_star = material.contact_modulus();
+    let h: Vec<f64> = (0..n)
+        .map(|k| {
+            let (x, y) = grid.centre(k);
+            separation(x, y)
+        })
+        .collect();
+    let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
+    // Displacement at i per unit force on j [m/N].
+    let influence = |i: usize, j: usize| -> f64 {
+        let (xi, yi) = grid.centre(i);
+        let (xj, yj) = grid.centre(j);
+        let integral = rectangle_integral(
+            xj - 0.5 * dx - xi,
+            xj + 0.5 * dx - xi,
+            yj - 0.5 * dy - yi,
+            yj + 0.5 * dy - yi,
+        );
+        integral / (std::f64::consts::PI * e_star * area)
+    };
+    // Nondimensional form: F = N f, lengths by the self-influence of one
+    // element under the whole load, so entries are O(1).
+    let length = influence(0, 0) * normal_force;
+    let mut column_pointers = Vec::with_capacity(n + 1);
+    let mut rows = Vec::with_capacity(n * (n + 1) / 2);
+    let mut values = Vec::with_capacity(n * (n + 1) / 2);
+    column_pointers.push(0);
+    for j in 0..n {
+        for i in 0..=j {
+            rows.push(i);
+            values.push(influence(i, j) * normal_force / length);
+        }
+        column_pointers.push(rows.len());
+    }
+    let p = CscMatrix::new(n, n, column_pointers, rows, values);
+    let q: Vec<f64> = h.iter().map(|v| (v - h_min) / length).collect();
+    // Constraints: Σ f = 1 (zero cone), −f ≤ 0 (non-negative cone).
+    let mut a_pointers = Vec::with_capacity(n + 1);
+    let mut a_rows = Vec::with_capacity(2 * n);
+    let mut a_values = Vec::with_capacity(2 * n);
+    a_pointers.push(0);
+    for j in 0..n {
+        a_rows.push(0);
+        a_values.push(1.0);
+        a_rows.push(1 + j);
+        a_values.push(-1.0);
+        a_pointers.push(a_rows.len());
+    }
+    let a = CscMatrix::new(n + 1, n, a_pointers, a_rows, a_values);
+    let mut b = vec![0.0; n + 1];
+    b[0] = 1.0;
+    let cones = [
+        SupportedConeT::ZeroConeT(1),
+        SupportedConeT::NonnegativeConeT(n),
+    ];
+    let settings = DefaultSettings {
+        verbose: false,
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-12,
+        tol_feas: 1e-12,
+        ..DefaultSettings::default()
+    };
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+        .map_err(|e| NormalContactError(format!("the QP could not be set up: {e:?}")))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        status => {
+            return Err(NormalContactError(format!(
+                "the QP solver stopped with {status:?}"
+            )))
+        }
+    }
+    let forces: Vec<f64> = solver
+        .solution
+        .x
+        .iter()
+        .map(|f| f.max(0.0) * normal_force)
+        .collect();
+    // δ from the equality multiplier: C F + h − δ = slack ≥ 0, zero where loaded.
+    let approach = -solver.solution.z[0] * length + h_min;
+    let pressure: Vec<f64> = forces.iter().map(|f| f / area).collect();
+    let peak = pressure.iter().copied().fold(0.0, f64::max);
+    let loaded = pressure.iter().filter(|p| **p > 1e-6 * peak).count();
+    Ok(NormalContactSolution {
+        pressure,
+        approach,
+        contact_area: loaded as f64 * area,
+        peak_pressure: peak,
+    })
+}
