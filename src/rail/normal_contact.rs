@@ -114,7 +114,12 @@ pub fn solve_normal_contact(
     material: &Material,
 ) -> Result<NormalContactSolution, NormalContactError> {
     let n = grid.len();
-    if n == 0 || !(normal_force > 0.0) || grid.x1 <= grid.x0 || grid.y1 <= grid.y0 {
+    if n == 0
+        || normal_force.is_nan()
+        || normal_force <= 0.0
+        || grid.x1 <= grid.x0
+        || grid.y1 <= grid.y0
+    {
         return Err(NormalContactError(
             "need a non-empty grid and a positive normal force".into(),
         ));
