@@ -103,7 +103,7 @@ fn curvature_ratio(minor_over_major: f64) -> f64 {
 fn coefficients(ratio: f64) -> (f64, f64, f64, f64) {
     // Bisection on log(b/a): the ratio falls monotonically as b/a grows.
     let (mut lo, mut hi) = (-30.0f64, 0.0f64);
-    for _ in 0..200 {
+    while hi - lo > 1e-13 {
         let mid = 0.5 * (lo + hi);
         if curvature_ratio(mid.exp()) > ratio {
             lo = mid;
