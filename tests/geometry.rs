@@ -191,3 +191,104 @@ fn table_interpolation_linear_and_spline() {
         0.0025
     );
 }
+
+#[test]
+fn uic519_profiles_reproduce_the_en15302_delta_r_cases() {
+    // Truth: EN 15302 Annex E cases E1–E4 (tests/data/en15302) are Δr
+    // functions of UIC 519 wheel profiles on rail A; the data do not say which
+    // pair or gauge. Computing Δr for wheels A, B, H, I on rail A (plain files,
+    // z up; the rail file is already canted, so inclination 0; flange-back
+    // 1360 mm, r0 = 460 mm; gauge 1435.16 mm as the source's conicity routine
+    // uses) identifies the pairs A–E1, B–E2, H–E3, I–E4: each case is closest
+    // to its wheel, with a mean |ΔΔr| over |y| ≤ 5 mm of 0.046–0.078 mm
+    // (bound 0.15 mm). Not matched: near flange contact (|y| > 6 mm) our Δr
+    // rises earlier, and the jump in H–E3 near 2.4 mm sits 0.1 mm off, as if
+    // the reference's gauge were ~0.3 mm wider; tanγe then leaves the EN 15302
+    // band at 7–11 of 61 amplitudes (measured), so that is not asserted.
+    let read = |name: &str| reference(name);
+    let rail = Profile::from_text(
+        &read("uic519-rail-A.dat"),
+        ProfileKind::Rail,
+        &ProfileOptions {
+            z_up: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let setup = TrackSetup {
+        rails: RailPlacement::Gauge {
+            gauge: 1.43516,
+            depth: 0.014,
+        },
+        inclination: 0.0,
+        ..Default::default()
+    };
+    let params = GeometryParams {
+        range: 0.0068,
+        step: 0.1e-3,
+        ..Default::default()
+    };
+    let data = |case: &str| -> Vec<(f64, f64)> {
+        std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(format!("tests/data/en15302/delta-r-{case}.dat")),
+        )
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|s| s.parse().unwrap()).collect();
+            (v[0] * 1e-3, v[1] * 1e-3)
+        })
+        .collect()
+    };
+    let wheels = ["A", "B", "H", "I"];
+    let cases = ["E1", "E2", "E3", "E4"];
+    let tables: Vec<_> = wheels
+        .iter()
+        .map(|w| {
+            let wheel = Profile::from_text(
+                &read(&format!("uic519-wheel-{w}.dat")),
+                ProfileKind::Wheel,
+                &ProfileOptions {
+                    z_up: true,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            geometry_table(&wheel, &rail, &setup, &params).unwrap()
+        })
+        .collect();
+    for (k, case) in cases.iter().enumerate() {
+        let reference = data(case);
+        let mean_error = |table: &bifur::rail::geometry::GeometryTable| -> f64 {
+            let mut sum = 0.0;
+            let mut count = 0;
+            for (y, dr) in &reference {
+                if y.abs() <= 0.005 + 1e-12 {
+                    let row = table
+                        .rows
+                        .iter()
+                        .min_by(|a, b| (a.y - y).abs().total_cmp(&(b.y - y).abs()))
+                        .unwrap();
+                    sum += (row.right.rolling_radius - row.left.rolling_radius - dr).abs();
+                    count += 1;
+                }
+            }
+            sum / count as f64
+        };
+        let errors: Vec<f64> = tables.iter().map(mean_error).collect();
+        eprintln!(
+            "{case}: mean |ΔΔr| against wheels A, B, H, I: {:?} mm",
+            errors
+                .iter()
+                .map(|e| (e * 1e6).round() / 1e3)
+                .collect::<Vec<_>>()
+        );
+        let best = (0..4)
+            .min_by(|a, b| errors[*a].total_cmp(&errors[*b]))
+            .unwrap();
+        assert_eq!(best, k, "{case} is closest to wheel {}", wheels[best]);
+        assert!(errors[k] < 0.15e-3, "{case}: {:.3} mm", errors[k] * 1e3);
+    }
+}
