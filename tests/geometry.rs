@@ -296,20 +296,44 @@ fn uic519_profiles_reproduce_the_en15302_delta_r_cases() {
 #[test]
 fn bad_profiles_are_refused_with_a_reason() {
     let options = ProfileOptions::default();
-    let line = |n: usize, f: &dyn Fn(usize) -> (f64, f64)| -> String { (0..n).map(|k| { let (y, z) = f(k); format!("{y} {z}\n") }).collect() };
+    let line = |n: usize, f: &dyn Fn(usize) -> (f64, f64)| -> String {
+        (0..n)
+            .map(|k| {
+                let (y, z) = f(k);
+                format!("{y} {z}\n")
+            })
+            .collect()
+    };
     let cases: Vec<(String, &str)> = vec![
         (line(5, &|k| (k as f64, 0.0)), "too few points"),
-        (line(20, &|k| (k as f64, 0.0)).replace("7 0", "7 nan"), "not finite"),
-        (line(20, &|k| (if k == 10 { 3.0 } else { k as f64 }, 0.0)), "folds back"),
+        (
+            line(20, &|k| (k as f64, 0.0)).replace("7 0", "7 nan"),
+            "not finite",
+        ),
+        (
+            line(20, &|k| (if k == 10 { 3.0 } else { k as f64 }, 0.0)),
+            "folds back",
+        ),
         (line(30, &|k| (k as f64 * 1e-3, 0.0)), "look like metres"),
-        (line(20, &|k| (k as f64, 0.0)).replace("4 0", "4 x"), "line 5"),
+        (
+            line(20, &|k| (k as f64, 0.0)).replace("4 0", "4 x"),
+            "line 5",
+        ),
     ];
     for (text, fragment) in cases {
         let error = Profile::from_text(&text, ProfileKind::Rail, &options).unwrap_err();
-        assert!(error.to_string().contains(fragment), "'{fragment}' not in: {error}");
+        assert!(
+            error.to_string().contains(fragment),
+            "'{fragment}' not in: {error}"
+        );
     }
     // A SIMPACK wheel file given as a rail is refused.
-    let error = Profile::from_text(&reference("MBench_S1002_v3.prw"), ProfileKind::Rail, &options).unwrap_err();
+    let error = Profile::from_text(
+        &reference("MBench_S1002_v3.prw"),
+        ProfileKind::Rail,
+        &options,
+    )
+    .unwrap_err();
     assert!(error.to_string().contains("wheel profile"), "{error}");
 }
 
@@ -326,12 +350,36 @@ fn geometry_command_writes_a_table() {
         .arg(dir.path().join("g.json"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let table: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("g.json")).unwrap()).unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("g.json")).unwrap()).unwrap();
     assert_eq!(table["format"], "bifur.geometry/1");
     assert_eq!(table["rows"].as_array().unwrap().len(), 33);
-    let columns: Vec<&str> = table["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
-    for needed in ["y", "roll", "z", "r_r", "r_l", "delta_r", "delta_l", "a_r", "a_l", "curv_wheel_r", "curv_wheel_l", "curv_rail_r", "curv_rail_l"] {
+    let columns: Vec<&str> = table["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
+    for needed in [
+        "y",
+        "roll",
+        "z",
+        "r_r",
+        "r_l",
+        "delta_r",
+        "delta_l",
+        "a_r",
+        "a_l",
+        "curv_wheel_r",
+        "curv_wheel_l",
+        "curv_rail_r",
+        "curv_rail_l",
+    ] {
         assert!(columns.contains(&needed), "{needed}");
     }
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))

@@ -10,6 +10,7 @@ mod eq;
 mod geometry;
 mod info;
 mod orbits;
+mod profile;
 mod progress;
 mod ranges;
 mod simulate;
@@ -48,6 +49,8 @@ enum Command {
     Creep(creep::CreepArgs),
     /// Wheel/rail contact geometry table from wheel and rail profiles.
     Geometry(geometry::GeometryArgs),
+    /// Read and smooth one wheel or rail profile; report its curvature.
+    Profile(profile::ProfileArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -119,6 +122,7 @@ pub fn run() -> i32 {
         Command::Conicity(args) => conicity::run(args),
         Command::Creep(args) => creep::run(args),
         Command::Geometry(args) => geometry::run(args),
+        Command::Profile(args) => profile::run(args),
     };
     match result {
         Ok(code) => code,

@@ -2,7 +2,7 @@
 //!
 //! Columns: `y roll z r_r r_l delta_r delta_l a_r a_l curv_wheel_r
 //! curv_wheel_l curv_rail_r curv_rail_l s_wheel_r s_wheel_l s_rail_r s_rail_l
-//! z_contact_r z_contact_l two_point_r two_point_l` ([m], [rad], [1/m];
+//! z_contact_r z_contact_l two_point_r two_point_l a_rail_r a_rail_l` ([m], [rad], [1/m];
 //! two-point flags 0/1). JSON adds `jumps` and `two_point` intervals.
 
 use crate::rail::geometry::{GeometryRow, GeometryTable};
@@ -14,7 +14,7 @@ use std::path::Path;
 pub const GEOMETRY_FORMAT: &str = "bifur.geometry/1";
 
 /// Column names, in order.
-pub const COLUMNS: [&str; 21] = [
+pub const COLUMNS: [&str; 23] = [
     "y",
     "roll",
     "z",
@@ -36,9 +36,11 @@ pub const COLUMNS: [&str; 21] = [
     "z_contact_l",
     "two_point_r",
     "two_point_l",
+    "a_rail_r",
+    "a_rail_l",
 ];
 
-fn values(row: &GeometryRow) -> [f64; 21] {
+fn values(row: &GeometryRow) -> [f64; 23] {
     let (r, l) = (&row.right, &row.left);
     [
         row.y,
@@ -62,6 +64,8 @@ fn values(row: &GeometryRow) -> [f64; 21] {
         l.height,
         f64::from(u8::from(r.two_point)),
         f64::from(u8::from(l.two_point)),
+        r.rail_lateral,
+        l.rail_lateral,
     ]
 }
 

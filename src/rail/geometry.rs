@@ -106,6 +106,9 @@ pub struct SideContact {
     pub wheel_position: f64,
     /// Contact position on the rail profile (canonical s) [m].
     pub rail_position: f64,
+    /// Lateral distance of the rail contact point from the track centre [m]
+    /// (`a_rail` of thesis eq. B.3).
+    pub rail_lateral: f64,
     /// Height of the contact point in track axes [m].
     pub height: f64,
     /// Wheel profile curvature at the contact [1/m] (positive convex).
@@ -313,7 +316,7 @@ impl Pair<'_> {
         let (rho, _, _) = self.wheel.evaluate(s);
         let (wy, wz) = self.wheel_point(s, y, roll, side);
         let rail_s = self.rail_at(side * wy).unwrap_or(f64::NAN);
-        let (_, _, rail_slope) = self.rail_point(rail_s);
+        let (rail_y, _, rail_slope) = self.rail_point(rail_s);
         // The wheel's slope in the same (mirrored for the left) axes. At a
         // tangent contact both are equal; take the one of the flatter surface,
         // which the location error of the minimum disturbs least.
@@ -344,6 +347,7 @@ impl Pair<'_> {
             lateral_distance: self.datum + s,
             wheel_position: s,
             rail_position: rail_s,
+            rail_lateral: rail_y,
             height: wz + z,
             wheel_curvature: -self.wheel.curvature(s),
             rail_curvature: self.rail.curvature(rail_s),
