@@ -391,3 +391,48 @@ fn geometry_command_writes_a_table() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-file.prr: cannot read the file"));
 }
+
+#[test]
+fn second_contact_in_the_two_point_zone() {
+    // Truth: S1002/UIC60 has a two-point zone around 4.3–5.3 mm where the
+    // flange root comes within 0.1 mm of the rail while the tread still
+    // carries; the second contact must exist there with a gap below the
+    // threshold, on the flange side of the main one (larger radius), and
+    // mirror exactly on the left at −y.
+    let wheel = Profile::from_text(
+        &reference("MBench_S1002_v3.prw"),
+        ProfileKind::Wheel,
+        &ProfileOptions::default(),
+    )
+    .unwrap();
+    let rail = Profile::from_text(
+        &reference("MBench_UIC60_v3.prr"),
+        ProfileKind::Rail,
+        &ProfileOptions::default(),
+    )
+    .unwrap();
+    let setup = TrackSetup {
+        inclination: 0.0,
+        ..Default::default()
+    };
+    let params = GeometryParams {
+        range: 0.0055,
+        step: 0.1e-3,
+        ..Default::default()
+    };
+    let table = geometry_table(&wheel, &rail, &setup, &params).unwrap();
+    let at = |y: f64| table.rows.iter().find(|r| (r.y - y).abs() < 1e-9).unwrap();
+    let row = at(0.0045);
+    let second = row.right_second.expect("a second contact at 4.5 mm");
+    assert!(second.gap >= 0.0 && second.gap < 0.1e-3, "{second:?}");
+    assert!(
+        second.rolling_radius > row.right.rolling_radius
+            && second.contact_angle > row.right.contact_angle
+    );
+    let mirror = at(-0.0045).left_second.expect("mirrored second contact");
+    assert!(
+        (mirror.gap - second.gap).abs() < 1e-9
+            && (mirror.rolling_radius - second.rolling_radius).abs() < 1e-9
+    );
+    assert!(at(0.002).right_second.is_none());
+}

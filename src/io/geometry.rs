@@ -2,10 +2,12 @@
 //!
 //! Columns: `y roll z r_r r_l delta_r delta_l a_r a_l curv_wheel_r
 //! curv_wheel_l curv_rail_r curv_rail_l s_wheel_r s_wheel_l s_rail_r s_rail_l
-//! z_contact_r z_contact_l two_point_r two_point_l a_rail_r a_rail_l` ([m], [rad], [1/m];
+//! z_contact_r z_contact_l two_point_r two_point_l a_rail_r a_rail_l`, and
+//! for second contacts in two-point zones `second_gap_* second_r_*
+//! second_delta_* second_a_*` (NaN / null where there is none) ([m], [rad], [1/m];
 //! two-point flags 0/1). JSON adds `jumps` and `two_point` intervals.
 
-use crate::rail::geometry::{GeometryRow, GeometryTable};
+use crate::rail::geometry::{GeometryRow, GeometryTable, SideContact};
 use serde_json::json;
 use std::io::{self, Write};
 use std::path::Path;
@@ -14,7 +16,7 @@ use std::path::Path;
 pub const GEOMETRY_FORMAT: &str = "bifur.geometry/1";
 
 /// Column names, in order.
-pub const COLUMNS: [&str; 23] = [
+pub const COLUMNS: [&str; 31] = [
     "y",
     "roll",
     "z",
@@ -38,9 +40,22 @@ pub const COLUMNS: [&str; 23] = [
     "two_point_l",
     "a_rail_r",
     "a_rail_l",
+    "second_gap_r",
+    "second_gap_l",
+    "second_r_r",
+    "second_r_l",
+    "second_delta_r",
+    "second_delta_l",
+    "second_a_r",
+    "second_a_l",
 ];
 
-fn values(row: &GeometryRow) -> [f64; 23] {
+/// A second contact's field, NaN (JSON null) where there is none.
+fn second(contact: Option<SideContact>, field: impl Fn(&SideContact) -> f64) -> f64 {
+    contact.as_ref().map_or(f64::NAN, field)
+}
+
+fn values(row: &GeometryRow) -> [f64; 31] {
     let (r, l) = (&row.right, &row.left);
     [
         row.y,
@@ -66,6 +81,14 @@ fn values(row: &GeometryRow) -> [f64; 23] {
         f64::from(u8::from(l.two_point)),
         r.rail_lateral,
         l.rail_lateral,
+        second(row.right_second, |c| c.gap),
+        second(row.left_second, |c| c.gap),
+        second(row.right_second, |c| c.rolling_radius),
+        second(row.left_second, |c| c.rolling_radius),
+        second(row.right_second, |c| c.contact_angle),
+        second(row.left_second, |c| c.contact_angle),
+        second(row.right_second, |c| c.lateral_distance),
+        second(row.left_second, |c| c.lateral_distance),
     ]
 }
 

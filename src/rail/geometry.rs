@@ -117,6 +117,9 @@ pub struct SideContact {
     pub rail_curvature: f64,
     /// A second contact point lies within the two-point gap.
     pub two_point: bool,
+    /// Vertical gap at this contact [m]: 0 for the main contact, the
+    /// remaining gap for a second one.
+    pub gap: f64,
 }
 
 /// One row of the geometry table.
@@ -130,6 +133,9 @@ pub struct GeometryRow {
     pub z: f64,
     pub right: SideContact,
     pub left: SideContact,
+    /// Second contacts in two-point zones (independent patches).
+    pub right_second: Option<SideContact>,
+    pub left_second: Option<SideContact>,
 }
 
 /// Why a table could not be computed.
@@ -303,24 +309,26 @@ impl Pair<'_> {
         }
     }
 
-    fn contact(
+    /// The contact data at wheel coordinate `s` (wheelset at `(y, φ)`,
+    /// lowered to `z`), with its vertical `gap` [m] (0 for the main contact).
+    #[allow(clippy::too_many_arguments)]
+    fn contact_at(
         &self,
-        gaps: &SideGaps,
+        s: f64,
         y: f64,
         roll: f64,
         side: f64,
         z: f64,
-        two_point_gap: f64,
+        gap: f64,
+        two_point: bool,
     ) -> SideContact {
-        let s = gaps.best_s;
-        let (rho, _, _) = self.wheel.evaluate(s);
+        let (rho, rho1, _) = self.wheel.evaluate(s);
         let (wy, wz) = self.wheel_point(s, y, roll, side);
         let rail_s = self.rail_at(side * wy).unwrap_or(f64::NAN);
         let (rail_y, _, rail_slope) = self.rail_point(rail_s);
         // The wheel's slope in the same (mirrored for the left) axes. At a
         // tangent contact both are equal; take the one of the flatter surface,
         // which the location error of the minimum disturbs least.
-        let (_, rho1, _) = self.wheel.evaluate(s);
         let (sr, cr) = (side * roll).sin_cos();
         let wheel_slope = (sr - rho1 * cr) / (cr + rho1 * sr);
         let slope = if self.wheel.curvature(s).abs() <= self.rail.curvature(rail_s).abs() {
@@ -328,19 +336,6 @@ impl Pair<'_> {
         } else {
             rail_slope
         };
-        // Another local minimum of the gap, away from the contact, within the
-        // two-point gap.
-        let mut two_point = false;
-        for w in gaps.samples.windows(3) {
-            let (s1, g1) = w[1];
-            if g1 <= w[0].1
-                && g1 <= w[2].1
-                && (s1 - s).abs() > 2e-3
-                && g1 - gaps.best_gap < two_point_gap
-            {
-                two_point = true;
-            }
-        }
         SideContact {
             rolling_radius: self.radius + rho,
             contact_angle: slope.atan(),
@@ -352,7 +347,57 @@ impl Pair<'_> {
             wheel_curvature: -self.wheel.curvature(s),
             rail_curvature: self.rail.curvature(rail_s),
             two_point,
+            gap,
         }
+    }
+
+    /// The main contact and, where another local minimum of the gap lies
+    /// more than 2 mm away and within `two_point_gap`, the second contact
+    /// (thesis §3.2.2: the two patches are treated independently).
+    #[allow(clippy::too_many_arguments)]
+    fn contact(
+        &self,
+        gaps: &SideGaps,
+        y: f64,
+        roll: f64,
+        side: f64,
+        z: f64,
+        two_point_gap: f64,
+    ) -> (SideContact, Option<SideContact>) {
+        let s = gaps.best_s;
+        let mut second: Option<(f64, f64)> = None;
+        for w in gaps.samples.windows(3) {
+            let (s1, g1) = w[1];
+            if g1 <= w[0].1
+                && g1 <= w[2].1
+                && (s1 - s).abs() > 2e-3
+                && g1 - gaps.best_gap < two_point_gap
+            {
+                // Refine the local minimum between the neighbouring samples.
+                let f = |t: f64| self.gap(t, y, roll, side).unwrap_or(f64::INFINITY);
+                let (mut a, mut b) = (w[0].0, w[2].0);
+                let ratio = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..80 {
+                    let (c, d) = (b - ratio * (b - a), a + ratio * (b - a));
+                    if f(c) < f(d) {
+                        b = d;
+                    } else {
+                        a = c;
+                    }
+                    if (b - a).abs() < 1e-12 {
+                        break;
+                    }
+                }
+                let t = 0.5 * (a + b);
+                let g = f(t) - gaps.best_gap;
+                if second.is_none_or(|(_, best)| g < best) {
+                    second = Some((t, g.max(0.0)));
+                }
+            }
+        }
+        let main = self.contact_at(s, y, roll, side, z, 0.0, second.is_some());
+        let other = second.map(|(t, g)| self.contact_at(t, y, roll, side, z, g, true));
+        (main, other)
     }
 }
 
@@ -441,12 +486,16 @@ fn solve_row(
     let (_, r, l) = mismatch(b)?;
     // Lower the wheelset until it touches: z = −min gap (right = left now).
     let z = -r.best_gap;
+    let (right_main, right_second) = right.contact(&r, y, b, 1.0, z, params.two_point_gap);
+    let (left_main, left_second) = left.contact(&l, y, b, -1.0, z, params.two_point_gap);
     Some(GeometryRow {
         y,
         roll: b,
         z,
-        right: right.contact(&r, y, b, 1.0, z, params.two_point_gap),
-        left: left.contact(&l, y, b, -1.0, z, params.two_point_gap),
+        right: right_main,
+        left: left_main,
+        right_second,
+        left_second,
     })
 }
 
