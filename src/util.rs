@@ -23,3 +23,41 @@ impl SplitMix64 {
         low + (high - low) * unit
     }
 }
+
+/// Golden-section search for a minimum of a unimodal `f` on `[a, b]`,
+/// until the bracket is below `tolerance` (at most 100 steps). Returns the
+/// better inner point and its value.
+pub fn golden_section_minimum(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    tolerance: f64,
+) -> (f64, f64) {
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - ratio * (b - a);
+    let mut d = a + ratio * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..100 {
+        if (b - a).abs() <= tolerance {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - ratio * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + ratio * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd {
+        (c, fc)
+    } else {
+        (d, fd)
+    }
+}

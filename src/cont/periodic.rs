@@ -24,8 +24,8 @@ use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, 
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
 use super::linalg::{dot, Complex};
 use crate::ode::{
-    flow_with_sensitivities, Control, IntegrationStats, Integrator, IntegratorParams,
-    MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
+    flow_with_sensitivities, interior_extremum, Control, IntegrationStats, Integrator,
+    IntegratorParams, MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
 };
 use crate::system::{Symmetry, System};
 use faer::Mat;
@@ -513,47 +513,11 @@ impl StepObserver for ProfileObserver {
                 self.max[i] = self.max[i].max(x);
                 self.min[i] = self.min[i].min(x);
             }
-            // An interior extremum when the slope changes sign: golden-section
-            // search on the 7th-order dense output.
-            let (f0, f1) = (step.f_old[i], step.f_new[i]);
-            if f0 * f1 < 0.0 {
-                let maximum = f0 > 0.0;
-                let value = |t: f64, work: &mut Vec<f64>| {
-                    step.interpolate(t, work);
-                    if maximum {
-                        work[i]
-                    } else {
-                        -work[i]
-                    }
-                };
-                let (mut a, mut b) = (step.t_old, step.t_new);
-                let ratio = 0.5 * (5f64.sqrt() - 1.0);
-                let mut c = b - ratio * (b - a);
-                let mut d = a + ratio * (b - a);
-                let (mut fc, mut fd) = (value(c, &mut self.work), value(d, &mut self.work));
-                for _ in 0..60 {
-                    if (b - a).abs() <= 1e-14 * (1.0 + a.abs()) {
-                        break;
-                    }
-                    if fc > fd {
-                        b = d;
-                        d = c;
-                        fd = fc;
-                        c = b - ratio * (b - a);
-                        fc = value(c, &mut self.work);
-                    } else {
-                        a = c;
-                        c = d;
-                        fc = fd;
-                        d = a + ratio * (b - a);
-                        fd = value(d, &mut self.work);
-                    }
-                }
-                let best = fc.max(fd);
-                if maximum {
-                    self.max[i] = self.max[i].max(best);
+            if let Some(extremum) = interior_extremum(step, i, &mut self.work) {
+                if extremum.maximum {
+                    self.max[i] = self.max[i].max(extremum.value);
                 } else {
-                    self.min[i] = self.min[i].min(-best);
+                    self.min[i] = self.min[i].min(extremum.value);
                 }
             }
         }

@@ -3,11 +3,13 @@
 //! matrices by variational equations or by internal numerical differentiation.
 
 pub mod events;
+pub mod extrema;
 pub mod integrator;
 pub mod monodromy;
 pub mod tableau;
 
 pub use events::{Direction, EventHit, EventLocator};
+pub use extrema::{interior_extremum, Extremum};
 pub use integrator::{
     Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Outcome,
     Step, StepControl, StepObserver,

@@ -17,6 +17,7 @@
 //! found by the secant method until both minima vanish together.
 
 use super::profile::Profile;
+use crate::util::golden_section_minimum;
 use serde::Serialize;
 
 /// How the rails are placed laterally.
@@ -273,30 +274,7 @@ impl Pair<'_> {
         let left = samples[best_index.saturating_sub(1)].0;
         let right = samples[(best_index + 1).min(samples.len() - 1)].0;
         let f = |s: f64| self.gap(s, y, roll, side).unwrap_or(f64::INFINITY);
-        let ratio = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut a, mut b) = (left, right);
-        let mut c = b - ratio * (b - a);
-        let mut d = a + ratio * (b - a);
-        let (mut fc, mut fd) = (f(c), f(d));
-        for _ in 0..80 {
-            if (b - a).abs() < 1e-12 {
-                break;
-            }
-            if fc < fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - ratio * (b - a);
-                fc = f(c);
-            } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + ratio * (b - a);
-                fd = f(d);
-            }
-        }
-        let (s_best, g_best) = if fc < fd { (c, fc) } else { (d, fd) };
+        let (s_best, g_best) = golden_section_minimum(f, left, right, 1e-12);
         let (best_s, best_gap) = if g_best <= best.1 {
             (s_best, g_best)
         } else {
@@ -375,21 +353,8 @@ impl Pair<'_> {
             {
                 // Refine the local minimum between the neighbouring samples.
                 let f = |t: f64| self.gap(t, y, roll, side).unwrap_or(f64::INFINITY);
-                let (mut a, mut b) = (w[0].0, w[2].0);
-                let ratio = 0.5 * (5f64.sqrt() - 1.0);
-                for _ in 0..80 {
-                    let (c, d) = (b - ratio * (b - a), a + ratio * (b - a));
-                    if f(c) < f(d) {
-                        b = d;
-                    } else {
-                        a = c;
-                    }
-                    if (b - a).abs() < 1e-12 {
-                        break;
-                    }
-                }
-                let t = 0.5 * (a + b);
-                let g = f(t) - gaps.best_gap;
+                let (t, g) = golden_section_minimum(f, w[0].0, w[2].0, 1e-12);
+                let g = g - gaps.best_gap;
                 if second.is_none_or(|(_, best)| g < best) {
                     second = Some((t, g.max(0.0)));
                 }
