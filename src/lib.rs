@@ -16,6 +16,7 @@
 // chains would hide the mathematics.
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod cont;
 pub mod expr;
 pub mod io;

@@ -44,44 +44,48 @@ thread_local! {
     static JACOBIAN: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }
 
-/// `x' = f(x)`, `Φ' = J Φ`, and optionally `φ_p' = J φ_p + ∂f/∂p`, with
-/// `z = [x, Φ row-major, φ_p]`.
-struct Variational<'a, S: System + ?Sized> {
-    system: &'a S,
-    parameters: &'a [f64],
+/// `x' = f(x)`, `Φ' = J Φ` for an `n × m` matrix Φ (m = n for a
+/// monodromy matrix, m = k tangent vectors for Lyapunov exponents), and
+/// optionally `φ_p' = J φ_p + ∂f/∂p`, with `z = [x, Φ row-major, φ_p]`.
+pub(crate) struct Variational<'a, S: System + ?Sized> {
+    pub system: &'a S,
+    pub parameters: &'a [f64],
+    /// Columns `m` of Φ.
+    pub columns: usize,
     /// Parameter vectors `p ± h e_k` and `2h`, for `∂f/∂p` by central differences.
-    perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
+    pub perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
 }
 
 impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
     fn dimension(&self) -> usize {
         let n = self.system.dimension();
-        n + n * n + if self.perturbed.is_some() { n } else { 0 }
+        n + n * self.columns + if self.perturbed.is_some() { n } else { 0 }
     }
 
     fn eval(&self, t: f64, z: &[f64], dz: &mut [f64]) {
         let n = self.system.dimension();
+        let m = self.columns;
         let (x, rest) = z.split_at(n);
-        let (phi, phi_p) = rest.split_at(n * n);
+        let (phi, phi_p) = rest.split_at(n * m);
         let (dx, drest) = dz.split_at_mut(n);
-        let (dphi, dphi_p) = drest.split_at_mut(n * n);
+        let (dphi, dphi_p) = drest.split_at_mut(n * m);
         self.system.rhs(t, x, self.parameters, dx);
         JACOBIAN.with(|cell| {
             let mut jac = cell.borrow_mut();
             jac.resize(n * n, 0.0);
             self.system.jacobian(t, x, self.parameters, &mut jac);
-            // dΦ = J Φ (row-major n × n): row by row over the non-zeros of J
+            // dΦ = J Φ (row-major n × m): row by row over the non-zeros of J
             // when J is sparse (railway models), by faer's blocked product
             // when it is dense.
             let nonzeros = jac.iter().filter(|v| **v != 0.0).count();
             if 4 * nonzeros < n * n {
                 dphi.fill(0.0);
                 for i in 0..n {
-                    let out = &mut dphi[i * n..(i + 1) * n];
+                    let out = &mut dphi[i * m..(i + 1) * m];
                     for k in 0..n {
                         let a = jac[i * n + k];
                         if a != 0.0 {
-                            for (o, r) in out.iter_mut().zip(&phi[k * n..(k + 1) * n]) {
+                            for (o, r) in out.iter_mut().zip(&phi[k * m..(k + 1) * m]) {
                                 *o += a * r;
                             }
                         }
@@ -89,8 +93,8 @@ impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
                 }
             } else {
                 let j = faer::MatRef::from_row_major_slice(&jac[..], n, n);
-                let phi_ref = faer::MatRef::from_row_major_slice(phi, n, n);
-                let out = faer::MatMut::from_row_major_slice_mut(dphi, n, n);
+                let phi_ref = faer::MatRef::from_row_major_slice(phi, n, m);
+                let out = faer::MatMut::from_row_major_slice_mut(dphi, n, m);
                 faer::linalg::matmul::matmul(
                     out,
                     faer::Accum::Replace,
@@ -168,6 +172,7 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
             let ode = Variational {
                 system,
                 parameters,
+                columns: n,
                 perturbed,
             };
             let mut integrator = Integrator::new(params.clone(), z0.len())?;

@@ -1,0 +1,8 @@
+//! What the thesis did by time integration (ch. 4.2): brute-force
+//! bifurcation diagrams by parameter ramps, Poincaré sections and Lyapunov
+//! exponents. These find attractors continuation cannot reach (chaos, tori,
+//! distant orbits) and cross-check continued branches.
+
+pub mod lyapunov;
+pub mod poincare;
+pub mod sweep;
