@@ -36,6 +36,7 @@ fn lorenz_lyapunov_exponents() {
         &problem.parameters,
         &problem.initial_state,
         &settings,
+        &mut |_| {},
     )
     .unwrap();
     let [l1, l2, l3] = [
@@ -140,7 +141,8 @@ fn poincare_points_of_the_hopf_cycle() {
         value: 0.0,
         direction: Direction::Rising,
     };
-    let points = poincare_section(
+    let mut points = Vec::new();
+    poincare_section(
         problem.system.as_ref(),
         &[0.5],
         &x0,
@@ -149,6 +151,10 @@ fn poincare_points_of_the_hopf_cycle() {
         0.0,
         100.0,
         &params,
+        &mut |t, x| {
+            points.push((t, x.to_vec()));
+            true
+        },
     )
     .unwrap();
     assert_eq!(points.len(), 5);
@@ -161,7 +167,8 @@ fn poincare_points_of_the_hopf_cycle() {
             "{x:?}"
         );
     }
-    let maxima = poincare_section(
+    let mut maxima = Vec::new();
+    poincare_section(
         problem.system.as_ref(),
         &[0.5],
         &x0,
@@ -170,12 +177,63 @@ fn poincare_points_of_the_hopf_cycle() {
         1.0,
         100.0,
         &params,
+        &mut |t, x| {
+            maxima.push((t, x.to_vec()));
+            true
+        },
     )
     .unwrap();
+    assert_eq!(maxima.len(), 3);
     for (_, x) in &maxima {
         assert!(
             (x[0] - 0.5f64.sqrt()).abs() < 1e-9 && x[1].abs() < 1e-4,
             "{x:?}"
         );
     }
+}
+
+#[test]
+fn time_delay_lyapunov_estimate_of_a_lorenz_series() {
+    // Truth: λ1 = 0.905 for Lorenz at r = 28 (see above); the issue asks a
+    // time-delay (Wolf 1985) estimate from x(t) alone within 25 %, the
+    // accuracy Wolf et al. report for short series. Series: x sampled every
+    // 0.01 over 400 time units after a transient; embedding 3, delay 0.1
+    // (the first minimum of the mutual information is near 0.16, Abarbanel
+    // 1996; shorter delays are the usual choice for Lorenz).
+    use bifur::analysis::lyapunov_series::{largest_exponent_from_series, SeriesSettings};
+    use bifur::cont::periodic::sample_trajectory;
+    let problem = bundled("lorenz");
+    let params = IntegratorParams {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let dt = 0.01;
+    let settled = sample_trajectory(
+        problem.system.as_ref(),
+        &problem.parameters,
+        &problem.initial_state,
+        50.0,
+        2,
+        &params,
+    )
+    .unwrap();
+    let states = sample_trajectory(
+        problem.system.as_ref(),
+        &problem.parameters,
+        &settled[3..],
+        dt,
+        40_000,
+        &params,
+    )
+    .unwrap();
+    let x: Vec<f64> = states.chunks(3).map(|s| s[0]).collect();
+    let settings = SeriesSettings::for_series(&x, 3, 10);
+    let estimate = largest_exponent_from_series(&x, &settings).unwrap();
+    let lambda = estimate.exponent / dt;
+    eprintln!(
+        "Wolf estimate {lambda:.4} per time unit ({} replacements)",
+        estimate.replacements
+    );
+    assert!((lambda - 0.905).abs() < 0.25 * 0.905, "{lambda}");
 }

@@ -49,12 +49,15 @@ fn orthonormalise(w: &mut [f64], n: usize, k: usize) -> Vec<f64> {
     norms
 }
 
-/// The first `settings.exponents` Lyapunov exponents from `x0`.
+/// The first `settings.exponents` Lyapunov exponents [1/time unit] from
+/// `x0`; each trace row `[t, λ1, ..., λk]` also goes to `on_trace` as it is
+/// computed (so a long run can be written as it goes).
 pub fn lyapunov_exponents<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
     x0: &[f64],
     settings: &LyapunovSettings,
+    on_trace: &mut dyn FnMut(&[f64]),
 ) -> Result<LyapunovResult, OdeError> {
     let n = system.dimension();
     let k = settings.exponents.clamp(1, n);
@@ -91,6 +94,7 @@ pub fn lyapunov_exponents<S: System + ?Sized>(
         let elapsed = t - settings.transient;
         let mut row = vec![elapsed];
         row.extend(sums.iter().map(|s| s / elapsed));
+        on_trace(&row);
         trace.push(row);
     }
     let elapsed = t - settings.transient;

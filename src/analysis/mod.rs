@@ -4,5 +4,7 @@
 //! distant orbits) and cross-check continued branches.
 
 pub mod lyapunov;
+pub mod lyapunov_series;
+pub mod maps;
 pub mod poincare;
 pub mod sweep;

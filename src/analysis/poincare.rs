@@ -22,36 +22,40 @@ pub enum Section {
     Maximum { state: usize },
 }
 
-struct Collector<G: Fn(f64, &[f64]) -> f64> {
+struct Collector<'a, G: Fn(f64, &[f64]) -> f64> {
     section: Section,
     locator: EventLocator<G>,
-    points: Vec<(f64, Vec<f64>)>,
+    found: usize,
     wanted: usize,
     work: Vec<f64>,
+    point: Vec<f64>,
+    on_point: &'a mut dyn FnMut(f64, &[f64]) -> bool,
 }
 
-impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Collector<G> {
+impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Collector<'_, G> {
     fn wants_dense_output(&self) -> bool {
         true
     }
     fn on_step(&mut self, step: &Step<'_>) -> Control {
-        match self.section {
-            Section::Plane { .. } => {
-                if let Some(hit) = self.locator.check(step) {
-                    self.points.push((hit.t, hit.x));
+        let keep_going = match self.section {
+            Section::Plane { .. } => match self.locator.check(step) {
+                Some(hit) => {
+                    self.found += 1;
+                    (self.on_point)(hit.t, &hit.x)
                 }
-            }
-            Section::Maximum { state } => {
-                if let Some(e) = interior_extremum(step, state, &mut self.work) {
-                    if e.maximum {
-                        let mut x = vec![0.0; step.x_old.len()];
-                        step.interpolate(e.t, &mut x);
-                        self.points.push((e.t, x));
-                    }
+                None => true,
+            },
+            Section::Maximum { state } => match interior_extremum(step, state, &mut self.work) {
+                Some(e) if e.maximum => {
+                    self.point.resize(step.x_old.len(), 0.0);
+                    step.interpolate(e.t, &mut self.point);
+                    self.found += 1;
+                    (self.on_point)(e.t, &self.point)
                 }
-            }
-        }
-        if self.points.len() >= self.wanted {
+                _ => true,
+            },
+        };
+        if !keep_going || self.found >= self.wanted {
             Control::Stop
         } else {
             Control::Continue
@@ -59,8 +63,10 @@ impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Collector<G> {
     }
 }
 
-/// Up to `count` section points `(t, x)` after discarding `transient`,
-/// integrating for at most `max_time`.
+/// Up to `count` section points after discarding `transient`, integrating
+/// for at most `max_time`; each point `(t, x)` goes to `on_point` as it is
+/// found (return false to stop). Returns the number of points found.
+#[allow(clippy::too_many_arguments)]
 pub fn poincare_section<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
@@ -70,7 +76,8 @@ pub fn poincare_section<S: System + ?Sized>(
     transient: f64,
     max_time: f64,
     params: &IntegratorParams,
-) -> Result<Vec<(f64, Vec<f64>)>, OdeError> {
+    on_point: &mut dyn FnMut(f64, &[f64]) -> bool,
+) -> Result<usize, OdeError> {
     let n = system.dimension();
     let ode = SystemOde::new(system, parameters);
     let mut integrator = Integrator::new(params.clone(), n)?;
@@ -87,9 +94,11 @@ pub fn poincare_section<S: System + ?Sized>(
     let mut collector = Collector {
         section,
         locator: EventLocator::new(g, direction),
-        points: Vec::new(),
+        found: 0,
         wanted: count,
         work: Vec::new(),
+        point: Vec::new(),
+        on_point,
     };
     integrator.integrate(
         &ode,
@@ -98,5 +107,5 @@ pub fn poincare_section<S: System + ?Sized>(
         transient + max_time,
         &mut collector,
     )?;
-    Ok(collector.points)
+    Ok(collector.found)
 }

@@ -119,7 +119,17 @@ pub fn sweep<S: System + ?Sized>(
 /// The values of a ramp from `from` to `to` in steps of `step` (a
 /// magnitude), including both ends when `to − from` is a whole number of steps.
 pub fn ramp_values(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let count = ((to - from).abs() / step + 1e-9).floor() as usize;
+    let span = to - from;
+    let count = (span.abs() / step + 1e-9).floor() as usize;
+    if count == 0 {
+        return vec![from];
+    }
+    if (count as f64 * step - span.abs()).abs() <= 1e-9 * step {
+        // A whole number of steps: divide the span so both ends are exact.
+        return (0..=count)
+            .map(|k| from + span * (k as f64 / count as f64))
+            .collect();
+    }
     let sign = if to >= from { 1.0 } else { -1.0 };
     (0..=count).map(|k| from + sign * k as f64 * step).collect()
 }

@@ -4,16 +4,21 @@
 //! Exit codes: 0 success; 2 error (nothing or nothing useful written);
 //! 3 the run stopped early but wrote valid partial results.
 
+mod common;
 mod conicity;
 mod creep;
 mod eq;
 mod geometry;
 mod info;
+mod lyapunov;
+mod maps;
 mod orbits;
+mod poincare;
 mod profile;
 mod progress;
 mod ranges;
 mod simulate;
+mod sweep;
 
 use anyhow::{anyhow, Context, Result};
 use bifur::problem::{resolve_problem_path, Problem};
@@ -51,6 +56,16 @@ enum Command {
     Geometry(geometry::GeometryArgs),
     /// Read and smooth one wheel or rail profile; report its curvature.
     Profile(profile::ProfileArgs),
+    /// Brute-force bifurcation diagram: ramp a parameter, record maxima.
+    Sweep(sweep::SweepArgs),
+    /// Poincaré section points (a plane, or every maximum of a state).
+    Poincare(poincare::PoincareArgs),
+    /// Lyapunov exponents of a problem, or of a measured series (--series).
+    Lyapunov(lyapunov::LyapunovArgs),
+    /// Map of the largest displacement after a disturbance over a 2-D grid.
+    Transient(maps::TransientArgs),
+    /// Map of the equilibrium's largest eigenvalue real part over a 2-D grid.
+    Eigmap(maps::EigmapArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -123,6 +138,11 @@ pub fn run() -> i32 {
         Command::Creep(args) => creep::run(args),
         Command::Geometry(args) => geometry::run(args),
         Command::Profile(args) => profile::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Poincare(args) => poincare::run(args),
+        Command::Lyapunov(args) => lyapunov::run(args),
+        Command::Transient(args) => maps::run_transient(args),
+        Command::Eigmap(args) => maps::run_eigmap(args),
     };
     match result {
         Ok(code) => code,

@@ -1,10 +1,11 @@
 //! `bifur simulate`: integrate a problem in time and write the series.
 
+use super::common::IntegratorArgs;
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::io::series::{SeriesHeader, SeriesWriter};
-use bifur::ode::{Control, Integrator, IntegratorParams, Method, Step, StepObserver, SystemOde};
+use bifur::ode::{Control, Integrator, Step, StepObserver, SystemOde};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -18,25 +19,12 @@ pub struct SimulateArgs {
     /// Start time [s].
     #[arg(long = "t-start", default_value_t = 0.0, allow_negative_numbers = true)]
     pub t_start: f64,
-    /// Integration method: dopri5 or dop853.
-    #[arg(long, default_value = "dop853")]
-    pub method: Method,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
-    pub rtol: f64,
-    /// Absolute tolerance.
-    #[arg(long, default_value_t = 1e-10)]
-    pub atol: f64,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
     /// Output interval [s]: rows at t_start + k·dt from the dense output.
     /// Without it, one row per accepted step.
     #[arg(long)]
     pub dt: Option<f64>,
-    /// Largest step [s].
-    #[arg(long = "max-step")]
-    pub max_step: Option<f64>,
-    /// Most integration steps.
-    #[arg(long = "max-steps", default_value_t = 10_000_000)]
-    pub max_steps: usize,
     /// Output file: .json (bifur.series/1) or .csv. Without it only the final
     /// state is printed.
     #[arg(short, long)]
@@ -112,14 +100,7 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
             bail!("--dt {dt} must be a positive number");
         }
     }
-    let params = IntegratorParams {
-        method: args.method,
-        rtol: args.rtol,
-        atol: args.atol,
-        max_step: args.max_step.unwrap_or(f64::INFINITY),
-        max_steps: args.max_steps,
-        ..IntegratorParams::default()
-    };
+    let params = args.integrator.params()?;
     let system = problem.system.as_ref();
     let n = system.dimension();
     let mut integrator = Integrator::new(params, n)?;
@@ -136,9 +117,9 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
                     .cloned()
                     .zip(problem.parameters.iter().copied())
                     .collect(),
-                method: args.method.to_string(),
-                rtol: args.rtol,
-                atol: args.atol,
+                method: args.integrator.method.to_string(),
+                rtol: args.integrator.rtol,
+                atol: args.integrator.atol,
             };
             let mut writer = SeriesWriter::create(path, &header)
                 .with_context(|| format!("cannot write {}", path.display()))?;

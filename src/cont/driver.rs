@@ -370,6 +370,21 @@ fn correct<P: ContinuationProblem + ?Sized>(
     })
 }
 
+/// Newton at a fixed continuation parameter: `F(y) = 0` with the last
+/// component of `y` held at `guess`'s. Returns the solution and `F_y` there
+/// (for eigenvalues of an equilibrium, or a start before continuing).
+pub fn solve_at_fixed_parameter<P: ContinuationProblem + ?Sized>(
+    problem: &mut P,
+    guess: &[f64],
+    params: &ContinuationParams,
+) -> Result<(Vec<f64>, Mat<f64>), ContError> {
+    let n = problem.equations();
+    let mut constraint = vec![0.0; n + 1];
+    constraint[n] = 1.0;
+    let corrected = correct(problem, guess.to_vec(), &constraint, guess, 0.0, params)?;
+    Ok((corrected.y, corrected.jacobian))
+}
+
 /// Unit tangent: the null vector of `F_y`, oriented by `reference` (the
 /// solution of `[F_y; referenceᵀ] τ = e_(N+1)`).
 fn tangent(jacobian: &Mat<f64>, reference: &[f64]) -> Option<Vec<f64>> {

@@ -11,6 +11,7 @@ pub mod orbit_start;
 pub mod periodic;
 
 pub use driver::{
-    trace_branch, BranchPoint, BranchSummary, ContError, ContinuationObserver, ContinuationParams,
-    ContinuationProblem, PointAnalysis, SpecialKind, SpecialPoint, StopReason, TestValue,
+    solve_at_fixed_parameter, trace_branch, BranchPoint, BranchSummary, ContError,
+    ContinuationObserver, ContinuationParams, ContinuationProblem, PointAnalysis, SpecialKind,
+    SpecialPoint, StopReason, TestValue,
 };

@@ -8,5 +8,6 @@
 
 pub mod branch;
 pub mod geometry;
+pub mod results;
 pub mod series;
 pub mod stream;

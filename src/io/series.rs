@@ -137,3 +137,120 @@ impl SeriesWriter {
         self.flush()
     }
 }
+
+/// A time series read back: column names and rows.
+#[derive(Clone, Debug)]
+pub struct SeriesTable {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl SeriesTable {
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+}
+
+/// Read a series: CSV (comma, semicolon or white-space separated; an optional
+/// header row names the columns, else they are `c1, c2, ...`) or a
+/// `bifur.series/1` JSON file. Errors name the file, the line and the fault.
+pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if text.trim_start().starts_with('{') {
+        let value: Value = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
+        if value["format"] != SERIES_FORMAT {
+            return Err(format!(
+                "{}: field 'format' is {}, expected \"{SERIES_FORMAT}\"",
+                path.display(),
+                value["format"]
+            ));
+        }
+        let columns: Vec<String> = value["columns"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|c| c.as_str().map(String::from))
+                    .collect()
+            })
+            .ok_or_else(|| format!("{}: field 'columns' is missing", path.display()))?;
+        let mut rows = Vec::new();
+        for (k, row) in value["rows"]
+            .as_array()
+            .ok_or_else(|| format!("{}: field 'rows' is missing", path.display()))?
+            .iter()
+            .enumerate()
+        {
+            let row: Option<Vec<f64>> = row
+                .as_array()
+                .and_then(|r| r.iter().map(|v| v.as_f64()).collect::<Option<Vec<f64>>>());
+            match row {
+                Some(r) if r.len() == columns.len() => rows.push(r),
+                _ => {
+                    return Err(format!(
+                        "{}: rows[{k}] is not {} numbers",
+                        path.display(),
+                        columns.len()
+                    ))
+                }
+            }
+        }
+        return Ok(SeriesTable { columns, rows });
+    }
+    let split = |line: &str| -> Vec<String> {
+        line.split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+            .filter(|f| !f.is_empty())
+            .map(String::from)
+            .collect()
+    };
+    let mut columns: Option<Vec<String>> = None;
+    let mut rows = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields = split(line);
+        let values: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+        match (values, &columns) {
+            (Err(_), None) if rows.is_empty() => columns = Some(fields),
+            (Err(_), _) => {
+                return Err(format!(
+                    "{} line {}: '{line}' is not a row of numbers",
+                    path.display(),
+                    number + 1
+                ))
+            }
+            (Ok(values), _) => {
+                let width = columns.as_ref().map_or(values.len(), |c| c.len());
+                if values.len() != width
+                    || rows.first().is_some_and(|r: &Vec<f64>| r.len() != width)
+                {
+                    return Err(format!(
+                        "{} line {}: {} values, expected {width}",
+                        path.display(),
+                        number + 1,
+                        values.len()
+                    ));
+                }
+                if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
+                    return Err(format!(
+                        "{} line {}: value {} is not finite",
+                        path.display(),
+                        number + 1,
+                        bad + 1
+                    ));
+                }
+                rows.push(values);
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Err(format!("{}: no rows of numbers", path.display()));
+    }
+    let width = rows[0].len();
+    let columns = columns.unwrap_or_else(|| (1..=width).map(|k| format!("c{k}")).collect());
+    Ok(SeriesTable { columns, rows })
+}

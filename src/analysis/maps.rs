@@ -1,0 +1,185 @@
+//! Maps over a two-parameter grid (thesis §8.3): the transient response to
+//! a disturbance (figs. 8.11–8.14) and the largest real part of the
+//! equilibrium's eigenvalues (figs. 8.7, 8.8). Cells are independent and run
+//! in parallel; results reach the caller as they finish.
+
+use crate::cont::equilibrium::EquilibriumProblem;
+use crate::cont::linalg::eigenvalues;
+use crate::cont::{solve_at_fixed_parameter, ContinuationParams};
+use crate::ode::SystemOde;
+use crate::ode::{Control, Integrator, IntegratorParams, NoObserver, OdeError, Step, StepObserver};
+use crate::system::System;
+use faer::Mat;
+use rayon::prelude::*;
+
+/// Settings of a transient map cell.
+#[derive(Clone, Debug)]
+pub struct TransientSettings {
+    /// Added to the start state: `(state, amount)` [state units].
+    pub disturbance: Vec<(usize, f64)>,
+    /// Time after the disturbance at which the motion is examined [s].
+    pub duration: f64,
+    /// Length of the examined window `[duration, duration + window]` [s].
+    pub window: f64,
+    /// Observed states.
+    pub observed: Vec<usize>,
+    pub integrator: IntegratorParams,
+}
+
+struct LargestDisplacement<'a> {
+    observed: &'a [usize],
+    from: f64,
+    largest: Vec<f64>,
+    work: Vec<f64>,
+}
+
+impl StepObserver for LargestDisplacement<'_> {
+    fn wants_dense_output(&self) -> bool {
+        true
+    }
+    fn on_step(&mut self, step: &Step<'_>) -> Control {
+        if step.t_new < self.from {
+            return Control::Continue;
+        }
+        // Ends of the step and interior extrema bound |x| over the step.
+        for (k, &i) in self.observed.iter().enumerate() {
+            let mut m = self.largest[k].max(step.x_new[i].abs());
+            if step.t_old >= self.from {
+                m = m.max(step.x_old[i].abs());
+            }
+            if let Some(e) = crate::ode::interior_extremum(step, i, &mut self.work) {
+                if e.t >= self.from {
+                    m = m.max(e.value.abs());
+                }
+            }
+            self.largest[k] = m;
+        }
+        Control::Continue
+    }
+}
+
+/// The largest |x_k| of each observed state over the examined window after
+/// disturbing `x_start` [state units].
+pub fn transient_response<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x_start: &[f64],
+    settings: &TransientSettings,
+) -> Result<Vec<f64>, OdeError> {
+    let n = system.dimension();
+    let mut x = x_start.to_vec();
+    for &(i, amount) in &settings.disturbance {
+        x[i] += amount;
+    }
+    let ode = SystemOde::new(system, parameters);
+    let mut integrator = Integrator::new(settings.integrator.clone(), n)?;
+    let settled = integrator.integrate(&ode, 0.0, &x, settings.duration, &mut NoObserver)?;
+    let mut observer = LargestDisplacement {
+        observed: &settings.observed,
+        from: settings.duration,
+        largest: settings
+            .observed
+            .iter()
+            .map(|&i| settled.x[i].abs())
+            .collect(),
+        work: Vec::new(),
+    };
+    integrator.integrate(
+        &ode,
+        settings.duration,
+        &settled.x,
+        settings.duration + settings.window,
+        &mut observer,
+    )?;
+    Ok(observer.largest)
+}
+
+/// The equilibrium at one grid cell and its rightmost eigenvalue.
+#[derive(Clone, Debug)]
+pub struct EquilibriumStability {
+    pub state: Vec<f64>,
+    /// `[re, im]` of the eigenvalue with the largest real part [1/s, rad/s].
+    pub rightmost: [f64; 2],
+}
+
+/// Newton from `guess` for the equilibrium at `parameters`, then the
+/// eigenvalue with the largest real part.
+pub fn equilibrium_stability<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    guess: &[f64],
+) -> Result<EquilibriumStability, String> {
+    let n = system.dimension();
+    // The equilibrium problem continues parameter 0; it is held fixed here.
+    if parameters.is_empty() {
+        return Err("the problem has no parameters".into());
+    }
+    let mut problem = EquilibriumProblem::new(system, parameters.to_vec(), 0);
+    let mut y = guess.to_vec();
+    y.push(parameters[0]);
+    let (solution, jacobian) =
+        solve_at_fixed_parameter(&mut problem, &y, &ContinuationParams::default())
+            .map_err(|e| format!("no equilibrium near the initial state: {e}"))?;
+    let jx = Mat::from_fn(n, n, |i, j| jacobian[(i, j)]);
+    let spectrum = eigenvalues(&jx).ok_or("the eigenvalue solver failed")?;
+    let rightmost = spectrum
+        .iter()
+        .copied()
+        .max_by(|a, b| {
+            a[0].total_cmp(&b[0])
+                .then(a[1].abs().total_cmp(&b[1].abs()))
+        })
+        .ok_or("no eigenvalues")?;
+    Ok(EquilibriumStability {
+        state: solution[..n].to_vec(),
+        rightmost: [rightmost[0], rightmost[1].abs()],
+    })
+}
+
+/// One finished grid cell: indices into the two value lists and the result.
+pub struct GridCell<T> {
+    pub i: usize,
+    pub j: usize,
+    pub values: (f64, f64),
+    pub result: T,
+}
+
+/// Evaluate `cell(p, q)` on every point of `first × second`, in parallel;
+/// `on_cell` receives each result on the calling thread as it finishes (to
+/// write files and drive a progress bar) and may stop the rest by
+/// returning false.
+pub fn run_grid<T: Send>(
+    first: &[f64],
+    second: &[f64],
+    cell: impl Fn(f64, f64) -> T + Sync,
+    on_cell: &mut dyn FnMut(GridCell<T>) -> bool,
+) {
+    let jobs: Vec<(usize, usize)> = (0..first.len())
+        .flat_map(|i| (0..second.len()).map(move |j| (i, j)))
+        .collect();
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    std::thread::scope(|scope| {
+        let (stop, cell) = (&stop, &cell);
+        scope.spawn(move || {
+            jobs.par_iter().for_each_with(sender, |sender, &(i, j)| {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return;
+                }
+                let values = (first[i], second[j]);
+                let result = cell(values.0, values.1);
+                let _ = sender.send(GridCell {
+                    i,
+                    j,
+                    values,
+                    result,
+                });
+            });
+        });
+        for finished in receiver {
+            if !on_cell(finished) {
+                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+    });
+}

@@ -1,0 +1,314 @@
+//! `bifur lyapunov`: Lyapunov exponents of a problem (Benettin, with the
+//! convergence trace written as it goes) or the largest exponent of a
+//! measured series by time-delay embedding (Wolf et al. 1985).
+
+use super::common::{non_negative, positive, IntegratorArgs};
+use super::progress::DelayedProgress;
+use super::{command_line, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{anyhow, bail, Context, Result};
+use bifur::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
+use bifur::analysis::lyapunov_series::{largest_exponent_from_series, SeriesSettings};
+use bifur::io::results::ResultFile;
+use bifur::io::series::read_series;
+use clap::Args;
+use serde_json::{json, Map};
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct LyapunovArgs {
+    /// Problem file or bundled name (not with --series).
+    #[arg(required_unless_present = "series", conflicts_with = "series")]
+    pub problem: Option<String>,
+    /// Override a parameter: --set NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Override an initial state: --x0 NAME=VALUE (repeatable).
+    #[arg(long = "x0", value_name = "NAME=VALUE")]
+    pub x0: Vec<String>,
+    /// Number of exponents (largest first).
+    #[arg(long, default_value_t = 1)]
+    pub exponents: usize,
+    /// Averaging time after the transient [s].
+    #[arg(long = "t", default_value_t = 1000.0)]
+    pub duration: f64,
+    /// Time discarded first [s].
+    #[arg(long, default_value_t = 100.0)]
+    pub transient: f64,
+    /// Time between re-orthonormalisations [s].
+    #[arg(long, default_value_t = 1.0)]
+    pub interval: f64,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+    /// A measured series (CSV with a header row, or bifur.series/1 JSON)
+    /// instead of a problem.
+    #[arg(long)]
+    pub series: Option<PathBuf>,
+    /// Column of the series (default: the first column not named t or time).
+    #[arg(long, requires = "series")]
+    pub column: Option<String>,
+    /// Sampling interval [s] (default: from the t/time column).
+    #[arg(long, requires = "series")]
+    pub dt: Option<f64>,
+    /// Embedding dimension for --series.
+    #[arg(long, default_value_t = 3)]
+    pub embedding: usize,
+    /// Embedding delay [s] for --series (rounded to whole samples).
+    #[arg(long)]
+    pub delay: Option<f64>,
+    /// Evolution time between renormalisations [s] for --series (default: the delay).
+    #[arg(long)]
+    pub evolve: Option<f64>,
+    /// Largest separation kept before replacing the neighbour, as a fraction
+    /// of the series' range, for --series.
+    #[arg(long = "scale-max", default_value_t = 0.1)]
+    pub scale_max: f64,
+    /// Separations below this fraction of the range count as noise, for --series.
+    #[arg(long = "scale-min", default_value_t = 1e-3)]
+    pub scale_min: f64,
+    /// Output file (bifur.lyapunov/1). Without it the exponents are printed only.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+pub fn run(args: LyapunovArgs) -> Result<i32> {
+    match &args.series {
+        Some(path) => run_series(&args, path),
+        None => run_problem(&args),
+    }
+}
+
+fn run_problem(args: &LyapunovArgs) -> Result<i32> {
+    let problem = ProblemArgs {
+        problem: args.problem.clone().expect("clap requires a problem"),
+        set: args.set.clone(),
+        x0: args.x0.clone(),
+    }
+    .load()?;
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    if args.exponents == 0 || args.exponents > n {
+        bail!(
+            "--exponents {}: must lie in 1..={n} (the problem has {n} states)",
+            args.exponents
+        );
+    }
+    let settings = LyapunovSettings {
+        exponents: args.exponents,
+        duration: positive(args.duration, "--t")?,
+        transient: non_negative(args.transient, "--transient")?,
+        interval: positive(args.interval, "--interval")?,
+        integrator: args.integrator.params()?,
+    };
+    let mut file = match &args.output {
+        Some(path) => {
+            let mut header = Map::new();
+            header.insert(
+                "method".into(),
+                json!("variational equations, QR (Benettin 1980)"),
+            );
+            header.insert("states".into(), json!(system.state_names()));
+            header.insert(
+                "parameters".into(),
+                json!(system
+                    .parameter_names()
+                    .iter()
+                    .zip(&problem.parameters)
+                    .map(|(k, v)| (k.clone(), json!(v)))
+                    .collect::<Map<_, _>>()),
+            );
+            header.insert(
+                "settings".into(),
+                json!({"exponents": settings.exponents, "t": settings.duration,
+                       "transient": settings.transient, "interval": settings.interval,
+                       "rtol": settings.integrator.rtol, "atol": settings.integrator.atol}),
+            );
+            Some(
+                ResultFile::create(
+                    path,
+                    "bifur.lyapunov/1",
+                    &problem.name,
+                    &command_line(),
+                    header,
+                    "trace",
+                )
+                .with_context(|| format!("cannot write {}", path.display()))?,
+            )
+        }
+        None => None,
+    };
+    let mut progress = DelayedProgress::new("lyapunov", settings.duration);
+    let mut write_error = None;
+    let result = lyapunov_exponents(
+        system,
+        &problem.parameters,
+        &problem.initial_state,
+        &settings,
+        &mut |row| {
+            if let Some(file) = file.as_mut() {
+                if write_error.is_none() {
+                    write_error = file.push(&row).err();
+                }
+            }
+            progress.update(row[0], || format!("t = {:.1}, λ1 = {:.5}", row[0], row[1]));
+        },
+    );
+    progress.finish();
+    if let Some(e) = write_error {
+        return Err(e).context("writing the trace failed");
+    }
+    match result {
+        Ok(result) => {
+            if let Some(file) = file.as_mut() {
+                file.set_trailer("exponents", &result.exponents)?;
+                file.set_trailer("sum", &result.exponents.iter().sum::<f64>())?;
+                file.finish(
+                    "averaging time reached",
+                    true,
+                    &json!({"rows": result.trace.len()}),
+                )?;
+            }
+            for (k, l) in result.exponents.iter().enumerate() {
+                println!("lambda{} = {l:.6}", k + 1);
+            }
+            if result.exponents.len() > 1 {
+                println!("sum = {:.6}", result.exponents.iter().sum::<f64>());
+            }
+            if let Some(path) = &args.output {
+                println!("wrote {}", path.display());
+            }
+            Ok(0)
+        }
+        Err(e) => {
+            let message = e.describe(system.state_names());
+            match file.as_mut() {
+                Some(file) => {
+                    file.finish(&message, false, &json!({"rows": file.len()}))?;
+                    eprintln!("error: {message}");
+                    Ok(EXIT_PARTIAL)
+                }
+                None => bail!("{message}"),
+            }
+        }
+    }
+}
+
+fn run_series(args: &LyapunovArgs, path: &std::path::Path) -> Result<i32> {
+    let table = read_series(path).map_err(|e| anyhow!(e))?;
+    let is_time = |c: &str| c.eq_ignore_ascii_case("t") || c.eq_ignore_ascii_case("time");
+    let column = match &args.column {
+        Some(c) => c.clone(),
+        None => table
+            .columns
+            .iter()
+            .find(|c| !is_time(c))
+            .cloned()
+            .ok_or_else(|| {
+                anyhow!(
+                    "{}: no column besides time; name one with --column",
+                    path.display()
+                )
+            })?,
+    };
+    let values = table.column(&column).ok_or_else(|| {
+        anyhow!(
+            "--column {column}: not a column of {} (columns: {})",
+            path.display(),
+            table.columns.join(", ")
+        )
+    })?;
+    let dt = match args.dt {
+        Some(dt) => positive(dt, "--dt")?,
+        None => {
+            let time = table
+                .columns
+                .iter()
+                .find(|c| is_time(c))
+                .and_then(|c| table.column(c))
+                .ok_or_else(|| {
+                    anyhow!(
+                        "{}: no t or time column; give the sampling interval with --dt",
+                        path.display()
+                    )
+                })?;
+            if time.len() < 2 {
+                bail!("{}: fewer than two samples", path.display());
+            }
+            let dt = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
+            let uneven = time
+                .windows(2)
+                .map(|w| ((w[1] - w[0]) - dt).abs())
+                .fold(0.0, f64::max);
+            if dt.is_nan() || dt <= 0.0 || uneven > 1e-6 * dt.abs().max(1e-300) + 1e-12 {
+                bail!(
+                    "{}: the time column is not equally spaced (spacing {dt:e}, deviation {uneven:e}); resample it or give --dt",
+                    path.display()
+                );
+            }
+            dt
+        }
+    };
+    let delay_time = args
+        .delay
+        .ok_or_else(|| anyhow!("--series needs --delay TAU [s]"))?;
+    let samples = |time: f64, option: &str| -> Result<usize> {
+        let k = (positive(time, option)? / dt).round();
+        if k < 1.0 {
+            bail!("{option} {time}: shorter than one sample ({dt:e} s)");
+        }
+        Ok(k as usize)
+    };
+    let delay = samples(delay_time, "--delay")?;
+    let mut settings = SeriesSettings::for_series(&values, args.embedding, delay);
+    if let Some(evolve) = args.evolve {
+        settings.evolve = samples(evolve, "--evolve")?;
+    }
+    let extent = settings.scale_max / 0.1;
+    settings.scale_max = positive(args.scale_max, "--scale-max")? * extent;
+    settings.scale_min = non_negative(args.scale_min, "--scale-min")? * extent;
+    let estimate = largest_exponent_from_series(&values, &settings)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let lambda = estimate.exponent / dt;
+    println!(
+        "lambda1 = {lambda:.6} per second ({:.6} bits/s) from {} samples of '{column}', embedding {}, delay {} samples, {} replacements",
+        lambda / std::f64::consts::LN_2,
+        values.len(),
+        settings.embedding,
+        delay,
+        estimate.replacements
+    );
+    if let Some(output) = &args.output {
+        let mut header = Map::new();
+        header.insert(
+            "method".into(),
+            json!("time-delay embedding (Wolf et al. 1985)"),
+        );
+        header.insert("series".into(), json!(path.display().to_string()));
+        header.insert("column".into(), json!(column));
+        header.insert(
+            "settings".into(),
+            json!({"dt": dt, "embedding": settings.embedding, "delay": delay as f64 * dt,
+                   "evolve": settings.evolve as f64 * dt, "scale_min": settings.scale_min,
+                   "scale_max": settings.scale_max, "theiler_window": settings.theiler_window as f64 * dt}),
+        );
+        let mut file = ResultFile::create(
+            output,
+            "bifur.lyapunov/1",
+            "",
+            &command_line(),
+            header,
+            "trace",
+        )
+        .with_context(|| format!("cannot write {}", output.display()))?;
+        for (samples, value) in &estimate.trace {
+            file.push(&[*samples as f64 * dt, value / dt])?;
+        }
+        file.set_trailer("exponents", &[lambda])?;
+        file.finish(
+            "series used up",
+            true,
+            &json!({"replacements": estimate.replacements}),
+        )?;
+        println!("wrote {}", output.display());
+    }
+    Ok(0)
+}

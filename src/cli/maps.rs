@@ -1,0 +1,281 @@
+//! `bifur transient` and `bifur eigmap`: two-parameter grid maps (thesis
+//! figs. 8.7–8.8 and 8.11–8.14), cells in parallel, written as they finish
+//! to a `bifur.map/1` file.
+
+use super::common::{
+    fixed_parameters, non_negative, observed_states, parameter_index, positive, state_amounts,
+    IntegratorArgs,
+};
+use super::progress::DelayedProgress;
+use super::ranges::parse_range;
+use super::{command_line, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{bail, Context, Result};
+use bifur::analysis::maps::{
+    equilibrium_stability, run_grid, transient_response, TransientSettings,
+};
+use bifur::io::results::ResultFile;
+use bifur::problem::Problem;
+use clap::Args;
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
+
+/// The two-parameter grid.
+#[derive(Args, Debug)]
+pub struct GridArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// First grid parameter (the x axis of the map).
+    #[arg(long)]
+    pub par: String,
+    /// Its range MIN:MAX.
+    #[arg(long, allow_hyphen_values = true)]
+    pub range: String,
+    /// Steps along it: STEPS + 1 values from MIN to MAX.
+    #[arg(long, default_value_t = 20)]
+    pub steps: usize,
+    /// Second grid parameter (the y axis).
+    #[arg(long)]
+    pub par2: String,
+    /// Its range MIN:MAX.
+    #[arg(long, allow_hyphen_values = true)]
+    pub range2: String,
+    /// Steps along it: STEPS2 + 1 values.
+    #[arg(long, default_value_t = 20)]
+    pub steps2: usize,
+    /// Output file (bifur.map/1).
+    #[arg(short, long, default_value = "map.json")]
+    pub output: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct TransientArgs {
+    #[command(flatten)]
+    pub grid: GridArgs,
+    /// Disturbance of the start state, STATE=AMOUNT (repeatable).
+    #[arg(
+        long = "disturb",
+        value_name = "STATE=AMOUNT",
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub disturb: Vec<String>,
+    /// Time after the disturbance at which the motion is examined [s].
+    #[arg(long = "t", default_value_t = 3.0)]
+    pub duration: f64,
+    /// Length of the examined window after it [s]: the map shows the largest
+    /// |state| over [t, t + window].
+    #[arg(long, default_value_t = 1.0)]
+    pub window: f64,
+    /// Observed states (comma-separated or repeated; default the first state).
+    #[arg(long, value_delimiter = ',')]
+    pub observe: Vec<String>,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct EigmapArgs {
+    #[command(flatten)]
+    pub grid: GridArgs,
+}
+
+/// Grid values and the file header common to both maps.
+struct Grid {
+    problem: Problem,
+    indices: [usize; 2],
+    values: [Vec<f64>; 2],
+}
+
+fn grid_values(range: &str, steps: usize, option: &str) -> Result<Vec<f64>> {
+    let (low, high) = parse_range(range, option)?;
+    if steps == 0 {
+        bail!("{option}: need at least one step");
+    }
+    Ok((0..=steps)
+        .map(|k| low + (high - low) * k as f64 / steps as f64)
+        .collect())
+}
+
+impl GridArgs {
+    fn grid(&self) -> Result<Grid> {
+        let problem = self.problem.load()?;
+        let system = problem.system.as_ref();
+        let first = parameter_index(system, &self.par, "--par")?;
+        let second = parameter_index(system, &self.par2, "--par2")?;
+        if first == second {
+            bail!(
+                "--par and --par2 are both '{}'; give two different parameters",
+                self.par
+            );
+        }
+        Ok(Grid {
+            values: [
+                grid_values(&self.range, self.steps, "--range")?,
+                grid_values(&self.range2, self.steps2, "--range2")?,
+            ],
+            indices: [first, second],
+            problem,
+        })
+    }
+
+    fn header(&self, grid: &Grid, kind: &str) -> Map<String, Value> {
+        let system = grid.problem.system.as_ref();
+        let mut header = Map::new();
+        header.insert("kind".into(), json!(kind));
+        header.insert("parameters".into(), json!([self.par, self.par2]));
+        header.insert("values".into(), json!(grid.values));
+        header.insert("states".into(), json!(system.state_names()));
+        header.insert(
+            "fixed".into(),
+            fixed_parameters(system, &grid.problem.parameters, &grid.indices),
+        );
+        header
+    }
+}
+
+/// Run the grid, writing each cell's record; returns the exit code.
+fn write_map(
+    args: &GridArgs,
+    grid: &Grid,
+    header: Map<String, Value>,
+    label: &str,
+    cell: impl Fn(&[f64]) -> Value + Sync,
+) -> Result<i32> {
+    let mut file = ResultFile::create(
+        &args.output,
+        "bifur.map/1",
+        &grid.problem.name,
+        &command_line(),
+        header,
+        "points",
+    )
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let total = grid.values[0].len() * grid.values[1].len();
+    let mut progress = DelayedProgress::new(label, total as f64);
+    let started = std::time::Instant::now();
+    let mut write_error = None;
+    let mut failed = 0usize;
+    let base = &grid.problem.parameters;
+    let indices = grid.indices;
+    run_grid(
+        &grid.values[0],
+        &grid.values[1],
+        |p, q| {
+            let mut parameters = base.clone();
+            parameters[indices[0]] = p;
+            parameters[indices[1]] = q;
+            cell(&parameters)
+        },
+        &mut |finished| {
+            let mut record = Map::new();
+            record.insert("i".into(), json!(finished.i));
+            record.insert("j".into(), json!(finished.j));
+            record.insert("par".into(), json!([finished.values.0, finished.values.1]));
+            if let Value::Object(fields) = finished.result {
+                if fields.contains_key("error") {
+                    failed += 1;
+                }
+                record.extend(fields);
+            }
+            if let Err(e) = file.push(&record) {
+                write_error = Some(e);
+                return false;
+            }
+            let done = file.len();
+            progress.update(done as f64, || format!("{done}/{total} cells"));
+            true
+        },
+    );
+    progress.finish();
+    if let Some(e) = write_error {
+        return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let stats = json!({"cells": file.len(), "failed": failed, "seconds": seconds,
+                       "cells_per_second": file.len() as f64 / seconds,
+                       "threads": rayon::current_num_threads()});
+    let complete = failed == 0;
+    file.finish(
+        &if complete {
+            "grid complete".to_string()
+        } else {
+            format!("{failed} of {total} cells failed (see their 'error' fields)")
+        },
+        complete,
+        &stats,
+    )?;
+    println!(
+        "{total} cells written to {} in {seconds:.2} s ({:.1} cells/s on {} threads){}",
+        args.output.display(),
+        total as f64 / seconds,
+        rayon::current_num_threads(),
+        if failed > 0 {
+            format!("; {failed} failed")
+        } else {
+            String::new()
+        }
+    );
+    Ok(if complete { 0 } else { EXIT_PARTIAL })
+}
+
+pub fn run_transient(args: TransientArgs) -> Result<i32> {
+    let grid = args.grid.grid()?;
+    let system = grid.problem.system.as_ref();
+    let settings = TransientSettings {
+        disturbance: state_amounts(system, &args.disturb, "--disturb")?,
+        duration: non_negative(args.duration, "--t")?,
+        window: positive(args.window, "--window")?,
+        observed: observed_states(system, &args.observe, "--observe")?,
+        integrator: args.integrator.params()?,
+    };
+    let names = system.state_names();
+    let observed: Vec<String> = settings
+        .observed
+        .iter()
+        .map(|&i| names[i].clone())
+        .collect();
+    let mut header = args.grid.header(&grid, "transient");
+    header.insert("observe".into(), json!(observed));
+    header.insert(
+        "settings".into(),
+        json!({"disturb": settings.disturbance.iter().map(|(i, a)| json!({names[*i].clone(): a})).collect::<Vec<_>>(),
+               "t": settings.duration, "window": settings.window,
+               "rtol": settings.integrator.rtol, "atol": settings.integrator.atol}),
+    );
+    let start = &grid.problem.initial_state;
+    write_map(
+        &args.grid,
+        &grid,
+        header,
+        "transient",
+        |parameters| match transient_response(system, parameters, start, &settings) {
+            Ok(largest) => {
+                let max: Map<String, Value> = observed
+                    .iter()
+                    .zip(&largest)
+                    .map(|(n, v)| (n.clone(), json!(v)))
+                    .collect();
+                json!({"max": max})
+            }
+            Err(e) => json!({"error": e.describe(names)}),
+        },
+    )
+}
+
+pub fn run_eigmap(args: EigmapArgs) -> Result<i32> {
+    let grid = args.grid.grid()?;
+    let system = grid.problem.system.as_ref();
+    let header = args.grid.header(&grid, "eigenvalues");
+    let guess = &grid.problem.initial_state;
+    write_map(
+        &args.grid,
+        &grid,
+        header,
+        "eigmap",
+        |parameters| match equilibrium_stability(system, parameters, guess) {
+            Ok(s) => json!({"max_real": s.rightmost[0], "imag": s.rightmost[1],
+                            "stable": s.rightmost[0] < 0.0, "state": s.state}),
+            Err(e) => json!({"error": e}),
+        },
+    )
+}

@@ -1,0 +1,253 @@
+//! `bifur sweep`: the thesis's parameter ramp (brute-force bifurcation
+//! diagram), written as it goes to a `bifur.sweep/1` file. Several starting
+//! states (`--start`) and the reverse ramp (`--both`) run in parallel.
+
+use super::common::{
+    fixed_parameters, non_negative, observed_states, parameter_index, positive, state_amounts,
+    state_index, IntegratorArgs,
+};
+use super::progress::DelayedProgress;
+use super::{command_line, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{bail, Context, Result};
+use bifur::analysis::sweep::{ramp_values, sweep, SweepPoint, SweepSettings};
+use bifur::io::results::ResultFile;
+use clap::Args;
+use rayon::prelude::*;
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// The ramped parameter.
+    #[arg(long)]
+    pub par: String,
+    /// First parameter value of the ramp.
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: f64,
+    /// Last parameter value of the ramp.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Parameter step (a magnitude; the ramp runs from --from to --to).
+    #[arg(long, allow_hyphen_values = true)]
+    pub step: f64,
+    /// Time discarded at each parameter value [s].
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
+    pub transient: f64,
+    /// Time recorded after the transient [s].
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
+    pub record: f64,
+    /// Observed states (repeatable or comma-separated; default the first state).
+    #[arg(long, value_delimiter = ',')]
+    pub observe: Vec<String>,
+    /// Added to a state at each new parameter value, STATE=AMOUNT (repeatable):
+    /// the small disturbance of a real run, so a ramp cannot sit on an
+    /// unstable equilibrium.
+    #[arg(
+        long = "disturb",
+        value_name = "STATE=AMOUNT",
+        allow_hyphen_values = true
+    )]
+    pub disturb: Vec<String>,
+    /// A further starting state, NAME=VALUE[,NAME=VALUE...] over the initial
+    /// state (repeatable); each start is its own ramp, run in parallel.
+    #[arg(
+        long = "start",
+        value_name = "NAME=VALUE,...",
+        allow_hyphen_values = true
+    )]
+    pub start: Vec<String>,
+    /// Also ramp back from --to to --from (from the same starts), in parallel.
+    #[arg(long)]
+    pub both: bool,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+    /// Output file (bifur.sweep/1).
+    #[arg(short, long, default_value = "sweep.json")]
+    pub output: PathBuf,
+}
+
+/// One ramp: its direction and starting state.
+struct Ramp {
+    values: Vec<f64>,
+    start: Vec<f64>,
+}
+
+fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> Value {
+    let by_name = |lists: &[Vec<f64>]| -> Map<String, Value> {
+        names
+            .iter()
+            .zip(lists)
+            .map(|(n, v)| (n.clone(), json!(v)))
+            .collect()
+    };
+    json!({
+        "ramp": ramp,
+        "par": point.parameter,
+        "maxima": by_name(&point.maxima),
+        "minima": by_name(&point.minima),
+        "state": point.final_state,
+    })
+}
+
+pub fn run(args: SweepArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    let system = problem.system.as_ref();
+    let index = parameter_index(system, &args.par, "--par")?;
+    for (value, option) in [(args.from, "--from"), (args.to, "--to")] {
+        if !value.is_finite() {
+            bail!("{option} {value}: must be a finite number");
+        }
+    }
+    positive(args.step, "--step")?;
+    let settings = SweepSettings {
+        transient: non_negative(args.transient, "--transient")?,
+        record: positive(args.record, "--record")?,
+        observed: observed_states(system, &args.observe, "--observe")?,
+        disturbance: state_amounts(system, &args.disturb, "--disturb")?,
+        integrator: args.integrator.params()?,
+    };
+    let mut starts = vec![problem.initial_state.clone()];
+    for entry in &args.start {
+        let mut x = problem.initial_state.clone();
+        for part in entry.split(',') {
+            let (name, value) = super::parse_assignment(part, "--start")?;
+            x[state_index(system, name, "--start")?] = value;
+        }
+        starts.push(x);
+    }
+    if !args.start.is_empty() {
+        // With explicit starts, the plain initial state runs only if no
+        // --start was given.
+        starts.remove(0);
+    }
+    let forward = ramp_values(args.from, args.to, args.step);
+    if forward.len() < 2 {
+        bail!(
+            "--from {} --to {} --step {}: the ramp has fewer than two values",
+            args.from,
+            args.to,
+            args.step
+        );
+    }
+    let mut ramps = Vec::new();
+    for start in &starts {
+        ramps.push(Ramp {
+            values: forward.clone(),
+            start: start.clone(),
+        });
+        if args.both {
+            ramps.push(Ramp {
+                values: ramp_values(args.to, args.from, args.step),
+                start: start.clone(),
+            });
+        }
+    }
+    let names = system.state_names();
+    let observed_names: Vec<String> = settings
+        .observed
+        .iter()
+        .map(|&i| names[i].clone())
+        .collect();
+    let mut header = Map::new();
+    header.insert("parameter".into(), json!(args.par));
+    header.insert("observe".into(), json!(observed_names));
+    header.insert("states".into(), json!(names));
+    header.insert(
+        "fixed".into(),
+        fixed_parameters(system, &problem.parameters, &[index]),
+    );
+    header.insert(
+        "ramps".into(),
+        json!(ramps
+            .iter()
+            .enumerate()
+            .map(
+                |(k, r)| json!({"ramp": k, "from": r.values[0], "to": r.values[r.values.len() - 1],
+                "step": args.step, "start": r.start})
+            )
+            .collect::<Vec<_>>()),
+    );
+    header.insert(
+        "settings".into(),
+        json!({"transient": settings.transient, "record": settings.record,
+               "disturb": settings.disturbance.iter().map(|(i, a)| json!({names[*i].clone(): a})).collect::<Vec<_>>(),
+               "method": args.integrator.method.to_string(), "rtol": args.integrator.rtol, "atol": args.integrator.atol}),
+    );
+    let mut file = ResultFile::create(
+        &args.output,
+        "bifur.sweep/1",
+        &problem.name,
+        &command_line(),
+        header,
+        "points",
+    )
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let total: usize = ramps.iter().map(|r| r.values.len()).sum();
+    let started = std::time::Instant::now();
+    let (sender, receiver) = std::sync::mpsc::channel::<(usize, SweepPoint)>();
+    let failures: Vec<Option<String>> = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            ramps
+                .par_iter()
+                .enumerate()
+                .map_with(sender, |sender, (k, ramp)| {
+                    sweep(
+                        system,
+                        &problem.parameters,
+                        index,
+                        &ramp.values,
+                        &ramp.start,
+                        &settings,
+                        &mut |point| sender.send((k, point.clone())).is_ok(),
+                    )
+                    .err()
+                    .map(|(p, e)| format!("ramp {k} at {} = {p}: {}", args.par, e.describe(names)))
+                })
+                .collect()
+        });
+        let mut progress = DelayedProgress::new("sweep", total as f64);
+        let mut write_error = None;
+        for (k, point) in receiver {
+            if write_error.is_none() {
+                if let Err(e) = file.push(&point_record(k, &point, &observed_names)) {
+                    write_error = Some(e);
+                }
+            }
+            let done = file.len();
+            progress.update(done as f64, || {
+                format!("{done}/{total}, {} = {:.6}", args.par, point.parameter)
+            });
+        }
+        progress.finish();
+        if let Some(e) = write_error {
+            eprintln!("error: writing {} failed: {e}", args.output.display());
+        }
+        worker.join().expect("sweep workers do not panic")
+    });
+    let errors: Vec<String> = failures.into_iter().flatten().collect();
+    let stats = json!({"points": file.len(), "seconds": started.elapsed().as_secs_f64()});
+    let complete = errors.is_empty() && file.len() == total;
+    file.finish(
+        if errors.is_empty() {
+            "ramp complete".to_string()
+        } else {
+            errors.join("; ")
+        }
+        .as_str(),
+        complete,
+        &stats,
+    )?;
+    println!(
+        "{} parameter values in {} ramp(s) written to {} ({:.2} s)",
+        file.len(),
+        ramps.len(),
+        args.output.display(),
+        started.elapsed().as_secs_f64()
+    );
+    for e in &errors {
+        eprintln!("error: {e}");
+    }
+    Ok(if complete { 0 } else { EXIT_PARTIAL })
+}

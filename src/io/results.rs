@@ -1,0 +1,71 @@
+//! Result files of the analysis commands (`bifur.sweep/1`, `bifur.poincare/1`,
+//! `bifur.lyapunov/1`, `bifur.map/1`): a header naming the format, the
+//! problem, the command and the version, one array of records written as
+//! they are computed (valid JSON after each), and closing fields
+//! `stop_reason`, `complete`, `stats`.
+
+use super::stream::JsonRecordFile;
+use serde::Serialize;
+use serde_json::{json, Map, Value};
+use std::io;
+use std::path::Path;
+
+/// A result file being written record by record.
+pub struct ResultFile {
+    file: JsonRecordFile,
+}
+
+impl ResultFile {
+    /// Create `path` with `format`, `problem`, `command`, `version`, the
+    /// `extra` header fields, and an empty array `array_name`.
+    pub fn create(
+        path: &Path,
+        format: &str,
+        problem: &str,
+        command: &str,
+        extra: Map<String, Value>,
+        array_name: &str,
+    ) -> io::Result<Self> {
+        let mut fields = Map::new();
+        fields.insert("format".into(), json!(format));
+        fields.insert("problem".into(), json!(problem));
+        fields.insert("command".into(), json!(command));
+        fields.insert("version".into(), json!(crate::VERSION));
+        for (k, v) in extra {
+            fields.insert(k, v);
+        }
+        let mut file = JsonRecordFile::create(path, &fields, array_name)?;
+        file.set_trailer("complete", &false)?;
+        file.flush()?;
+        Ok(Self { file })
+    }
+
+    /// Append one record and flush (the file stays valid JSON).
+    pub fn push<T: Serialize>(&mut self, record: &T) -> io::Result<()> {
+        self.file.push(record)?;
+        self.file.flush()
+    }
+
+    /// Records written so far.
+    pub fn len(&self) -> usize {
+        self.file.len()
+    }
+
+    /// True before the first record.
+    pub fn is_empty(&self) -> bool {
+        self.file.is_empty()
+    }
+
+    /// Set a closing field (written at the next push or finish).
+    pub fn set_trailer<T: Serialize>(&mut self, key: &str, value: &T) -> io::Result<()> {
+        self.file.set_trailer(key, value)
+    }
+
+    /// Close with the stop reason and statistics.
+    pub fn finish(&mut self, stop_reason: &str, complete: bool, stats: &Value) -> io::Result<()> {
+        self.file.set_trailer("stop_reason", &stop_reason)?;
+        self.file.set_trailer("complete", &complete)?;
+        self.file.set_trailer("stats", stats)?;
+        self.file.flush()
+    }
+}
