@@ -21,6 +21,7 @@ pub mod cont;
 pub mod expr;
 pub mod io;
 pub mod ode;
+pub mod plot;
 pub mod problem;
 pub mod rail;
 pub mod system;

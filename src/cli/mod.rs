@@ -13,6 +13,7 @@ mod info;
 mod lyapunov;
 mod maps;
 mod orbits;
+mod plot;
 mod poincare;
 mod profile;
 mod progress;
@@ -66,6 +67,8 @@ enum Command {
     Transient(maps::TransientArgs),
     /// Map of the equilibrium's largest eigenvalue real part over a 2-D grid.
     Eigmap(maps::EigmapArgs),
+    /// Plot result files (overlaid) to SVG or PNG.
+    Plot(plot::PlotArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -143,6 +146,7 @@ pub fn run() -> i32 {
         Command::Lyapunov(args) => lyapunov::run(args),
         Command::Transient(args) => maps::run_transient(args),
         Command::Eigmap(args) => maps::run_eigmap(args),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,405 @@
+//! What to draw from each result file: every bifur format becomes a list of
+//! plain layers (lines, dot clouds, labelled markers, heat-map cells) in
+//! the file's own coordinates, so files of different kinds overlay.
+
+use serde_json::Value;
+use std::path::Path;
+
+/// One drawable piece.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Layer {
+    /// A polyline; `dashed` for unstable parts of a branch.
+    Line {
+        points: Vec<(f64, f64)>,
+        dashed: bool,
+        series: usize,
+    },
+    /// A cloud of dots (sweep maxima, Poincaré points).
+    Dots {
+        points: Vec<(f64, f64)>,
+        series: usize,
+    },
+    /// A labelled special point.
+    Marker { x: f64, y: f64, label: String },
+    /// Heat-map cells: centre, half widths, value.
+    Cells {
+        cells: Vec<(f64, f64, f64)>,
+        half_width: (f64, f64),
+        legend: String,
+    },
+}
+
+/// Everything drawn from one file.
+#[derive(Clone, Debug, Default)]
+pub struct FileLayers {
+    pub layers: Vec<Layer>,
+    /// Legend entry for the file's colour.
+    pub legend: String,
+    pub x_label: String,
+    pub y_label: String,
+}
+
+/// Which quantities to plot, by name; `None` picks the natural default of
+/// each format (documented in docs/cli.md).
+#[derive(Clone, Debug, Default)]
+pub struct Axes {
+    pub x: Option<String>,
+    pub y: Option<String>,
+}
+
+fn err(path: &Path, message: impl std::fmt::Display) -> String {
+    format!("{}: {message}", path.display())
+}
+
+fn names(value: &Value) -> Vec<String> {
+    value
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn number(value: &Value) -> Option<f64> {
+    value.as_f64()
+}
+
+fn pick(
+    path: &Path,
+    wanted: &Option<String>,
+    available: &[String],
+    what: &str,
+    default: usize,
+) -> Result<usize, String> {
+    match wanted {
+        Some(name) => available.iter().position(|n| n == name).ok_or_else(|| {
+            err(
+                path,
+                format!(
+                    "'{name}' is not one of its {what} ({})",
+                    available.join(", ")
+                ),
+            )
+        }),
+        None if available.len() > default => Ok(default),
+        None => Err(err(path, format!("it has no {what} to plot"))),
+    }
+}
+
+/// Read `path` and turn it into layers; `series` is the file's colour index.
+pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| err(path, e))?;
+    let value: Value =
+        serde_json::from_str(&text).map_err(|e| err(path, format!("not JSON: {e}")))?;
+    let format = value["format"].as_str().unwrap_or("").to_string();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut out = match format.as_str() {
+        "bifur.branch/1" => branch(path, &value, axes, series)?,
+        "bifur.curve/1" => curve(path, &value, series)?,
+        "bifur.sweep/1" => sweep(path, &value, axes, series)?,
+        "bifur.poincare/1" => poincare(path, &value, axes, series)?,
+        "bifur.map/1" => map(path, &value, axes)?,
+        "bifur.series/1" => series_file(path, &value, axes, series)?,
+        "bifur.lyapunov/1" => lyapunov(&value, series),
+        "" => return Err(err(path, "no 'format' field: not a bifur result file")),
+        other => return Err(err(path, format!("format '{other}' cannot be plotted"))),
+    };
+    if out.legend.is_empty() {
+        out.legend = name;
+    }
+    Ok(out)
+}
+
+/// Branch: parameter against the maximum of a state over the orbit
+/// (periodic) or the state (equilibrium); stable solid, unstable dashed;
+/// special points labelled.
+fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+    let states = names(&value["states"]);
+    let k = pick(path, &axes.y, &states, "states", 0)?;
+    let state_name = &states[k];
+    let periodic = value["kind"] == "periodic";
+    let y_of = |point: &Value| -> Option<f64> {
+        if periodic {
+            number(&point["max"][state_name])
+        } else {
+            number(&point["state"][k])
+        }
+    };
+    let mut layers = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let mut current_key: Option<(bool, u64)> = None;
+    for point in value["points"].as_array().cloned().unwrap_or_default() {
+        let (Some(x), Some(y)) = (number(&point["par"]), y_of(&point)) else {
+            continue;
+        };
+        let key = (point["stable"] == true, point["run"].as_u64().unwrap_or(0));
+        if let Some(old) = current_key.filter(|old| *old != key) {
+            let previous = current.last().copied();
+            layers.push(Layer::Line {
+                points: std::mem::take(&mut current),
+                dashed: !old.0,
+                series,
+            });
+            // Within one run the next segment starts where this one ended.
+            if old.1 == key.1 {
+                current.extend(previous);
+            }
+        }
+        current.push((x, y));
+        current_key = Some(key);
+    }
+    if let Some((stable, _)) = current_key {
+        layers.push(Layer::Line {
+            points: current,
+            dashed: !stable,
+            series,
+        });
+    }
+    for special in value["special"].as_array().cloned().unwrap_or_default() {
+        let label = special["label"].as_str().unwrap_or("?").to_string();
+        if let (Some(x), Some(y)) = (number(&special["par"]), y_of(&special)) {
+            layers.push(Layer::Marker { x, y, label });
+        }
+    }
+    let parameter = value["parameter"]
+        .as_str()
+        .unwrap_or("parameter")
+        .to_string();
+    Ok(FileLayers {
+        layers,
+        legend: String::new(),
+        x_label: parameter,
+        y_label: if periodic {
+            format!("max {state_name}")
+        } else {
+            state_name.clone()
+        },
+    })
+}
+
+/// Two-parameter curve: the first against the second parameter.
+fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, String> {
+    let parameters = names(&value["parameters"]);
+    if parameters.len() != 2 {
+        return Err(err(path, "field 'parameters' must name two parameters"));
+    }
+    let points: Vec<(f64, f64)> = value["points"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|p| Some((number(&p["par"][0])?, number(&p["par"][1])?)))
+        .collect();
+    let mut layers = vec![Layer::Line {
+        points,
+        dashed: false,
+        series,
+    }];
+    for special in value["special"].as_array().cloned().unwrap_or_default() {
+        if let (Some(x), Some(y)) = (number(&special["par"][0]), number(&special["par"][1])) {
+            let label = special["label"].as_str().unwrap_or("?").to_string();
+            layers.push(Layer::Marker { x, y, label });
+        }
+    }
+    Ok(FileLayers {
+        layers,
+        legend: format!("{} curve", value["type"].as_str().unwrap_or("")),
+        x_label: parameters[0].clone(),
+        y_label: parameters[1].clone(),
+    })
+}
+
+/// Sweep: every recorded maximum against the parameter, as dots.
+fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+    let observed = names(&value["observe"]);
+    let k = pick(path, &axes.y, &observed, "observed states", 0)?;
+    let state = &observed[k];
+    let mut points = Vec::new();
+    for point in value["points"].as_array().cloned().unwrap_or_default() {
+        let Some(p) = number(&point["par"]) else {
+            continue;
+        };
+        for m in point["maxima"][state]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+        {
+            if let Some(m) = m.as_f64() {
+                points.push((p, m));
+            }
+        }
+    }
+    Ok(FileLayers {
+        layers: vec![Layer::Dots { points, series }],
+        legend: String::new(),
+        x_label: value["parameter"]
+            .as_str()
+            .unwrap_or("parameter")
+            .to_string(),
+        y_label: format!("max {state}"),
+    })
+}
+
+/// Poincaré section: two states of the section points.
+fn poincare(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+    let states = names(&value["states"]);
+    let section_state = value["section"]["state"].as_str().unwrap_or("");
+    let others: Vec<usize> = (0..states.len())
+        .filter(|&i| states[i] != section_state)
+        .collect();
+    let default_x = others.first().copied().unwrap_or(0);
+    let default_y = others.get(1).copied().unwrap_or(default_x);
+    let ix = match &axes.x {
+        Some(_) => pick(path, &axes.x, &states, "states", 0)?,
+        None => default_x,
+    };
+    let iy = match &axes.y {
+        Some(_) => pick(path, &axes.y, &states, "states", 0)?,
+        None => default_y,
+    };
+    let points = value["points"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|p| Some((number(&p["state"][ix])?, number(&p["state"][iy])?)))
+        .collect();
+    Ok(FileLayers {
+        layers: vec![Layer::Dots { points, series }],
+        legend: String::new(),
+        x_label: states.get(ix).cloned().unwrap_or_default(),
+        y_label: states.get(iy).cloned().unwrap_or_default(),
+    })
+}
+
+/// Grid map: one coloured cell per grid point.
+fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, String> {
+    let parameters = names(&value["parameters"]);
+    let grid: Vec<Vec<f64>> = value["values"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|v| {
+                    v.as_array()
+                        .map(|l| l.iter().filter_map(number).collect())
+                        .unwrap_or_default()
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    if parameters.len() != 2 || grid.len() != 2 {
+        return Err(err(
+            path,
+            "fields 'parameters' and 'values' must hold two axes",
+        ));
+    }
+    let spacing = |v: &[f64]| {
+        if v.len() > 1 {
+            (v[v.len() - 1] - v[0]).abs() / (v.len() - 1) as f64
+        } else {
+            1.0
+        }
+    };
+    let transient = value["kind"] == "transient";
+    let (field, legend): (Box<dyn Fn(&Value) -> Option<f64>>, String) = if transient {
+        let observed = names(&value["observe"]);
+        let k = pick(path, &axes.y, &observed, "observed states", 0)?;
+        let state = observed[k].clone();
+        let legend = format!("max |{state}|");
+        (Box::new(move |p: &Value| number(&p["max"][&state])), legend)
+    } else {
+        (
+            Box::new(|p: &Value| number(&p["max_real"])),
+            "max Re λ".to_string(),
+        )
+    };
+    let cells = value["points"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|p| Some((number(&p["par"][0])?, number(&p["par"][1])?, field(p)?)))
+        .collect();
+    Ok(FileLayers {
+        layers: vec![Layer::Cells {
+            cells,
+            half_width: (spacing(&grid[0]) / 2.0, spacing(&grid[1]) / 2.0),
+            legend: legend.clone(),
+        }],
+        legend,
+        x_label: parameters[0].clone(),
+        y_label: parameters[1].clone(),
+    })
+}
+
+/// Time series: a state against time, or against another state (`--x`).
+fn series_file(
+    path: &Path,
+    value: &Value,
+    axes: &Axes,
+    series: usize,
+) -> Result<FileLayers, String> {
+    let columns = names(&value["columns"]);
+    let ix = match &axes.x {
+        Some(_) => pick(path, &axes.x, &columns, "columns", 0)?,
+        None => 0,
+    };
+    let iy = pick(path, &axes.y, &columns, "columns", 1)?;
+    let points = value["rows"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|r| Some((number(&r[ix])?, number(&r[iy])?)))
+        .collect();
+    Ok(FileLayers {
+        layers: vec![Layer::Line {
+            points,
+            dashed: false,
+            series,
+        }],
+        legend: String::new(),
+        x_label: columns[ix].clone(),
+        y_label: columns[iy].clone(),
+    })
+}
+
+/// Lyapunov trace: each exponent's running estimate against time.
+fn lyapunov(value: &Value, series: usize) -> FileLayers {
+    let rows: Vec<Vec<f64>> = value["trace"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .map(|r| r.iter().filter_map(number).collect())
+                .unwrap_or_default()
+        })
+        .collect();
+    let count = rows
+        .first()
+        .map_or(0, |r: &Vec<f64>| r.len().saturating_sub(1));
+    let layers = (0..count)
+        .map(|k| Layer::Line {
+            points: rows
+                .iter()
+                .filter(|r| r.len() > k + 1)
+                .map(|r| (r[0], r[k + 1]))
+                .collect(),
+            dashed: false,
+            series: series + k,
+        })
+        .collect();
+    FileLayers {
+        layers,
+        legend: String::new(),
+        x_label: "t".into(),
+        y_label: "Lyapunov exponent".into(),
+    }
+}

@@ -1,0 +1,329 @@
+//! `bifur plot`: the layers drawn from each format (exact structure) and the
+//! figures themselves (valid SVG with the expected labels and styled paths;
+//! PNG files with the PNG signature).
+
+use bifur::plot::{layers_of_file, Axes, Layer};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bifur(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn succeed(dir: &Path, args: &[&str]) {
+    let out = bifur(dir, args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn bundled(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(format!("{name}.json"))
+        .display()
+        .to_string()
+}
+
+/// Equilibria, orbits from HB1 and a downward sweep of the Bautin problem.
+fn bautin_files(d: &Path) {
+    let problem = bundled("bautin");
+    succeed(
+        d,
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
+            "--point", "HB1", "-o", "po.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "sweep",
+            &problem,
+            "--par",
+            "mu",
+            "--from",
+            "0.3",
+            "--to",
+            "-0.4",
+            "--step",
+            "0.05",
+            "--x0",
+            "x=1",
+            "--transient",
+            "100",
+            "--record",
+            "20",
+            "-o",
+            "sweep.json",
+        ],
+    );
+}
+
+fn count_lines(layers: &[Layer]) -> (usize, usize, Vec<String>) {
+    let mut solid = 0;
+    let mut dashed = 0;
+    let mut labels = Vec::new();
+    for layer in layers {
+        match layer {
+            Layer::Line { dashed: true, .. } => dashed += 1,
+            Layer::Line { .. } => solid += 1,
+            Layer::Marker { label, .. } => labels.push(label.clone()),
+            _ => {}
+        }
+    }
+    (solid, dashed, labels)
+}
+
+#[test]
+fn branch_layers_split_at_stability_changes() {
+    // Equilibrium branch: down from μ = −0.1 (stable, run 0), up from it
+    // (stable to HB1, then unstable): two solid lines, one dashed, HB1.
+    // Orbit branch from HB1: unstable to LPC1, then stable: one dashed, one
+    // solid, joined at the change; LPC1 labelled.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    bautin_files(d);
+    let axes = Axes::default();
+    let eq = layers_of_file(&d.join("eq.json"), &axes, 0).unwrap();
+    assert_eq!(count_lines(&eq.layers), (2, 1, vec!["HB1".to_string()]));
+    assert_eq!((eq.x_label.as_str(), eq.y_label.as_str()), ("mu", "x"));
+    let po = layers_of_file(&d.join("po.json"), &axes, 1).unwrap();
+    assert_eq!(count_lines(&po.layers), (1, 1, vec!["LPC1".to_string()]));
+    assert_eq!(po.y_label, "max x");
+    let (Layer::Line { points: a, .. }, Layer::Line { points: b, .. }) =
+        (&po.layers[0], &po.layers[1])
+    else {
+        panic!("two lines first");
+    };
+    assert_eq!(a.last(), b.first(), "segments join at the stability change");
+    // The sweep: one dot cloud holding every recorded maximum.
+    let sweep = layers_of_file(&d.join("sweep.json"), &axes, 2).unwrap();
+    let Layer::Dots { points, .. } = &sweep.layers[0] else {
+        panic!("dots");
+    };
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("sweep.json")).unwrap()).unwrap();
+    let maxima: usize = file["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["maxima"]["x"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(points.len(), maxima);
+    // Asking for a state the file lacks is an error naming it.
+    let wrong = layers_of_file(
+        &d.join("po.json"),
+        &Axes {
+            x: None,
+            y: Some("q".into()),
+        },
+        0,
+    )
+    .unwrap_err();
+    assert!(
+        wrong.contains("'q' is not one of its states (x, y)"),
+        "{wrong}"
+    );
+}
+
+#[test]
+fn overlay_figure_is_valid_svg_with_labels_and_styled_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    bautin_files(d);
+    succeed(
+        d,
+        &[
+            "plot",
+            "eq.json",
+            "po.json",
+            "sweep.json",
+            "-o",
+            "fig.svg",
+            "--title",
+            "Bautin",
+        ],
+    );
+    let svg = std::fs::read_to_string(d.join("fig.svg")).unwrap();
+    assert!(svg.trim_start().starts_with("<svg"));
+    assert!(svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<svg").count(), 1);
+    assert_eq!(svg.matches("<text").count(), svg.matches("</text>").count());
+    let texts: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .map(|t| {
+            t.split('>')
+                .nth(1)
+                .unwrap()
+                .split('<')
+                .next()
+                .unwrap()
+                .trim()
+        })
+        .collect();
+    for wanted in [
+        "HB1",
+        "LPC1",
+        "Bautin",
+        "mu",
+        "x",
+        "eq.json",
+        "po.json",
+        "sweep.json",
+    ] {
+        assert_eq!(
+            texts.iter().filter(|t| **t == wanted).count(),
+            1,
+            "label {wanted} in {texts:?}"
+        );
+    }
+    // Each file draws in its own colour: the branch lines as polylines of
+    // width 2 (solid ones with many vertices, dashes with two), the sweep
+    // as filled circles.
+    let polylines = |colour: &str| -> Vec<usize> {
+        svg.split("<polyline")
+            .skip(1)
+            .filter(|p| {
+                p.contains(&format!("stroke=\"{colour}\"")) && p.contains("stroke-width=\"2\"")
+            })
+            .map(|p| {
+                p.split("points=\"")
+                    .nth(1)
+                    .unwrap()
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .split_whitespace()
+                    .count()
+            })
+            .collect()
+    };
+    let eq = polylines("#1F77B4");
+    let po = polylines("#D62728");
+    assert!(eq.iter().filter(|&&n| n > 2).count() >= 2, "{eq:?}");
+    assert!(eq.iter().filter(|&&n| n == 2).count() > 5, "dashes: {eq:?}");
+    assert!(po.iter().filter(|&&n| n > 2).count() >= 1, "{po:?}");
+    assert!(po.iter().filter(|&&n| n == 2).count() > 5, "dashes: {po:?}");
+    let dots = svg.matches("fill=\"#2CA02C\"").count();
+    assert!(dots >= 15, "{dots}");
+}
+
+#[test]
+fn every_format_plots_to_png_and_bad_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let hopf = bundled("hopf");
+    succeed(
+        d,
+        &[
+            "simulate", &hopf, "--set", "mu=0.2", "--x0", "x=0.1", "--t-end", "30", "--dt", "0.05",
+            "-o", "s.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "poincare",
+            &hopf,
+            "--set",
+            "mu=0.2",
+            "--x0",
+            "x=0.1",
+            "--maxima",
+            "x",
+            "--points",
+            "20",
+            "--transient",
+            "0",
+            "-o",
+            "p.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "lyapunov",
+            &bundled("lorenz"),
+            "--exponents",
+            "2",
+            "--t",
+            "20",
+            "--transient",
+            "1",
+            "-o",
+            "l.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "eigmap",
+            &bundled("bautin"),
+            "--par",
+            "mu",
+            "--range",
+            "-1:1",
+            "--steps",
+            "4",
+            "--par2",
+            "beta",
+            "--range2",
+            "0:1",
+            "--steps2",
+            "3",
+            "-o",
+            "m.json",
+        ],
+    );
+    for (file, extra) in [
+        ("s.json", vec!["--x", "x", "--y", "y"]),
+        ("s.json", vec![]),
+        ("p.json", vec![]),
+        ("l.json", vec![]),
+        ("m.json", vec![]),
+    ] {
+        let mut args = vec!["plot", file, "-o", "f.png"];
+        args.extend(extra);
+        succeed(d, &args);
+        let bytes = std::fs::read(d.join("f.png")).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{file}");
+    }
+    let cases: &[(&[&str], &str)] = &[
+        (&["plot", "missing.json", "-o", "f.svg"], "missing.json"),
+        (
+            &["plot", "s.json", "-o", "f.pdf"],
+            "must end in .svg or .png",
+        ),
+        (
+            &["plot", "s.json", "-o", "f.svg", "--size", "9"],
+            "WIDTHxHEIGHT",
+        ),
+        (
+            &["plot", "s.json", "-o", "f.svg", "--y", "zz"],
+            "'zz' is not one of its columns",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = bifur(d, args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    std::fs::write(d.join("x.json"), "{\"format\": \"other/1\"}").unwrap();
+    let out = bifur(d, &["plot", "x.json", "-o", "f.svg"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("format 'other/1' cannot be plotted"));
+}
