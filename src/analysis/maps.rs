@@ -11,6 +11,7 @@ use crate::ode::{Control, Integrator, IntegratorParams, NoObserver, OdeError, St
 use crate::system::System;
 use faer::Mat;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Settings of a transient map cell.
 #[derive(Clone, Debug)]
@@ -144,26 +145,31 @@ pub struct GridCell<T> {
     pub result: T,
 }
 
-/// Evaluate `cell(p, q)` on every point of `first × second`, in parallel;
-/// `on_cell` receives each result on the calling thread as it finishes (to
-/// write files and drive a progress bar) and may stop the rest by
-/// returning false.
+/// Evaluate `cell(p, q)` on every point of `first × second`, in parallel
+/// on `threads` threads (0: one per core); `on_cell` receives each result on
+/// the calling thread as it finishes (to write files and drive a progress
+/// bar) and may stop the rest by returning false.
 pub fn run_grid<T: Send>(
     first: &[f64],
     second: &[f64],
+    threads: usize,
     cell: impl Fn(f64, f64) -> T + Sync,
     on_cell: &mut dyn FnMut(GridCell<T>) -> bool,
-) {
+) -> Result<(), String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let jobs: Vec<(usize, usize)> = (0..first.len())
         .flat_map(|i| (0..second.len()).map(move |j| (i, j)))
         .collect();
-    let stop = std::sync::atomic::AtomicBool::new(false);
+    let stop = AtomicBool::new(false);
     let (sender, receiver) = std::sync::mpsc::channel();
-    std::thread::scope(|scope| {
-        let (stop, cell) = (&stop, &cell);
-        scope.spawn(move || {
+    pool.in_place_scope(|scope| {
+        let (stop, cell, jobs) = (&stop, &cell, &jobs);
+        scope.spawn(move |_| {
             jobs.par_iter().for_each_with(sender, |sender, &(i, j)| {
-                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                if stop.load(Ordering::Relaxed) {
                     return;
                 }
                 let values = (first[i], second[j]);
@@ -176,10 +182,13 @@ pub fn run_grid<T: Send>(
                 });
             });
         });
+        // The calling thread is not one of the pool's: it collects results
+        // while the pool computes them.
         for finished in receiver {
             if !on_cell(finished) {
-                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                stop.store(true, Ordering::Relaxed);
             }
         }
     });
+    Ok(())
 }

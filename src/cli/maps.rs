@@ -9,7 +9,7 @@ use super::common::{
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use bifur::analysis::maps::{
     equilibrium_stability, run_grid, transient_response, TransientSettings,
 };
@@ -42,6 +42,9 @@ pub struct GridArgs {
     /// Steps along it: STEPS2 + 1 values.
     #[arg(long, default_value_t = 20)]
     pub steps2: usize,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
     /// Output file (bifur.map/1).
     #[arg(short, long, default_value = "map.json")]
     pub output: PathBuf,
@@ -157,9 +160,15 @@ fn write_map(
     let mut failed = 0usize;
     let base = &grid.problem.parameters;
     let indices = grid.indices;
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
+    };
     run_grid(
         &grid.values[0],
         &grid.values[1],
+        threads,
         |p, q| {
             let mut parameters = base.clone();
             parameters[indices[0]] = p;
@@ -185,7 +194,8 @@ fn write_map(
             progress.update(done as f64, || format!("{done}/{total} cells"));
             true
         },
-    );
+    )
+    .map_err(|e| anyhow!(e))?;
     progress.finish();
     if let Some(e) = write_error {
         return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
@@ -193,7 +203,7 @@ fn write_map(
     let seconds = started.elapsed().as_secs_f64();
     let stats = json!({"cells": file.len(), "failed": failed, "seconds": seconds,
                        "cells_per_second": file.len() as f64 / seconds,
-                       "threads": rayon::current_num_threads()});
+                       "threads": threads});
     let complete = failed == 0;
     file.finish(
         &if complete {
@@ -208,7 +218,7 @@ fn write_map(
         "{total} cells written to {} in {seconds:.2} s ({:.1} cells/s on {} threads){}",
         args.output.display(),
         total as f64 / seconds,
-        rayon::current_num_threads(),
+        threads,
         if failed > 0 {
             format!("; {failed} failed")
         } else {

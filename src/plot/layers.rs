@@ -306,7 +306,8 @@ fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, String> {
         }
     };
     let transient = value["kind"] == "transient";
-    let (field, legend): (Box<dyn Fn(&Value) -> Option<f64>>, String) = if transient {
+    type Field = Box<dyn Fn(&Value) -> Option<f64>>;
+    let (field, legend): (Field, String) = if transient {
         let observed = names(&value["observe"]);
         let k = pick(path, &axes.y, &observed, "observed states", 0)?;
         let state = observed[k].clone();
