@@ -8,6 +8,7 @@ mod common;
 mod conicity;
 mod creep;
 mod eq;
+mod fold2;
 mod geometry;
 mod info;
 mod lyapunov;
@@ -49,6 +50,8 @@ enum Command {
     Eq(eq::EqArgs),
     /// Continue periodic orbits by shooting (from HB, PD, BPC or a simulation).
     Continue(orbits::ContinueArgs),
+    /// Continue an LPC or HB point in two parameters (critical speed curves).
+    Fold2(fold2::Fold2Args),
     /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
     Conicity(conicity::ConicityArgs),
     /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM).
@@ -137,6 +140,7 @@ pub fn run() -> i32 {
         Command::Info(args) => info::run(args),
         Command::Eq(args) => eq::run(args),
         Command::Continue(args) => orbits::run(args),
+        Command::Fold2(args) => fold2::run(args),
         Command::Conicity(args) => conicity::run(args),
         Command::Creep(args) => creep::run(args),
         Command::Geometry(args) => geometry::run(args),

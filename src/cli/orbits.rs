@@ -230,7 +230,12 @@ impl ContinuationObserver for OrbitRecorder<'_> {
     }
 }
 
-fn field_f64(value: &Value, field: &str, path: &std::path::Path, label: &str) -> Result<f64> {
+pub(super) fn field_f64(
+    value: &Value,
+    field: &str,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<f64> {
     value.get(field).and_then(Value::as_f64).ok_or_else(|| {
         anyhow!(
             "{}: point '{label}' has no number '{field}'",
@@ -239,13 +244,59 @@ fn field_f64(value: &Value, field: &str, path: &std::path::Path, label: &str) ->
     })
 }
 
-fn field_vec(value: &Value, field: &str, path: &std::path::Path, label: &str) -> Result<Vec<f64>> {
+pub(super) fn field_vec(
+    value: &Value,
+    field: &str,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<Vec<f64>> {
     number_array(value, field).ok_or_else(|| {
         anyhow!(
             "{}: point '{label}' has no numeric array '{field}'",
             path.display()
         )
     })
+}
+
+/// Read a branch file for a start at point `label`: apply its fixed
+/// parameters, the point's parameter value, then the user's `--set` (except
+/// on the branch parameter). Returns the branch and its parameter name.
+pub(super) fn load_branch_start(
+    problem: &mut bifur::problem::Problem,
+    args: &ProblemArgs,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<(Value, String)> {
+    let branch = read_branch(path).map_err(|e| anyhow!(e))?;
+    let special = find_special(&branch, label, path).map_err(|e| anyhow!(e))?;
+    // The branch's fixed parameters, then any --set on top.
+    if let Some(fixed) = branch.get("fixed").and_then(Value::as_object) {
+        for (name, value) in fixed {
+            if let Some(v) = value.as_f64() {
+                problem
+                    .set_parameter(name, v)
+                    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            }
+        }
+    }
+    let branch_parameter = branch
+        .get("parameter")
+        .and_then(Value::as_str)
+        .unwrap_or_default()
+        .to_string();
+    let par_value = field_f64(special, "par", path, label)?;
+    problem
+        .set_parameter(&branch_parameter, par_value)
+        .map_err(|e| anyhow!("{}: field 'parameter': {e}", path.display()))?;
+    for assignment in &args.set {
+        let (name, value) = parse_assignment(assignment, "--set")?;
+        if name != branch_parameter {
+            problem
+                .set_parameter(name, value)
+                .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
+        }
+    }
+    Ok((branch, branch_parameter))
 }
 
 pub fn run(args: ContinueArgs) -> Result<i32> {
@@ -293,35 +344,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
 
     let start: OrbitStart = if let Some(path) = &args.from {
         let label = args.point.as_deref().expect("clap requires --point");
-        let branch = read_branch(path).map_err(|e| anyhow!(e))?;
+        let (branch, _) = load_branch_start(&mut problem, &args.problem, path, label)?;
         let special = find_special(&branch, label, path).map_err(|e| anyhow!(e))?;
-        // The branch's fixed parameters, then any --set on top.
-        if let Some(fixed) = branch.get("fixed").and_then(Value::as_object) {
-            for (name, value) in fixed {
-                if let Some(v) = value.as_f64() {
-                    problem
-                        .set_parameter(name, v)
-                        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-                }
-            }
-        }
-        let branch_parameter = branch
-            .get("parameter")
-            .and_then(Value::as_str)
-            .unwrap_or_default()
-            .to_string();
-        let par_value = field_f64(special, "par", path, label)?;
-        problem
-            .set_parameter(&branch_parameter, par_value)
-            .map_err(|e| anyhow!("{}: field 'parameter': {e}", path.display()))?;
-        for assignment in &args.problem.set {
-            let (name, value) = parse_assignment(assignment, "--set")?;
-            if name != branch_parameter {
-                problem
-                    .set_parameter(name, value)
-                    .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
-            }
-        }
         let kind_text = special
             .get("type")
             .and_then(Value::as_str)
@@ -375,6 +399,9 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
                     args.amplitude,
                     &settings,
                 )?
+            }
+            SpecialKind::Bautin | SpecialKind::CuspOfCycles | SpecialKind::UserPoint => {
+                bail!("{}: point '{label}' ({kind}) belongs to a two-parameter curve; start orbits from an HB, LPC, PD, BPC or NS point of a branch file", path.display())
             }
             SpecialKind::Fold | SpecialKind::BranchPoint => {
                 bail!("{}: point '{label}' is a {kind} of equilibria; periodic orbits start from an HB point", path.display())

@@ -32,6 +32,14 @@ pub enum SpecialKind {
     NeimarkSacker,
     /// Branch point of cycles (symmetry-breaking pitchfork).
     BranchPointOfCycles,
+    /// Bautin (generalised Hopf) point on a Hopf curve: the first Lyapunov
+    /// coefficient vanishes.
+    Bautin,
+    /// Cusp of cycles on a fold-of-cycles curve: the fold's quadratic
+    /// coefficient vanishes, two fold curves meet.
+    CuspOfCycles,
+    /// A point requested by the user at a given parameter value.
+    UserPoint,
 }
 
 impl SpecialKind {
@@ -45,6 +53,9 @@ impl SpecialKind {
             SpecialKind::PeriodDoubling => "PD",
             SpecialKind::NeimarkSacker => "NS",
             SpecialKind::BranchPointOfCycles => "BPC",
+            SpecialKind::Bautin => "GH",
+            SpecialKind::CuspOfCycles => "CPC",
+            SpecialKind::UserPoint => "UZ",
         }
     }
 
@@ -58,6 +69,9 @@ impl SpecialKind {
             "PD" => SpecialKind::PeriodDoubling,
             "NS" => SpecialKind::NeimarkSacker,
             "BPC" => SpecialKind::BranchPointOfCycles,
+            "GH" => SpecialKind::Bautin,
+            "CPC" => SpecialKind::CuspOfCycles,
+            "UZ" => SpecialKind::UserPoint,
             _ => return None,
         })
     }

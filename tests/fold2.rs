@@ -1,0 +1,341 @@
+//! Two-parameter continuation against analytic curves, the first Lyapunov
+//! coefficient against normal forms and the orbit amplitude, and the fold
+//! curve against one-parameter continuations at fixed second parameter.
+
+use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
+use bifur::cont::periodic::sample_trajectory;
+use bifur::ode::IntegratorParams;
+use bifur::problem::Problem;
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bifur(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn succeed(dir: &Path, args: &[&str]) -> String {
+    let out = bifur(dir, args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn bundled(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(format!("{name}.json"))
+        .display()
+        .to_string()
+}
+
+fn read(dir: &Path, name: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
+}
+
+fn par(point: &Value) -> (f64, f64) {
+    (
+        point["par"][0].as_f64().unwrap(),
+        point["par"][1].as_f64().unwrap(),
+    )
+}
+
+#[test]
+fn first_lyapunov_coefficient_of_normal_forms() {
+    // Bautin normal form at μ = 0: in u = x + iy, u' = iu + β u|u|². With
+    // ⟨q, q⟩ = 1 the normal-form coordinate is z = u/√2, so
+    // z' = iz + 2β z|z|² and l1 = Re(c1)/ω = 2β (Kuznetsov 2004, §3.5).
+    // Hopf normal form x' = μx − y − x(x² + y²): β = −1, l1 = −2. Bound
+    // 1e-6: central differences of the exact Jacobian.
+    let bautin = Problem::load(Path::new(&bundled("bautin"))).unwrap();
+    for beta in [-1.0, 0.3, 1.0, 2.0] {
+        let l1 = first_lyapunov_coefficient(bautin.system.as_ref(), &[0.0, 0.0], &[0.0, beta], 1.0)
+            .unwrap();
+        assert!((l1 - 2.0 * beta).abs() < 1e-6, "β = {beta}: {l1}");
+    }
+    let hopf = Problem::load(Path::new(&bundled("hopf"))).unwrap();
+    let l1 = first_lyapunov_coefficient(hopf.system.as_ref(), &[0.0, 0.0], &[0.0], 1.0).unwrap();
+    assert!((l1 + 2.0).abs() < 1e-6, "{l1}");
+}
+
+#[test]
+fn first_lyapunov_coefficient_predicts_the_brusselator_orbit_size() {
+    // An independent check with quadratic terms (the B-terms of the
+    // formula): near a Hopf point the orbit is x0 + 2 Re(z q e^{iωt}) with
+    // |z|² = −σ/(ω l1), σ the real part of the critical eigenvalues, so the
+    // mean of |x − x0|² over a period is −2σ/(ω l1) + O(σ²). Brusselator
+    // A = 1 (HB at B = 2, ω = 1, σ = (B − 2)/2): at B = 2.002 the orbit
+    // found by simulation must match l1 to 1 % (the O(σ) remainder is
+    // about 0.1 %).
+    let problem = Problem::load(Path::new(&bundled("brusselator"))).unwrap();
+    let system = problem.system.as_ref();
+    let l1 = first_lyapunov_coefficient(system, &[1.0, 2.0], &[1.0, 2.0], 1.0).unwrap();
+    assert!(l1 < 0.0, "supercritical");
+    let b = 2.002;
+    let sigma = (b - 2.0) / 2.0;
+    let params = IntegratorParams {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Default::default()
+    };
+    let settled = sample_trajectory(system, &[1.0, b], &[1.05, b], 30_000.0, 2, &params).unwrap();
+    let count = 2000;
+    let omega = (1.0f64 - sigma * sigma).sqrt();
+    let samples = sample_trajectory(
+        system,
+        &[1.0, b],
+        &settled[2..],
+        2.0 * std::f64::consts::PI / omega / count as f64,
+        count,
+        &params,
+    )
+    .unwrap();
+    let equilibrium = [1.0, b];
+    let mean_square: f64 = samples
+        .chunks(2)
+        .map(|x| (x[0] - equilibrium[0]).powi(2) + (x[1] - equilibrium[1]).powi(2))
+        .sum::<f64>()
+        / count as f64;
+    let predicted = -2.0 * sigma / (omega * l1);
+    eprintln!("Brusselator: l1 = {l1}, mean square {mean_square}, predicted {predicted}");
+    assert!(
+        (mean_square / predicted - 1.0).abs() < 0.01,
+        "mean |x − x0|² = {mean_square}, predicted {predicted} (l1 = {l1})"
+    );
+}
+
+#[test]
+fn bautin_fold_of_cycles_curve_and_agreement_with_the_slow_way() {
+    // LPC curve μ = −β²/4 for β in [0.2, 2] (1e-6 on every point, issue
+    // bound; the residual is exact, so the points sit on the curve to the
+    // integration accuracy). Then at β = 0.5, 1.5 (UZ points, located to
+    // 1e-8 in β) a one-parameter `bifur continue` at fixed β must find its
+    // LPC at the same μ (1e-6).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("bautin");
+    succeed(
+        d,
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
+            "--point", "HB1", "-o", "po.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "mu", "--par2",
+            "beta", "--range2", "0.2:2", "--mark", "0.5,1.5", "-o", "lpc.json",
+        ],
+    );
+    let curve = read(d, "lpc.json");
+    assert_eq!(curve["format"], "bifur.curve/1");
+    assert_eq!(curve["type"], "LPC");
+    assert_eq!(curve["complete"], true);
+    let points = curve["points"].as_array().unwrap();
+    assert!(points.len() > 20);
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in points {
+        let (mu, beta) = par(p);
+        low = low.min(beta);
+        high = high.max(beta);
+        assert!(
+            (mu + beta * beta / 4.0).abs() < 1e-6,
+            "μ = {mu} at β = {beta}"
+        );
+        // The orbits of the fold pair exist for μ above the fold.
+        assert_eq!(p["orbits_exist"], "above");
+        // At a fold of cycles a second multiplier is 1 (besides the trivial one).
+        let ones = p["multipliers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|z| (z[0].as_f64().unwrap() - 1.0).abs() < 1e-5)
+            .count();
+        assert_eq!(ones, 2, "{p}");
+    }
+    assert!(low < 0.2 + 1e-6 && high > 2.0 - 1e-6, "{low}..{high}");
+    let marks: Vec<&Value> = curve["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "UZ")
+        .collect();
+    assert_eq!(marks.len(), 2);
+    for mark in marks {
+        let (mu_curve, beta) = par(mark);
+        let set = format!("beta={beta}");
+        succeed(
+            d,
+            &[
+                "eq", &problem, "--par", "mu", "--range", "-1:0.5", "--set", &set, "-o", "e.json",
+            ],
+        );
+        succeed(
+            d,
+            &[
+                "continue", &problem, "--par", "mu", "--range", "-1:0.5", "--from", "e.json",
+                "--point", "HB1", "--set", &set, "-o", "p.json",
+            ],
+        );
+        let branch = read(d, "p.json");
+        let lpc = branch["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["type"] == "LPC")
+            .expect("an LPC at fixed β");
+        let mu_slow = lpc["par"].as_f64().unwrap();
+        assert!(
+            (mu_slow - mu_curve).abs() < 1e-6,
+            "β = {beta}: slow way {mu_slow}, fold2 {mu_curve}"
+        );
+    }
+}
+
+#[test]
+fn hopf_curves_of_bautin_and_brusselator() {
+    // Bautin: the HB curve is μ = 0 for every β; the first Lyapunov
+    // coefficient 2β changes sign at the Bautin point β = 0 (GH, located to
+    // 1e-6: l1 carries finite-difference error of about 5e-8).
+    // Brusselator: B = 1 + A² for A in [0.5, 3] (1e-7, issue bound).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bautin = bundled("bautin");
+    succeed(
+        d,
+        &[
+            "eq", &bautin, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "fold2", &bautin, "--from", "eq.json", "--point", "HB1", "--par", "mu", "--par2",
+            "beta", "--range2", "-1:1.5", "-o", "hb.json",
+        ],
+    );
+    let curve = read(d, "hb.json");
+    assert_eq!(curve["type"], "HB");
+    for p in curve["points"].as_array().unwrap() {
+        let (mu, beta) = par(p);
+        assert!(mu.abs() < 1e-9, "{mu}");
+        let l1 = p["first_lyapunov_coefficient"].as_f64().unwrap();
+        assert!((l1 - 2.0 * beta).abs() < 1e-6, "{l1} at β = {beta}");
+        let expected = if beta < 0.0 {
+            "supercritical"
+        } else {
+            "subcritical"
+        };
+        if beta.abs() > 1e-6 {
+            assert_eq!(p["criticality"], expected);
+        }
+    }
+    let special = curve["special"].as_array().unwrap();
+    assert_eq!(special.len(), 1, "{special:?}");
+    assert_eq!(special[0]["label"], "GH1");
+    assert!(par(&special[0]).1.abs() < 1e-6);
+
+    let brusselator = bundled("brusselator");
+    succeed(
+        d,
+        &[
+            "eq",
+            &brusselator,
+            "--par",
+            "B",
+            "--range",
+            "1:3",
+            "-o",
+            "beq.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "fold2",
+            &brusselator,
+            "--from",
+            "beq.json",
+            "--point",
+            "HB1",
+            "--par",
+            "B",
+            "--par2",
+            "A",
+            "--range2",
+            "0.5:3",
+            "-o",
+            "bhb.json",
+        ],
+    );
+    let curve = read(d, "bhb.json");
+    let points = curve["points"].as_array().unwrap();
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in points {
+        let (b, a) = par(p);
+        low = low.min(a);
+        high = high.max(a);
+        assert!((b - 1.0 - a * a).abs() < 1e-7, "B = {b} at A = {a}");
+        assert!(
+            (p["omega"].as_f64().unwrap() - a).abs() < 1e-7,
+            "ω = A on the curve"
+        );
+    }
+    assert!(low < 0.5 + 1e-6 && high > 3.0 - 1e-6);
+}
+
+#[test]
+fn fold2_refuses_bad_starts_with_reasons() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bautin = bundled("bautin");
+    succeed(
+        d,
+        &[
+            "eq", &bautin, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "fold2", &bautin, "--from", "eq.json", "--point", "HB1", "--par", "beta", "--par2",
+                "mu", "--range2", "0:1",
+            ],
+            "was continued in 'mu'",
+        ),
+        (
+            &[
+                "fold2", &bautin, "--from", "eq.json", "--point", "HB7", "--par", "mu", "--par2",
+                "beta", "--range2", "0:2",
+            ],
+            "HB7",
+        ),
+        (
+            &[
+                "fold2", &bautin, "--from", "eq.json", "--point", "HB1", "--par", "mu", "--par2",
+                "beta", "--range2", "2:3",
+            ],
+            "lies outside --range2",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = bifur(d, args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+}
