@@ -133,7 +133,15 @@ fn fold_curve_rate(
         fold: None,
     };
     let begin = Instant::now();
-    trace_branch(&mut curve, &guess, &constraint, &constraint, &params, &mut watch).unwrap();
+    trace_branch(
+        &mut curve,
+        &guess,
+        &constraint,
+        &constraint,
+        &params,
+        &mut watch,
+    )
+    .unwrap();
     let seconds = begin.elapsed().as_secs_f64();
     (seconds, watch.points, fold[fold.len() - 1])
 }
@@ -147,8 +155,14 @@ fn main() {
     let mut parameters = bautin.parameters.clone();
     parameters[0] = 0.3;
     let x0 = in_phase_orbit(2, 1, 0.3, 1.0);
-    let (seconds, points, _) =
-        fold_curve_rate(system, &parameters, &x0, OrbitSymmetry::HalfPeriod, (0.2, 2.0), 300);
+    let (seconds, points, _) = fold_curve_rate(
+        system,
+        &parameters,
+        &x0,
+        OrbitSymmetry::HalfPeriod,
+        (0.2, 2.0),
+        300,
+    );
     println!(
         "| Bautin LPC curve, beta 1 -> 2, symmetric half-period shooting ({points} points) | {:.0} points/s |",
         points as f64 / seconds
@@ -160,8 +174,14 @@ fn main() {
     let mut parameters = chain.parameters.clone();
     parameters[0] = 0.3;
     let x0 = in_phase_orbit(n, 12, 0.3, 1.0);
-    let (seconds, points, _) =
-        fold_curve_rate(system, &parameters, &x0, OrbitSymmetry::None, (1.0, 1.5), 20);
+    let (seconds, points, _) = fold_curve_rate(
+        system,
+        &parameters,
+        &x0,
+        OrbitSymmetry::None,
+        (1.0, 1.5),
+        20,
+    );
     let per_point = seconds / points as f64;
     println!(
         "| 25-state chain: fold2 along the LPC curve, beta 1 -> 1.5 ({points} points) | {:.3} s per point |",

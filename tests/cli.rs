@@ -313,3 +313,52 @@ fn failing_continuation_keeps_its_points_and_exits_3() {
     assert!(points.len() > 3);
     assert!(points.iter().all(|p| p["par"].as_f64().unwrap() <= 0.5));
 }
+
+#[test]
+fn a_branch_through_its_hopf_point_reports_no_false_fold() {
+    // From the large Bautin orbit at μ = 0.3 down: the fold at −0.25, the
+    // unstable orbits shrink to the Hopf point at μ = 0 where the branch
+    // turns in μ while its amplitude passes through zero (it then retraces
+    // the mirrored orbits and the mirrored fold). That turn is not a fold
+    // of cycles: every LPC reported must be at −0.25 (1e-8).
+    let dir = tempfile::tempdir().unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &bundled("bautin"),
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--from-simulation",
+            "--at",
+            "mu=0.3",
+            "--direction",
+            "down",
+            "--max-points",
+            "80",
+            "-o",
+            "down.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("down.json")).unwrap())
+            .unwrap();
+    let folds: Vec<f64> = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "LPC")
+        .map(|s| s["par"].as_f64().unwrap())
+        .collect();
+    assert!(!folds.is_empty());
+    for mu in folds {
+        assert!((mu + 0.25).abs() < 1e-8, "LPC at {mu}");
+    }
+}

@@ -95,7 +95,14 @@ pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
     antisymmetric_basis: Option<Mat<f64>>,
     /// Integration cost so far.
     pub stats: IntegrationStats,
+    /// Size of the last analysed orbit and of the last accepted one.
+    last_size: f64,
+    accepted_size: f64,
 }
+
+/// A located fold whose orbit is smaller than this fraction of the last
+/// branch point's is the branch running through a Hopf point.
+const COLLAPSED_ORBIT: f64 = 0.05;
 
 impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
     /// A problem whose phase reference is `x_ref`.
@@ -128,6 +135,8 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             factors: Vec::new(),
             antisymmetric_basis,
             stats: IntegrationStats::default(),
+            last_size: f64::INFINITY,
+            accepted_size: 0.0,
         };
         problem.set_reference(x_ref, problem.parameters[index]);
         problem
@@ -141,6 +150,16 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
         self.reference_velocity = vec![0.0; n];
         self.system
             .rhs(0.0, &self.reference, &params, &mut self.reference_velocity);
+    }
+
+    /// `|f(x0)|·T/2π`: the radius of a small, nearly harmonic orbit; it
+    /// goes to zero where the branch runs into a Hopf point.
+    fn orbit_size(&self, y: &[f64]) -> f64 {
+        let n = self.dimension();
+        let mut velocity = vec![0.0; n];
+        self.system
+            .rhs(0.0, &y[..n], &self.parameters_at(y), &mut velocity);
+        dot(&velocity, &velocity).sqrt() * self.period(y) / (2.0 * std::f64::consts::PI)
     }
 
     /// State dimension `n`.
@@ -317,10 +336,13 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
 
     fn analyse(
         &mut self,
-        _y: &[f64],
+        y: &[f64],
         _jacobian: &Mat<f64>,
         tangent: &[f64],
     ) -> Result<PointAnalysis, ContError> {
+        // Size of the orbit, |f(x0)|·T/2π (its radius for a small, nearly
+        // harmonic orbit): near zero where the branch runs into a Hopf point.
+        self.last_size = self.orbit_size(y);
         let spectrum = product_eigenvalues(&self.factors)
             .ok_or_else(|| ContError::Evaluation("the Floquet eigenvalue solver failed".into()))?;
         let trivial = spectrum
@@ -410,6 +432,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
 
     fn accept(&mut self, y: &[f64]) {
         let p = y[y.len() - 1];
+        self.accepted_size = self.orbit_size(y);
         self.set_reference(&y[..self.dimension()], p);
     }
 
@@ -449,6 +472,11 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
                 .spectrum
                 .iter()
                 .any(|z| !is_real(*z) && (z[0].hypot(z[1]) - 1.0).abs() < CONFIRM),
+            // A turning point where the orbits shrink to a point is the
+            // branch passing through its Hopf point, not a fold of cycles.
+            // (The located orbit is then far smaller than the branch's last
+            // point: its amplitude went through zero in between.)
+            SpecialKind::FoldOfCycles => self.last_size > COLLAPSED_ORBIT * self.accepted_size,
             _ => true,
         }
     }
