@@ -7,7 +7,7 @@
 //!    found "the slow way" (a one-parameter continuation from a large orbit
 //!    down to the fold at each fixed β).
 
-use bifur::cont::fold_curve::FoldOfCyclesCurve;
+use bifur::cont::fold_curve::{CycleCurve, CycleCurveKind};
 use bifur::cont::orbit_start::start_from_orbit;
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
@@ -115,7 +115,7 @@ fn fold_curve_rate(
 ) -> (f64, usize, f64) {
     let settings = ShootingSettings::for_system(system);
     let (inner, fold, _) = slow_way(system, parameters, x0, symmetry, &settings);
-    let mut curve = FoldOfCyclesCurve::new(inner, 1, &fold).unwrap();
+    let mut curve = CycleCurve::new(inner, CycleCurveKind::Fold, 1, &fold).unwrap();
     let guess = curve.initial_guess(&fold);
     let m = guess.len();
     let mut constraint = vec![0.0; m];

@@ -339,3 +339,80 @@ fn fold2_refuses_bad_starts_with_reasons() {
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn period_doubling_and_symmetry_breaking_curves() {
+    // The analytic problems of the engine tests (derivations in their
+    // files): the PD of `period-doubling` is at α = 0 for every β < 0, and
+    // the BPC of `pitchfork-cycle` at λ = 0 for every rotation speed ω > 0.
+    // Both curves must hold that value on every point (1e-8: the defining
+    // matrices Φ + I and H + I are exact derivatives of the discrete flow)
+    // and cover the requested range of the second parameter.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (problem, first_par, par2, range2, at, label) in [
+        (
+            "period-doubling",
+            "alpha",
+            "beta",
+            "-2:-0.2",
+            "alpha=-0.2",
+            "PD1",
+        ),
+        (
+            "pitchfork-cycle",
+            "lambda",
+            "omega",
+            "0.5:2",
+            "lambda=-0.2",
+            "BPC1",
+        ),
+    ] {
+        let file = bundled(problem);
+        let range = "-0.5:0.5";
+        succeed(
+            d,
+            &[
+                "continue",
+                &file,
+                "--par",
+                first_par,
+                "--range",
+                range,
+                "--from-simulation",
+                "--at",
+                at,
+                "-o",
+                "b.json",
+            ],
+        );
+        succeed(
+            d,
+            &[
+                "fold2", &file, "--from", "b.json", "--point", label, "--par", first_par, "--par2",
+                par2, "--range2", range2, "-o", "c.json",
+            ],
+        );
+        let curve = read(d, "c.json");
+        assert_eq!(curve["type"], &label[..label.len() - 1]);
+        let (low, high) = {
+            let (a, b) = range2.split_once(':').unwrap();
+            (a.parse::<f64>().unwrap(), b.parse::<f64>().unwrap())
+        };
+        let points = curve["points"].as_array().unwrap();
+        let (mut seen_low, mut seen_high) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in points {
+            let (first, second) = par(p);
+            assert!(
+                first.abs() < 1e-8,
+                "{problem}: {first_par} = {first} at {par2} = {second}"
+            );
+            seen_low = seen_low.min(second);
+            seen_high = seen_high.max(second);
+        }
+        assert!(
+            seen_low < low + 1e-6 && seen_high > high - 1e-6,
+            "{problem}"
+        );
+    }
+}

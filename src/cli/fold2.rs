@@ -8,7 +8,7 @@ use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
-use bifur::cont::fold_curve::FoldOfCyclesCurve;
+use bifur::cont::fold_curve::{CycleCurve, CycleCurveKind};
 use bifur::cont::hopf_curve::HopfCurveProblem;
 use bifur::cont::orbit_start::{classify_symmetry, start_from_orbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
@@ -80,7 +80,7 @@ pub struct Fold2Args {
 /// The curve being continued.
 enum Curve<'a> {
     Hopf(HopfCurveProblem<'a, dyn System + 'a>),
-    Fold(Box<FoldOfCyclesCurve<'a, dyn System + 'a>>),
+    Fold(Box<CycleCurve<'a, dyn System + 'a>>),
 }
 
 struct CurveRecorder<'a> {
@@ -352,7 +352,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
             let guess = hopf.initial_guess(&state, omega);
             (Curve::Hopf(hopf), guess)
         }
-        SpecialKind::FoldOfCycles => {
+        SpecialKind::FoldOfCycles | SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles => {
             let period = field_f64(special, "period", path, label)?;
             let symmetry = classify_symmetry(system, &parameters, &state, period, &settings.integrator);
             let start = start_from_orbit(system, &parameters, first, &state, period, symmetry, 1.0, &settings)?;
@@ -364,13 +364,26 @@ pub fn run(args: Fold2Args) -> Result<i32> {
                 start.symmetry,
                 &start.reference,
             );
-            let mut fold = FoldOfCyclesCurve::new(inner, second, &start.guess)?;
+            let curve_kind = if kind == SpecialKind::FoldOfCycles {
+                CycleCurveKind::Fold
+            } else {
+                if kind == SpecialKind::BranchPointOfCycles
+                    && start.symmetry != OrbitSymmetry::HalfPeriod
+                {
+                    bail!("{}: point '{label}' is a BPC of an orbit that is not half-period symmetric; only BPC points of symmetric orbits (multiplier -1 of H) can be continued", path.display());
+                }
+                if args.segments > 1 {
+                    bail!("--segments {}: PD and BPC curves use single shooting", args.segments);
+                }
+                CycleCurveKind::Flip
+            };
+            let mut fold = CycleCurve::new(inner, curve_kind, second, &start.guess)?;
             fold.marks = args.mark.clone();
             let guess = fold.initial_guess(&start.guess);
             (Curve::Fold(Box::new(fold)), guess)
         }
         other => bail!(
-            "{}: point '{label}' is a {other} point; fold2 continues LPC (fold of cycles) and HB (Hopf) points (PD, BPC and NS curves are not implemented yet)",
+            "{}: point '{label}' is a {other} point; fold2 continues LPC, PD, BPC (of symmetric orbits) and HB points (NS curves are not implemented yet)",
             path.display()
         ),
     };
@@ -397,7 +410,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         "start".into(),
         json!({"from": path.display().to_string(), "point": label}),
     );
-    if kind == SpecialKind::FoldOfCycles {
+    if kind != SpecialKind::Hopf {
         header.insert(
             "shooting".into(),
             json!({"segments": settings.segments, "symmetric_half_period": symmetric,

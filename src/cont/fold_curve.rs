@@ -1,6 +1,8 @@
 //! Folds of cycles (LPC) followed in two parameters — the nonlinear
 //! critical speed against a second parameter — by a minimally augmented
-//! system on the shooting equations.
+//! system on the shooting equations; with the flip matrix instead of `A`,
+//! period doublings (PD, multiplier −1 of `M`) and symmetry-breaking
+//! pitchforks of symmetric orbits (BPC, multiplier −1 of `H`) the same way.
 //!
 //! With `F(z; P) = 0` the shooting system of [`PeriodicOrbitProblem`]
 //! (`z` = segment starts and period; for symmetric orbits the half-period
@@ -19,6 +21,10 @@
 //! `a = vᵀ F_zz(w, w)`, whose sign change marks a cusp of cycles (CPC) and
 //! which, with `vᵀ F_P`, says on which side of the fold the two orbits
 //! exist.
+//!
+//! Flip curves (single shooting): the defining matrix is `Φ + I` (`M + I`,
+//! or `H + I` for a half-period orbit), i.e. the state block of `A` plus
+//! `2I`; the gradient follows from the same difference along `w`.
 
 use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
 use super::floquet::product_eigenvalues;
@@ -27,10 +33,20 @@ use super::periodic::PeriodicOrbitProblem;
 use crate::system::System;
 use faer::Mat;
 
-/// A fold-of-cycles curve in parameters P (the inner problem's) and Q.
-/// Unknowns `y = (z, P, Q)`, Q last.
-pub struct FoldOfCyclesCurve<'a, S: System + ?Sized> {
+/// Which singularity a cycle curve follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CycleCurveKind {
+    /// Fold of cycles: `A` singular.
+    Fold,
+    /// Multiplier −1 of the shooting map (PD of `M`, BPC of `H`).
+    Flip,
+}
+
+/// A curve of cycle bifurcations in parameters P (the inner problem's) and
+/// Q. Unknowns `y = (z, P, Q)`, Q last.
+pub struct CycleCurve<'a, S: System + ?Sized> {
     pub inner: PeriodicOrbitProblem<'a, S>,
+    pub kind: CycleCurveKind,
     /// Index of Q in the parameter vector.
     pub second: usize,
     /// Values of Q at which to report user points (UZ).
@@ -70,19 +86,41 @@ fn bordered(a: &Mat<f64>, b: &[f64], c: &[f64], transpose: bool) -> Option<(Vec<
     Some((solution, g))
 }
 
-impl<'a, S: System + ?Sized> FoldOfCyclesCurve<'a, S> {
-    /// Set up at a located fold `(z, P)` of `inner` (Q taken from
+/// The matrix that is singular on the curve: `A` (fold), or the state
+/// block of `A` plus `2I`, i.e. `Φ + I` (flip).
+fn defining_matrix(kind: CycleCurveKind, n: usize, jacobian: &Mat<f64>) -> Mat<f64> {
+    match kind {
+        CycleCurveKind::Fold => {
+            let size = jacobian.nrows();
+            Mat::from_fn(size, size, |i, j| jacobian[(i, j)])
+        }
+        CycleCurveKind::Flip => Mat::from_fn(n, n, |i, j| {
+            jacobian[(i, j)] + if i == j { 2.0 } else { 0.0 }
+        }),
+    }
+}
+
+impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
+    /// Set up at a located point `(z, P)` of `inner` (Q taken from
     /// `inner.parameters[second]`): the borders are the null vectors there.
+    /// Flip curves need single shooting.
     pub fn new(
         mut inner: PeriodicOrbitProblem<'a, S>,
+        kind: CycleCurveKind,
         second: usize,
         fold: &[f64],
     ) -> Result<Self, ContError> {
+        if kind == CycleCurveKind::Flip && inner.settings.segments != 1 {
+            return Err(ContError::InvalidParams(
+                "PD and BPC curves use single shooting (segments = 1)".into(),
+            ));
+        }
         let size = inner.equations();
         let mut residual = vec![0.0; size];
         let mut jacobian = Mat::zeros(size, size + 1);
         inner.evaluate(fold, &mut residual, &mut jacobian)?;
-        let a = Mat::from_fn(size, size, |i, j| jacobian[(i, j)]);
+        let a = defining_matrix(kind, inner.dimension(), &jacobian);
+        let size = a.nrows();
         // Two rounds of inverse iteration from a generic border converge
         // to the null vectors of a singular (or nearly singular) A.
         let mut b: Vec<f64> = (0..size).map(|k| 1.0 / (1.0 + k as f64)).collect();
@@ -96,6 +134,7 @@ impl<'a, S: System + ?Sized> FoldOfCyclesCurve<'a, S> {
         }
         Ok(Self {
             inner,
+            kind,
             second,
             marks: Vec::new(),
             border_left: b,
@@ -117,7 +156,7 @@ impl<'a, S: System + ?Sized> FoldOfCyclesCurve<'a, S> {
         match &self.last {
             Some(e) => {
                 let side = -(e.quadratic * e.parameter_sensitivity).signum();
-                if side.is_finite() {
+                if side.is_finite() && self.kind == CycleCurveKind::Fold {
                     side
                 } else {
                     0.0
@@ -129,7 +168,10 @@ impl<'a, S: System + ?Sized> FoldOfCyclesCurve<'a, S> {
 
     /// The fold's quadratic coefficient `vᵀ F_zz(w, w)` at the last point.
     pub fn quadratic_coefficient(&self) -> Option<f64> {
-        self.last.as_ref().map(|e| e.quadratic)
+        self.last
+            .as_ref()
+            .map(|e| e.quadratic)
+            .filter(|a| a.is_finite())
     }
 
     fn inner_at(
@@ -144,7 +186,7 @@ impl<'a, S: System + ?Sized> FoldOfCyclesCurve<'a, S> {
     }
 }
 
-impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
+impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
     fn equations(&self) -> usize {
         self.inner.equations() + 1
     }
@@ -156,6 +198,7 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
         jacobian: &mut Mat<f64>,
     ) -> Result<(), ContError> {
         let size = self.inner.equations();
+        let n = self.inner.dimension();
         let q = y[size + 1];
         let y_inner = &y[..size + 1];
         let parameter = y[size];
@@ -169,7 +212,7 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
         let mut g_q = [0.0; 2];
         for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
             self.inner_at(y_inner, q + sign * hq, &mut r, &mut ji)?;
-            let a = Mat::from_fn(size, size, |i, j| ji[(i, j)]);
+            let a = defining_matrix(self.kind, n, &ji);
             g_q[k] = bordered(&a, &self.border_left, &self.border_right, false)
                 .ok_or(singular.clone())?
                 .1;
@@ -179,7 +222,8 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
         // The centre.
         self.inner_at(y_inner, q, &mut r, &mut ji)?;
         let factors = self.inner.factors().to_vec();
-        let a = Mat::from_fn(size, size, |i, j| ji[(i, j)]);
+        let a = defining_matrix(self.kind, n, &ji);
+        let rows = a.nrows();
         let (w, g) =
             bordered(&a, &self.border_left, &self.border_right, false).ok_or(singular.clone())?;
         let (v, _) =
@@ -192,19 +236,21 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
         let mut ji_w = [Mat::zeros(size, size + 1), Mat::zeros(size, size + 1)];
         for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
             let shifted: Vec<f64> = (0..=size)
-                .map(|i| y_inner[i] + if i < size { sign * h * w[i] } else { 0.0 })
+                .map(|i| y_inner[i] + if i < rows { sign * h * w[i] } else { 0.0 })
                 .collect();
             let (rk, jk) = (&mut r_w[k], &mut ji_w[k]);
             self.inner.parameters[self.second] = q;
             self.inner.evaluate(&shifted, rk, jk)?;
         }
-        // Restore the centre's segment maps for the analysis.
-        let quadratic = dot(
-            &v,
-            &(0..size)
-                .map(|i| (r_w[0][i] + r_w[1][i] - 2.0 * r[i]) / (h * h))
-                .collect::<Vec<_>>(),
-        );
+        let quadratic = match self.kind {
+            CycleCurveKind::Fold => dot(
+                &v,
+                &(0..size)
+                    .map(|i| (r_w[0][i] + r_w[1][i] - 2.0 * r[i]) / (h * h))
+                    .collect::<Vec<_>>(),
+            ),
+            CycleCurveKind::Flip => f64::NAN,
+        };
 
         residual[..size].copy_from_slice(&r);
         residual[size] = g;
@@ -216,14 +262,14 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
             jacobian[(i, size + 1)] = (r_q[0][i] - r_q[1][i]) / (2.0 * hq);
         }
         for j in 0..=size {
-            let derivative: f64 = (0..size)
+            let derivative: f64 = (0..rows)
                 .map(|i| v[i] * (ji_w[0][(i, j)] - ji_w[1][(i, j)]))
                 .sum::<f64>()
                 / (2.0 * h);
             jacobian[(size, j)] = -derivative;
         }
         jacobian[(size, size + 1)] = (g_q[0] - g_q[1]) / (2.0 * hq);
-        let parameter_sensitivity = (0..size).map(|i| v[i] * ji[(i, size)]).sum();
+        let parameter_sensitivity = (0..rows).map(|i| v[i] * ji[(i, size)]).sum();
         self.last = Some(Evaluation {
             left: v,
             right: w,
@@ -251,10 +297,13 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
             .ok_or_else(|| ContError::Evaluation("analysis before evaluation".into()))?;
         let spectrum = product_eigenvalues(&last.factors).unwrap_or_default();
         let q = y[y.len() - 1];
-        let mut tests = vec![TestValue {
-            kind: SpecialKind::CuspOfCycles,
-            value: last.quadratic,
-        }];
+        let mut tests = Vec::new();
+        if self.kind == CycleCurveKind::Fold {
+            tests.push(TestValue {
+                kind: SpecialKind::CuspOfCycles,
+                value: last.quadratic,
+            });
+        }
         tests.extend(self.marks.iter().map(|mark| TestValue {
             kind: SpecialKind::UserPoint,
             value: q - mark,
@@ -264,7 +313,7 @@ impl<S: System + ?Sized> ContinuationProblem for FoldOfCyclesCurve<'_, S> {
             spectrum,
             accuracy: None,
             tests,
-            reliable: last.quadratic.is_finite(),
+            reliable: self.kind == CycleCurveKind::Flip || last.quadratic.is_finite(),
         })
     }
 
