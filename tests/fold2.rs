@@ -416,3 +416,65 @@ fn period_doubling_and_symmetry_breaking_curves() {
         );
     }
 }
+
+#[test]
+fn critical_values_of_the_bautin_family() {
+    // `bifur critical` over β: the linear value (HB) is μ = 0 for every β;
+    // the nonlinear value (lowest μ with a stable orbit) is the Hopf point
+    // itself where the Hopf bifurcation is supercritical (β ≤ 0) and the
+    // fold μ = −β²/4 where it is subcritical (β > 0). Bounds 1e-8 (located
+    // special points). Where the fold lies below the range (β = 1.5: −0.5625
+    // < −0.5) no stable orbit is in range, and the record says why.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    succeed(
+        d,
+        &[
+            "critical",
+            &bundled("bautin"),
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--par2",
+            "beta",
+            "--range2",
+            "-1:1.5",
+            "--steps",
+            "10",
+            "-o",
+            "c.json",
+        ],
+    );
+    let file = read(d, "c.json");
+    assert_eq!(file["format"], "bifur.curve/1");
+    assert_eq!(file["type"], "critical");
+    let points = file["points"].as_array().unwrap();
+    assert_eq!(points.len(), 11);
+    for p in points {
+        let beta = p["par2"].as_f64().unwrap();
+        let linear = p["linear"].as_f64().unwrap();
+        assert!(linear.abs() < 1e-8, "β = {beta}: linear {linear}");
+        if beta > 1.3 {
+            assert!(p["nonlinear"].is_null());
+            let warning = p["warnings"][0].as_str().unwrap();
+            assert!(warning.contains("left the range"), "{warning}");
+            continue;
+        }
+        let nonlinear = p["nonlinear"].as_f64().unwrap();
+        let (expected, source) = if beta > 1e-9 {
+            (-beta * beta / 4.0, "LPC")
+        } else {
+            (0.0, "HB")
+        };
+        assert!(
+            (nonlinear - expected).abs() < 1e-8,
+            "β = {beta}: {nonlinear} vs {expected}"
+        );
+        assert_eq!(p["set_by"], source, "β = {beta}");
+    }
+    let changes = file["changes"].as_array().unwrap();
+    assert_eq!(changes[0]["from"], "HB");
+    assert_eq!(changes[0]["to"], "LPC");
+    assert_eq!(changes[0]["between"], serde_json::json!([0.0, 0.25]));
+}

@@ -7,6 +7,7 @@
 mod common;
 mod conicity;
 mod creep;
+mod critical;
 mod eq;
 mod fold2;
 mod geometry;
@@ -50,8 +51,10 @@ enum Command {
     Eq(eq::EqArgs),
     /// Continue periodic orbits by shooting (from HB, PD, BPC or a simulation).
     Continue(orbits::ContinueArgs),
-    /// Continue an LPC or HB point in two parameters (critical speed curves).
+    /// Continue an LPC, PD, BPC or HB point in two parameters.
     Fold2(fold2::Fold2Args),
+    /// Linear and nonlinear critical values against a second parameter.
+    Critical(critical::CriticalArgs),
     /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
     Conicity(conicity::ConicityArgs),
     /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM).
@@ -141,6 +144,7 @@ pub fn run() -> i32 {
         Command::Eq(args) => eq::run(args),
         Command::Continue(args) => orbits::run(args),
         Command::Fold2(args) => fold2::run(args),
+        Command::Critical(args) => critical::run(args),
         Command::Conicity(args) => conicity::run(args),
         Command::Creep(args) => creep::run(args),
         Command::Geometry(args) => geometry::run(args),

@@ -182,11 +182,46 @@ fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<File
     })
 }
 
-/// Two-parameter curve: the first against the second parameter.
+/// Two-parameter curve: the first against the second parameter. A
+/// `critical` file: both critical values against the second parameter
+/// (linear dashed, nonlinear solid).
 fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, String> {
     let parameters = names(&value["parameters"]);
     if parameters.len() != 2 {
         return Err(err(path, "field 'parameters' must name two parameters"));
+    }
+    if value["type"] == "critical" {
+        let mut rows: Vec<&Value> = value["points"]
+            .as_array()
+            .map(|a| a.iter().collect())
+            .unwrap_or_default();
+        rows.sort_by(|a, b| {
+            number(&a["par2"])
+                .unwrap_or(0.0)
+                .total_cmp(&number(&b["par2"]).unwrap_or(0.0))
+        });
+        let line = |field: &str| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter_map(|p| Some((number(&p["par2"])?, number(&p[field])?)))
+                .collect()
+        };
+        return Ok(FileLayers {
+            layers: vec![
+                Layer::Line {
+                    points: line("nonlinear"),
+                    dashed: false,
+                    series,
+                },
+                Layer::Line {
+                    points: line("linear"),
+                    dashed: true,
+                    series,
+                },
+            ],
+            legend: "critical values (linear dashed)".into(),
+            x_label: parameters[1].clone(),
+            y_label: format!("critical {}", parameters[0]),
+        });
     }
     let points: Vec<(f64, f64)> = value["points"]
         .as_array()

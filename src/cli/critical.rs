@@ -1,0 +1,239 @@
+//! `bifur critical`: the linear and nonlinear critical values of one
+//! parameter (the speed) over a range of a second one, each value of the
+//! second parameter run in parallel; a `bifur.curve/1` file of type
+//! `critical`, written as the values finish.
+
+use super::common::parameter_index;
+use super::progress::DelayedProgress;
+use super::ranges::parse_range;
+use super::{command_line, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{anyhow, bail, Context, Result};
+use bifur::analysis::maps::run_grid;
+use bifur::cont::critical::{critical_values, CriticalSettings, CriticalValues};
+use bifur::cont::periodic::ShootingSettings;
+use bifur::cont::ContinuationParams;
+use bifur::io::results::ResultFile;
+use bifur::ode::IntegratorParams;
+use clap::Args;
+use serde_json::{json, Map, Value};
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct CriticalArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// The parameter whose critical values are sought (the speed).
+    #[arg(long)]
+    pub par: String,
+    /// Its range MIN:MAX; equilibria start from the initial state at MIN.
+    #[arg(long, allow_hyphen_values = true)]
+    pub range: String,
+    /// The second parameter.
+    #[arg(long)]
+    pub par2: String,
+    /// Its range MIN:MAX.
+    #[arg(long, allow_hyphen_values = true)]
+    pub range2: String,
+    /// Steps over the second parameter: STEPS + 1 values.
+    #[arg(long, default_value_t = 10)]
+    pub steps: usize,
+    /// Most points per branch.
+    #[arg(long = "max-points", default_value_t = 300)]
+    pub max_points: usize,
+    /// First arclength step.
+    #[arg(long, default_value_t = 0.01)]
+    pub ds: f64,
+    /// Largest arclength step.
+    #[arg(long = "ds-max", default_value_t = 0.1)]
+    pub ds_max: f64,
+    /// Amplitude of the first orbit off a Hopf, PD or BPC point.
+    #[arg(long, default_value_t = 1e-3)]
+    pub amplitude: f64,
+    /// Relative tolerance of the shooting integrations.
+    #[arg(long, default_value_t = 1e-10)]
+    pub rtol: f64,
+    /// Absolute tolerance of the shooting integrations.
+    #[arg(long, default_value_t = 1e-12)]
+    pub atol: f64,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output file (bifur.curve/1, type critical).
+    #[arg(short, long, default_value = "critical.json")]
+    pub output: PathBuf,
+}
+
+fn record(q: f64, index: usize, values: &Result<CriticalValues, String>) -> Value {
+    match values {
+        Ok(v) => json!({
+            "index": index, "par2": q, "linear": v.linear, "nonlinear": v.nonlinear,
+            "set_by": v.source.as_ref().map(|s| s.kind.clone()),
+            "branch": v.source.as_ref().map(|s| s.branch.clone()),
+            "hopf_points": v.hopf_points, "branches": v.branches, "warnings": v.warnings,
+        }),
+        Err(e) => json!({"index": index, "par2": q, "error": e}),
+    }
+}
+
+pub fn run(args: CriticalArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    let system = problem.system.as_ref();
+    let first = parameter_index(system, &args.par, "--par")?;
+    let second = parameter_index(system, &args.par2, "--par2")?;
+    if first == second {
+        bail!("--par and --par2 are both '{}'", args.par);
+    }
+    let range = parse_range(&args.range, "--range")?;
+    let (low2, high2) = parse_range(&args.range2, "--range2")?;
+    if args.steps == 0 {
+        bail!("--steps 0: need at least one step");
+    }
+    if args.amplitude.is_nan() || args.amplitude <= 0.0 {
+        bail!("--amplitude {}: must be positive", args.amplitude);
+    }
+    let values: Vec<f64> = (0..=args.steps)
+        .map(|k| low2 + (high2 - low2) * k as f64 / args.steps as f64)
+        .collect();
+    let mut shooting = ShootingSettings::for_system(system);
+    shooting.integrator = IntegratorParams {
+        rtol: args.rtol,
+        atol: args.atol,
+        ..shooting.integrator
+    };
+    shooting.integrator.validate()?;
+    let continuation = ContinuationParams {
+        ds: args.ds,
+        ds_max: args.ds_max,
+        max_points: args.max_points,
+        ..Default::default()
+    };
+    continuation.validate()?;
+    let settings = CriticalSettings {
+        range,
+        continuation,
+        shooting,
+        amplitude: args.amplitude,
+    };
+    let mut header = Map::new();
+    header.insert("type".into(), json!("critical"));
+    header.insert("parameters".into(), json!([args.par, args.par2]));
+    header.insert("values".into(), json!(values));
+    header.insert("range".into(), json!([range.0, range.1]));
+    header.insert("states".into(), json!(system.state_names()));
+    header.insert(
+        "fixed".into(),
+        super::common::fixed_parameters(system, &problem.parameters, &[first, second]),
+    );
+    let mut file = ResultFile::create(
+        &args.output,
+        "bifur.curve/1",
+        &problem.name,
+        &command_line(),
+        header,
+        "points",
+    )
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
+    };
+    let mut progress = DelayedProgress::new("critical", values.len() as f64);
+    let mut results: Vec<(f64, Result<CriticalValues, String>)> = Vec::new();
+    let mut write_error = None;
+    let started = std::time::Instant::now();
+    // A one-dimensional grid: the second axis is a single dummy value.
+    run_grid(
+        &values,
+        &[0.0],
+        threads,
+        |q, _| {
+            let mut parameters = problem.parameters.clone();
+            parameters[second] = q;
+            critical_values(
+                system,
+                &parameters,
+                first,
+                &problem.initial_state,
+                &settings,
+            )
+            .map_err(|e| e.to_string())
+        },
+        &mut |cell| {
+            let q = cell.values.0;
+            if let Err(e) = file.push(&record(q, cell.i, &cell.result)) {
+                write_error = Some(e);
+                return false;
+            }
+            results.push((q, cell.result));
+            let done = results.len();
+            progress.update(done as f64, || {
+                format!("{done}/{} values of {}", values.len(), args.par2)
+            });
+            true
+        },
+    )
+    .map_err(|e| anyhow!(e))?;
+    progress.finish();
+    if let Some(e) = write_error {
+        return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
+    }
+    results.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut changes = Vec::new();
+    for pair in results.windows(2) {
+        let kind = |r: &Result<CriticalValues, String>| {
+            r.as_ref()
+                .ok()
+                .and_then(|v| v.source.as_ref().map(|s| s.kind.clone()))
+        };
+        let (a, b) = (kind(&pair[0].1), kind(&pair[1].1));
+        if a != b {
+            changes.push(json!({"between": [pair[0].0, pair[1].0], "from": a, "to": b}));
+        }
+    }
+    file.set_trailer("changes", &changes)?;
+    let failed = results.iter().filter(|(_, r)| r.is_err()).count();
+    let seconds = started.elapsed().as_secs_f64();
+    file.finish(
+        &if failed == 0 {
+            "all values computed".to_string()
+        } else {
+            format!("{failed} values failed (see their 'error' fields)")
+        },
+        failed == 0,
+        &json!({"values": results.len(), "failed": failed, "seconds": seconds, "threads": threads}),
+    )?;
+    println!(
+        "{:>14} {:>16} {:>16}  set by",
+        args.par2,
+        format!("linear {}", args.par),
+        format!("nonlinear {}", args.par)
+    );
+    let show = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.8}"));
+    for (q, r) in &results {
+        match r {
+            Ok(v) => println!(
+                "{q:>14.6} {:>16} {:>16}  {}",
+                show(v.linear),
+                show(v.nonlinear),
+                v.source
+                    .as_ref()
+                    .map_or("-".to_string(), |s| format!("{} ({})", s.kind, s.branch))
+            ),
+            Err(e) => println!("{q:>14.6} failed: {e}"),
+        }
+        if let Ok(v) = r {
+            for w in &v.warnings {
+                println!("{:>14}   note: {w}", "");
+            }
+        }
+    }
+    for c in &changes {
+        println!(
+            "the nonlinear value changes from {} to {} between {} = {} and {}",
+            c["from"], c["to"], args.par2, c["between"][0], c["between"][1]
+        );
+    }
+    println!("wrote {} ({seconds:.2} s)", args.output.display());
+    Ok(if failed == 0 { 0 } else { EXIT_PARTIAL })
+}

@@ -1,0 +1,315 @@
+//! The linear and nonlinear critical values of one parameter (the speed)
+//! at fixed other parameters, by continuation alone (thesis §4.1, §7.1):
+//!
+//! 1. equilibria from the initial state, up the range: the first Hopf
+//!    point is the linear critical value;
+//! 2. periodic orbits from every Hopf point, and from every PD or BPC point
+//!    of those branches (one level of branch switching);
+//! 3. the nonlinear critical value is the lowest parameter at which any of
+//!    these branches holds a stable orbit: a fold (LPC) where a branch
+//!    turns stable, the Hopf point of a supercritical branch, or a PD/BPC/NS
+//!    point bounding a stable part — whichever is lowest, and which one set
+//!    it is reported.
+
+use super::driver::{
+    trace_branch, BranchPoint, ContError, ContinuationObserver, ContinuationParams, SpecialKind,
+    SpecialPoint, StopReason,
+};
+use super::equilibrium::EquilibriumProblem;
+use super::orbit_start::{start_from_hopf, start_from_switch, OrbitStart};
+use super::periodic::{PeriodicOrbitProblem, ShootingSettings};
+use crate::system::System;
+
+/// Settings of a critical-speed computation.
+#[derive(Clone, Debug)]
+pub struct CriticalSettings {
+    /// Parameter range `[min, max]` searched.
+    pub range: (f64, f64),
+    /// Continuation settings of every branch (the range is set from `range`).
+    pub continuation: ContinuationParams,
+    pub shooting: ShootingSettings,
+    /// Amplitude of the first orbit off a Hopf, PD or BPC point [state units].
+    pub amplitude: f64,
+}
+
+/// Where the nonlinear critical value comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriticalSource {
+    /// `LPC`, `HB`, `PD`, `BPC`, `NS`, or `orbit` (the lowest stable point
+    /// of a branch when no special point bounds it).
+    pub kind: String,
+    /// The branch: `HB1` or `HB1/PD1` (switched at PD1 of HB1's branch).
+    pub branch: String,
+}
+
+/// Both critical values at one set of parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriticalValues {
+    /// First Hopf point of the equilibria (None: none in range).
+    pub linear: Option<f64>,
+    /// Lowest parameter with a stable periodic orbit (None: none found).
+    pub nonlinear: Option<f64>,
+    pub source: Option<CriticalSource>,
+    /// Every Hopf point found, ascending.
+    pub hopf_points: Vec<f64>,
+    /// Orbit branches traced.
+    pub branches: usize,
+    /// Failures of single branches (the rest still count), as messages.
+    pub warnings: Vec<String>,
+}
+
+#[derive(Default)]
+struct Collect {
+    points: Vec<BranchPoint>,
+    special: Vec<(SpecialPoint, usize)>,
+    /// Where the branch left the range, if it did.
+    left_at: Option<f64>,
+}
+
+impl ContinuationObserver for Collect {
+    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
+        self.points.push(point.clone());
+        true
+    }
+    fn on_special(&mut self, special: &SpecialPoint) {
+        self.special.push((special.clone(), self.points.len()));
+    }
+}
+
+/// The lowest stable point of one orbit branch and what bounds it; a
+/// branch that starts stable counts from its start point `start_value`.
+fn lowest_stable(collect: &Collect, start_kind: &str, start_value: f64) -> Option<(f64, String)> {
+    let mut best: Option<(f64, String)> = None;
+    let mut offer = |value: f64, kind: &str| {
+        if best.as_ref().is_none_or(|(b, _)| value < *b) {
+            best = Some((value, kind.to_string()));
+        }
+    };
+    let points = &collect.points;
+    if points.first().is_some_and(|p| p.analysis.stable) {
+        offer(start_value, start_kind);
+    }
+    for p in points.iter().filter(|p| p.analysis.stable) {
+        offer(p.parameter(), "orbit");
+    }
+    for (special, after) in &collect.special {
+        // The special point lies between points[after − 1] and points[after].
+        let before = after.checked_sub(1).and_then(|k| points.get(k));
+        let next = points.get(*after);
+        let bounds_stable =
+            before.is_some_and(|p| p.analysis.stable) || next.is_some_and(|p| p.analysis.stable);
+        if bounds_stable {
+            offer(special.point.parameter(), special.kind.label());
+        }
+    }
+    best
+}
+
+/// A branch that leaves the low end of the range while unstable may turn
+/// stable below it: the nonlinear value in range is then only an upper
+/// bound (or missing). Say so.
+fn warn_if_cut(
+    collect: &Collect,
+    name: &str,
+    settings: &CriticalSettings,
+    result: &mut CriticalValues,
+) {
+    let unstable_end = collect.points.last().is_some_and(|p| !p.analysis.stable);
+    if let Some(p) = collect.left_at {
+        if unstable_end && p <= settings.range.0 {
+            result.warnings.push(format!(
+                "{name}: the orbit branch left the range at {p} while unstable; a fold below the range may set the nonlinear value"
+            ));
+        }
+    }
+}
+
+fn trace_orbits<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    start: &OrbitStart,
+    settings: &CriticalSettings,
+) -> Result<Collect, ContError> {
+    let mut problem = PeriodicOrbitProblem::new(
+        system,
+        parameters.to_vec(),
+        index,
+        settings.shooting.clone(),
+        start.symmetry,
+        &start.reference,
+    );
+    let mut collect = Collect::default();
+    let summary = trace_branch(
+        &mut problem,
+        &start.guess,
+        &start.constraint,
+        &start.orientation,
+        &continuation(settings),
+        &mut collect,
+    )?;
+    if let StopReason::LeftRange { parameter } = summary.stop {
+        collect.left_at = Some(parameter);
+    }
+    Ok(collect)
+}
+
+fn continuation(settings: &CriticalSettings) -> ContinuationParams {
+    ContinuationParams {
+        parameter_min: settings.range.0,
+        parameter_max: settings.range.1,
+        ..settings.continuation.clone()
+    }
+}
+
+/// Both critical values of parameter `index` from the equilibrium near
+/// `x0` (at the low end of the range).
+pub fn critical_values<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    x0: &[f64],
+    settings: &CriticalSettings,
+) -> Result<CriticalValues, ContError> {
+    let n = system.dimension();
+    let mut p = parameters.to_vec();
+    p[index] = settings.range.0;
+    let mut equilibria = EquilibriumProblem::new(system, p.clone(), index);
+    let mut guess = x0.to_vec();
+    guess.push(settings.range.0);
+    let mut constraint = vec![0.0; n + 1];
+    constraint[n] = 1.0;
+    let mut collect = Collect::default();
+    trace_branch(
+        &mut equilibria,
+        &guess,
+        &constraint,
+        &constraint,
+        &continuation(settings),
+        &mut collect,
+    )?;
+    let mut hopf: Vec<&SpecialPoint> = collect
+        .special
+        .iter()
+        .map(|(s, _)| s)
+        .filter(|s| s.kind == SpecialKind::Hopf)
+        .collect();
+    hopf.sort_by(|a, b| a.point.parameter().total_cmp(&b.point.parameter()));
+    let mut result = CriticalValues {
+        linear: hopf.first().map(|s| s.point.parameter()),
+        nonlinear: None,
+        source: None,
+        hopf_points: hopf.iter().map(|s| s.point.parameter()).collect(),
+        branches: 0,
+        warnings: Vec::new(),
+    };
+    let offer = |value: f64, kind: String, branch: String, result: &mut CriticalValues| {
+        if result.nonlinear.is_none_or(|v| value < v) {
+            result.nonlinear = Some(value);
+            result.source = Some(CriticalSource { kind, branch });
+        }
+    };
+    for (k, special) in hopf.iter().enumerate() {
+        let name = format!("HB{}", k + 1);
+        let data = |key: &str| {
+            special
+                .data
+                .iter()
+                .find(|(n, _)| *n == key)
+                .map(|(_, v)| v.clone())
+        };
+        let (Some(omega), Some(re), Some(im)) = (
+            data("omega"),
+            data("eigenvector_re"),
+            data("eigenvector_im"),
+        ) else {
+            result.warnings.push(format!("{name}: no Hopf eigenvector"));
+            continue;
+        };
+        let h = special.point.parameter();
+        let mut at = p.clone();
+        at[index] = h;
+        let start = match start_from_hopf(
+            system,
+            h,
+            &special.point.y[..n],
+            omega[0],
+            &re,
+            &im,
+            settings.amplitude,
+            &settings.shooting,
+        ) {
+            Ok(start) => start,
+            Err(e) => {
+                result.warnings.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        let orbits = match trace_orbits(system, &at, index, &start, settings) {
+            Ok(c) => c,
+            Err(e) => {
+                result.warnings.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        result.branches += 1;
+        warn_if_cut(&orbits, &name, settings, &mut result);
+        if let Some((value, kind)) = lowest_stable(&orbits, "HB", h) {
+            offer(value, kind, name.clone(), &mut result);
+        }
+        // One level of branch switching at PD and BPC points.
+        let mut counts = std::collections::HashMap::new();
+        for (switch, _) in &orbits.special {
+            let count = counts.entry(switch.kind).or_insert(0);
+            *count += 1;
+            if !matches!(
+                switch.kind,
+                SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles
+            ) {
+                continue;
+            }
+            let switch_name = format!("{name}/{}{count}", switch.kind.label());
+            let Some(direction) = switch
+                .data
+                .iter()
+                .find(|(n, _)| *n == "direction")
+                .map(|(_, v)| v.clone())
+            else {
+                result
+                    .warnings
+                    .push(format!("{switch_name}: no switching direction"));
+                continue;
+            };
+            let y = &switch.point.y;
+            let m = settings.shooting.segments;
+            let period = y[m * n];
+            let mut at = p.clone();
+            at[index] = switch.point.parameter();
+            let started = start_from_switch(
+                system,
+                &at,
+                index,
+                switch.kind,
+                &y[..n],
+                period,
+                &direction,
+                settings.amplitude,
+                &settings.shooting,
+            )
+            .and_then(|start| trace_orbits(system, &at, index, &start, settings));
+            match started {
+                Ok(branch) => {
+                    result.branches += 1;
+                    warn_if_cut(&branch, &switch_name, settings, &mut result);
+                    let value = switch.point.parameter();
+                    if let Some((value, kind)) = lowest_stable(&branch, switch.kind.label(), value)
+                    {
+                        offer(value, kind, switch_name, &mut result);
+                    }
+                }
+                Err(e) => result.warnings.push(format!("{switch_name}: {e}")),
+            }
+        }
+    }
+    Ok(result)
+}
