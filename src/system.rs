@@ -69,7 +69,8 @@ pub trait System: Sync {
     /// Jacobian `J[i][j] = ∂f_i/∂x_j`, stored row-major in `jac` (length `n*n`).
     ///
     /// The default uses scaled central differences,
-    /// `h_j = ε^(1/3) max(|x_j|, 1)`, whose truncation and rounding errors
+    /// `h_j = ε^(1/3) max(|x_j|, s_j)` with `s_j` the state's typical size
+    /// ([`System::typical_size`]), whose truncation and rounding errors
     /// balance at about `ε^(2/3) ≈ 4e-11` relative.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
         central_difference_jacobian(self, t, x, p, jac);
@@ -79,6 +80,14 @@ pub trait System: Sync {
     /// finite-difference approximation.
     fn has_exact_jacobian(&self) -> bool {
         false
+    }
+
+    /// A typical size of state `i` in its units (default 1): finite
+    /// differences step by `ε^(1/3) max(|x_i|, size)`, so states that are
+    /// naturally small (railway displacements in metres, ~1e-3) are not
+    /// perturbed by a large fraction of their motion.
+    fn typical_size(&self, _i: usize) -> f64 {
+        1.0
     }
 
     /// The Z2 symmetry of the system, if it has one.
@@ -97,7 +106,8 @@ pub trait System: Sync {
     }
 }
 
-/// Jacobian of `system` by scaled central differences (row-major, `n*n`).
+/// Jacobian of `system` by scaled central differences (row-major, `n*n`),
+/// step `ε^(1/3) max(|x_j|, typical size of j)`.
 pub fn central_difference_jacobian<S: System + ?Sized>(
     system: &S,
     t: f64,
@@ -111,7 +121,7 @@ pub fn central_difference_jacobian<S: System + ?Sized>(
     let mut f_plus = vec![0.0; n];
     let mut f_minus = vec![0.0; n];
     for j in 0..n {
-        let h = step_scale * x[j].abs().max(1.0);
+        let h = step_scale * x[j].abs().max(system.typical_size(j));
         xp[j] = x[j] + h;
         let h_plus = xp[j] - x[j];
         system.rhs(t, &xp, p, &mut f_plus);

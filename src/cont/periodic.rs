@@ -50,8 +50,8 @@ pub struct ShootingSettings {
     pub segments: usize,
     /// Integrator for the segments. Default: DOP853, rtol 1e-11, atol 1e-13.
     pub integrator: IntegratorParams,
-    /// How segment maps are computed. Default: variational equations when the
-    /// system has an exact Jacobian, internal differentiation otherwise.
+    /// How segment maps are computed. Default: variational equations (with
+    /// the system's Jacobian, exact or by finite differences).
     pub monodromy: MonodromyMethod,
     /// Above this distance of the trivial multiplier from 1, bifurcation
     /// detection is suspended. Default: 1e-3.
@@ -60,7 +60,7 @@ pub struct ShootingSettings {
 
 impl ShootingSettings {
     /// Defaults for `system`.
-    pub fn for_system<S: System + ?Sized>(system: &S) -> Self {
+    pub fn for_system<S: System + ?Sized>(_system: &S) -> Self {
         Self {
             segments: 1,
             integrator: IntegratorParams {
@@ -68,11 +68,11 @@ impl ShootingSettings {
                 atol: 1e-13,
                 ..Default::default()
             },
-            monodromy: if system.has_exact_jacobian() {
-                MonodromyMethod::Variational
-            } else {
-                MonodromyMethod::InternalDifferentiation
-            },
+            // With a finite-difference Jacobian the variational equations
+            // are integrated with steps chosen by the state alone (see
+            // `flow_with_sensitivities`); internal differentiation stays
+            // available by choice.
+            monodromy: MonodromyMethod::Variational,
             trivial_multiplier_threshold: 1e-3,
         }
     }

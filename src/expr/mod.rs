@@ -193,6 +193,31 @@ pub fn compile_model(
     })
 }
 
+/// Compile standalone expressions of the parameters (e.g. the numbers of a
+/// vehicle description): one tape output per `(field, expression)`, in
+/// order; evaluate with an empty state. Errors name the field.
+pub fn compile_parameter_expressions(
+    parameters: &[String],
+    expressions: &[(String, Ast)],
+) -> Result<Tape, ModelError> {
+    let mut symbols: HashMap<&str, Symbol> = HashMap::new();
+    for (i, p) in parameters.iter().enumerate() {
+        symbols.insert(p, Symbol::Input(Input::Parameter(i as u32)));
+    }
+    let mut builder = Builder {
+        graph: Graph::new(),
+        symbols,
+        definitions: &[],
+        definition_nodes: Vec::new(),
+        in_progress: Vec::new(),
+    };
+    let mut outputs = Vec::with_capacity(expressions.len());
+    for (field, ast) in expressions {
+        outputs.push(builder.build(ast, field)?);
+    }
+    Ok(Tape::compile(&builder.graph, &outputs))
+}
+
 /// True when `ast` is `x`, `-x` or `+x` for a single name; returns the name and
 /// the sign (used for symmetry maps).
 pub fn signed_name(ast: &Ast) -> Option<(&str, f64)> {

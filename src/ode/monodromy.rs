@@ -175,7 +175,14 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
                 columns: n,
                 perturbed,
             };
-            let mut integrator = Integrator::new(params.clone(), z0.len())?;
+            // A finite-difference Jacobian carries rounding noise into the
+            // sensitivities; steps are then chosen by the state alone (the
+            // sensitivities stay the derivatives of the discrete flow).
+            let mut settings = params.clone();
+            if !system.has_exact_jacobian() {
+                settings.controlled_components = Some(n);
+            }
+            let mut integrator = Integrator::new(settings, z0.len())?;
             let outcome = integrator.integrate(&ode, t0, &z0, t0 + duration, &mut NoObserver)?;
             Ok(Flow {
                 x_end: outcome.x[..n].to_vec(),
@@ -202,7 +209,7 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
                 .map(|j| {
                     let mut integrator = Integrator::new(replay.clone(), n)?;
                     let (plus, minus, width) = if j < n {
-                        let delta = f64::EPSILON.cbrt() * x0[j].abs().max(1.0);
+                        let delta = f64::EPSILON.cbrt() * x0[j].abs().max(system.typical_size(j));
                         let mut x = x0.to_vec();
                         x[j] = x0[j] + delta;
                         let plus =

@@ -92,6 +92,9 @@ pub enum ModelSpec {
     /// Equations written as expressions.
     #[serde(rename = "ode")]
     Ode(OdeModelSpec),
+    /// A railway vehicle assembled from bodies, suspension and contact.
+    #[serde(rename = "railway")]
+    Railway(Box<crate::rail::vehicle::spec::RailwaySpec>),
 }
 
 /// `"kind": "ode"`: states and their equations as text.

@@ -1,6 +1,6 @@
 //! The railway model: wheel/rail contact (geometry from profiles, Hertz,
-//! creep forces), and later suspensions, bodies, track and the vehicle
-//! assembly that implements [`crate::system::System`].
+//! creep forces), and the vehicle assembly (bodies, suspension, contact,
+//! track) that implements [`crate::system::System`].
 //!
 //! The reference is Slivsgaard (1995), *On the interaction between wheels and
 //! rails in railway dynamics*, DTU; equation numbers in doc comments refer
@@ -13,3 +13,4 @@ pub mod hertz;
 pub mod normal_contact;
 pub mod profile;
 pub mod table;
+pub mod vehicle;

@@ -1,0 +1,383 @@
+//! From the description to a [`RailwayVehicle`]: checks with field paths,
+//! the state layout and names, mirrored elements, the compiled numbers and
+//! the left/right symmetry.
+
+use super::conical::ConicalContact;
+use super::spec::{BodyKind, ContactSpec, DirectionalSpec, Quantity, RailwaySpec, TrackSpec};
+use super::{Body, Dof, Element, RailwayVehicle};
+use crate::expr::compile_parameter_expressions;
+use crate::expr::parse::{parse, Ast};
+use crate::problem::FieldError;
+use crate::system::Symmetry;
+
+/// Every number of the description, collected for one compiled tape.
+struct Quantities<'a> {
+    parameters: &'a [String],
+    expressions: Vec<(String, Ast)>,
+}
+
+impl Quantities<'_> {
+    fn add(&mut self, quantity: &Quantity, field: &str) -> Result<usize, FieldError> {
+        let ast = match quantity {
+            Quantity::Number(v) if v.is_finite() => Ast::Number(*v),
+            Quantity::Number(v) => {
+                return Err(FieldError::new(field, format!("{v} is not finite")))
+            }
+            Quantity::Expression(text) => parse(text).map_err(|e| {
+                FieldError::new(field, format!("'{text}' is not a valid expression: {e}"))
+            })?,
+        };
+        for (name, column) in ast.names() {
+            if !self.parameters.iter().any(|p| p == name) {
+                return Err(FieldError::new(
+                    field,
+                    format!(
+                        "unknown name '{name}' at column {column} (parameters: {})",
+                        self.parameters.join(", ")
+                    ),
+                ));
+            }
+        }
+        self.expressions.push((field.to_string(), ast));
+        Ok(self.expressions.len() - 1)
+    }
+
+    fn optional(
+        &mut self,
+        quantity: &Option<Quantity>,
+        field: &str,
+    ) -> Result<Option<usize>, FieldError> {
+        quantity.as_ref().map(|q| self.add(q, field)).transpose()
+    }
+
+    fn directions(
+        &mut self,
+        spec: &DirectionalSpec,
+        field: &str,
+    ) -> Result<[Option<usize>; 3], FieldError> {
+        Ok([
+            self.optional(&spec.x, &format!("{field}.x"))?,
+            self.optional(&spec.y, &format!("{field}.y"))?,
+            self.optional(&spec.z, &format!("{field}.z"))?,
+        ])
+    }
+}
+
+/// Checks of values at the default parameters: `(id, field, what is required)`.
+enum Requirement {
+    Positive,
+    NonNegative,
+}
+
+/// Build the vehicle of `spec`; `parameters` are the problem's names and
+/// defaults. Errors name the field of the problem file.
+pub fn build_vehicle(
+    spec: &RailwaySpec,
+    parameters: &[(String, f64)],
+) -> Result<RailwayVehicle, FieldError> {
+    let parameter_names: Vec<String> = parameters.iter().map(|(n, _)| n.clone()).collect();
+    let defaults: Vec<f64> = parameters.iter().map(|(_, v)| *v).collect();
+    let mut quantities = Quantities {
+        parameters: &parameter_names,
+        expressions: Vec::new(),
+    };
+    let mut checks: Vec<(usize, String, Requirement)> = Vec::new();
+    let speed = quantities.add(&spec.speed, "model.speed")?;
+    checks.push((speed, "model.speed".into(), Requirement::Positive));
+
+    if spec.bodies.is_empty() {
+        return Err(FieldError::new(
+            "model.bodies",
+            "the vehicle needs at least one body",
+        ));
+    }
+    let mut bodies = Vec::new();
+    let mut state_names = Vec::new();
+    for (k, body) in spec.bodies.iter().enumerate() {
+        let field = format!("model.bodies[{k}]");
+        if body.name.trim().is_empty() || body.name == "track" || body.name.contains('.') {
+            return Err(FieldError::new(
+                format!("{field}.name"),
+                format!(
+                    "'{}' cannot name a body (empty, 'track' or containing '.')",
+                    body.name
+                ),
+            ));
+        }
+        if spec.bodies[..k].iter().any(|b| b.name == body.name) {
+            return Err(FieldError::new(
+                format!("{field}.name"),
+                format!("a second body named '{}'", body.name),
+            ));
+        }
+        let names = body
+            .dofs
+            .clone()
+            .unwrap_or_else(|| vec!["y".into(), "psi".into()]);
+        let mut dofs = Vec::new();
+        for name in &names {
+            let dof = Dof::from_name(name).ok_or_else(|| {
+                FieldError::new(
+                    format!("{field}.dofs"),
+                    format!("'{name}' is not a degree of freedom (y, z, phi, psi, theta)"),
+                )
+            })?;
+            if dof == Dof::Spin && body.kind != BodyKind::Wheelset {
+                return Err(FieldError::new(
+                    format!("{field}.dofs"),
+                    "theta (the spin perturbation) exists only for wheelsets",
+                ));
+            }
+            if dofs.contains(&dof) {
+                return Err(FieldError::new(
+                    format!("{field}.dofs"),
+                    format!("'{name}' is listed twice"),
+                ));
+            }
+            dofs.push(dof);
+        }
+        let mass = quantities.add(&body.mass, &format!("{field}.mass"))?;
+        checks.push((mass, format!("{field}.mass"), Requirement::Positive));
+        let inertia = [
+            quantities.optional(&body.inertia.x, &format!("{field}.inertia.x"))?,
+            quantities.optional(&body.inertia.y, &format!("{field}.inertia.y"))?,
+            quantities.optional(&body.inertia.z, &format!("{field}.inertia.z"))?,
+        ];
+        for (dof, axis, k) in [(Dof::Roll, "x", 0), (Dof::Spin, "y", 1), (Dof::Yaw, "z", 2)] {
+            if dofs.contains(&dof) {
+                let inertia_field = format!("{field}.inertia.{axis}");
+                let id = inertia[k].ok_or_else(|| {
+                    FieldError::new(
+                        &inertia_field,
+                        format!("needed for the {} degree of freedom", dof.name()),
+                    )
+                })?;
+                checks.push((id, inertia_field, Requirement::Positive));
+            }
+        }
+        let mut states = [None; 5];
+        for dof in [Dof::Lateral, Dof::Vertical, Dof::Roll, Dof::Yaw, Dof::Spin] {
+            if dofs.contains(&dof) {
+                states[dof.slot()] = Some(state_names.len());
+                state_names.push(format!("{}.{}", body.name, dof.name()));
+                if dof != Dof::Spin {
+                    state_names.push(format!("{}.{}_dot", body.name, dof.name()));
+                }
+            }
+        }
+        bodies.push(Body {
+            name: body.name.clone(),
+            is_wheelset: body.kind == BodyKind::Wheelset,
+            mass,
+            inertia,
+            states,
+        });
+    }
+
+    let body_index = |name: &str, field: &str| -> Result<Option<usize>, FieldError> {
+        if name == "track" {
+            return Ok(None);
+        }
+        bodies
+            .iter()
+            .position(|b| b.name == name)
+            .map(Some)
+            .ok_or_else(|| {
+                FieldError::new(
+                    field,
+                    format!(
+                        "unknown body '{name}' (bodies: {}, or track)",
+                        bodies
+                            .iter()
+                            .map(|b| b.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })
+    };
+    let mut elements = Vec::new();
+    let mut symmetric = true;
+    for (k, element) in spec.suspension.iter().enumerate() {
+        let field = format!("model.suspension[{k}]");
+        let ends = [
+            body_index(&element.between[0], &format!("{field}.between[0]"))?,
+            body_index(&element.between[1], &format!("{field}.between[1]"))?,
+        ];
+        if ends[0] == ends[1] {
+            return Err(FieldError::new(
+                format!("{field}.between"),
+                "an element must join two different bodies",
+            ));
+        }
+        let stiffness = quantities.directions(&element.stiffness, &format!("{field}.stiffness"))?;
+        let damping = quantities.directions(&element.damping, &format!("{field}.damping"))?;
+        for (ids, what) in [(&stiffness, "stiffness"), (&damping, "damping")] {
+            for (d, id) in ids.iter().enumerate() {
+                if let Some(id) = id {
+                    checks.push((
+                        *id,
+                        format!("{field}.{what}.{}", ["x", "y", "z"][d]),
+                        Requirement::NonNegative,
+                    ));
+                }
+            }
+        }
+        let at = element.at;
+        let at2 = element.at2.unwrap_or(at);
+        let mirrored = |p: [f64; 3]| [p[0], -p[1], p[2]];
+        if element.mirror {
+            for (suffix, points) in [("_r", [at, at2]), ("_l", [mirrored(at), mirrored(at2)])] {
+                elements.push(Element {
+                    name: format!("{}{suffix}", element.name),
+                    bodies: ends,
+                    points,
+                    stiffness,
+                    damping,
+                });
+            }
+        } else {
+            // An element off the centre plane without its mirror breaks the
+            // left/right symmetry.
+            symmetric &= at[1] == 0.0 && at2[1] == 0.0;
+            elements.push(Element {
+                name: element.name.clone(),
+                bodies: ends,
+                points: [at, at2],
+                stiffness,
+                damping,
+            });
+        }
+    }
+    for (k, a) in elements.iter().enumerate() {
+        if elements[..k].iter().any(|b| b.name == a.name) {
+            return Err(FieldError::new(
+                "model.suspension",
+                format!("two elements are named '{}'", a.name),
+            ));
+        }
+    }
+
+    let contact = match &spec.contact {
+        ContactSpec::Conical(c) => {
+            let field = "model.contact";
+            let mut id =
+                |q: &Quantity, name: &str, requirement: Requirement| -> Result<usize, FieldError> {
+                    let f = format!("{field}.{name}");
+                    let id = quantities.add(q, &f)?;
+                    checks.push((id, f, requirement));
+                    Ok(id)
+                };
+            let conicity = id(&c.conicity, "conicity", Requirement::NonNegative)?;
+            let rolling_radius = id(&c.rolling_radius, "rolling_radius", Requirement::Positive)?;
+            let half_gauge = id(&c.half_gauge, "half_gauge", Requirement::Positive)?;
+            let f11 = id(&c.f11, "f11", Requirement::NonNegative)?;
+            let f22 = id(&c.f22, "f22", Requirement::NonNegative)?;
+            let saturation = match &c.saturation {
+                Some(s) => Some((
+                    id(&s.friction, "saturation.friction", Requirement::Positive)?,
+                    id(
+                        &s.wheel_load,
+                        "saturation.wheel_load",
+                        Requirement::Positive,
+                    )?,
+                )),
+                None => None,
+            };
+            let flange = match &c.flange {
+                Some(f) => Some((
+                    id(&f.clearance, "flange.clearance", Requirement::NonNegative)?,
+                    id(&f.stiffness, "flange.stiffness", Requirement::NonNegative)?,
+                    id(
+                        f.smoothing.as_ref().unwrap_or(&Quantity::Number(1e-4)),
+                        "flange.smoothing",
+                        Requirement::NonNegative,
+                    )?,
+                )),
+                None => None,
+            };
+            for (k, body) in bodies.iter().enumerate() {
+                if body.is_wheelset
+                    && (body.states[Dof::Vertical.slot()].is_some()
+                        || body.states[Dof::Roll.slot()].is_some())
+                {
+                    return Err(FieldError::new(
+                        format!("model.bodies[{k}].dofs"),
+                        format!("wheelset '{}': conical contact holds z and phi at the static position; leave them out", body.name),
+                    ));
+                }
+            }
+            ConicalContact {
+                conicity,
+                rolling_radius,
+                half_gauge,
+                f11,
+                f22,
+                saturation,
+                flange,
+            }
+        }
+    };
+    if !bodies.iter().any(|b| b.is_wheelset) {
+        return Err(FieldError::new(
+            "model.bodies",
+            "the vehicle has no wheelset, so nothing touches the track",
+        ));
+    }
+    match spec.track {
+        TrackSpec::Rigid => {}
+    }
+
+    let count = quantities.expressions.len();
+    let tape = compile_parameter_expressions(&parameter_names, &quantities.expressions)
+        .map_err(|e| FieldError::new(e.field.clone(), e.message.clone()))?;
+    let mut values = vec![0.0; count];
+    tape.evaluate(0.0, &[], &defaults, &mut values);
+    for (id, field, requirement) in &checks {
+        let v = values[*id];
+        let ok = match requirement {
+            Requirement::Positive => v > 0.0 && v.is_finite(),
+            Requirement::NonNegative => v >= 0.0 && v.is_finite(),
+        };
+        if !ok {
+            let need = match requirement {
+                Requirement::Positive => "positive",
+                Requirement::NonNegative => "zero or positive",
+            };
+            return Err(FieldError::new(
+                field,
+                format!("is {v} at the default parameters; it must be {need}"),
+            ));
+        }
+    }
+
+    let symmetry = symmetric.then(|| {
+        let n = state_names.len();
+        let mut sign = vec![1.0; n];
+        for body in &bodies {
+            for dof in [Dof::Lateral, Dof::Roll, Dof::Yaw] {
+                if let Some(i) = body.states[dof.slot()] {
+                    debug_assert!(dof.is_antisymmetric());
+                    sign[i] = -1.0;
+                    sign[i + 1] = -1.0;
+                }
+            }
+        }
+        Symmetry {
+            target: (0..n).collect(),
+            sign,
+        }
+    });
+    Ok(RailwayVehicle {
+        state_names,
+        parameter_names,
+        defaults,
+        quantities: tape,
+        quantity_count: count,
+        speed,
+        bodies,
+        elements,
+        contact,
+        symmetry,
+    })
+}

@@ -1,0 +1,242 @@
+//! Railway vehicles as dynamical systems: rigid bodies with the degrees of
+//! freedom of thesis table 2.1, linear suspension elements between them
+//! (eqs. 2.6–2.8, appendix A), wheel/rail contact per wheelset, on a rigid
+//! straight track — assembled from the description in a problem file into
+//! a [`System`] the engine continues like any other.
+//!
+//! Coordinates (thesis §2.2): x forward, y to the right, z down; roll φ
+//! about x (positive: the right side down), yaw ψ about z (positive: the
+//! nose to the right). Displacements are measured from the static
+//! equilibrium, so gravity and the preloads it causes cancel for linear
+//! elements.
+
+pub mod spec;
+
+mod assemble;
+mod conical;
+
+pub use assemble::build_vehicle;
+
+use crate::expr::tape::Tape;
+use crate::system::{Symmetry, System};
+
+/// A degree of freedom of a body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dof {
+    Lateral,
+    Vertical,
+    Roll,
+    Yaw,
+    /// Spin perturbation ϑ of a wheelset (eq. 2.1): first order.
+    Spin,
+}
+
+impl Dof {
+    pub fn name(self) -> &'static str {
+        match self {
+            Dof::Lateral => "y",
+            Dof::Vertical => "z",
+            Dof::Roll => "phi",
+            Dof::Yaw => "psi",
+            Dof::Spin => "theta",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Dof> {
+        Some(match name {
+            "y" => Dof::Lateral,
+            "z" => Dof::Vertical,
+            "phi" => Dof::Roll,
+            "psi" => Dof::Yaw,
+            "theta" => Dof::Spin,
+            _ => return None,
+        })
+    }
+
+    fn slot(self) -> usize {
+        self as usize
+    }
+
+    /// Flipped by the left/right mirror.
+    fn is_antisymmetric(self) -> bool {
+        matches!(self, Dof::Lateral | Dof::Roll | Dof::Yaw)
+    }
+}
+
+/// One body: which states hold its coordinates.
+#[derive(Clone, Debug)]
+pub(crate) struct Body {
+    pub name: String,
+    pub is_wheelset: bool,
+    /// Quantity ids: mass, Ix, Iy, Iz.
+    pub mass: usize,
+    pub inertia: [Option<usize>; 3],
+    /// For each DOF slot (y, z, φ, ψ, ϑ): the index of its position state
+    /// (velocity at +1; ϑ has only one), or None when locked.
+    pub states: [Option<usize>; 5],
+}
+
+/// A linear spring–damper between two bodies (None: the track).
+#[derive(Clone, Debug)]
+pub(crate) struct Element {
+    pub name: String,
+    pub bodies: [Option<usize>; 2],
+    pub points: [[f64; 3]; 2],
+    /// Quantity ids per direction x, y, z.
+    pub stiffness: [Option<usize>; 3],
+    pub damping: [Option<usize>; 3],
+}
+
+/// Generalised coordinates, velocities and forces of every body, by slot.
+pub(crate) struct Motion {
+    pub position: Vec<[f64; 5]>,
+    pub velocity: Vec<[f64; 5]>,
+    pub force: Vec<[f64; 5]>,
+}
+
+/// A railway vehicle assembled from its description.
+pub struct RailwayVehicle {
+    state_names: Vec<String>,
+    parameter_names: Vec<String>,
+    defaults: Vec<f64>,
+    /// Every number of the description, as a function of the parameters.
+    quantities: Tape,
+    quantity_count: usize,
+    speed: usize,
+    bodies: Vec<Body>,
+    elements: Vec<Element>,
+    contact: conical::ConicalContact,
+    symmetry: Option<Symmetry>,
+}
+
+/// Displacement (x, y, z) of the point `r` of a body with coordinates `q`
+/// (slots y, z, φ, ψ): `Δr_c + (A − I) r` for small angles (eq. 2.7).
+fn point_motion(q: &[f64; 5], r: &[f64; 3]) -> [f64; 3] {
+    let (y, z, phi, psi) = (q[0], q[1], q[2], q[3]);
+    [-psi * r[1], y + psi * r[0] - phi * r[2], z + phi * r[1]]
+}
+
+/// Add the force `f` acting at point `r` to the generalised forces.
+fn add_point_force(force: &mut [f64; 5], r: &[f64; 3], f: &[f64; 3]) {
+    force[0] += f[1];
+    force[1] += f[2];
+    force[2] += r[1] * f[2] - r[2] * f[1];
+    force[3] += r[0] * f[1] - r[1] * f[0];
+}
+
+impl RailwayVehicle {
+    fn values(&self, p: &[f64]) -> Vec<f64> {
+        let mut values = vec![0.0; self.quantity_count];
+        self.quantities.evaluate(0.0, &[], p, &mut values);
+        values
+    }
+
+    /// The suspension forces, eqs. 2.6 and 2.8 (appendix A, linearised).
+    fn suspension_forces(&self, values: &[f64], motion: &mut Motion) {
+        for element in &self.elements {
+            let mut relative = [0.0; 3];
+            let mut relative_velocity = [0.0; 3];
+            for (side, sign) in [(0, 1.0), (1, -1.0)] {
+                if let Some(b) = element.bodies[side] {
+                    let u = point_motion(&motion.position[b], &element.points[side]);
+                    let v = point_motion(&motion.velocity[b], &element.points[side]);
+                    for d in 0..3 {
+                        relative[d] += sign * u[d];
+                        relative_velocity[d] += sign * v[d];
+                    }
+                }
+            }
+            let mut f = [0.0; 3];
+            for d in 0..3 {
+                let k = element.stiffness[d].map_or(0.0, |q| values[q]);
+                let c = element.damping[d].map_or(0.0, |q| values[q]);
+                f[d] = -(k * relative[d] + c * relative_velocity[d]);
+            }
+            if let Some(b) = element.bodies[0] {
+                add_point_force(&mut motion.force[b], &element.points[0], &f);
+            }
+            if let Some(b) = element.bodies[1] {
+                let opposite = [-f[0], -f[1], -f[2]];
+                add_point_force(&mut motion.force[b], &element.points[1], &opposite);
+            }
+        }
+    }
+}
+
+impl System for RailwayVehicle {
+    fn dimension(&self) -> usize {
+        self.state_names.len()
+    }
+
+    fn state_names(&self) -> &[String] {
+        &self.state_names
+    }
+
+    fn parameter_names(&self) -> &[String] {
+        &self.parameter_names
+    }
+
+    fn default_parameters(&self) -> Vec<f64> {
+        self.defaults.clone()
+    }
+
+    fn rhs(&self, _t: f64, x: &[f64], p: &[f64], dx: &mut [f64]) {
+        let values = self.values(p);
+        let count = self.bodies.len();
+        let mut motion = Motion {
+            position: vec![[0.0; 5]; count],
+            velocity: vec![[0.0; 5]; count],
+            force: vec![[0.0; 5]; count],
+        };
+        for (b, body) in self.bodies.iter().enumerate() {
+            for (slot, state) in body.states.iter().enumerate() {
+                if let Some(i) = *state {
+                    if slot == Dof::Spin.slot() {
+                        motion.velocity[b][slot] = x[i];
+                    } else {
+                        motion.position[b][slot] = x[i];
+                        motion.velocity[b][slot] = x[i + 1];
+                    }
+                }
+            }
+        }
+        self.suspension_forces(&values, &mut motion);
+        let speed = values[self.speed];
+        for (b, body) in self.bodies.iter().enumerate() {
+            if body.is_wheelset {
+                self.contact.add_forces(&values, speed, b, &mut motion);
+            }
+        }
+        for (b, body) in self.bodies.iter().enumerate() {
+            let mass = values[body.mass];
+            let inertia = |k: usize| body.inertia[k].map_or(f64::NAN, |q| values[q]);
+            let divisor = [mass, mass, inertia(0), inertia(2), inertia(1)];
+            for (slot, state) in body.states.iter().enumerate() {
+                if let Some(i) = *state {
+                    let acceleration = motion.force[b][slot] / divisor[slot];
+                    if slot == Dof::Spin.slot() {
+                        dx[i] = acceleration;
+                    } else {
+                        dx[i] = x[i + 1];
+                        dx[i + 1] = acceleration;
+                    }
+                }
+            }
+        }
+    }
+
+    fn symmetry(&self) -> Option<&Symmetry> {
+        self.symmetry.as_ref()
+    }
+
+    /// Displacements of a vehicle are millimetres, rotations milliradians:
+    /// finite-difference steps scale with 1e-3 (the creep saturation has a
+    /// kink at zero force, so a step that is a large part of the motion
+    /// would bias the Jacobian).
+    fn typical_size(&self, _i: usize) -> f64 {
+        TYPICAL_STATE_SIZE
+    }
+}
+
+/// Typical size of vehicle states [m, rad, m/s, rad/s].
+const TYPICAL_STATE_SIZE: f64 = 1e-3;

@@ -1,0 +1,170 @@
+//! The vehicle description inside a problem file (`"model": {"kind":
+//! "railway", ...}`), as read from JSON. Every number may instead be an
+//! expression of the problem's parameters (`"k": "1.0 * yaw_damping"`), so
+//! speed, adhesion, stiffnesses and dampings are continuation parameters.
+//! Documented in docs/formats.md.
+
+use serde::Deserialize;
+
+/// A number, or an expression of parameters.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Quantity {
+    Number(f64),
+    Expression(String),
+}
+
+/// `"model": {"kind": "railway", ...}`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RailwaySpec {
+    /// Forward speed V [m/s].
+    pub speed: Quantity,
+    pub bodies: Vec<BodySpec>,
+    #[serde(default)]
+    pub suspension: Vec<ElementSpec>,
+    pub contact: ContactSpec,
+    #[serde(default)]
+    pub track: TrackSpec,
+}
+
+/// What a body is; it decides the default degrees of freedom.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyKind {
+    Wheelset,
+    Frame,
+    CarBody,
+}
+
+/// One rigid body (thesis table 2.1).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    pub name: String,
+    pub kind: BodyKind,
+    /// Mass [kg].
+    pub mass: Quantity,
+    /// Moments of inertia about the longitudinal (x), lateral (y) and
+    /// vertical (z) axes [kg m²].
+    pub inertia: InertiaSpec,
+    /// Degrees of freedom among `y`, `z`, `phi`, `psi` and, for wheelsets,
+    /// `theta` (the spin perturbation ϑ, eq. 2.1). Default: `y`, `psi`.
+    #[serde(default)]
+    pub dofs: Option<Vec<String>>,
+}
+
+/// Moments of inertia [kg m²].
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InertiaSpec {
+    #[serde(default)]
+    pub x: Option<Quantity>,
+    #[serde(default)]
+    pub y: Option<Quantity>,
+    #[serde(default)]
+    pub z: Option<Quantity>,
+}
+
+/// Stiffness or damping per direction (missing directions are zero).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalSpec {
+    #[serde(default)]
+    pub x: Option<Quantity>,
+    #[serde(default)]
+    pub y: Option<Quantity>,
+    #[serde(default)]
+    pub z: Option<Quantity>,
+}
+
+/// A linear spring and damper between two bodies (eqs. 2.6–2.8): `between`
+/// names two bodies, or one body and `"track"` (the reference moving at V).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElementSpec {
+    pub name: String,
+    pub between: [String; 2],
+    /// Attachment point on the first body, from its centre of gravity
+    /// [m] (x forward, y to the right, z down).
+    #[serde(default)]
+    pub at: [f64; 3],
+    /// Attachment point on the second body [m]; default the first body's
+    /// point expressed from the second body's centre, i.e. `at`.
+    #[serde(default)]
+    pub at2: Option<[f64; 3]>,
+    /// Stiffness per direction [N/m].
+    #[serde(default)]
+    pub stiffness: DirectionalSpec,
+    /// Damping per direction [N s/m].
+    #[serde(default)]
+    pub damping: DirectionalSpec,
+    /// Also generate the mirror element (y → −y): names get `_r` (as
+    /// written, the right side) and `_l`.
+    #[serde(default)]
+    pub mirror: bool,
+}
+
+/// Contact between every wheelset and the track.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", deny_unknown_fields)]
+pub enum ContactSpec {
+    /// Conical wheels on knife-edge rails with linear creep, optional
+    /// saturation and a flange dead-band spring (the Cooperrider-type model).
+    #[serde(rename = "conical")]
+    Conical(ConicalSpec),
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConicalSpec {
+    /// Wheel conicity λ [-].
+    pub conicity: Quantity,
+    /// Nominal rolling radius r0 [m].
+    pub rolling_radius: Quantity,
+    /// Half the distance between the contact points a0 [m].
+    pub half_gauge: Quantity,
+    /// Kalker's longitudinal creep coefficient f11 = G c² C11 [N].
+    pub f11: Quantity,
+    /// Kalker's lateral creep coefficient f22 = G c² C22 [N].
+    pub f22: Quantity,
+    /// Saturation of the creep forces by the Johnson–Vermeulen cubic of
+    /// eq. 3.20 at μN; absent: linear creep.
+    #[serde(default)]
+    pub saturation: Option<SaturationSpec>,
+    /// Flange contact as a dead-band spring; absent: none.
+    #[serde(default)]
+    pub flange: Option<FlangeSpec>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SaturationSpec {
+    /// Coefficient of adhesion μ [-].
+    pub friction: Quantity,
+    /// Normal force on each wheel N [N].
+    pub wheel_load: Quantity,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlangeSpec {
+    /// Lateral clearance before flange contact δ [m].
+    pub clearance: Quantity,
+    /// Lateral stiffness of the flange contact [N/m].
+    pub stiffness: Quantity,
+    /// Width over which the corners of the dead band are rounded [m];
+    /// default 1e-4 (0 for a sharp dead band).
+    #[serde(default)]
+    pub smoothing: Option<Quantity>,
+}
+
+/// The track.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(tag = "kind", deny_unknown_fields)]
+pub enum TrackSpec {
+    /// Rigid, straight, without irregularities.
+    #[default]
+    #[serde(rename = "rigid")]
+    Rigid,
+}

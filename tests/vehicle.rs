@@ -1,0 +1,306 @@
+//! Railway vehicles assembled from problem files: against the linearised
+//! equations written out by hand, Klingel's kinematic wavelength, the
+//! mirror symmetry, the nonlinear critical speed, and malformed files.
+
+use bifur::cont::linalg::eigenvalues;
+use bifur::problem::Problem;
+use faer::Mat;
+use std::path::Path;
+use std::process::Command;
+
+fn bundled(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("problems")
+        .join(format!("{name}.json"))
+        .display()
+        .to_string()
+}
+
+fn load(name: &str) -> Problem {
+    Problem::load(Path::new(&bundled(name))).unwrap()
+}
+
+fn jacobian_at_rest(problem: &Problem, parameters: &[f64]) -> Mat<f64> {
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut jac = vec![0.0; n * n];
+    system.jacobian(0.0, &vec![0.0; n], parameters, &mut jac);
+    Mat::from_fn(n, n, |i, j| jac[i * n + j])
+}
+
+/// The wheelset's linearised equations, written out by hand from the
+/// problem's numbers (states y, ẏ, ψ, ψ̇):
+/// m ÿ = −(2 f22/V) ẏ + 2 f22 ψ − 2 k_y y,
+/// I_z ψ̈ = −(2 f11 a0²/V) ψ̇ − (2 f11 a0 λ/r0) y − 2 k_x b² ψ.
+fn hand_matrix(v: f64, k_x: f64, k_y: f64, lambda: f64) -> Mat<f64> {
+    let (m, iz, r0, a0, b, f11, f22) = (1500.0, 800.0, 0.46, 0.75, 1.0, 9.31e6, 8.68e6);
+    let rows = [
+        [0.0, 1.0, 0.0, 0.0],
+        [-2.0 * k_y / m, -2.0 * f22 / (m * v), 2.0 * f22 / m, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [
+            -2.0 * f11 * a0 * lambda / (r0 * iz),
+            0.0,
+            -2.0 * k_x * b * b / iz,
+            -2.0 * f11 * a0 * a0 / (iz * v),
+        ],
+    ];
+    Mat::from_fn(4, 4, |i, j| rows[i][j])
+}
+
+fn largest_real_part(a: &Mat<f64>) -> f64 {
+    eigenvalues(a).unwrap()[0][0]
+}
+
+#[test]
+fn wheelset_linearisation_and_linear_critical_speed_match_the_hand_calculation() {
+    // Eigenvalues of the assembled Jacobian at rest against the hand matrix
+    // at V = 30 m/s (1e-6 relative: the Jacobian is a central difference
+    // with steps of 6e-9 in the states, whose error is far below that; the
+    // creep saturation and the flange do not act at rest). Then the linear
+    // critical speed: `bifur eq` HB1 against bisection on the hand matrix's
+    // largest real part (1e-6 relative).
+    let problem = load("wheelset-conical");
+    let system = problem.system.as_ref();
+    assert_eq!(
+        system.state_names(),
+        ["ws.y", "ws.y_dot", "ws.psi", "ws.psi_dot"]
+    );
+    let mut p = problem.parameters.clone();
+    let v_index = system.parameter_index("V").unwrap();
+    p[v_index] = 30.0;
+    let assembled = eigenvalues(&jacobian_at_rest(&problem, &p)).unwrap();
+    let hand = eigenvalues(&hand_matrix(30.0, 1.0e6, 5.0e5, 0.1)).unwrap();
+    for (a, h) in assembled.iter().zip(&hand) {
+        let scale = h[0].hypot(h[1]);
+        assert!(
+            (a[0] - h[0]).hypot(a[1] - h[1]) < 1e-6 * scale,
+            "{a:?} vs {h:?}"
+        );
+    }
+    let (mut low, mut high) = (10.0, 200.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (low + high);
+        if largest_real_part(&hand_matrix(mid, 1.0e6, 5.0e5, 0.1)) > 0.0 {
+            high = mid;
+        } else {
+            low = mid;
+        }
+    }
+    let critical = 0.5 * (low + high);
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args([
+            "eq",
+            &bundled("wheelset-conical"),
+            "--par",
+            "V",
+            "--range",
+            "1:150",
+            "--ds",
+            "0.5",
+            "--ds-max",
+            "5",
+            "-o",
+            "eq.json",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("eq.json")).unwrap())
+            .unwrap();
+    let hopf = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["label"] == "HB1")
+        .expect("a Hopf point")["par"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (hopf - critical).abs() < 1e-6 * critical,
+        "bifur eq {hopf}, by hand {critical}"
+    );
+}
+
+#[test]
+fn free_conical_wheelset_runs_at_klingels_wavelength() {
+    // Without suspension a conical wheelset at low speed oscillates with
+    // Klingel's kinematic wavelength L = 2π √(r0 a0 / λ) (thesis eq. 8.2),
+    // i.e. at the angular frequency ω = 2π V / L. At V = 1 m/s the inertial
+    // correction is of order (V/V_c)², far below the 1 % bound.
+    let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    file["model"]["suspension"] = serde_json::json!([]);
+    let problem = Problem::from_text(&file.to_string(), Path::new("free.json")).unwrap();
+    let mut p = problem.parameters.clone();
+    p[problem.system.parameter_index("V").unwrap()] = 1.0;
+    let spectrum = eigenvalues(&jacobian_at_rest(&problem, &p)).unwrap();
+    let kinematic = spectrum
+        .iter()
+        .filter(|z| z[1] > 0.0)
+        .min_by(|a, b| a[0].abs().total_cmp(&b[0].abs()))
+        .expect("an oscillating mode");
+    let wavelength = 2.0 * std::f64::consts::PI * (0.46f64 * 0.75 / 0.1).sqrt();
+    let expected = 2.0 * std::f64::consts::PI * 1.0 / wavelength;
+    assert!(
+        (kinematic[1] / expected - 1.0).abs() < 0.01,
+        "ω = {} vs kinematic {expected}",
+        kinematic[1]
+    );
+}
+
+#[test]
+fn the_mirror_symmetry_holds_to_rounding() {
+    // f(S x) = S f(x) for random states, with the flange and the saturation
+    // active (displacements up to 2 cm reach the flange at 9.1 mm).
+    let problem = load("wheelset-conical");
+    let system = problem.system.as_ref();
+    let s = system.symmetry().expect("a symmetric vehicle");
+    let n = system.dimension();
+    let mut rng = bifur::util::SplitMix64::new(7);
+    for _ in 0..100 {
+        let x: Vec<f64> = (0..n)
+            .map(|_| rng.uniform(-0.02, 0.02))
+            .collect();
+        let mut f = vec![0.0; n];
+        let mut f_mirror = vec![0.0; n];
+        system.rhs(0.0, &x, &problem.parameters, &mut f);
+        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut f_mirror);
+        let expected = s.applied(&f);
+        for i in 0..n {
+            assert!(
+                (f_mirror[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
+                "state {i}: {} vs {}",
+                f_mirror[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_nonlinear_critical_speed_lies_below_the_linear_one() {
+    // Orbits from HB1 with the defaults of the problem: the Hopf point is
+    // subcritical (the branch leaves it unstable towards lower speed), turns
+    // at a fold LPC1 below HB1 — the nonlinear critical speed — where the
+    // amplitude has reached the flange clearance (9.1 mm, within 10 %), and
+    // continues stable with flange contact up to 150 m/s.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_bifur"))
+            .args(args)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let problem = bundled("wheelset-conical");
+    run(&[
+        "eq", &problem, "--par", "V", "--range", "1:150", "--ds", "0.5", "--ds-max", "5", "-o",
+        "eq.json",
+    ]);
+    run(&[
+        "continue",
+        &problem,
+        "--par",
+        "V",
+        "--range",
+        "1:150",
+        "--from",
+        "eq.json",
+        "--point",
+        "HB1",
+        "--ds",
+        "1e-3",
+        "--ds-max",
+        "0.5",
+        "--amplitude",
+        "1e-4",
+        "-o",
+        "po.json",
+    ]);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join(name)).unwrap()).unwrap()
+    };
+    let hopf = read("eq.json")["special"][0]["par"].as_f64().unwrap();
+    let branch = read("po.json");
+    let points = branch["points"].as_array().unwrap();
+    assert_eq!(points[0]["stable"], false, "subcritical");
+    let folds: Vec<&serde_json::Value> = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "LPC")
+        .collect();
+    assert_eq!(folds.len(), 1);
+    let fold = folds[0]["par"].as_f64().unwrap();
+    assert!(fold < hopf, "LPC {fold} below HB {hopf}");
+    let amplitude = folds[0]["max"]["ws.y"].as_f64().unwrap();
+    assert!((amplitude / 0.0091 - 1.0).abs() < 0.1, "{amplitude}");
+    let last = points.last().unwrap();
+    assert_eq!(last["stable"], true);
+    assert!((last["par"].as_f64().unwrap() - 150.0).abs() < 1e-6);
+}
+
+#[test]
+fn malformed_vehicles_are_refused_naming_the_field() {
+    let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
+    let base: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str, &str)> = vec![
+        (
+            Box::new(|f| f["model"]["suspension"][0]["between"][0] = "frame9".into()),
+            "model.suspension[0].between[0]",
+            "unknown body 'frame9'",
+        ),
+        (
+            Box::new(|f| f["model"]["bodies"][0]["mass"] = (-3.0).into()),
+            "model.bodies[0].mass",
+            "must be positive",
+        ),
+        (
+            Box::new(|f| f["parameters"]["V"] = 0.0.into()),
+            "model.speed",
+            "must be positive",
+        ),
+        (
+            Box::new(|f| f["model"]["bodies"][0]["dofs"] = serde_json::json!(["y", "psi", "z"])),
+            "model.bodies[0].dofs",
+            "conical contact holds z and phi",
+        ),
+        (
+            Box::new(|f| f["model"]["bodies"][0]["dofs"] = serde_json::json!(["y", "yaw"])),
+            "model.bodies[0].dofs",
+            "'yaw' is not a degree of freedom",
+        ),
+        (
+            Box::new(|f| f["model"]["bodies"][0]["inertia"] = serde_json::json!({"x": 1.0})),
+            "model.bodies[0].inertia.z",
+            "needed for the psi degree of freedom",
+        ),
+        (
+            Box::new(|f| f["model"]["suspension"][0]["stiffness"]["x"] = "k_q".into()),
+            "model.suspension[0].stiffness.x",
+            "unknown name 'k_q'",
+        ),
+    ];
+    for (edit, field, message) in cases {
+        let mut file = base.clone();
+        edit(&mut file);
+        let error = Problem::from_text(&file.to_string(), Path::new("bad.json")).unwrap_err();
+        let text = error.to_string();
+        assert!(text.contains(field) && text.contains(message), "{text}");
+    }
+}
