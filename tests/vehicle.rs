@@ -31,8 +31,10 @@ fn jacobian_at_rest(problem: &Problem, parameters: &[f64]) -> Mat<f64> {
 /// The wheelset's linearised equations, written out by hand from the
 /// problem's numbers (states y, ẏ, ψ, ψ̇):
 /// m ÿ = −(2 f22/V) ẏ + 2 f22 ψ − 2 k_y y,
-/// I_z ψ̈ = −(2 f11 a0²/V) ψ̇ − (2 f11 a0 λ/r0) y − 2 k_x b² ψ.
+/// I_z ψ̈ = −(2 f11 a0²/V + 2 c_x b²) ψ̇ − (2 f11 a0 λ/r0) y − 2 k_x b² ψ,
+/// with the longitudinal dampers c_x = 2e3 N s/m at b = 1 m.
 fn hand_matrix(v: f64, k_x: f64, k_y: f64, lambda: f64) -> Mat<f64> {
+    let c_x = 2.0e3;
     let (m, iz, r0, a0, b, f11, f22) = (1500.0, 800.0, 0.46, 0.75, 1.0, 9.31e6, 8.68e6);
     let rows = [
         [0.0, 1.0, 0.0, 0.0],
@@ -42,7 +44,7 @@ fn hand_matrix(v: f64, k_x: f64, k_y: f64, lambda: f64) -> Mat<f64> {
             -2.0 * f11 * a0 * lambda / (r0 * iz),
             0.0,
             -2.0 * k_x * b * b / iz,
-            -2.0 * f11 * a0 * a0 / (iz * v),
+            -(2.0 * f11 * a0 * a0 / v + 2.0 * c_x * b * b) / iz,
         ],
     ];
     Mat::from_fn(4, 4, |i, j| rows[i][j])
@@ -166,9 +168,7 @@ fn the_mirror_symmetry_holds_to_rounding() {
     let n = system.dimension();
     let mut rng = bifur::util::SplitMix64::new(7);
     for _ in 0..100 {
-        let x: Vec<f64> = (0..n)
-            .map(|_| rng.uniform(-0.02, 0.02))
-            .collect();
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
         let mut f = vec![0.0; n];
         let mut f_mirror = vec![0.0; n];
         system.rhs(0.0, &x, &problem.parameters, &mut f);

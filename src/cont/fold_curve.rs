@@ -230,7 +230,12 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             bordered(&a, &self.border_left, &self.border_right, true).ok_or(singular.clone())?;
 
         // Along w: the gradient of g and the quadratic coefficient.
-        let scale = 1.0 + y_inner.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        // The step along w in the units of the defining matrix's unknowns
+        // (states, and the period for folds): a fixed fraction of their
+        // size, never of the parameter's.
+        let scale = (0..rows)
+            .map(|i| y_inner[i].abs().max(self.inner.system.typical_size(i % n)))
+            .fold(0.0f64, f64::max);
         let h = 2e-4 * scale / norm(&w).max(1e-300);
         let mut r_w = [vec![0.0; size], vec![0.0; size]];
         let mut ji_w = [Mat::zeros(size, size + 1), Mat::zeros(size, size + 1)];

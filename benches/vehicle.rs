@@ -1,0 +1,58 @@
+//! Railway vehicle benchmarks (issue 5). Run: `cargo bench --bench vehicle`.
+//! RHS and Jacobian cost of the bundled vehicles, and a 10 s simulation.
+
+use bifur::ode::{Integrator, IntegratorParams, NoObserver, SystemOde};
+use bifur::problem::Problem;
+use std::path::Path;
+use std::time::Instant;
+
+fn main() {
+    println!("| benchmark | figure |");
+    println!("|---|---|");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for name in ["wheelset-conical"] {
+        let problem = Problem::load(&root.join(format!("problems/{name}.json"))).unwrap();
+        let system = problem.system.as_ref();
+        let n = system.dimension();
+        let mut p = problem.parameters.clone();
+        p[system.parameter_index("V").unwrap()] = 50.0;
+        let x: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
+        let mut dx = vec![0.0; n];
+        let count = 2_000_000;
+        let begin = Instant::now();
+        for _ in 0..count {
+            system.rhs(0.0, std::hint::black_box(&x), &p, &mut dx);
+        }
+        let rhs = begin.elapsed().as_secs_f64() / count as f64;
+        let mut jac = vec![0.0; n * n];
+        let count = 200_000;
+        let begin = Instant::now();
+        for _ in 0..count {
+            system.jacobian(0.0, std::hint::black_box(&x), &p, &mut jac);
+        }
+        let jacobian = begin.elapsed().as_secs_f64() / count as f64;
+        let mut x0 = problem.initial_state.clone();
+        x0[0] = 5e-3;
+        let ode = SystemOde::new(system, &p);
+        let mut integrator = Integrator::new(IntegratorParams::default(), n).unwrap();
+        let begin = Instant::now();
+        let outcome = integrator
+            .integrate(&ode, 0.0, &x0, 10.0, &mut NoObserver)
+            .unwrap();
+        let simulation = begin.elapsed().as_secs_f64();
+        println!(
+            "| {name} ({n} states): RHS evaluation | {:.0} ns |",
+            rhs * 1e9
+        );
+        println!(
+            "| {name}: Jacobian (central differences, {} RHS) | {:.2} µs |",
+            2 * n,
+            jacobian * 1e6
+        );
+        println!(
+            "| {name}: 10 s simulation at 50 m/s, DOP853 rtol 1e-8 ({} steps) | {:.2} ms |",
+            outcome.stats.steps,
+            simulation * 1e3
+        );
+    }
+}
