@@ -2,48 +2,8 @@
 //! continuation, Poincaré sections, Lyapunov exponents from a problem and
 //! from a series, the grid maps, and their bad-input errors.
 
-use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn bifur(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bifur"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn bundled(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
-}
-
-fn succeed(dir: &Path, args: &[&str]) -> String {
-    let out = bifur(dir, args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn read(dir: &Path, name: &str) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
-}
-
-fn numbers(value: &Value) -> Vec<f64> {
-    value
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect()
-}
+mod common;
+use common::{bifur, bundled, numbers, read, succeed};
 
 #[test]
 fn sweep_maxima_lie_on_the_stable_continued_branch() {

@@ -1,23 +1,9 @@
 //! The real `bifur` binary, run in a temporary directory.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::{bifur, bundled};
 
-fn bifur(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bifur"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn bundled(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
-}
+use std::process::Command;
 
 #[test]
 fn simulate_writes_json_and_csv_series() {

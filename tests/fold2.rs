@@ -2,43 +2,15 @@
 //! coefficient against normal forms and the orbit amplitude, and the fold
 //! curve against one-parameter continuations at fixed second parameter.
 
+mod common;
+use common::{bifur, bundled, read, succeed};
+
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
 use bifur::cont::periodic::sample_trajectory;
 use bifur::ode::IntegratorParams;
 use bifur::problem::Problem;
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn bifur(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bifur"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn succeed(dir: &Path, args: &[&str]) -> String {
-    let out = bifur(dir, args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn bundled(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
-}
-
-fn read(dir: &Path, name: &str) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
-}
 
 fn par(point: &Value) -> (f64, f64) {
     (

@@ -2,34 +2,11 @@
 //! figures themselves (valid SVG with the expected labels and styled paths;
 //! PNG files with the PNG signature).
 
+mod common;
+use common::{bifur, bundled, succeed};
+
 use bifur::plot::{layers_of_file, Axes, Layer};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn bifur(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bifur"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn succeed(dir: &Path, args: &[&str]) {
-    let out = bifur(dir, args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn bundled(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
-}
 
 /// Equilibria, orbits from HB1 and a downward sweep of the Bautin problem.
 fn bautin_files(d: &Path) {

@@ -2,19 +2,14 @@
 //! equations written out by hand, Klingel's kinematic wavelength, the
 //! mirror symmetry, the nonlinear critical speed, and malformed files.
 
+mod common;
+use common::bundled;
+
 use bifur::cont::linalg::eigenvalues;
 use bifur::problem::Problem;
 use faer::Mat;
 use std::path::Path;
 use std::process::Command;
-
-fn bundled(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("problems")
-        .join(format!("{name}.json"))
-        .display()
-        .to_string()
-}
 
 fn load(name: &str) -> Problem {
     Problem::load(Path::new(&bundled(name))).unwrap()

@@ -119,3 +119,46 @@ pub fn fixed_parameters(system: &dyn System, values: &[f64], skip: &[usize]) -> 
         .collect();
     serde_json::Value::Object(map)
 }
+
+/// Worker threads: `requested`, or one per core for 0.
+pub fn worker_threads(requested: usize) -> usize {
+    if requested == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        requested
+    }
+}
+
+/// The special point `label` of a branch file: its kind and state, checked
+/// against the problem's dimension.
+pub fn special_kind_and_state(
+    special: &serde_json::Value,
+    dimension: usize,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<(bifur::cont::SpecialKind, Vec<f64>)> {
+    let kind_text = special
+        .get("type")
+        .and_then(serde_json::Value::as_str)
+        .unwrap_or_default();
+    let kind = bifur::cont::SpecialKind::from_label(kind_text).ok_or_else(|| {
+        anyhow!(
+            "{}: point '{label}' has an unknown type '{kind_text}'",
+            path.display()
+        )
+    })?;
+    let state = bifur::io::branch::number_array(special, "state").ok_or_else(|| {
+        anyhow!(
+            "{}: point '{label}' has no numeric array 'state'",
+            path.display()
+        )
+    })?;
+    if state.len() != dimension {
+        bail!(
+            "{}: point '{label}' has {} states, the problem has {dimension}",
+            path.display(),
+            state.len()
+        );
+    }
+    Ok((kind, state))
+}

@@ -133,11 +133,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         "points",
     )
     .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let threads = if args.threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        args.threads
-    };
+    let threads = super::common::worker_threads(args.threads);
     let mut progress = DelayedProgress::new("critical", values.len() as f64);
     let mut results: Vec<(f64, Result<CriticalValues, String>)> = Vec::new();
     let mut write_error = None;

@@ -314,25 +314,8 @@ pub fn run(args: Fold2Args) -> Result<i32> {
     }
     let label = &args.point;
     let path = &args.from;
-    let kind_text = special
-        .get("type")
-        .and_then(Value::as_str)
-        .unwrap_or_default();
-    let kind = SpecialKind::from_label(kind_text).ok_or_else(|| {
-        anyhow!(
-            "{}: point '{label}' has an unknown type '{kind_text}'",
-            path.display()
-        )
-    })?;
-    let state = field_vec(special, "state", path, label)?;
     let n = system.dimension();
-    if state.len() != n {
-        bail!(
-            "{}: point '{label}' has {} states, the problem has {n}",
-            path.display(),
-            state.len()
-        );
-    }
+    let (kind, state) = super::common::special_kind_and_state(special, n, path, label)?;
     let parameters = problem.parameters.clone();
     let mut settings = ShootingSettings::for_system(system);
     settings.segments = args.segments.max(1);

@@ -109,12 +109,7 @@ fn run_problem(args: &LyapunovArgs) -> Result<i32> {
             header.insert("states".into(), json!(system.state_names()));
             header.insert(
                 "parameters".into(),
-                json!(system
-                    .parameter_names()
-                    .iter()
-                    .zip(&problem.parameters)
-                    .map(|(k, v)| (k.clone(), json!(v)))
-                    .collect::<Map<_, _>>()),
+                super::common::fixed_parameters(system, &problem.parameters, &[]),
             );
             header.insert(
                 "settings".into(),

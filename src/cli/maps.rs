@@ -160,11 +160,7 @@ fn write_map(
     let mut failed = 0usize;
     let base = &grid.problem.parameters;
     let indices = grid.indices;
-    let threads = if args.threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        args.threads
-    };
+    let threads = super::common::worker_threads(args.threads);
     run_grid(
         &grid.values[0],
         &grid.values[1],

@@ -346,25 +346,12 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         let label = args.point.as_deref().expect("clap requires --point");
         let (branch, _) = load_branch_start(&mut problem, &args.problem, path, label)?;
         let special = find_special(&branch, label, path).map_err(|e| anyhow!(e))?;
-        let kind_text = special
-            .get("type")
-            .and_then(Value::as_str)
-            .unwrap_or_default();
-        let kind = SpecialKind::from_label(kind_text).ok_or_else(|| {
-            anyhow!(
-                "{}: point '{label}' has an unknown type '{kind_text}'",
-                path.display()
-            )
-        })?;
-        let state = field_vec(special, "state", path, label)?;
-        if state.len() != problem.system.dimension() {
-            bail!(
-                "{}: point '{label}' has {} states, the problem has {}",
-                path.display(),
-                state.len(),
-                problem.system.dimension()
-            );
-        }
+        let (kind, state) = super::common::special_kind_and_state(
+            special,
+            problem.system.dimension(),
+            path,
+            label,
+        )?;
         started_from.insert("from".into(), json!(path.display().to_string()));
         started_from.insert("point".into(), json!(label));
         let system = problem.system.as_ref();

@@ -88,12 +88,7 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
     header.insert("states".into(), json!(names));
     header.insert(
         "parameters".into(),
-        json!(system
-            .parameter_names()
-            .iter()
-            .zip(&problem.parameters)
-            .map(|(n, v)| (n.clone(), json!(v)))
-            .collect::<Map<_, _>>()),
+        super::common::fixed_parameters(system, &problem.parameters, &[]),
     );
     header.insert("section".into(), description);
     header.insert("transient".into(), json!(transient));
