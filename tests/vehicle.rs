@@ -299,3 +299,89 @@ fn malformed_vehicles_are_refused_naming_the_field() {
         assert!(text.contains(field) && text.contains(message), "{text}");
     }
 }
+
+#[test]
+fn a_damper_with_series_stiffness_matches_its_hand_equations() {
+    // Thesis §2.4.2.1: a damper c in series with a spring k_s. A wheelset
+    // without creep (f11 = f22 = 0) held laterally by a spring k and such
+    // a damper on the centre plane: states (y, ẏ, w) with
+    // m ÿ = −k y − k_s (y − w), c ẇ = k_s (y − w).
+    // The assembled Jacobian must have the hand matrix's eigenvalues (1e-6),
+    // and with a very stiff series spring the element must act as the plain
+    // damper (eigenvalues of m ÿ + c ẏ + k y = 0 within 1e-3 relative for
+    // k_s = 1e6 k: the node lags by c/k_s).
+    let (m, k, c) = (1500.0, 1.0e6, 2.0e4);
+    let build = |k_s: f64| {
+        let text = format!(
+            r#"{{"format": "bifur.problem/1", "name": "series",
+            "model": {{"kind": "railway", "speed": 10.0,
+              "bodies": [{{"name": "ws", "kind": "wheelset", "mass": {m}, "inertia": {{"z": 800}}, "dofs": ["y"]}}],
+              "suspension": [{{"name": "spring", "between": ["ws", "track"], "stiffness": {{"y": {k}}}}},
+                             {{"name": "damper", "between": ["ws", "track"], "damping": {{"y": {c}}},
+                               "series_stiffness": {{"y": {k_s}}}}}],
+              "contact": {{"kind": "conical", "conicity": 0.1, "rolling_radius": 0.46,
+                           "half_gauge": 0.75, "f11": 0.0, "f22": 0.0}}}}}}"#
+        );
+        Problem::from_text(&text, Path::new("series.json")).unwrap()
+    };
+    let k_s = 4.0e6;
+    let problem = build(k_s);
+    assert_eq!(
+        problem.system.state_names(),
+        ["ws.y", "ws.y_dot", "damper.w_y"]
+    );
+    let assembled = eigenvalues(&jacobian_at_rest(&problem, &problem.parameters)).unwrap();
+    let rows = [
+        [0.0, 1.0, 0.0],
+        [-(k + k_s) / m, 0.0, k_s / m],
+        [k_s / c, 0.0, -k_s / c],
+    ];
+    let hand = eigenvalues(&Mat::from_fn(3, 3, |i, j| rows[i][j])).unwrap();
+    for (a, h) in assembled.iter().zip(&hand) {
+        let scale = h[0].hypot(h[1]);
+        assert!(
+            (a[0] - h[0]).hypot(a[1] - h[1]) < 1e-6 * scale,
+            "{a:?} vs {h:?}"
+        );
+    }
+    let stiff = build(1e6 * k);
+    let spectrum = eigenvalues(&jacobian_at_rest(&stiff, &stiff.parameters)).unwrap();
+    let oscillation = spectrum.iter().find(|z| z[1] > 0.0).unwrap();
+    let (re, im) = (-c / (2.0 * m), (k / m - (c / (2.0 * m)).powi(2)).sqrt());
+    assert!(
+        (oscillation[0] / re - 1.0).abs() < 1e-3 && (oscillation[1] / im - 1.0).abs() < 1e-3,
+        "{oscillation:?} vs ({re}, {im})"
+    );
+}
+
+#[test]
+fn mirrored_series_dampers_swap_under_the_symmetry() {
+    // Yaw dampers with series stiffness on both sides of the wheelset: the
+    // mirror swaps their node states (longitudinal: same sign) and the
+    // equations stay symmetric, f(S x) = S f(x) to rounding.
+    let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    file["model"]["suspension"][0]["damping"]["x"] = 2.0e4.into();
+    file["model"]["suspension"][0]["series_stiffness"] = serde_json::json!({"x": 3.0e6});
+    let problem = Problem::from_text(&file.to_string(), Path::new("yaw.json")).unwrap();
+    let system = problem.system.as_ref();
+    let names = system.state_names();
+    assert_eq!(&names[4..], ["primary_r.w_x", "primary_l.w_x"]);
+    let s = system.symmetry().expect("symmetric");
+    assert_eq!((s.target[4], s.target[5]), (5, 4));
+    let n = system.dimension();
+    let mut rng = bifur::util::SplitMix64::new(11);
+    for _ in 0..50 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
+        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
+        system.rhs(0.0, &x, &problem.parameters, &mut f);
+        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut g);
+        let expected = s.applied(&f);
+        for i in 0..n {
+            assert!(
+                (g[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
+                "state {i}"
+            );
+        }
+    }
+}

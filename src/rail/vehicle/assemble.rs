@@ -196,8 +196,11 @@ pub fn build_vehicle(
                 )
             })
     };
-    let mut elements = Vec::new();
+    let mut elements: Vec<Element> = Vec::new();
     let mut symmetric = true;
+    // Elements that the mirror maps onto each other (an element on the
+    // centre plane maps onto itself).
+    let mut mirror_pairs: Vec<(usize, usize)> = Vec::new();
     for (k, element) in spec.suspension.iter().enumerate() {
         let field = format!("model.suspension[{k}]");
         let ends = [
@@ -212,6 +215,31 @@ pub fn build_vehicle(
         }
         let stiffness = quantities.directions(&element.stiffness, &format!("{field}.stiffness"))?;
         let damping = quantities.directions(&element.damping, &format!("{field}.damping"))?;
+        let series_stiffness = quantities.directions(
+            &element.series_stiffness,
+            &format!("{field}.series_stiffness"),
+        )?;
+        for (d, id) in series_stiffness.iter().enumerate() {
+            let axis = ["x", "y", "z"][d];
+            if let Some(id) = id {
+                let damper = damping[d].ok_or_else(|| {
+                    FieldError::new(
+                        format!("{field}.series_stiffness.{axis}"),
+                        format!("a series stiffness needs a damper in {axis} (damping.{axis})"),
+                    )
+                })?;
+                checks.push((
+                    *id,
+                    format!("{field}.series_stiffness.{axis}"),
+                    Requirement::Positive,
+                ));
+                checks.push((
+                    damper,
+                    format!("{field}.damping.{axis}"),
+                    Requirement::Positive,
+                ));
+            }
+        }
         for (ids, what) in [(&stiffness, "stiffness"), (&damping, "damping")] {
             for (d, id) in ids.iter().enumerate() {
                 if let Some(id) = id {
@@ -226,26 +254,45 @@ pub fn build_vehicle(
         let at = element.at;
         let at2 = element.at2.unwrap_or(at);
         let mirrored = |p: [f64; 3]| [p[0], -p[1], p[2]];
+        // Node states of dampers in series with a spring, per element made.
+        let series_states = |name: &str, state_names: &mut Vec<String>| {
+            let mut series = [None; 3];
+            for (d, id) in series_stiffness.iter().enumerate() {
+                if let Some(id) = id {
+                    series[d] = Some((*id, state_names.len()));
+                    state_names.push(format!("{name}.w_{}", ["x", "y", "z"][d]));
+                }
+            }
+            series
+        };
         if element.mirror {
+            let first = elements.len();
             for (suffix, points) in [("_r", [at, at2]), ("_l", [mirrored(at), mirrored(at2)])] {
+                let name = format!("{}{suffix}", element.name);
+                let series = series_states(&name, &mut state_names);
                 elements.push(Element {
-                    name: format!("{}{suffix}", element.name),
+                    name,
                     bodies: ends,
                     points,
                     stiffness,
                     damping,
+                    series,
                 });
             }
+            mirror_pairs.push((first, first + 1));
         } else {
             // An element off the centre plane without its mirror breaks the
             // left/right symmetry.
             symmetric &= at[1] == 0.0 && at2[1] == 0.0;
+            let series = series_states(&element.name, &mut state_names);
+            mirror_pairs.push((elements.len(), elements.len()));
             elements.push(Element {
                 name: element.name.clone(),
                 bodies: ends,
                 points: [at, at2],
                 stiffness,
                 damping,
+                series,
             });
         }
     }
@@ -363,10 +410,22 @@ pub fn build_vehicle(
                 }
             }
         }
-        Symmetry {
-            target: (0..n).collect(),
-            sign,
+        let mut target: Vec<usize> = (0..n).collect();
+        // Node states: a lateral node flips sign, longitudinal and vertical
+        // ones keep it; mirrored pairs swap.
+        for &(a, b) in &mirror_pairs {
+            for d in 0..3 {
+                if let (Some((_, i)), Some((_, j))) = (elements[a].series[d], elements[b].series[d])
+                {
+                    target[i] = j;
+                    target[j] = i;
+                    let s = if d == 1 { -1.0 } else { 1.0 };
+                    sign[i] = s;
+                    sign[j] = s;
+                }
+            }
         }
+        Symmetry { target, sign }
     });
     Ok(RailwayVehicle {
         state_names,

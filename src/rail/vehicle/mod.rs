@@ -85,6 +85,8 @@ pub(crate) struct Element {
     /// Quantity ids per direction x, y, z.
     pub stiffness: [Option<usize>; 3],
     pub damping: [Option<usize>; 3],
+    /// Per direction: (series stiffness id, index of the node state `w`).
+    pub series: [Option<(usize, usize)>; 3],
 }
 
 /// Generalised coordinates, velocities and forces of every body, by slot.
@@ -131,8 +133,10 @@ impl RailwayVehicle {
         values
     }
 
-    /// The suspension forces, eqs. 2.6 and 2.8 (appendix A, linearised).
-    fn suspension_forces(&self, values: &[f64], motion: &mut Motion) {
+    /// The suspension forces, eqs. 2.6 and 2.8 (appendix A, linearised);
+    /// dampers with series stiffness (eqs. 2.10–2.11) also give the rate
+    /// of their node state into `dx`.
+    fn suspension_forces(&self, values: &[f64], x: &[f64], dx: &mut [f64], motion: &mut Motion) {
         for element in &self.elements {
             let mut relative = [0.0; 3];
             let mut relative_velocity = [0.0; 3];
@@ -150,7 +154,20 @@ impl RailwayVehicle {
             for d in 0..3 {
                 let k = element.stiffness[d].map_or(0.0, |q| values[q]);
                 let c = element.damping[d].map_or(0.0, |q| values[q]);
-                f[d] = -(k * relative[d] + c * relative_velocity[d]);
+                f[d] = -k * relative[d];
+                match element.series[d] {
+                    None => f[d] -= c * relative_velocity[d],
+                    Some((series, state)) => {
+                        // Spring k_s from body 1 to the node at w (measured
+                        // like the relative displacement), damper c from the
+                        // node to body 2: k_s (Δ − w) = c ẇ.
+                        let k_s = values[series];
+                        let w = x[state];
+                        let through = k_s * (relative[d] - w);
+                        dx[state] = through / c;
+                        f[d] -= through;
+                    }
+                }
             }
             if let Some(b) = element.bodies[0] {
                 add_point_force(&mut motion.force[b], &element.points[0], &f);
@@ -200,7 +217,7 @@ impl System for RailwayVehicle {
                 }
             }
         }
-        self.suspension_forces(&values, &mut motion);
+        self.suspension_forces(&values, x, dx, &mut motion);
         let speed = values[self.speed];
         for (b, body) in self.bodies.iter().enumerate() {
             if body.is_wheelset {

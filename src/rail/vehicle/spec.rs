@@ -99,6 +99,13 @@ pub struct ElementSpec {
     /// Damping per direction [N s/m].
     #[serde(default)]
     pub damping: DirectionalSpec,
+    /// Stiffness in series with the damper, per direction [N/m] (thesis
+    /// §2.4.2.1, eqs. 2.10–2.11): where given, that direction's damper acts
+    /// through this spring and the element gets a state `NAME.w_DIR`, the
+    /// displacement of the node between them. The parallel `stiffness`
+    /// still acts alongside.
+    #[serde(default)]
+    pub series_stiffness: DirectionalSpec,
     /// Also generate the mirror element (y → −y): names get `_r` (as
     /// written, the right side) and `_l`.
     #[serde(default)]
