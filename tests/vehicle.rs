@@ -385,3 +385,44 @@ fn mirrored_series_dampers_swap_under_the_symmetry() {
         }
     }
 }
+
+#[test]
+fn wheelset_on_real_profiles_is_symmetric_and_balanced() {
+    // The S1002/UIC60 wheelset (geometry table from the profiles): at rest
+    // in the centre every rate vanishes (no lateral force, no yaw moment:
+    // the normal forces' lateral components cancel and the creepages are
+    // zero); the mirror symmetry holds on random states within the table to
+    // 1e-9 relative (each side's geometry is searched separately, so the
+    // two halves agree to the contact search's tolerance, not to the last
+    // bit); and a state outside the table gives non-finite rates, which
+    // stop an integration with the state named.
+    let problem = load("wheelset");
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut f = vec![0.0; n];
+    system.rhs(0.0, &vec![0.0; n], &problem.parameters, &mut f);
+    assert!(f.iter().all(|v| v.abs() < 1e-6), "{f:?}");
+    let s = system.symmetry().expect("symmetric");
+    let mut rng = bifur::util::SplitMix64::new(3);
+    for _ in 0..50 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.008, 0.008)).collect();
+        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
+        system.rhs(0.0, &x, &problem.parameters, &mut f);
+        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut g);
+        let expected = s.applied(&f);
+        for i in 0..n {
+            let scale = 1.0 + expected[i].abs();
+            assert!(
+                (g[i] - expected[i]).abs()
+                    <= 1e-9 * scale.max(f.iter().fold(0.0f64, |m, v| m.max(v.abs()))),
+                "state {i}: {} vs {}",
+                g[i],
+                expected[i]
+            );
+        }
+    }
+    let mut outside = vec![0.0; n];
+    outside[0] = 0.02;
+    system.rhs(0.0, &outside, &problem.parameters, &mut f);
+    assert!(f.iter().all(|v| v.is_nan()));
+}

@@ -128,9 +128,11 @@ impl Problem {
         let parameters: Vec<(String, f64)> = file.parameters.0.clone();
         let system: Box<dyn System + Send + Sync> = match &file.model {
             ModelSpec::Ode(spec) => Box::new(ode_model::build_ode_system(spec, &parameters)?),
-            ModelSpec::Railway(spec) => {
-                Box::new(crate::rail::vehicle::build_vehicle(spec, &parameters)?)
-            }
+            ModelSpec::Railway(spec) => Box::new(crate::rail::vehicle::build_vehicle(
+                spec,
+                &parameters,
+                path.parent().unwrap_or(Path::new(".")),
+            )?),
         };
         let mut initial_state = vec![0.0; system.dimension()];
         for (name, value) in file.initial_state.iter() {

@@ -4,6 +4,8 @@
 
 use super::conical::ConicalContact;
 use super::spec::{BodyKind, ContactSpec, DirectionalSpec, Quantity, RailwaySpec, TrackSpec};
+use super::table_contact::{unit_axes, TableContact};
+use super::Contact;
 use super::{Body, Dof, Element, RailwayVehicle};
 use crate::expr::compile_parameter_expressions;
 use crate::expr::parse::{parse, Ast};
@@ -71,9 +73,12 @@ enum Requirement {
 
 /// Build the vehicle of `spec`; `parameters` are the problem's names and
 /// defaults. Errors name the field of the problem file.
+/// Profile files of a table contact are read relative to `base` (the
+/// problem file's folder).
 pub fn build_vehicle(
     spec: &RailwaySpec,
     parameters: &[(String, f64)],
+    base: &std::path::Path,
 ) -> Result<RailwayVehicle, FieldError> {
     let parameter_names: Vec<String> = parameters.iter().map(|(n, _)| n.clone()).collect();
     let defaults: Vec<f64> = parameters.iter().map(|(_, v)| *v).collect();
@@ -354,7 +359,7 @@ pub fn build_vehicle(
                     ));
                 }
             }
-            ConicalContact {
+            Contact::Conical(ConicalContact {
                 conicity,
                 rolling_radius,
                 half_gauge,
@@ -362,7 +367,30 @@ pub fn build_vehicle(
                 f22,
                 saturation,
                 flange,
+            })
+        }
+        ContactSpec::Table(t) => {
+            let field = "model.contact";
+            for (k, body) in bodies.iter().enumerate() {
+                if body.is_wheelset
+                    && (body.states[Dof::Vertical.slot()].is_some()
+                        || body.states[Dof::Roll.slot()].is_some())
+                {
+                    return Err(FieldError::new(
+                        format!("model.bodies[{k}].dofs"),
+                        format!("wheelset '{}': table contact holds z and phi at the quasi-static position; leave them out", body.name),
+                    ));
+                }
             }
+            let wheel_load = quantities.add(&t.wheel_load, &format!("{field}.wheel_load"))?;
+            checks.push((
+                wheel_load,
+                format!("{field}.wheel_load"),
+                Requirement::Positive,
+            ));
+            let friction = quantities.add(&t.friction, &format!("{field}.friction"))?;
+            checks.push((friction, format!("{field}.friction"), Requirement::Positive));
+            Contact::Table(Box::new(table_contact(t, base, wheel_load, friction)?))
         }
     };
     if !bodies.iter().any(|b| b.is_wheelset) {
@@ -438,5 +466,106 @@ pub fn build_vehicle(
         elements,
         contact,
         symmetry,
+    })
+}
+
+/// Read the profiles, compute and prepare the geometry table.
+fn table_contact(
+    t: &super::spec::TableSpec,
+    base: &std::path::Path,
+    wheel_load: usize,
+    friction: usize,
+) -> Result<TableContact, FieldError> {
+    use crate::rail::creep::CreepLaw;
+    use crate::rail::geometry::{geometry_table, GeometryParams, RailPlacement, TrackSetup};
+    use crate::rail::hertz::Material;
+    use crate::rail::profile::{Profile, ProfileKind, ProfileOptions};
+    use crate::rail::table::{ContactTable, Interpolation, Side};
+    let field = "model.contact";
+    let read = |name: &str, kind: ProfileKind, key: &str| -> Result<Profile, FieldError> {
+        let path = base.join(name);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            FieldError::new(format!("{field}.{key}"), format!("{}: {e}", path.display()))
+        })?;
+        Profile::from_text(&text, kind, &ProfileOptions::default()).map_err(|e| {
+            FieldError::new(format!("{field}.{key}"), format!("{}: {e}", path.display()))
+        })
+    };
+    let wheel = read(&t.wheel, ProfileKind::Wheel, "wheel")?;
+    let rail = read(&t.rail, ProfileKind::Rail, "rail")?;
+    let defaults = TrackSetup::default();
+    let setup = TrackSetup {
+        rails: RailPlacement::Gauge {
+            gauge: t.gauge.unwrap_or(1.435),
+            depth: 0.014,
+        },
+        inclination: t.inclination.unwrap_or(defaults.inclination),
+        nominal_radius: t.radius.unwrap_or(defaults.nominal_radius),
+        ..defaults
+    };
+    let params = GeometryParams {
+        range: t.range.unwrap_or(0.012),
+        step: t.step.unwrap_or(1e-4),
+        ..Default::default()
+    };
+    let geometry = geometry_table(&wheel, &rail, &setup, &params).map_err(|e| {
+        FieldError::new(
+            field,
+            format!("the contact geometry cannot be computed: {e}"),
+        )
+    })?;
+    let interpolation = match t.interpolation.as_deref().unwrap_or("linear") {
+        "linear" => Interpolation::Linear,
+        "cubic" => Interpolation::CubicSpline,
+        other => {
+            return Err(FieldError::new(
+                format!("{field}.interpolation"),
+                format!("'{other}' is not linear or cubic"),
+            ))
+        }
+    };
+    let law = match t.law.as_deref().unwrap_or("she") {
+        "she" => CreepLaw::ShenHedrickElkins,
+        "linear" => CreepLaw::Linear,
+        other => {
+            return Err(FieldError::new(
+                format!("{field}.law"),
+                format!("'{other}' is not she or linear"),
+            ))
+        }
+    };
+    let table =
+        ContactTable::new(&geometry, interpolation).map_err(|e| FieldError::new(field, e))?;
+    let material = Material::default();
+    let unit_y: Vec<f64> = geometry.rows.iter().map(|r| r.y).collect();
+    let mut axes = Vec::with_capacity(unit_y.len());
+    for &y in &unit_y {
+        let g = table
+            .side(Side::Right, y)
+            .map_err(|e| FieldError::new(field, e.to_string()))?;
+        let a = unit_axes(&g, &material).ok_or_else(|| {
+            FieldError::new(
+                field,
+                format!(
+                    "at y = {:.2} mm the wheel and rail profiles conform (no Hertz ellipse)",
+                    y * 1e3
+                ),
+            )
+        })?;
+        axes.push(a);
+    }
+    let nominal_radius = table
+        .side(Side::Right, 0.0)
+        .map_err(|e| FieldError::new(field, e.to_string()))?
+        .rolling_radius;
+    Ok(TableContact {
+        table,
+        unit_y,
+        unit_axes: axes,
+        nominal_radius,
+        law,
+        material,
+        wheel_load,
+        friction,
     })
 }

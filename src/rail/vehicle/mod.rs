@@ -14,6 +14,7 @@ pub mod spec;
 
 mod assemble;
 mod conical;
+mod table_contact;
 
 pub use assemble::build_vehicle;
 
@@ -107,8 +108,15 @@ pub struct RailwayVehicle {
     speed: usize,
     bodies: Vec<Body>,
     elements: Vec<Element>,
-    contact: conical::ConicalContact,
+    contact: Contact,
     symmetry: Option<Symmetry>,
+}
+
+/// The wheel/rail contact model of every wheelset.
+#[derive(Clone, Debug)]
+pub(crate) enum Contact {
+    Conical(conical::ConicalContact),
+    Table(Box<table_contact::TableContact>),
 }
 
 /// Displacement (x, y, z) of the point `r` of a body with coordinates `q`
@@ -221,7 +229,19 @@ impl System for RailwayVehicle {
         let speed = values[self.speed];
         for (b, body) in self.bodies.iter().enumerate() {
             if body.is_wheelset {
-                self.contact.add_forces(&values, speed, b, &mut motion);
+                let evaluated = match &self.contact {
+                    Contact::Conical(c) => {
+                        c.add_forces(&values, speed, b, &mut motion);
+                        true
+                    }
+                    Contact::Table(c) => c.add_forces(&values, speed, b, &mut motion),
+                };
+                if !evaluated {
+                    // Outside the geometry table: a non-finite rate stops the
+                    // integration, which names the state and time.
+                    dx.iter_mut().for_each(|v| *v = f64::NAN);
+                    return;
+                }
             }
         }
         for (b, body) in self.bodies.iter().enumerate() {

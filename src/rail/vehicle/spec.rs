@@ -120,6 +120,46 @@ pub enum ContactSpec {
     /// saturation and a flange dead-band spring (the Cooperrider-type model).
     #[serde(rename = "conical")]
     Conical(ConicalSpec),
+    /// Real wheel and rail profiles: a geometry table computed at load.
+    #[serde(rename = "table")]
+    Table(TableSpec),
+}
+
+/// `"contact": {"kind": "table", ...}`: profiles and set-up as for `bifur
+/// geometry` (SI units here), the static wheel load and the creep law.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    /// Wheel profile file (SIMPACK .prw or two columns), relative to the
+    /// problem file.
+    pub wheel: String,
+    /// Rail profile file (.prr or two columns), relative to the problem file.
+    pub rail: String,
+    /// Rail inclination [rad]; default atan(1/40). 0 for a profile already canted.
+    #[serde(default)]
+    pub inclination: Option<f64>,
+    /// Track gauge [m] at 14 mm below the crown; default 1.435.
+    #[serde(default)]
+    pub gauge: Option<f64>,
+    /// Nominal rolling radius [m]; default 0.46.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// Largest lateral displacement in the table [m]; default 0.012.
+    #[serde(default)]
+    pub range: Option<f64>,
+    /// Table step [m]; default 1e-4.
+    #[serde(default)]
+    pub step: Option<f64>,
+    /// `linear` (default) or `cubic` (thesis §5.3 compares them).
+    #[serde(default)]
+    pub interpolation: Option<String>,
+    /// Static load on each wheel [N].
+    pub wheel_load: Quantity,
+    /// Coefficient of adhesion μ [-].
+    pub friction: Quantity,
+    /// `she` (Shen–Hedrick–Elkins, default) or `linear` (Kalker).
+    #[serde(default)]
+    pub law: Option<String>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
