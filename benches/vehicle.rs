@@ -10,7 +10,7 @@ fn main() {
     println!("| benchmark | figure |");
     println!("|---|---|");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for name in ["wheelset-conical"] {
+    for name in ["wheelset-conical", "wheelset"] {
         let problem = Problem::load(&root.join(format!("problems/{name}.json"))).unwrap();
         let system = problem.system.as_ref();
         let n = system.dimension();
