@@ -456,6 +456,7 @@ pub fn build_vehicle(
         Symmetry { target, sign }
     });
     Ok(RailwayVehicle {
+        id: super::next_vehicle_id(),
         state_names,
         parameter_names,
         defaults,

@@ -99,6 +99,8 @@ pub(crate) struct Motion {
 
 /// A railway vehicle assembled from its description.
 pub struct RailwayVehicle {
+    /// Unique per assembled vehicle (keys the per-thread value cache).
+    id: usize,
     state_names: Vec<String>,
     parameter_names: Vec<String>,
     defaults: Vec<f64>,
@@ -135,10 +137,26 @@ fn add_point_force(force: &mut [f64; 5], r: &[f64; 3], f: &[f64; 3]) {
 }
 
 impl RailwayVehicle {
-    fn values(&self, p: &[f64]) -> Vec<f64> {
-        let mut values = vec![0.0; self.quantity_count];
-        self.quantities.evaluate(0.0, &[], p, &mut values);
-        values
+    /// Every number of the description at parameters `p`, into `values`.
+    /// Continuation and integration call the right-hand side many times at
+    /// the same parameters, so the last evaluation is kept per thread.
+    fn with_values<R>(&self, p: &[f64], body: impl FnOnce(&[f64]) -> R) -> R {
+        thread_local! {
+            static LAST: std::cell::RefCell<(usize, Vec<f64>, Vec<f64>)> =
+                const { std::cell::RefCell::new((0, Vec::new(), Vec::new())) };
+        }
+        LAST.with(|cell| {
+            let mut last = cell.borrow_mut();
+            let owner = self.id;
+            if last.0 != owner || last.1.as_slice() != p || last.2.len() != self.quantity_count {
+                last.0 = owner;
+                last.1 = p.to_vec();
+                last.2.resize(self.quantity_count, 0.0);
+                let values = &mut last.2;
+                self.quantities.evaluate(0.0, &[], p, values);
+            }
+            body(&last.2)
+        })
     }
 
     /// The suspension forces, eqs. 2.6 and 2.8 (appendix A, linearised);
@@ -206,7 +224,24 @@ impl System for RailwayVehicle {
     }
 
     fn rhs(&self, _t: f64, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        let values = self.values(p);
+        self.with_values(p, |values| self.rhs_with(x, values, dx));
+    }
+
+    fn symmetry(&self) -> Option<&Symmetry> {
+        self.symmetry.as_ref()
+    }
+
+    /// Displacements of a vehicle are millimetres, rotations milliradians:
+    /// finite-difference steps scale with 1e-3 (the creep saturation has a
+    /// kink at zero force, so a step that is a large part of the motion
+    /// would bias the Jacobian).
+    fn typical_size(&self, _i: usize) -> f64 {
+        TYPICAL_STATE_SIZE
+    }
+}
+
+impl RailwayVehicle {
+    fn rhs_with(&self, x: &[f64], values: &[f64], dx: &mut [f64]) {
         let count = self.bodies.len();
         let mut motion = Motion {
             position: vec![[0.0; 5]; count],
@@ -225,16 +260,16 @@ impl System for RailwayVehicle {
                 }
             }
         }
-        self.suspension_forces(&values, x, dx, &mut motion);
+        self.suspension_forces(values, x, dx, &mut motion);
         let speed = values[self.speed];
         for (b, body) in self.bodies.iter().enumerate() {
             if body.is_wheelset {
                 let evaluated = match &self.contact {
                     Contact::Conical(c) => {
-                        c.add_forces(&values, speed, b, &mut motion);
+                        c.add_forces(values, speed, b, &mut motion);
                         true
                     }
-                    Contact::Table(c) => c.add_forces(&values, speed, b, &mut motion),
+                    Contact::Table(c) => c.add_forces(values, speed, b, &mut motion),
                 };
                 if !evaluated {
                     // Outside the geometry table: a non-finite rate stops the
@@ -261,18 +296,12 @@ impl System for RailwayVehicle {
             }
         }
     }
+}
 
-    fn symmetry(&self) -> Option<&Symmetry> {
-        self.symmetry.as_ref()
-    }
-
-    /// Displacements of a vehicle are millimetres, rotations milliradians:
-    /// finite-difference steps scale with 1e-3 (the creep saturation has a
-    /// kink at zero force, so a step that is a large part of the motion
-    /// would bias the Jacobian).
-    fn typical_size(&self, _i: usize) -> f64 {
-        TYPICAL_STATE_SIZE
-    }
+/// Source of [`RailwayVehicle`] ids (0 is never used).
+pub(crate) fn next_vehicle_id() -> usize {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// Typical size of vehicle states [m, rad, m/s, rad/s].
