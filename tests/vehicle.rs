@@ -155,27 +155,31 @@ fn free_conical_wheelset_runs_at_klingels_wavelength() {
 
 #[test]
 fn the_mirror_symmetry_holds_to_rounding() {
-    // f(S x) = S f(x) for random states, with the flange and the saturation
-    // active (displacements up to 2 cm reach the flange at 9.1 mm).
-    let problem = load("wheelset-conical");
-    let system = problem.system.as_ref();
-    let s = system.symmetry().expect("a symmetric vehicle");
-    let n = system.dimension();
-    let mut rng = bifur::util::SplitMix64::new(7);
-    for _ in 0..100 {
-        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
-        let mut f = vec![0.0; n];
-        let mut f_mirror = vec![0.0; n];
-        system.rhs(0.0, &x, &problem.parameters, &mut f);
-        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut f_mirror);
-        let expected = s.applied(&f);
-        for i in 0..n {
-            assert!(
-                (f_mirror[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
-                "state {i}: {} vs {}",
-                f_mirror[i],
-                expected[i]
-            );
+    // f(S x) = S f(x) for random states of every bundled vehicle on
+    // conical wheels, with the flange and the saturation active
+    // (displacements up to 2 cm reach the flange at 9.1 mm); the bogie's
+    // mirror also swaps its two yaw dampers' node states.
+    for name in ["wheelset-conical", "bogie-conical"] {
+        let problem = load(name);
+        let system = problem.system.as_ref();
+        let s = system.symmetry().expect("a symmetric vehicle");
+        let n = system.dimension();
+        let mut rng = bifur::util::SplitMix64::new(7);
+        for _ in 0..100 {
+            let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
+            let mut f = vec![0.0; n];
+            let mut f_mirror = vec![0.0; n];
+            system.rhs(0.0, &x, &problem.parameters, &mut f);
+            system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut f_mirror);
+            let expected = s.applied(&f);
+            for i in 0..n {
+                assert!(
+                    (f_mirror[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
+                    "{name} state {i}: {} vs {}",
+                    f_mirror[i],
+                    expected[i]
+                );
+            }
         }
     }
 }
