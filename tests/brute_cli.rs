@@ -390,6 +390,19 @@ fn bad_analysis_input_is_refused_with_a_reason() {
             ],
             "both 'mu'",
         ),
+        (
+            &[
+                "sweep", &problem, "--par", "mu", "--from", "0", "--to", "1", "--step", "1e-12",
+            ],
+            "a ramp takes at most 1e7",
+        ),
+        (
+            &[
+                "critical", &problem, "--par", "mu", "--range", "-1:1", "--par2", "beta",
+                "--range2", "0:1", "--steps", "0",
+            ],
+            "must lie in 1..=100000",
+        ),
     ];
     for (args, expected) in cases {
         let out = bifur(d, args);

@@ -295,6 +295,18 @@ fn malformed_vehicles_are_refused_naming_the_field() {
             "unknown name 'k_q'",
         ),
     ];
+    let table = |f: &mut serde_json::Value| {
+        f["model"]["contact"] = serde_json::json!({"kind": "table", "wheel": "no-such-wheel.prw",
+            "rail": "no-such-rail.prr", "wheel_load": 5.0e4, "friction": 0.3});
+    };
+    let cases: Vec<(Edit, &str, &str)> = cases
+        .into_iter()
+        .chain([(
+            Box::new(table) as Edit,
+            "model.contact.wheel",
+            "no-such-wheel.prw",
+        )])
+        .collect();
     for (edit, field, message) in cases {
         let mut file = base.clone();
         edit(&mut file);

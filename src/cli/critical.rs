@@ -85,8 +85,8 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     }
     let range = parse_range(&args.range, "--range")?;
     let (low2, high2) = parse_range(&args.range2, "--range2")?;
-    if args.steps == 0 {
-        bail!("--steps 0: need at least one step");
+    if args.steps == 0 || args.steps > 100_000 {
+        bail!("--steps {}: must lie in 1..=100000", args.steps);
     }
     if args.amplitude.is_nan() || args.amplitude <= 0.0 {
         bail!("--amplitude {}: must be positive", args.amplitude);

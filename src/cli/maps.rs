@@ -91,8 +91,8 @@ struct Grid {
 
 fn grid_values(range: &str, steps: usize, option: &str) -> Result<Vec<f64>> {
     let (low, high) = parse_range(range, option)?;
-    if steps == 0 {
-        bail!("{option}: need at least one step");
+    if steps == 0 || steps > 10_000 {
+        bail!("{option}: the steps must lie in 1..=10000 (got {steps})");
     }
     Ok((0..=steps)
         .map(|k| low + (high - low) * k as f64 / steps as f64)

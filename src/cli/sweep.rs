@@ -122,6 +122,15 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         // --start was given.
         starts.remove(0);
     }
+    let count = (args.to - args.from).abs() / args.step;
+    if count > 1e7 {
+        bail!(
+            "--from {} --to {} --step {}: {count:.3e} values; a ramp takes at most 1e7",
+            args.from,
+            args.to,
+            args.step
+        );
+    }
     let forward = ramp_values(args.from, args.to, args.step);
     if forward.len() < 2 {
         bail!(
