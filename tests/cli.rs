@@ -161,6 +161,16 @@ fn eq_then_continue_on_bautin() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The subcritical branch turns stable at the fold μ = −β²/4 = −0.25:
+    // that is the lowest μ with a stable orbit, printed as the nonlinear
+    // critical value.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(
+            "nonlinear critical value of mu on this branch (lowest mu with a stable orbit): -0.2500000000 (LPC1)"
+        ),
+        "{stdout}"
+    );
     let branch: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
             .unwrap();

@@ -6,6 +6,7 @@ use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
+use bifur::cont::critical::lowest_stable_parameter;
 use bifur::cont::orbit_start::{
     classify_symmetry, orbit_from_simulation, start_from_hopf, start_from_orbit, start_from_switch,
     OrbitStart,
@@ -115,6 +116,10 @@ struct OrbitRecorder<'a> {
     profile_params: IntegratorParams,
     progress: DelayedProgress,
     labels: Vec<(String, f64, bool)>,
+    /// `(parameter, stable)` of every orbit and `(parameter, label, index)`
+    /// of every special point, for the nonlinear critical value.
+    stability: Vec<(f64, bool)>,
+    special: Vec<(f64, String, usize)>,
     last_stable: Option<bool>,
     error: Option<String>,
 }
@@ -197,6 +202,7 @@ impl ContinuationObserver for OrbitRecorder<'_> {
             return false;
         }
         let (p, stable) = (point.parameter(), point.analysis.stable);
+        self.stability.push((p, stable));
         self.last_stable = Some(stable);
         self.progress.update(index as f64, || {
             format!(
@@ -220,11 +226,18 @@ impl ContinuationObserver for OrbitRecorder<'_> {
             record.insert((*name).into(), json!(values));
         }
         match self.writer.push_special(special.kind.label(), record) {
-            Ok(label) => self.labels.push((
-                label,
-                special.point.parameter(),
-                special.point.analysis.stable,
-            )),
+            Ok(label) => {
+                self.special.push((
+                    special.point.parameter(),
+                    label.clone(),
+                    special.after_index,
+                ));
+                self.labels.push((
+                    label,
+                    special.point.parameter(),
+                    special.point.analysis.stable,
+                ))
+            }
             Err(e) => self.error = Some(e.to_string()),
         }
     }
@@ -502,6 +515,11 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
             "rtol": args.rtol, "atol": args.atol, "method": "dop853",
         }),
     );
+    let start_label = started_from
+        .get("point")
+        .and_then(Value::as_str)
+        .unwrap_or("the start")
+        .to_string();
     extra.insert("start".into(), Value::Object(started_from));
     let header = BranchHeader {
         kind: "periodic",
@@ -543,6 +561,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         },
         progress: DelayedProgress::new("continue", args.max_points as f64),
         labels: Vec::new(),
+        stability: Vec::new(),
+        special: Vec::new(),
         last_stable: None,
         error: None,
     };
@@ -560,6 +580,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         bail!("writing the branch file failed: {e}");
     }
     let labels = std::mem::take(&mut recorder.labels);
+    let stability = std::mem::take(&mut recorder.stability);
+    let special_points = std::mem::take(&mut recorder.special);
     let stats = json!({
         "integration": orbits.stats,
         "seconds": started.elapsed().as_secs_f64(),
@@ -593,6 +615,13 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
     );
     for (label, p, _) in &labels {
         println!("  {label}: {} = {p:.10}", args.par);
+    }
+    match lowest_stable_parameter(&stability, &special_points, (p_start, &start_label)) {
+        Some((value, by)) => println!(
+            "nonlinear critical value of {} on this branch (lowest {} with a stable orbit): {value:.10} ({by})",
+            args.par, args.par
+        ),
+        None => println!("no stable orbit on this branch"),
     }
     let list: Vec<&str> = labels.iter().map(|(l, _, _)| l.as_str()).collect();
     println!(

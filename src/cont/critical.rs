@@ -76,33 +76,60 @@ impl ContinuationObserver for Collect {
     }
 }
 
-/// The lowest stable point of one orbit branch and what bounds it; a
-/// branch that starts stable counts from its start point `start_value`.
-fn lowest_stable(collect: &Collect, start_kind: &str, start_value: f64) -> Option<(f64, String)> {
+/// The lowest parameter at which one orbit branch holds a stable orbit,
+/// and what sets it. `points` are `(parameter, stable)` in branch order;
+/// `special` are `(parameter, label, k)` for a special point lying between
+/// points `k` and `k + 1`; `start` is `(parameter, label)` of the point the
+/// branch left (a Hopf point), counted when the first orbit is stable.
+/// Candidates: every stable orbit ("orbit"), every special point next to a
+/// stable orbit (a fold where the branch turns stable, a PD/NS bounding a
+/// stable part), and the start.
+pub fn lowest_stable_parameter(
+    points: &[(f64, bool)],
+    special: &[(f64, String, usize)],
+    start: (f64, &str),
+) -> Option<(f64, String)> {
     let mut best: Option<(f64, String)> = None;
-    let mut offer = |value: f64, kind: &str| {
+    let mut offer = |value: f64, label: &str| {
         if best.as_ref().is_none_or(|(b, _)| value < *b) {
-            best = Some((value, kind.to_string()));
+            best = Some((value, label.to_string()));
         }
     };
-    let points = &collect.points;
-    if points.first().is_some_and(|p| p.analysis.stable) {
-        offer(start_value, start_kind);
+    if points.first().is_some_and(|p| p.1) {
+        offer(start.0, start.1);
     }
-    for p in points.iter().filter(|p| p.analysis.stable) {
-        offer(p.parameter(), "orbit");
+    for p in points.iter().filter(|p| p.1) {
+        offer(p.0, "orbit");
     }
-    for (special, after) in &collect.special {
-        // The special point lies between points[after − 1] and points[after].
-        let before = after.checked_sub(1).and_then(|k| points.get(k));
-        let next = points.get(*after);
-        let bounds_stable =
-            before.is_some_and(|p| p.analysis.stable) || next.is_some_and(|p| p.analysis.stable);
-        if bounds_stable {
-            offer(special.point.parameter(), special.kind.label());
+    for (value, label, k) in special {
+        let stable_next = |i: usize| points.get(i).is_some_and(|p| p.1);
+        if stable_next(*k) || stable_next(k + 1) {
+            offer(*value, label);
         }
     }
     best
+}
+
+/// [`lowest_stable_parameter`] of a collected branch (kinds as labels).
+fn lowest_stable(collect: &Collect, start_kind: &str, start_value: f64) -> Option<(f64, String)> {
+    let points: Vec<(f64, bool)> = collect
+        .points
+        .iter()
+        .map(|p| (p.parameter(), p.analysis.stable))
+        .collect();
+    // `after` counts the points before the special one.
+    let special: Vec<(f64, String, usize)> = collect
+        .special
+        .iter()
+        .map(|(s, after)| {
+            (
+                s.point.parameter(),
+                s.kind.label().to_string(),
+                after.saturating_sub(1),
+            )
+        })
+        .collect();
+    lowest_stable_parameter(&points, &special, (start_value, start_kind))
 }
 
 /// A branch that leaves the low end of the range while unstable may turn
