@@ -348,17 +348,10 @@ pub fn build_vehicle(
                 )),
                 None => None,
             };
-            for (k, body) in bodies.iter().enumerate() {
-                if body.is_wheelset
-                    && (body.states[Dof::Vertical.slot()].is_some()
-                        || body.states[Dof::Roll.slot()].is_some())
-                {
-                    return Err(FieldError::new(
-                        format!("model.bodies[{k}].dofs"),
-                        format!("wheelset '{}': conical contact holds z and phi at the static position; leave them out", body.name),
-                    ));
-                }
-            }
+            lateral_wheelsets_only(
+                &bodies,
+                "conical contact holds z and phi at the static position",
+            )?;
             Contact::Conical(ConicalContact {
                 conicity,
                 rolling_radius,
@@ -371,17 +364,10 @@ pub fn build_vehicle(
         }
         ContactSpec::Table(t) => {
             let field = "model.contact";
-            for (k, body) in bodies.iter().enumerate() {
-                if body.is_wheelset
-                    && (body.states[Dof::Vertical.slot()].is_some()
-                        || body.states[Dof::Roll.slot()].is_some())
-                {
-                    return Err(FieldError::new(
-                        format!("model.bodies[{k}].dofs"),
-                        format!("wheelset '{}': table contact holds z and phi at the quasi-static position; leave them out", body.name),
-                    ));
-                }
-            }
+            lateral_wheelsets_only(
+                &bodies,
+                "table contact holds z and phi at the quasi-static position",
+            )?;
             let wheel_load = quantities.add(&t.wheel_load, &format!("{field}.wheel_load"))?;
             checks.push((
                 wheel_load,
@@ -468,6 +454,21 @@ pub fn build_vehicle(
         contact,
         symmetry,
     })
+}
+
+/// The contact models hold wheelsets' z and φ: refuse them as DOFs.
+fn lateral_wheelsets_only(bodies: &[Body], why: &str) -> Result<(), FieldError> {
+    for (k, body) in bodies.iter().enumerate() {
+        let vertical =
+            body.states[Dof::Vertical.slot()].is_some() || body.states[Dof::Roll.slot()].is_some();
+        if body.is_wheelset && vertical {
+            return Err(FieldError::new(
+                format!("model.bodies[{k}].dofs"),
+                format!("wheelset '{}': {why}; leave them out", body.name),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Read the profiles, compute and prepare the geometry table.
