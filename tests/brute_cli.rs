@@ -3,7 +3,7 @@
 //! from a series, the grid maps, and their bad-input errors.
 
 mod common;
-use common::{bifur, bundled, numbers, read, succeed};
+use common::{bautin_branches, bifur, bundled, numbers, read, succeed};
 
 #[test]
 fn sweep_maxima_lie_on_the_stable_continued_branch() {
@@ -17,19 +17,7 @@ fn sweep_maxima_lie_on_the_stable_continued_branch() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("bautin");
-    succeed(
-        d,
-        &[
-            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
-        ],
-    );
-    succeed(
-        d,
-        &[
-            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
-            "--point", "HB1", "--ds-max", "0.02", "-o", "po.json",
-        ],
-    );
+    bautin_branches(d, &["--ds-max", "0.02"]);
     succeed(
         d,
         &[

@@ -3,7 +3,7 @@
 //! curve against one-parameter continuations at fixed second parameter.
 
 mod common;
-use common::{bifur, bundled, read, succeed};
+use common::{bautin_branches, bifur, bundled, read, succeed};
 
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
 use bifur::cont::periodic::sample_trajectory;
@@ -93,19 +93,7 @@ fn bautin_fold_of_cycles_curve_and_agreement_with_the_slow_way() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("bautin");
-    succeed(
-        d,
-        &[
-            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
-        ],
-    );
-    succeed(
-        d,
-        &[
-            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
-            "--point", "HB1", "-o", "po.json",
-        ],
-    );
+    bautin_branches(d, &[]);
     succeed(
         d,
         &[

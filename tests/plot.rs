@@ -3,7 +3,7 @@
 //! PNG files with the PNG signature).
 
 mod common;
-use common::{bifur, bundled, succeed};
+use common::{bautin_branches, bifur, bundled, succeed};
 
 use bifur::plot::{layers_of_file, Axes, Layer};
 use std::path::Path;
@@ -11,19 +11,7 @@ use std::path::Path;
 /// Equilibria, orbits from HB1 and a downward sweep of the Bautin problem.
 fn bautin_files(d: &Path) {
     let problem = bundled("bautin");
-    succeed(
-        d,
-        &[
-            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
-        ],
-    );
-    succeed(
-        d,
-        &[
-            "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
-            "--point", "HB1", "-o", "po.json",
-        ],
-    );
+    bautin_branches(d, &[]);
     succeed(
         d,
         &[

@@ -49,3 +49,21 @@ pub fn numbers(value: &Value) -> Vec<f64> {
         .map(|v| v.as_f64().unwrap())
         .collect()
 }
+
+/// In `dir`: the Bautin equilibria `eq.json` over μ ∈ [−0.5, 0.5] and the
+/// orbit branch `po.json` from HB1, with `extra` options for `continue`.
+pub fn bautin_branches(dir: &Path, extra: &[&str]) {
+    let problem = bundled("bautin");
+    succeed(
+        dir,
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    let mut args = vec![
+        "continue", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json", "--point",
+        "HB1", "-o", "po.json",
+    ];
+    args.extend_from_slice(extra);
+    succeed(dir, &args);
+}
