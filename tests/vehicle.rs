@@ -49,6 +49,38 @@ fn largest_real_part(a: &Mat<f64>) -> f64 {
     eigenvalues(a).unwrap()[0][0]
 }
 
+/// Check f(S x) = S f(x) for `samples` random states with components in
+/// ±`amplitude`; `bound(expected_i, f)` is the allowed deviation of
+/// component i given the unmirrored rates `f`.
+fn assert_mirror_symmetric(
+    problem: &Problem,
+    label: &str,
+    seed: u64,
+    samples: usize,
+    amplitude: f64,
+    bound: impl Fn(f64, &[f64]) -> f64,
+) {
+    let system = problem.system.as_ref();
+    let s = system.symmetry().expect("a symmetric vehicle");
+    let n = system.dimension();
+    let mut rng = bifur::util::SplitMix64::new(seed);
+    for _ in 0..samples {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-amplitude, amplitude)).collect();
+        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
+        system.rhs(0.0, &x, &problem.parameters, &mut f);
+        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut g);
+        let expected = s.applied(&f);
+        for i in 0..n {
+            assert!(
+                (g[i] - expected[i]).abs() <= bound(expected[i], &f),
+                "{label} state {i}: {} vs {}",
+                g[i],
+                expected[i]
+            );
+        }
+    }
+}
+
 #[test]
 fn wheelset_linearisation_and_linear_critical_speed_match_the_hand_calculation() {
     // Eigenvalues of the assembled Jacobian at rest against the hand matrix
@@ -160,27 +192,9 @@ fn the_mirror_symmetry_holds_to_rounding() {
     // (displacements up to 2 cm reach the flange at 9.1 mm); the bogie's
     // mirror also swaps its two yaw dampers' node states.
     for name in ["wheelset-conical", "bogie-conical"] {
-        let problem = load(name);
-        let system = problem.system.as_ref();
-        let s = system.symmetry().expect("a symmetric vehicle");
-        let n = system.dimension();
-        let mut rng = bifur::util::SplitMix64::new(7);
-        for _ in 0..100 {
-            let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
-            let mut f = vec![0.0; n];
-            let mut f_mirror = vec![0.0; n];
-            system.rhs(0.0, &x, &problem.parameters, &mut f);
-            system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut f_mirror);
-            let expected = s.applied(&f);
-            for i in 0..n {
-                assert!(
-                    (f_mirror[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
-                    "{name} state {i}: {} vs {}",
-                    f_mirror[i],
-                    expected[i]
-                );
-            }
-        }
+        assert_mirror_symmetric(&load(name), name, 7, 100, 0.02, |e, _| {
+            1e-12 * (1.0 + e.abs())
+        });
     }
 }
 
@@ -385,21 +399,9 @@ fn mirrored_series_dampers_swap_under_the_symmetry() {
     assert_eq!(&names[4..], ["primary_r.w_x", "primary_l.w_x"]);
     let s = system.symmetry().expect("symmetric");
     assert_eq!((s.target[4], s.target[5]), (5, 4));
-    let n = system.dimension();
-    let mut rng = bifur::util::SplitMix64::new(11);
-    for _ in 0..50 {
-        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.02, 0.02)).collect();
-        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
-        system.rhs(0.0, &x, &problem.parameters, &mut f);
-        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut g);
-        let expected = s.applied(&f);
-        for i in 0..n {
-            assert!(
-                (g[i] - expected[i]).abs() <= 1e-12 * (1.0 + expected[i].abs()),
-                "state {i}"
-            );
-        }
-    }
+    assert_mirror_symmetric(&problem, "yaw dampers", 11, 50, 0.02, |e, _| {
+        1e-12 * (1.0 + e.abs())
+    });
 }
 
 #[test]
@@ -408,9 +410,9 @@ fn wheelset_on_real_profiles_is_symmetric_and_balanced() {
     // in the centre every rate vanishes (no lateral force, no yaw moment:
     // the normal forces' lateral components cancel and the creepages are
     // zero); the mirror symmetry holds on random states within the table to
-    // 1e-9 relative (each side's geometry is searched separately, so the
-    // two halves agree to the contact search's tolerance, not to the last
-    // bit); and a state outside the table gives non-finite rates, which
+    // 1e-9 relative (the left wheel uses the right wheel's geometry at −y,
+    // so this holds to rounding; the bound leaves room for the order of
+    // summation); and a state outside the table gives non-finite rates, which
     // stop an integration with the state named.
     let problem = load("wheelset");
     let system = problem.system.as_ref();
@@ -418,25 +420,9 @@ fn wheelset_on_real_profiles_is_symmetric_and_balanced() {
     let mut f = vec![0.0; n];
     system.rhs(0.0, &vec![0.0; n], &problem.parameters, &mut f);
     assert!(f.iter().all(|v| v.abs() < 1e-6), "{f:?}");
-    let s = system.symmetry().expect("symmetric");
-    let mut rng = bifur::util::SplitMix64::new(3);
-    for _ in 0..50 {
-        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.008, 0.008)).collect();
-        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
-        system.rhs(0.0, &x, &problem.parameters, &mut f);
-        system.rhs(0.0, &s.applied(&x), &problem.parameters, &mut g);
-        let expected = s.applied(&f);
-        for i in 0..n {
-            let scale = 1.0 + expected[i].abs();
-            assert!(
-                (g[i] - expected[i]).abs()
-                    <= 1e-9 * scale.max(f.iter().fold(0.0f64, |m, v| m.max(v.abs()))),
-                "state {i}: {} vs {}",
-                g[i],
-                expected[i]
-            );
-        }
-    }
+    assert_mirror_symmetric(&problem, "wheelset", 3, 50, 0.008, |e, f| {
+        1e-9 * (1.0 + e.abs()).max(f.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+    });
     let mut outside = vec![0.0; n];
     outside[0] = 0.02;
     system.rhs(0.0, &outside, &problem.parameters, &mut f);
