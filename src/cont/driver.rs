@@ -91,6 +91,15 @@ pub struct TestValue {
     pub value: f64,
 }
 
+/// Test functions of user points (UZ): one per requested value `mark` of
+/// the continuation parameter, `parameter − mark`.
+pub fn user_point_tests(marks: &[f64], parameter: f64) -> impl Iterator<Item = TestValue> + '_ {
+    marks.iter().map(move |mark| TestValue {
+        kind: SpecialKind::UserPoint,
+        value: parameter - mark,
+    })
+}
+
 /// What a problem reports about a converged point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointAnalysis {

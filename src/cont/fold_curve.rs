@@ -26,7 +26,9 @@
 //! or `H + I` for a half-period orbit), i.e. the state block of `A` plus
 //! `2I`; the gradient follows from the same difference along `w`.
 
-use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::driver::{
+    user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
+};
 use super::floquet::product_eigenvalues;
 use super::linalg::{dot, norm, solve};
 use super::periodic::PeriodicOrbitProblem;
@@ -309,10 +311,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 value: last.quadratic,
             });
         }
-        tests.extend(self.marks.iter().map(|mark| TestValue {
-            kind: SpecialKind::UserPoint,
-            value: q - mark,
-        }));
+        tests.extend(user_point_tests(&self.marks, q));
         Ok(PointAnalysis {
             stable: false,
             spectrum,

@@ -10,7 +10,9 @@
 //! Lyapunov coefficient is the test function of Bautin (generalised Hopf,
 //! GH) points, where the Hopf point turns from sub- to supercritical.
 
-use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::driver::{
+    user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
+};
 use super::hopf_normal_form::first_lyapunov_coefficient;
 use crate::system::System;
 use faer::Mat;
@@ -175,10 +177,7 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
             value: l1.unwrap_or(f64::NAN),
         }];
         let q = y[y.len() - 1];
-        tests.extend(self.marks.iter().map(|mark| TestValue {
-            kind: SpecialKind::UserPoint,
-            value: q - mark,
-        }));
+        tests.extend(user_point_tests(&self.marks, q));
         Ok(PointAnalysis {
             stable: l1.is_some_and(|l| l < 0.0),
             spectrum: vec![[0.0, omega]],
