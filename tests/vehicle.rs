@@ -1066,3 +1066,155 @@ fn equilibrium_commands_refuse_a_time_dependent_vehicle() {
         "{error}"
     );
 }
+
+/// The elastic wheelset of [`elastic_wheelset`] (constant Hertzian spring
+/// 1e9 N/m) with a table of step `step` [m] over ±`range` [m] and, with
+/// `gap`, second contact patches within that gap.
+fn two_point_wheelset(dir: &Path, step: f64, range: f64, gap: Option<f64>) -> Problem {
+    let mut spec = bundled_spec("wheelset");
+    spec["model"]["bodies"][0]["dofs"] = serde_json::json!(["y", "z", "phi", "psi"]);
+    spec["model"]["suspension"][0]["stiffness"]["z"] = serde_json::json!(1.0e6);
+    spec["model"]["suspension"][0]["damping"]["z"] = serde_json::json!(2.0e4);
+    let contact = &mut spec["model"]["contact"];
+    contact["normal"] = serde_json::json!({"law": "constant", "stiffness": 1e9});
+    contact["step"] = serde_json::json!(step);
+    contact["range"] = serde_json::json!(range);
+    if let Some(gap) = gap {
+        contact["two_point_gap"] = serde_json::json!(gap);
+    }
+    let file = format!("two-point-{step}-{}.json", gap.is_some());
+    write_problem(dir, &file, &spec)
+}
+
+/// The lateral contact force [N] on the wheelset of [`two_point_wheelset`]
+/// at rest at lateral position `y` [m] without friction (μ → 0), at the
+/// height and roll where it carries its axle load without a roll moment
+/// (Newton on the vertical and roll rates, differences of 1e-9 m, rad).
+fn lateral_contact_force_at(problem: &Problem, y: f64) -> f64 {
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut p = problem.parameters.clone();
+    p[system.parameter_index("mu").unwrap()] = 1e-300;
+    let index = |name: &str| system.state_index(name).unwrap();
+    let (iz, iphi) = (index("ws.z"), index("ws.phi"));
+    let (rz, rphi) = (index("ws.z_dot"), index("ws.phi_dot"));
+    let mut x = vec![0.0; n];
+    x[index("ws.y")] = y;
+    let rates = |x: &[f64]| {
+        let mut f = vec![0.0; n];
+        system.rhs(0.0, x, &p, &mut f);
+        f
+    };
+    for _ in 0..30 {
+        let f = rates(&x);
+        let mut jac = [[0.0; 2]; 2];
+        for (column, i) in [iz, iphi].into_iter().enumerate() {
+            let mut shifted = x.clone();
+            shifted[i] += 1e-9;
+            let g = rates(&shifted);
+            jac[0][column] = (g[rz] - f[rz]) / 1e-9;
+            jac[1][column] = (g[rphi] - f[rphi]) / 1e-9;
+        }
+        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+        let dz = (f[rz] * jac[1][1] - f[rphi] * jac[0][1]) / det;
+        let dphi = (jac[0][0] * f[rphi] - jac[1][0] * f[rz]) / det;
+        x[iz] -= dz;
+        x[iphi] -= dphi;
+        if dz.abs() < 1e-13 && dphi.abs() < 1e-13 {
+            break;
+        }
+    }
+    let f = rates(&x);
+    assert!(
+        f[rz].abs() < 1e-6 && f[rphi].abs() < 1e-6,
+        "no rest at y = {y}"
+    );
+    // Remove the lateral suspension springs (2 k_y y).
+    1500.0 * f[index("ws.y_dot")] + 2.0 * 5.0e5 * y
+}
+
+#[test]
+fn second_contact_patches_share_the_load_at_rest_and_keep_the_symmetry() {
+    // The centred S1002/UIC60 wheelset has a second tread contact 8 µm from
+    // touching (the geometry table at y = 0), less than the static
+    // penetration on 1e9 N/m (50 µm): at rest both patches carry load, and
+    // the static sink (Newton on the vertical balance) must make the state
+    // 0 a rest state again: m z'' below 1e-9 of the axle load, lateral,
+    // roll and yaw rates zero to rounding (symmetry). That the second patch
+    // is loaded shows in the vertical stiffness at rest: two loaded patches
+    // per wheel on 1e9 N/m against one, so the ratio of the two models'
+    // ∂(m z'')/∂z is 2 less the suspension's share and the cos² δ of the
+    // patches: within [1.9, 2.0]. And f(Sx) = S f(x) on random states
+    // within the table, to 1e-9 relative as for one patch.
+    let dir = tempfile::tempdir().unwrap();
+    let problem = two_point_wheelset(dir.path(), 1e-4, 0.012, Some(1e-3));
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut p = problem.parameters.clone();
+    p[system.parameter_index("mu").unwrap()] = 1e-300;
+    let mut f = vec![0.0; n];
+    system.rhs(0.0, &vec![0.0; n], &p, &mut f);
+    let z_acceleration = f[system.state_index("ws.z_dot").unwrap()];
+    assert!(
+        (z_acceleration * 1500.0).abs() < 1e-9 * 1.0e5,
+        "m z'' = {} N",
+        z_acceleration * 1500.0
+    );
+    for name in ["ws.y_dot", "ws.phi_dot", "ws.psi_dot"] {
+        let rate = f[system.state_index(name).unwrap()];
+        assert!(rate.abs() < 1e-9, "{name} rate {rate}");
+    }
+    let vertical_stiffness = |problem: &Problem| {
+        let system = problem.system.as_ref();
+        let mut x = vec![0.0; n];
+        x[system.state_index("ws.z").unwrap()] = 1e-7;
+        let mut g = vec![0.0; n];
+        system.rhs(0.0, &x, &p, &mut g);
+        let mut f = vec![0.0; n];
+        system.rhs(0.0, &vec![0.0; n], &p, &mut f);
+        let i = system.state_index("ws.z_dot").unwrap();
+        -1500.0 * (g[i] - f[i]) / 1e-7
+    };
+    let one_patch = two_point_wheelset(dir.path(), 1e-4, 0.012, None);
+    let ratio = vertical_stiffness(&problem) / vertical_stiffness(&one_patch);
+    eprintln!("vertical stiffness at rest, two patches over one: {ratio:.4}");
+    assert!((1.9..=2.0).contains(&ratio), "stiffness ratio {ratio}");
+    assert_mirror_symmetric(&problem, "two-point wheelset", 5, 50, 0.008, |e, f| {
+        1e-9 * (1.0 + e.abs()).max(f.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+    });
+}
+
+#[test]
+fn second_contact_patches_converge_under_table_refinement() {
+    // Thesis §3.2.2: in a two-point zone the second contact is a patch of
+    // its own. Truth: convergence under refinement. Across the contact jump
+    // of S1002/UIC60 at y = 4.8–4.9 mm (tread to flange root) the lateral
+    // contact force of a wheelset carrying its axle load (1e5 N) must not
+    // depend on the table step: with the second patch the load passes from
+    // one patch to the other and the coarse table (0.1 mm) must agree with
+    // a fine one (0.01 mm) to 0.1 % of the axle load — linear interpolation
+    // of smooth patch data, O(h²). With one patch the jump is smeared over a
+    // table step, and the two tables disagree by more than 2 % of the axle
+    // load there (so the comparison can fail). Measured: 10 N with the
+    // second patch, 4377 N without.
+    let dir = tempfile::tempdir().unwrap();
+    let mut worst = [0.0f64; 2];
+    for (case, gap) in [None, Some(1e-3)].into_iter().enumerate() {
+        let coarse = two_point_wheelset(dir.path(), 1e-4, 0.0056, gap);
+        let fine = two_point_wheelset(dir.path(), 1e-5, 0.0056, gap);
+        for i in 0..=40 {
+            let y = 4.6e-3 + i as f64 * 0.0113e-3;
+            let (c, f) = (
+                lateral_contact_force_at(&coarse, y),
+                lateral_contact_force_at(&fine, y),
+            );
+            worst[case] = worst[case].max((c - f).abs());
+        }
+    }
+    eprintln!(
+        "coarse against fine table: one patch {:.0} N, two patches {:.0} N",
+        worst[0], worst[1]
+    );
+    assert!(worst[1] < 1e2, "{worst:?}");
+    assert!(worst[0] > 2e3, "{worst:?}");
+}

@@ -4,7 +4,8 @@
 
 use super::conical::ConicalContact;
 use super::spec::{BodyKind, ContactSpec, DirectionalSpec, Quantity, RailwaySpec, TrackSpec};
-use super::table_contact::{unit_contact, NormalLaw, TableContact, UnitContact};
+use super::table_contact::{main_patch, unit_contact, NormalLaw, TableContact, UnitContact};
+use super::two_point::PatchTracks;
 use super::Contact;
 use super::{Body, Dof, Element, RailwayVehicle};
 use crate::expr::compile_parameter_expressions;
@@ -657,10 +658,26 @@ fn table_contact(
         nominal_radius: t.radius.unwrap_or(defaults.nominal_radius),
         ..defaults
     };
+    let defaults = GeometryParams::default();
+    if let Some(gap) = t.two_point_gap {
+        if normal.is_none() {
+            return Err(FieldError::new(
+                format!("{field}.two_point_gap"),
+                "independent second contact patches need elastic normal contact (\"normal\"): with quasi-static normal forces the load cannot be shared between two patches",
+            ));
+        }
+        if !(gap > 0.0 && gap <= 5e-3) {
+            return Err(FieldError::new(
+                format!("{field}.two_point_gap"),
+                format!("{gap} m is not a gap in (0, 0.005] m"),
+            ));
+        }
+    }
     let params = GeometryParams {
         range: t.range.unwrap_or(0.012),
         step: t.step.unwrap_or(1e-4),
-        ..Default::default()
+        two_point_gap: t.two_point_gap.unwrap_or(defaults.two_point_gap),
+        ..defaults
     };
     let geometry = geometry_table(&wheel, &rail, &setup, &params).map_err(|e| {
         FieldError::new(
@@ -723,8 +740,31 @@ fn table_contact(
             (0..unit_y.len()).map(|k| [a[k], b[k], q[k]]).collect()
         }
     };
+    let centre_unit = axes[unit_y
+        .iter()
+        .position(|&y| y == 0.0)
+        .unwrap_or(unit_y.len() / 2)];
+    let (patches, centre_patches) = match t.two_point_gap {
+        Some(gap) => {
+            let tracks = PatchTracks::new(&geometry.rows, params.jump, gap, &material)
+                .map_err(|e| FieldError::new(field, e))?;
+            let (others, main_continues) = tracks.at(0.0);
+            if !main_continues {
+                return Err(FieldError::new(
+                    format!("{field}.two_point_gap"),
+                    "the main contact jumps next to y = 0; choose a smaller table step",
+                ));
+            }
+            let mut centre_patches = vec![main_patch(&centre, centre_unit)];
+            centre_patches.extend(others.into_iter().flatten());
+            (Some(tracks), centre_patches)
+        }
+        None => (None, vec![main_patch(&centre, centre_unit)]),
+    };
     Ok(TableContact {
         table,
+        patches,
+        centre_patches,
         unit_slopes,
         unit_y,
         unit_contacts: axes,

@@ -15,6 +15,7 @@ pub mod spec;
 mod assemble;
 mod conical;
 mod table_contact;
+mod two_point;
 
 pub use assemble::build_vehicle;
 

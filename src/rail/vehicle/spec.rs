@@ -184,6 +184,12 @@ pub struct TableSpec {
     /// normal forces are quasi-static and z, φ follow the rigid table.
     #[serde(default)]
     pub normal: Option<NormalSpec>,
+    /// Two-point contact (thesis §3.2.2): a second contact point within
+    /// this vertical gap [m] of touching becomes an independent contact
+    /// patch with its own normal and creep forces. Needs `normal`; absent:
+    /// one patch per wheel.
+    #[serde(default)]
+    pub two_point_gap: Option<f64>,
 }
 
 /// `"normal": {"law": "constant", "stiffness": 1e9}` or `{"law": "hertz"}`.

@@ -21,7 +21,9 @@
 //! centre sits the static sink below the rigid contact position, found in
 //! closed form from the normal law (the vertical balance N cos δ0 = load).
 
+use super::two_point::{Patch, PatchTracks};
 use super::{add_point_force, Dof, Motion, RailPosition};
+use crate::rail::creep::CreepForces;
 use crate::rail::creep::{creep_forces, CreepContact, CreepLaw, Creepages};
 use crate::rail::hertz::{hertz_contact, Material};
 use crate::rail::table::{hermite, ContactTable, Side, SideGeometry};
@@ -48,6 +50,12 @@ pub(crate) struct TableContact {
     pub friction: usize,
     /// Elastic normal contact; `None`: quasi-static normal forces.
     pub normal: Option<NormalLaw>,
+    /// Second contact patches in two-point zones (elastic contact only);
+    /// `None`: one patch per wheel.
+    pub patches: Option<PatchTracks>,
+    /// Every patch of the right wheel with the wheelset centred (the main
+    /// contact first), for the static sink.
+    pub centre_patches: Vec<Patch>,
 }
 
 /// A Hertz contact at 1 N: semi-axes a, b and approach q(1) [m].
@@ -83,18 +91,30 @@ pub(crate) fn unit_contact(side: &SideGeometry, material: &Material) -> Option<U
     })
 }
 
-/// Penetration [m] of the right wheel into its rail (positive: pressed
-/// together) for a wheelset at vertical position `z` (down) and roll `phi`
-/// (right side down) over the table geometry `g`, `sink` [m] below the
-/// rigid contact position at y = 0: the normal component of the wheel
-/// point's displacement from the rigid contact position (eq. 3.13 with
-/// Δp_z = −penetration). The left wheel is the right one mirrored.
-fn penetration(g: &SideGeometry, z: f64, phi: f64, sink: f64) -> f64 {
-    let (sin, cos) = g.contact_angle.sin_cos();
+/// Penetration [m] of the right wheel into its rail at `patch` (positive:
+/// pressed together) for a wheelset at vertical position `z` (down) and roll
+/// `phi` (right side down) over the table's rigid contact position `rigid`,
+/// `sink` [m] below the rigid contact position at y = 0: the normal
+/// component of the wheel point's displacement from the rigid contact
+/// position (eq. 3.13 with Δp_z = −penetration), less the patch's gap
+/// measured along its normal. The left wheel is the right one mirrored.
+fn penetration(patch: &Patch, rigid: &SideGeometry, z: f64, phi: f64, sink: f64) -> f64 {
+    let (sin, cos) = patch.contact_angle.sin_cos();
     // The rigid position in these axes: z down, φ right side down.
-    let roll = phi + g.roll;
-    let drop = z + g.height + sink;
-    -sin * g.rolling_radius * roll + cos * (drop + g.lateral_distance * roll)
+    let roll = phi + rigid.roll;
+    let drop = z + rigid.height + sink;
+    -sin * patch.rolling_radius * roll + cos * (drop + patch.lateral_distance * roll - patch.gap)
+}
+
+/// The main contact of a side as a patch.
+pub(crate) fn main_patch(geometry: &SideGeometry, unit: UnitContact) -> Patch {
+    Patch {
+        rolling_radius: geometry.rolling_radius,
+        contact_angle: geometry.contact_angle,
+        lateral_distance: geometry.lateral_distance,
+        gap: 0.0,
+        unit,
+    }
 }
 
 impl TableContact {
@@ -131,16 +151,49 @@ impl TableContact {
     }
 
     /// The static sink [m] of the centred wheelset below its rigid contact
-    /// position: the penetration q0 at which N0 cos δ0 = wheel load, over
-    /// cos δ0 (closed form for both laws).
+    /// position: the drop d at which the patches' normal forces carry the
+    /// wheel load, Σ N(cos δ (d − gap)) cos δ = load. With one patch this
+    /// is closed form for both laws; a second patch loaded at rest is
+    /// added by Newton's method from the one-patch drop, which lies above
+    /// the root of this convex, increasing function, so the iteration
+    /// descends to it monotonically.
     fn static_sink(&self, law: NormalLaw, values: &[f64]) -> f64 {
+        let load = values[self.wheel_load];
         let cos = self.centre.contact_angle.cos();
-        let normal = values[self.wheel_load] / cos;
+        let normal = load / cos;
         let q0 = match law {
             NormalLaw::Constant(c) => normal / values[c],
             NormalLaw::Hertz => self.unit_at(0.0).approach * normal.powf(2.0 / 3.0),
         };
-        q0 / cos
+        let mut drop = q0 / cos;
+        let others = &self.centre_patches[1..];
+        if others.iter().all(|p| p.gap >= drop) {
+            return drop;
+        }
+        for _ in 0..60 {
+            let (mut residual, mut slope) = (-load, 0.0);
+            for patch in &self.centre_patches {
+                let cos = patch.contact_angle.cos();
+                let q = cos * (drop - patch.gap);
+                if q > 0.0 {
+                    let (n, dn) = match law {
+                        NormalLaw::Constant(c) => (values[c] * q, values[c]),
+                        NormalLaw::Hertz => {
+                            let ratio = q / patch.unit.approach;
+                            (ratio.powf(1.5), 1.5 * ratio.sqrt() / patch.unit.approach)
+                        }
+                    };
+                    residual += n * cos;
+                    slope += dn * cos * cos;
+                }
+            }
+            let step = residual / slope;
+            drop -= step;
+            if step.abs() <= 1e-14 * drop.abs() {
+                break;
+            }
+        }
+        drop
     }
 
     /// d(roll)/dy of the table at `y` (central difference inside the table).
@@ -202,25 +255,46 @@ impl TableContact {
         };
         let r0 = self.centre.rolling_radius;
         let omega = -speed / r0 + spin;
-        let (dr, dl) = (right.contact_angle, left.contact_angle);
         // Hertz at 1 N per side, for the normal law and the creep ellipse.
         let units = [self.unit_at(y_side[0]), self.unit_at(-y_side[1])];
-        let (phi_dot, normal_right, normal_left) = match self.normal {
+        let rigid = [right, left];
+        // Each wheel's patches: the main contact from the table's
+        // interpolant, and in two-point zones the other patches.
+        let mut patches: [[Option<Patch>; 5]; 2] = [[None; 5]; 2];
+        for (s, coordinate) in [y_side[0], -y_side[1]].into_iter().enumerate() {
+            let main = Some(main_patch(&rigid[s], units[s]));
+            match (&self.patches, self.normal) {
+                (Some(tracks), Some(_)) => {
+                    let (others, main_continues) = tracks.at(coordinate);
+                    if main_continues {
+                        patches[s][0] = main;
+                    }
+                    patches[s][1..].copy_from_slice(&others);
+                }
+                _ => patches[s][0] = main,
+            }
+        }
+        let mut normals = [[0.0; 5]; 2];
+        let phi_dot = match self.normal {
             Some(law) => {
                 // Elastic: z and φ are states; the left wheel is the right
                 // one mirrored (state (−y, z, −φ)).
                 let z = [0, 1].map(|s| q[Dof::Vertical.slot()] - rails.vertical[s]);
-                let phi = q[Dof::Roll.slot()];
+                let phi = [q[Dof::Roll.slot()], -q[Dof::Roll.slot()]];
                 let sink = self.static_sink(law, values);
-                let q_right = penetration(&right, z[0], phi, sink);
-                let q_left = penetration(&left, z[1], -phi, sink);
-                let n_right = Self::normal_force(law, values, q_right, &units[0]);
-                let n_left = Self::normal_force(law, values, q_left, &units[1]);
+                for s in 0..2 {
+                    for (patch, normal) in patches[s].iter().zip(&mut normals[s]) {
+                        if let Some(patch) = patch {
+                            let depth = penetration(patch, &rigid[s], z[s], phi[s], sink);
+                            *normal = Self::normal_force(law, values, depth, &patch.unit);
+                        }
+                    }
+                }
                 // The static axle load: the wheelset's weight and the
                 // suspension's preload, constant (displacements are from the
                 // static equilibrium).
                 motion.force[b][Dof::Vertical.slot()] += 2.0 * values[self.wheel_load];
-                (v[Dof::Roll.slot()], n_right, n_left)
+                v[Dof::Roll.slot()]
             }
             None => {
                 // Roll rate from the table's roll (positive lifting the right
@@ -230,6 +304,7 @@ impl TableContact {
                 let roll_slope = 0.5 * (self.roll_slope(y) + self.roll_slope(-y));
                 // Normal forces: vertical balance and zero roll moment.
                 let axle_load = 2.0 * values[self.wheel_load];
+                let (dr, dl) = (right.contact_angle, left.contact_angle);
                 let arm_right = right.lateral_distance * dr.cos() - right.rolling_radius * dr.sin();
                 let arm_left = left.lateral_distance * dl.cos() - left.rolling_radius * dl.sin();
                 // N_r cos δr + N_l cos δl = W, N_r arm_r = N_l arm_l.
@@ -237,85 +312,76 @@ impl TableContact {
                 if determinant.abs() < 1e-12 {
                     return false;
                 }
-                (
-                    -roll_slope * y_dot,
-                    axle_load * arm_left / determinant,
-                    axle_load * arm_right / determinant,
-                )
+                normals[0][0] = axle_load * arm_left / determinant;
+                normals[1][0] = axle_load * arm_right / determinant;
+                -roll_slope * y_dot
             }
         };
         let mu = values[self.friction];
-        let wheel =
-            |s: usize, geometry: &SideGeometry, normal: f64, sign: f64| -> Option<[f64; 3]> {
-                let delta = geometry.contact_angle;
-                let a = geometry.lateral_distance;
-                let r = geometry.rolling_radius;
-                // Eqs. 3.14–3.16, straight rigid track (sign −1 right, +1 left
-                // for the a ψ̇ terms).
-                let creepages = Creepages {
-                    longitudinal: 1.0 + (r * omega + sign * a * psi_dot) / speed,
-                    lateral: -psi / delta.cos()
-                        + (y_dot_side[s] - r * phi_dot) / (speed * delta.cos()),
-                    spin: (-sign * omega * delta.sin() + psi_dot * delta.cos()) / speed,
-                };
-                if normal <= 0.0 {
-                    return Some([0.0, 0.0, 0.0]);
-                }
-                let scale = normal.cbrt();
-                let unit = &units[s];
-                // Kalker's coefficients are tabulated for 0.1 <= a/b <= 10;
-                // a flange contact can be more elongated. Keep c = √(ab) and
-                // clamp the ratio (the nearest tabulated shape).
-                let (a, b) = (unit.a * scale, unit.b * scale);
-                let c = (a * b).sqrt();
-                let ratio = (a / b).clamp(0.1, 10.0).sqrt();
-                let contact = CreepContact {
-                    a: c * ratio,
-                    b: c / ratio,
-                    normal_force: normal,
-                    friction: mu,
-                };
-                let forces = creep_forces(self.law, &contact, &creepages, &self.material).ok()?;
-                Some([forces.longitudinal, forces.lateral, forces.spin_moment])
+        // Creep forces (Tx, Ty, Mz) of one patch on wheel `s` (sign −1 right,
+        // +1 left for the a ψ̇ terms of eqs. 3.14–3.16, straight rigid track).
+        let creep = |s: usize, patch: &Patch, normal: f64, sign: f64| -> Option<CreepForces> {
+            let delta = patch.contact_angle;
+            let r = patch.rolling_radius;
+            let creepages = Creepages {
+                longitudinal: 1.0 + (r * omega + sign * patch.lateral_distance * psi_dot) / speed,
+                lateral: -psi / delta.cos() + (y_dot_side[s] - r * phi_dot) / (speed * delta.cos()),
+                spin: (-sign * omega * delta.sin() + psi_dot * delta.cos()) / speed,
             };
-        let (Some(tr), Some(tl)) = (
-            wheel(0, &right, normal_right, -1.0),
-            wheel(1, &left, normal_left, 1.0),
-        ) else {
-            return false;
+            if normal <= 0.0 {
+                return Some(CreepForces::default());
+            }
+            let scale = normal.cbrt();
+            // Kalker's coefficients are tabulated for 0.1 <= a/b <= 10; a
+            // flange contact can be more elongated. Keep c = √(ab) and
+            // clamp the ratio (the nearest tabulated shape).
+            let (a, b) = (patch.unit.a * scale, patch.unit.b * scale);
+            let c = (a * b).sqrt();
+            let ratio = (a / b).clamp(0.1, 10.0).sqrt();
+            let contact = CreepContact {
+                a: c * ratio,
+                b: c / ratio,
+                normal_force: normal,
+                friction: mu,
+            };
+            creep_forces(self.law, &contact, &creepages, &self.material).ok()
         };
-        // Eq. 3.22: creep forces in the contact plane and the normal force,
-        // in track axes (x, y, z down), at the contact points (0, ±a, r)
-        // from the wheelset centre. Right: tangent (cos δ, −sin δ), normal
-        // (−sin δ, −cos δ) in (y, z); the left mirrored.
-        let on_right = [
-            tr[0],
-            tr[1] * dr.cos() - normal_right * dr.sin(),
-            -tr[1] * dr.sin() - normal_right * dr.cos(),
-        ];
-        let on_left = [
-            tl[0],
-            tl[1] * dl.cos() + normal_left * dl.sin(),
-            tl[1] * dl.sin() - normal_left * dl.cos(),
-        ];
-        let force = &mut motion.force[b];
-        add_point_force(
-            force,
-            &[0.0, right.lateral_distance, right.rolling_radius],
-            &on_right,
-        );
-        add_point_force(
-            force,
-            &[0.0, -left.lateral_distance, left.rolling_radius],
-            &on_left,
-        );
-        // The spin moments about the contact normals, projected on z.
-        force[Dof::Yaw.slot()] += tr[2] * dr.cos() + tl[2] * dl.cos();
-        force[Dof::Spin.slot()] += right.rolling_radius * tr[0] + left.rolling_radius * tl[0];
+        let mut on_rails = [0.0; 2];
+        for s in 0..2 {
+            let sign = if s == 0 { -1.0 } else { 1.0 };
+            for (patch, &normal) in patches[s].iter().zip(&normals[s]) {
+                let Some(patch) = patch else { continue };
+                let Some(t) = creep(s, patch, normal, sign) else {
+                    return false;
+                };
+                // Eq. 3.22: creep forces in the contact plane and the normal
+                // force, in track axes (x, y, z down), at the contact point
+                // (0, ±a, r) from the wheelset centre. Right: tangent
+                // (cos δ, −sin δ), normal (−sin δ, −cos δ) in (y, z); the
+                // left mirrored.
+                let (sin, cos) = patch.contact_angle.sin_cos();
+                let on_wheel = [
+                    t.longitudinal,
+                    t.lateral * cos + sign * normal * sin,
+                    sign * t.lateral * sin - normal * cos,
+                ];
+                let force = &mut motion.force[b];
+                add_point_force(
+                    force,
+                    &[0.0, -sign * patch.lateral_distance, patch.rolling_radius],
+                    &on_wheel,
+                );
+                // The spin moment about the contact normal, projected on z.
+                force[Dof::Yaw.slot()] += t.spin_moment * cos;
+                force[Dof::Spin.slot()] += patch.rolling_radius * t.longitudinal;
+                on_rails[0] += on_wheel[1];
+                on_rails[1] += on_wheel[2];
+            }
+        }
         if let Some(r) = rail {
             let track = &mut motion.force[r];
-            track[lateral] -= on_right[1] + on_left[1];
-            track[Dof::Vertical.slot()] -= on_right[2] + on_left[2] + 2.0 * values[self.wheel_load];
+            track[lateral] -= on_rails[0];
+            track[Dof::Vertical.slot()] -= on_rails[1] + 2.0 * values[self.wheel_load];
         }
         true
     }
