@@ -76,6 +76,12 @@ pub struct Fold2Args {
     /// Jacobian (default 1e-4), as for `continue`.
     #[arg(long = "sensitivity-tol")]
     pub sensitivity_tol: Option<f64>,
+    /// Newton's tolerance on each corrected point: it stops when the
+    /// update is below tol·(1 + the largest unknown). Raise it (e.g. 1e-8)
+    /// when the shooting map of a stiff model is accurate only to about its
+    /// integration tolerance and Newton stagnates just above 1e-9.
+    #[arg(long = "newton-tol", default_value_t = 1e-9)]
+    pub newton_tol: f64,
     /// Output curve file (bifur.curve/1).
     #[arg(short, long, default_value = "curve.json")]
     pub output: PathBuf,
@@ -402,6 +408,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         max_points: args.max_points,
         parameter_min: low2,
         parameter_max: high2,
+        newton_tolerance: args.newton_tol,
         ..Default::default()
     };
     params.validate()?;

@@ -105,6 +105,12 @@ pub struct ContinueArgs {
     /// more accurate monodromy matrix, at more steps on stiff models.
     #[arg(long = "sensitivity-tol")]
     pub sensitivity_tol: Option<f64>,
+    /// Newton's tolerance on each corrected point: it stops when the
+    /// update is below tol·(1 + the largest unknown). Raise it (e.g. 1e-8)
+    /// when the shooting map of a stiff model is accurate only to about its
+    /// integration tolerance and Newton stagnates just above 1e-9.
+    #[arg(long = "newton-tol", default_value_t = 1e-9)]
+    pub newton_tol: f64,
     /// Output branch file (bifur.branch/1).
     #[arg(short, long, default_value = "po.json")]
     pub output: PathBuf,
@@ -352,6 +358,16 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         ..Default::default()
     };
     settings.integrator.validate()?;
+    let params = ContinuationParams {
+        ds: args.ds,
+        ds_max: args.ds_max,
+        max_points: args.max_points,
+        parameter_min: low,
+        parameter_max: high,
+        newton_tolerance: args.newton_tol,
+        ..Default::default()
+    };
+    params.validate()?;
     if let Some(method) = args.monodromy {
         settings.monodromy = match method {
             Monodromy::Variational => MonodromyMethod::Variational,
@@ -500,15 +516,6 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
             args.range
         );
     }
-    let params = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        parameter_min: low,
-        parameter_max: high,
-        ..Default::default()
-    };
-    params.validate()?;
     let system = problem.system.as_ref();
     let mut extra = Map::new();
     extra.insert(

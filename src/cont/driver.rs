@@ -243,6 +243,12 @@ impl ContinuationParams {
         if !(self.newton_tolerance > 0.0 && self.locate_tolerance > 0.0) {
             return bad("tolerances must be positive".into());
         }
+        if self.newton_tolerance >= 1e-3 {
+            return bad(format!(
+                "a Newton tolerance of {} would accept points off the branch; give one below 1e-3",
+                self.newton_tolerance
+            ));
+        }
         Ok(())
     }
 }
