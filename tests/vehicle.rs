@@ -1218,3 +1218,115 @@ fn second_contact_patches_converge_under_table_refinement() {
     assert!(worst[1] < 1e2, "{worst:?}");
     assert!(worst[0] > 2e3, "{worst:?}");
 }
+
+/// A frame (y, ψ) on a lateral spring k_y at its centre and two
+/// longitudinal springs k_x at y = ±1 m to the track, carrying a body of
+/// mass `m` linked at `at`; `spring_on` names the body holding an extra
+/// longitudinal spring to the track at the link point ("frame" or "rod").
+/// On a conical wheelset far away so the file is a valid vehicle.
+fn linked_vehicle(
+    dir: &Path,
+    at: [f64; 3],
+    rod_dofs: serde_json::Value,
+    spring_on: &str,
+) -> Problem {
+    let extra_at = if spring_on == "frame" { at } else { [0.0; 3] };
+    let spec = serde_json::json!({
+        "format": "bifur.problem/1",
+        "name": "linked",
+        "model": {
+            "kind": "railway",
+            "speed": "V",
+            "bodies": [
+                {"name": "ws", "kind": "wheelset", "mass": 1500,
+                 "inertia": {"x": 800, "y": 100, "z": 800}},
+                {"name": "frame", "kind": "frame", "mass": 1000,
+                 "inertia": {"x": 400, "z": 500}, "dofs": ["y", "psi"]},
+                {"name": "rod", "kind": "frame", "mass": 200,
+                 "inertia": {"x": 10, "z": 20}, "dofs": rod_dofs,
+                 "link": {"to": "frame", "at": at}}
+            ],
+            "suspension": [
+                {"name": "ws_spring", "between": ["ws", "track"], "at": [0.0, 1.0, 0.0],
+                 "stiffness": {"x": 1e6, "y": 5e5}, "mirror": true},
+                {"name": "lateral", "between": ["frame", "track"], "stiffness": {"y": 1e5}},
+                {"name": "yaw", "between": ["frame", "track"], "at": [0.0, 1.0, 0.0],
+                 "stiffness": {"x": 2e5}, "mirror": true},
+                {"name": "extra", "between": [spring_on, "track"], "at": extra_at,
+                 "stiffness": {"x": 3e5, "y": 7e4}},
+                {"name": "rod_yaw", "between": ["rod", "track"], "at": [0.3, 0.0, 0.0],
+                 "stiffness": {"y": 4e3}}
+            ],
+            "contact": {"kind": "conical", "conicity": 0.1, "rolling_radius": 0.45,
+                        "half_gauge": 0.75, "f11": 9.31e6, "f22": 8.68e6}
+        },
+        "parameters": {"V": 10.0}
+    });
+    write_problem(dir, &format!("linked-{spring_on}.json"), &spec)
+}
+
+#[test]
+fn a_linked_body_moves_its_host_like_a_rigidly_attached_mass() {
+    // Thesis §2.4.2.2, eq. 2.12: a body linked at the point r of its host
+    // moves with that point and passes its forces, less m p̈, to the host.
+    // Truth 1: a point mass m at r = (dx, 0, 0) on a frame (mass M, yaw
+    // inertia Iz) is the 2-DOF system with mass matrix M = [[M + m, m dx],
+    // [m dx, Iz + m dx²]] and stiffness K from the springs (frame: lateral
+    // k_y, yaw 2 k_x 1²; the extra and the rod's lateral springs act at the
+    // link point, k [[1, dx], [dx, dx²]]): the frame's eigenfrequencies
+    // from det(K − ω² M) = 0 must be among the Jacobian's to 1e-8 relative
+    // (the vehicle's Jacobian is a finite difference of exact linear
+    // forces: rounding).
+    // Truth 2: a spring on the linked body at its centre acts as the same
+    // spring on the host at the link point: rates equal to 1e-12 relative
+    // on random states, with the link off the centre line (r = (0.5, 0.8,
+    // 0.2)) so the longitudinal force gives the host a yaw moment (eq. 8.1)
+    // and the linked body has its own yaw.
+    let dir = tempfile::tempdir().unwrap();
+    let dx = 1.5;
+    let problem = linked_vehicle(dir.path(), [dx, 0.0, 0.0], serde_json::json!([]), "frame");
+    let (big_m, iz, m) = (1000.0, 500.0, 200.0);
+    let at_link = 7e4 + 4e3;
+    let (k11, k12, k22) = (1e5 + at_link, at_link * dx, 2.0 * 2e5 + at_link * dx * dx);
+    let (m11, m12, m22) = (big_m + m, m * dx, iz + m * dx * dx);
+    // det(K − w M) = a w² + b w + c, w = ω².
+    let a = m11 * m22 - m12 * m12;
+    let b = -(k11 * m22 + k22 * m11 - 2.0 * k12 * m12);
+    let c = k11 * k22 - k12 * k12;
+    let root = (b * b - 4.0 * a * c).sqrt();
+    let expected = [
+        ((-b - root) / (2.0 * a)).sqrt(),
+        ((-b + root) / (2.0 * a)).sqrt(),
+    ];
+    let spectrum = eigenvalues(&jacobian_at_rest(&problem, &problem.parameters)).unwrap();
+    for omega in expected {
+        let nearest = spectrum
+            .iter()
+            .map(|z| (z[1].abs() - omega).abs() + z[0].abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-8 * omega, "ω = {omega}: {spectrum:?}");
+    }
+    let at = [0.5, 0.8, 0.2];
+    let on_rod = linked_vehicle(dir.path(), at, serde_json::json!(["psi"]), "rod");
+    let on_frame = linked_vehicle(dir.path(), at, serde_json::json!(["psi"]), "frame");
+    let (s1, s2) = (on_rod.system.as_ref(), on_frame.system.as_ref());
+    assert_eq!(s1.state_names(), s2.state_names());
+    let n = s1.dimension();
+    let mut rng = bifur::util::SplitMix64::new(11);
+    for _ in 0..20 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.01, 0.01)).collect();
+        let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
+        s1.rhs(0.0, &x, &on_rod.parameters, &mut f);
+        s2.rhs(0.0, &x, &on_frame.parameters, &mut g);
+        let scale = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            assert!(
+                (f[i] - g[i]).abs() <= 1e-12 * scale,
+                "{}: {} vs {}",
+                s1.state_names()[i],
+                f[i],
+                g[i]
+            );
+        }
+    }
+}

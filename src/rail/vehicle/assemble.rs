@@ -7,7 +7,7 @@ use super::spec::{BodyKind, ContactSpec, DirectionalSpec, Quantity, RailwaySpec,
 use super::table_contact::{main_patch, unit_contact, NormalLaw, TableContact, UnitContact};
 use super::two_point::PatchTracks;
 use super::Contact;
-use super::{Body, Dof, Element, RailwayVehicle};
+use super::{Body, Dof, Element, Link, RailwayVehicle};
 use crate::expr::compile_parameter_expressions;
 use crate::expr::parse::{parse, Ast};
 use crate::problem::FieldError;
@@ -116,10 +116,13 @@ pub fn build_vehicle(
                 format!("a second body named '{}'", body.name),
             ));
         }
-        let names = body
-            .dofs
-            .clone()
-            .unwrap_or_else(|| vec!["y".into(), "psi".into()]);
+        let names = body.dofs.clone().unwrap_or_else(|| {
+            if body.link.is_some() {
+                Vec::new()
+            } else {
+                vec!["y".into(), "psi".into()]
+            }
+        });
         let mut dofs = Vec::new();
         for name in &names {
             let dof = Dof::from_name(name).ok_or_else(|| {
@@ -138,6 +141,14 @@ pub fn build_vehicle(
                 return Err(FieldError::new(
                     format!("{field}.dofs"),
                     format!("'{name}' is listed twice"),
+                ));
+            }
+            if body.link.is_some() && matches!(dof, Dof::Lateral | Dof::Vertical | Dof::Spin) {
+                return Err(FieldError::new(
+                    format!("{field}.dofs"),
+                    format!(
+                        "'{name}': a linked body moves with its link point and keeps only its rotations phi, psi"
+                    ),
                 ));
             }
             dofs.push(dof);
@@ -177,6 +188,52 @@ pub fn build_vehicle(
             mass,
             inertia,
             states,
+            link: None,
+        });
+    }
+    let mut symmetric = true;
+    for (k, body) in spec.bodies.iter().enumerate() {
+        let Some(link) = &body.link else { continue };
+        let field = format!("model.bodies[{k}].link");
+        if body.kind == BodyKind::Wheelset {
+            return Err(FieldError::new(
+                &field,
+                "a wheelset cannot be linked: its lateral motion is what the contact needs",
+            ));
+        }
+        let host = spec
+            .bodies
+            .iter()
+            .position(|b| b.name == link.to)
+            .ok_or_else(|| {
+                FieldError::new(format!("{field}.to"), format!("unknown body '{}'", link.to))
+            })?;
+        if host == k {
+            return Err(FieldError::new(
+                format!("{field}.to"),
+                "a body cannot be linked to itself",
+            ));
+        }
+        if spec.bodies[host].link.is_some() {
+            return Err(FieldError::new(
+                format!("{field}.to"),
+                format!(
+                    "'{}' is itself linked; link to the body that carries it",
+                    link.to
+                ),
+            ));
+        }
+        if !link.at.iter().all(|v| v.is_finite()) {
+            return Err(FieldError::new(
+                format!("{field}.at"),
+                "the link point must be finite",
+            ));
+        }
+        // A linked body off the centre plane has no mirror partner here.
+        symmetric &= link.at[1] == 0.0;
+        bodies[k].link = Some(Link {
+            host,
+            point: link.at,
         });
     }
 
@@ -203,7 +260,6 @@ pub fn build_vehicle(
             })
     };
     let mut elements: Vec<Element> = Vec::new();
-    let mut symmetric = true;
     // Elements that the mirror maps onto each other (an element on the
     // centre plane maps onto itself).
     let mut mirror_pairs: Vec<(usize, usize)> = Vec::new();
@@ -494,6 +550,7 @@ pub fn build_vehicle(
                 mass,
                 inertia: [None; 3],
                 states,
+                link: None,
             });
             rails.push(None);
             mirror_pairs.push((elements.len(), elements.len()));
@@ -573,6 +630,13 @@ pub fn build_vehicle(
         }
         Symmetry { target, sign }
     });
+    let hosts: Vec<bool> = (0..bodies.len())
+        .map(|b| {
+            bodies
+                .iter()
+                .any(|l| l.link.as_ref().is_some_and(|k| k.host == b))
+        })
+        .collect();
     Ok(RailwayVehicle {
         id: super::next_vehicle_id(),
         state_names,
@@ -582,6 +646,7 @@ pub fn build_vehicle(
         quantity_count: count,
         speed,
         bodies,
+        hosts,
         elements,
         contact,
         rails,

@@ -77,6 +77,8 @@ pub(crate) struct Body {
     /// For each DOF slot (y, z, φ, ψ, ϑ): the index of its position state
     /// (velocity at +1; ϑ has only one), or None when locked.
     pub states: [Option<usize>; 5],
+    /// The host this body is linked to; `None`: a free body.
+    pub link: Option<Link>,
 }
 
 /// A linear spring–damper between two bodies (None: the track).
@@ -92,11 +94,31 @@ pub(crate) struct Element {
     pub series: [Option<(usize, usize)>; 3],
 }
 
-/// Generalised coordinates, velocities and forces of every body, by slot.
+/// Generalised coordinates, velocities and forces of every body, by slot
+/// (y, z, φ, ψ, ϑ), and in the last slot the longitudinal displacement of
+/// the centre of gravity (non-zero only for a linked body off its host's
+/// centre line) and the longitudinal force on it (which a linked body
+/// passes to its host).
 pub(crate) struct Motion {
-    pub position: Vec<[f64; 5]>,
-    pub velocity: Vec<[f64; 5]>,
-    pub force: Vec<[f64; 5]>,
+    pub position: Vec<[f64; SLOTS]>,
+    pub velocity: Vec<[f64; SLOTS]>,
+    pub force: Vec<[f64; SLOTS]>,
+}
+
+/// Slots of [`Motion`]: the five DOFs and the longitudinal one.
+const SLOTS: usize = 6;
+/// The longitudinal slot.
+const LONGITUDINAL: usize = 5;
+
+/// A body linked to a host body (thesis §2.4.2.2): its centre of gravity
+/// is held at a point of the host in all three directions, it rotates
+/// freely about that point, and the link passes the forces on it to the
+/// host (eq. 2.12, with the linked body's inertia).
+#[derive(Clone, Debug)]
+pub(crate) struct Link {
+    pub host: usize,
+    /// The link point on the host, from the host's centre of gravity [m].
+    pub point: [f64; 3],
 }
 
 /// A railway vehicle assembled from its description.
@@ -111,6 +133,8 @@ pub struct RailwayVehicle {
     quantity_count: usize,
     speed: usize,
     bodies: Vec<Body>,
+    /// Per body: other bodies are linked to it.
+    hosts: Vec<bool>,
     elements: Vec<Element>,
     contact: Contact,
     /// Per body: for a wheelset on the moving track, the index of the track
@@ -141,13 +165,18 @@ pub(crate) enum Contact {
 
 /// Displacement (x, y, z) of the point `r` of a body with coordinates `q`
 /// (slots y, z, φ, ψ): `Δr_c + (A − I) r` for small angles (eq. 2.7).
-fn point_motion(q: &[f64; 5], r: &[f64; 3]) -> [f64; 3] {
+fn point_motion(q: &[f64; SLOTS], r: &[f64; 3]) -> [f64; 3] {
     let (y, z, phi, psi) = (q[0], q[1], q[2], q[3]);
-    [-psi * r[1], y + psi * r[0] - phi * r[2], z + phi * r[1]]
+    [
+        q[LONGITUDINAL] - psi * r[1],
+        y + psi * r[0] - phi * r[2],
+        z + phi * r[1],
+    ]
 }
 
 /// Add the force `f` acting at point `r` to the generalised forces.
-fn add_point_force(force: &mut [f64; 5], r: &[f64; 3], f: &[f64; 3]) {
+fn add_point_force(force: &mut [f64; SLOTS], r: &[f64; 3], f: &[f64; 3]) {
+    force[LONGITUDINAL] += f[0];
     force[0] += f[1];
     force[1] += f[2];
     force[2] += r[1] * f[2] - r[2] * f[1];
@@ -296,9 +325,9 @@ impl RailwayVehicle {
     fn rhs_with(&self, t: f64, x: &[f64], values: &[f64], dx: &mut [f64]) {
         let count = self.bodies.len();
         let mut motion = Motion {
-            position: vec![[0.0; 5]; count],
-            velocity: vec![[0.0; 5]; count],
-            force: vec![[0.0; 5]; count],
+            position: vec![[0.0; SLOTS]; count],
+            velocity: vec![[0.0; SLOTS]; count],
+            force: vec![[0.0; SLOTS]; count],
         };
         for (b, body) in self.bodies.iter().enumerate() {
             for (slot, state) in body.states.iter().enumerate() {
@@ -309,6 +338,18 @@ impl RailwayVehicle {
                         motion.position[b][slot] = x[i];
                         motion.velocity[b][slot] = x[i + 1];
                     }
+                }
+            }
+        }
+        // A linked body's centre of gravity follows its host's link point.
+        for (b, body) in self.bodies.iter().enumerate() {
+            if let Some(link) = &body.link {
+                for motion_of in [&mut motion.position, &mut motion.velocity] {
+                    let [along, lateral, vertical] =
+                        point_motion(&motion_of[link.host], &link.point);
+                    motion_of[b][LONGITUDINAL] = along;
+                    motion_of[b][Dof::Lateral.slot()] = lateral;
+                    motion_of[b][Dof::Vertical.slot()] = vertical;
                 }
             }
         }
@@ -335,20 +376,111 @@ impl RailwayVehicle {
                 }
             }
         }
+        // The links pass the forces on linked bodies to their hosts.
+        for (b, body) in self.bodies.iter().enumerate() {
+            if let Some(link) = &body.link {
+                let f = motion.force[b];
+                let through = [
+                    f[LONGITUDINAL],
+                    f[Dof::Lateral.slot()],
+                    f[Dof::Vertical.slot()],
+                ];
+                add_point_force(&mut motion.force[link.host], &link.point, &through);
+            }
+        }
         for (b, body) in self.bodies.iter().enumerate() {
             let mass = values[body.mass];
             let inertia = |k: usize| body.inertia[k].map_or(f64::NAN, |q| values[q]);
             let divisor = [mass, mass, inertia(0), inertia(2), inertia(1)];
+            let mut acceleration = [0.0; 5];
+            for slot in 0..5 {
+                acceleration[slot] = motion.force[b][slot] / divisor[slot];
+            }
+            if self.hosts[b] {
+                self.host_accelerations(b, values, &motion.force[b], &mut acceleration);
+            }
             for (slot, state) in body.states.iter().enumerate() {
                 if let Some(i) = *state {
-                    let acceleration = motion.force[b][slot] / divisor[slot];
                     if slot == Dof::Spin.slot() {
-                        dx[i] = acceleration;
+                        dx[i] = acceleration[slot];
                     } else {
                         dx[i] = x[i + 1];
-                        dx[i + 1] = acceleration;
+                        dx[i + 1] = acceleration[slot];
                     }
                 }
+            }
+        }
+    }
+
+    /// Accelerations of the free y, z, φ, ψ of a host body `b`, whose
+    /// generalised mass includes the bodies linked to it: each adds
+    /// m Jᵀ J, J the small-angle motion of its link point (eq. 2.7), so
+    /// eq. 2.12's m p̈ is carried by the host. `force` holds the host's
+    /// generalised forces with the links' forces already added.
+    fn host_accelerations(
+        &self,
+        b: usize,
+        values: &[f64],
+        force: &[f64; SLOTS],
+        out: &mut [f64; 5],
+    ) {
+        let body = &self.bodies[b];
+        let free: Vec<usize> = (0..4).filter(|&s| body.states[s].is_some()).collect();
+        let n = free.len();
+        let inertia = |k: usize| body.inertia[k].map_or(0.0, |q| values[q]);
+        let own = [values[body.mass], values[body.mass], inertia(0), inertia(2)];
+        let mut mass = [[0.0; 4]; 4];
+        for s in 0..4 {
+            mass[s][s] = own[s];
+        }
+        for linked in self
+            .bodies
+            .iter()
+            .filter(|l| l.link.as_ref().is_some_and(|k| k.host == b))
+        {
+            let r = linked.link.as_ref().expect("linked").point;
+            let m = values[linked.mass];
+            // Rows x, y, z of J over (y, z, φ, ψ).
+            let jacobian = [
+                [0.0, 0.0, 0.0, -r[1]],
+                [1.0, 0.0, -r[2], r[0]],
+                [0.0, 1.0, r[1], 0.0],
+            ];
+            for i in 0..4 {
+                for j in 0..4 {
+                    mass[i][j] += m * (0..3).map(|d| jacobian[d][i] * jacobian[d][j]).sum::<f64>();
+                }
+            }
+        }
+        // Gaussian elimination with partial pivoting on the free slots (at
+        // most 4×4; the matrix is symmetric positive definite).
+        let mut a: Vec<Vec<f64>> = free
+            .iter()
+            .map(|&i| {
+                let mut row: Vec<f64> = free.iter().map(|&j| mass[i][j]).collect();
+                row.push(force[i]);
+                row
+            })
+            .collect();
+        for k in 0..n {
+            let pivot = (k..n)
+                .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
+                .expect("rows");
+            a.swap(k, pivot);
+            for i in k + 1..n {
+                let factor = a[i][k] / a[k][k];
+                for j in k..=n {
+                    a[i][j] -= factor * a[k][j];
+                }
+            }
+        }
+        for k in (0..n).rev() {
+            let sum: f64 = (k + 1..n).map(|j| a[k][j] * out[free[j]]).sum();
+            out[free[k]] = (a[k][n] - sum) / a[k][k];
+        }
+        for s in 0..4 {
+            if body.states[s].is_none() {
+                out[s] = 0.0;
             }
         }
     }

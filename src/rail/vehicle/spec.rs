@@ -67,6 +67,22 @@ pub struct BodySpec {
     /// `theta` (the spin perturbation ϑ, eq. 2.1). Default: `y`, `psi`.
     #[serde(default)]
     pub dofs: Option<Vec<String>>,
+    /// Link this body's centre of gravity to a point of another body
+    /// (thesis §2.4.2.2): it then moves with that point in x, y and z, has
+    /// only the rotations `phi`, `psi` among its dofs (default none), and
+    /// its forces and inertia act on the host through the link.
+    #[serde(default)]
+    pub link: Option<LinkSpec>,
+}
+
+/// `"link": {"to": "car", "at": [x, y, z]}`: the host body and the link
+/// point on it, from the host's centre of gravity [m].
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    pub to: String,
+    #[serde(default)]
+    pub at: [f64; 3],
 }
 
 /// Moments of inertia [kg m²].
