@@ -1230,8 +1230,14 @@ fn linked_vehicle(
     rod_dofs: serde_json::Value,
     spring_on: &str,
 ) -> Problem {
+    let spec = linked_spec(at, rod_dofs, spring_on);
+    write_problem(dir, &format!("linked-{spring_on}.json"), &spec)
+}
+
+/// The problem of [`linked_vehicle`] as JSON.
+fn linked_spec(at: [f64; 3], rod_dofs: serde_json::Value, spring_on: &str) -> serde_json::Value {
     let extra_at = if spring_on == "frame" { at } else { [0.0; 3] };
-    let spec = serde_json::json!({
+    serde_json::json!({
         "format": "bifur.problem/1",
         "name": "linked",
         "model": {
@@ -1261,8 +1267,51 @@ fn linked_vehicle(
                         "half_gauge": 0.75, "f11": 9.31e6, "f22": 8.68e6}
         },
         "parameters": {"V": 10.0}
-    });
-    write_problem(dir, &format!("linked-{spring_on}.json"), &spec)
+    })
+}
+
+#[test]
+fn malformed_links_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, serde_json::Value, &str); 4] = [
+        (
+            "/model/bodies/2/link/to",
+            serde_json::json!("nobody"),
+            "unknown body 'nobody'",
+        ),
+        (
+            "/model/bodies/2/link/to",
+            serde_json::json!("rod"),
+            "cannot be linked to itself",
+        ),
+        (
+            "/model/bodies/2/dofs",
+            serde_json::json!(["y"]),
+            "keeps only its rotations",
+        ),
+        (
+            "/model/bodies/0/link",
+            serde_json::json!({"to": "frame"}),
+            "a wheelset cannot be linked",
+        ),
+    ];
+    for (pointer, value, fragment) in cases {
+        let mut spec = linked_spec([1.0, 0.0, 0.0], serde_json::json!([]), "frame");
+        match spec.pointer_mut(pointer) {
+            Some(slot) => *slot = value,
+            None => {
+                let (parent, key) = pointer.rsplit_once('/').unwrap();
+                spec.pointer_mut(parent).unwrap()[key] = value;
+            }
+        }
+        let path = dir.path().join("bad-link.json");
+        std::fs::write(&path, spec.to_string()).unwrap();
+        let message = Problem::load(&path).err().expect("refused").to_string();
+        assert!(
+            message.contains(fragment) && message.contains("model.bodies"),
+            "{pointer}: {message}"
+        );
+    }
 }
 
 #[test]
