@@ -1306,7 +1306,10 @@ fn malformed_links_are_refused_naming_the_field() {
         }
         let path = dir.path().join("bad-link.json");
         std::fs::write(&path, spec.to_string()).unwrap();
-        let message = Problem::load(&path).err().expect("refused").to_string();
+        let message = match Problem::load(&path) {
+            Ok(_) => panic!("{pointer}: accepted"),
+            Err(e) => e.to_string(),
+        };
         assert!(
             message.contains(fragment) && message.contains("model.bodies"),
             "{pointer}: {message}"
