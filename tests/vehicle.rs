@@ -578,6 +578,28 @@ fn elastic_contact_tends_to_the_quasi_static_one_as_the_hertzian_spring_stiffens
     assert!((hertz - rigid).abs() < 1e-2 * rigid, "{hertz} vs {rigid}");
 }
 
+/// The elastic wheelset (1500 kg, axle load 1e5 N) at the state 0 without
+/// friction (μ → 0): m z'' below 1e-9 of the axle load, lateral, roll and
+/// yaw rates below 1e-9.
+fn assert_at_rest_without_friction(problem: &Problem, label: &str) {
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let mut p = problem.parameters.clone();
+    p[system.parameter_index("mu").unwrap()] = 1e-300;
+    let mut f = vec![0.0; n];
+    system.rhs(0.0, &vec![0.0; n], &p, &mut f);
+    let z_acceleration = f[system.state_index("ws.z_dot").unwrap()];
+    assert!(
+        (z_acceleration * 1500.0).abs() < 1e-9 * 1.0e5,
+        "{label}: m z'' = {} N",
+        z_acceleration * 1500.0
+    );
+    for name in ["ws.y_dot", "ws.phi_dot", "ws.psi_dot"] {
+        let rate = f[system.state_index(name).unwrap()];
+        assert!(rate.abs() < 1e-9, "{label}: {name} rate {rate}");
+    }
+}
+
 #[test]
 fn elastic_contact_carries_the_axle_load_at_the_static_position() {
     // At rest in the centre the penetration of eq. 3.13 is the static one,
@@ -596,22 +618,7 @@ fn elastic_contact_carries_the_axle_load_at_the_static_position() {
         serde_json::json!({"law": "hertz"}),
     ] {
         let problem = elastic_wheelset(dir.path(), normal.clone());
-        let system = problem.system.as_ref();
-        let n = system.dimension();
-        let mut p = problem.parameters.clone();
-        p[system.parameter_index("mu").unwrap()] = 1e-300;
-        let mut f = vec![0.0; n];
-        system.rhs(0.0, &vec![0.0; n], &p, &mut f);
-        let z_acceleration = f[system.state_index("ws.z_dot").unwrap()];
-        assert!(
-            (z_acceleration * 1500.0).abs() < 1e-9 * 1.0e5,
-            "{normal}: m z'' = {} N",
-            z_acceleration * 1500.0
-        );
-        for name in ["ws.y_dot", "ws.phi_dot", "ws.psi_dot"] {
-            let rate = f[system.state_index(name).unwrap()];
-            assert!(rate.abs() < 1e-9, "{normal}: {name} rate {rate}");
-        }
+        assert_at_rest_without_friction(&problem, &normal.to_string());
     }
 }
 
@@ -1148,22 +1155,11 @@ fn second_contact_patches_share_the_load_at_rest_and_keep_the_symmetry() {
     // within the table, to 1e-9 relative as for one patch.
     let dir = tempfile::tempdir().unwrap();
     let problem = two_point_wheelset(dir.path(), 1e-4, 0.012, Some(1e-3));
+    assert_at_rest_without_friction(&problem, "two patches");
     let system = problem.system.as_ref();
     let n = system.dimension();
     let mut p = problem.parameters.clone();
     p[system.parameter_index("mu").unwrap()] = 1e-300;
-    let mut f = vec![0.0; n];
-    system.rhs(0.0, &vec![0.0; n], &p, &mut f);
-    let z_acceleration = f[system.state_index("ws.z_dot").unwrap()];
-    assert!(
-        (z_acceleration * 1500.0).abs() < 1e-9 * 1.0e5,
-        "m z'' = {} N",
-        z_acceleration * 1500.0
-    );
-    for name in ["ws.y_dot", "ws.phi_dot", "ws.psi_dot"] {
-        let rate = f[system.state_index(name).unwrap()];
-        assert!(rate.abs() < 1e-9, "{name} rate {rate}");
-    }
     let vertical_stiffness = |problem: &Problem| {
         let system = problem.system.as_ref();
         let mut x = vec![0.0; n];
