@@ -61,3 +61,14 @@ pub fn golden_section_minimum(
         (d, fd)
     }
 }
+
+/// The knot interval `k` of increasing `knots` (at least two) holding `x`:
+/// `knots[k] <= x <= knots[k + 1]`, the first or last interval for a point
+/// outside, the lower interval for a point on an inner knot.
+pub fn knot_interval(knots: &[f64], x: f64) -> usize {
+    let n = knots.len();
+    match knots.binary_search_by(|v| v.total_cmp(&x)) {
+        Ok(k) => k.min(n - 2),
+        Err(k) => k.clamp(1, n - 1) - 1,
+    }
+}

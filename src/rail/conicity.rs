@@ -172,10 +172,7 @@ impl DeltaR {
     }
 
     fn segment(&self, y: f64) -> usize {
-        match self.y.binary_search_by(|v| v.total_cmp(&y)) {
-            Ok(k) => k.min(self.y.len() - 2),
-            Err(k) => k.clamp(1, self.y.len() - 1) - 1,
-        }
+        crate::util::knot_interval(&self.y, y)
     }
 
     /// Δr at `y` (linear interpolation; `y` must lie in the range).

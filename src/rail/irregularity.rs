@@ -102,10 +102,7 @@ impl Irregularities {
         if !(x >= self.x[0] && x <= self.x[n - 1]) {
             return (Deviation::default(), Deviation::default());
         }
-        let k = match self.x.binary_search_by(|v| v.total_cmp(&x)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k.clamp(1, n - 1) - 1,
-        };
+        let k = crate::util::knot_interval(&self.x, x);
         let h = self.x[k + 1] - self.x[k];
         let a = (self.x[k + 1] - x) / h;
         let mut value = [0.0; 4];

@@ -342,11 +342,7 @@ impl Profile {
     }
 
     fn interval(&self, s: f64) -> usize {
-        let n = self.s.len();
-        match self.s.binary_search_by(|v| v.total_cmp(&s)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k.clamp(1, n - 1) - 1,
-        }
+        crate::util::knot_interval(&self.s, s)
     }
 
     /// `(z, z', z'')` at `s` (clamped to the range).

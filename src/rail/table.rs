@@ -144,11 +144,7 @@ impl ContactTable {
                 high,
             });
         }
-        let n = self.y.len();
-        let k = match self.y.binary_search_by(|v| v.total_cmp(&y_contact)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k.clamp(1, n - 1) - 1,
-        };
+        let k = crate::util::knot_interval(&self.y, y_contact);
         let h = self.y[k + 1] - self.y[k];
         let (a, b) = ((self.y[k + 1] - y_contact) / h, (y_contact - self.y[k]) / h);
         let s = if side == Side::Right { 0 } else { 1 };

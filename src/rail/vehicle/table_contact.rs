@@ -120,11 +120,7 @@ pub(crate) fn main_patch(geometry: &SideGeometry, unit: UnitContact) -> Patch {
 impl TableContact {
     fn unit_at(&self, y: f64) -> UnitContact {
         let ys = &self.unit_y;
-        let n = ys.len();
-        let k = match ys.binary_search_by(|v| v.total_cmp(&y)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k.clamp(1, n - 1) - 1,
-        };
+        let k = crate::util::knot_interval(ys, y);
         let h = ys[k + 1] - ys[k];
         let t = ((y - ys[k]) / h).clamp(0.0, 1.0);
         let (u0, u1) = (self.unit_contacts[k], self.unit_contacts[k + 1]);

@@ -192,11 +192,7 @@ impl PatchTracks {
     /// through the interval (the bool): the caller then takes the main
     /// contact from the table's own interpolant. `y` must lie in the table.
     pub fn at(&self, y: f64) -> PatchList {
-        let n = self.y.len();
-        let k = match self.y.binary_search_by(|v| v.total_cmp(&y)) {
-            Ok(k) => k.min(n - 2),
-            Err(k) => k.clamp(1, n - 1) - 1,
-        };
+        let k = crate::util::knot_interval(&self.y, y);
         let interval = &self.intervals[k];
         let t = ((y - self.y[k]) / (self.y[k + 1] - self.y[k])).clamp(0.0, 1.0);
         let mix = |a: f64, b: f64| a + t * (b - a);
