@@ -805,31 +805,17 @@ fn table_contact(
             (0..unit_y.len()).map(|k| [a[k], b[k], q[k]]).collect()
         }
     };
-    let centre_unit = axes[unit_y
-        .iter()
-        .position(|&y| y == 0.0)
-        .unwrap_or(unit_y.len() / 2)];
-    let (patches, centre_patches) = match t.two_point_gap {
-        Some(gap) => {
-            let tracks = PatchTracks::new(&geometry.rows, params.jump, gap, &material)
-                .map_err(|e| FieldError::new(field, e))?;
-            let (others, main_continues) = tracks.at(0.0);
-            if !main_continues {
-                return Err(FieldError::new(
-                    format!("{field}.two_point_gap"),
-                    "the main contact jumps next to y = 0; choose a smaller table step",
-                ));
-            }
-            let mut centre_patches = vec![main_patch(&centre, centre_unit)];
-            centre_patches.extend(others.into_iter().flatten());
-            (Some(tracks), centre_patches)
-        }
-        None => (None, vec![main_patch(&centre, centre_unit)]),
+    let patches = match t.two_point_gap {
+        Some(gap) => Some(
+            PatchTracks::new(&geometry.rows, params.jump, gap, &material)
+                .map_err(|e| FieldError::new(field, e))?,
+        ),
+        None => None,
     };
-    Ok(TableContact {
+    let mut contact = TableContact {
         table,
         patches,
-        centre_patches,
+        centre_patches: Vec::new(),
         unit_slopes,
         unit_y,
         unit_contacts: axes,
@@ -839,5 +825,19 @@ fn table_contact(
         wheel_load,
         friction,
         normal,
-    })
+    };
+    // Every patch of the centred wheelset, the main contact first with the
+    // unit contact its interpolant gives at y = 0.
+    contact.centre_patches = vec![main_patch(&contact.centre, contact.unit_at(0.0))];
+    if let Some(tracks) = &contact.patches {
+        let (others, main_continues) = tracks.at(0.0);
+        if !main_continues {
+            return Err(FieldError::new(
+                format!("{field}.two_point_gap"),
+                "the main contact jumps next to y = 0; choose a smaller table step",
+            ));
+        }
+        contact.centre_patches.extend(others.into_iter().flatten());
+    }
+    Ok(contact)
 }

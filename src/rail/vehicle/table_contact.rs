@@ -118,7 +118,7 @@ pub(crate) fn main_patch(geometry: &SideGeometry, unit: UnitContact) -> Patch {
 }
 
 impl TableContact {
-    fn unit_at(&self, y: f64) -> UnitContact {
+    pub(crate) fn unit_at(&self, y: f64) -> UnitContact {
         let ys = &self.unit_y;
         let k = crate::util::knot_interval(ys, y);
         let h = ys[k + 1] - ys[k];
@@ -155,11 +155,12 @@ impl TableContact {
     /// descends to it monotonically.
     fn static_sink(&self, law: NormalLaw, values: &[f64]) -> f64 {
         let load = values[self.wheel_load];
-        let cos = self.centre.contact_angle.cos();
+        let main = &self.centre_patches[0];
+        let cos = main.contact_angle.cos();
         let normal = load / cos;
         let q0 = match law {
             NormalLaw::Constant(c) => normal / values[c],
-            NormalLaw::Hertz => self.unit_at(0.0).approach * normal.powf(2.0 / 3.0),
+            NormalLaw::Hertz => main.unit.approach * normal.powf(2.0 / 3.0),
         };
         let mut drop = q0 / cos;
         let others = &self.centre_patches[1..];
