@@ -425,8 +425,6 @@ impl RailwayVehicle {
         out: &mut [f64; 5],
     ) {
         let body = &self.bodies[b];
-        let free: Vec<usize> = (0..4).filter(|&s| body.states[s].is_some()).collect();
-        let n = free.len();
         let inertia = |k: usize| body.inertia[k].map_or(0.0, |q| values[q]);
         let own = [values[body.mass], values[body.mass], inertia(0), inertia(2)];
         let mut mass = [[0.0; 4]; 4];
@@ -452,36 +450,32 @@ impl RailwayVehicle {
                 }
             }
         }
-        // Gaussian elimination with partial pivoting on the free slots (at
-        // most 4×4; the matrix is symmetric positive definite).
-        let mut a: Vec<Vec<f64>> = free
-            .iter()
-            .map(|&i| {
-                let mut row: Vec<f64> = free.iter().map(|&j| mass[i][j]).collect();
-                row.push(force[i]);
-                row
-            })
-            .collect();
-        for k in 0..n {
-            let pivot = (k..n)
-                .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
-                .expect("rows");
-            a.swap(k, pivot);
-            for i in k + 1..n {
-                let factor = a[i][k] / a[k][k];
-                for j in k..=n {
-                    a[i][j] -= factor * a[k][j];
-                }
-            }
-        }
-        for k in (0..n).rev() {
-            let sum: f64 = (k + 1..n).map(|j| a[k][j] * out[free[j]]).sum();
-            out[free[k]] = (a[k][n] - sum) / a[k][k];
-        }
+        // A locked slot's row and column become the identity with a zero
+        // force, so its acceleration comes out 0 and the matrix stays
+        // symmetric positive definite: Gaussian elimination needs no pivoting.
+        let mut rhs = [force[0], force[1], force[2], force[3]];
         for s in 0..4 {
             if body.states[s].is_none() {
-                out[s] = 0.0;
+                for k in 0..4 {
+                    mass[s][k] = 0.0;
+                    mass[k][s] = 0.0;
+                }
+                mass[s][s] = 1.0;
+                rhs[s] = 0.0;
             }
+        }
+        for k in 0..4 {
+            for i in k + 1..4 {
+                let factor = mass[i][k] / mass[k][k];
+                for j in k..4 {
+                    mass[i][j] -= factor * mass[k][j];
+                }
+                rhs[i] -= factor * rhs[k];
+            }
+        }
+        for k in (0..4).rev() {
+            let sum: f64 = (k + 1..4).map(|j| mass[k][j] * out[j]).sum();
+            out[k] = (rhs[k] - sum) / mass[k][k];
         }
     }
 }
