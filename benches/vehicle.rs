@@ -38,6 +38,17 @@ fn main() {
             system.jacobian(0.0, std::hint::black_box(&x), &p, &mut jac);
         }
         let jacobian = begin.elapsed().as_secs_f64() / count as f64;
+        let begin = Instant::now();
+        for _ in 0..count / 4 {
+            bifur::system::central_difference_jacobian(
+                system,
+                0.0,
+                std::hint::black_box(&x),
+                &p,
+                &mut jac,
+            );
+        }
+        let whole = begin.elapsed().as_secs_f64() / (count / 4) as f64;
         let mut x0 = problem.initial_state.clone();
         x0[0] = 5e-3;
         let ode = SystemOde::new(system, &p);
@@ -52,9 +63,13 @@ fn main() {
             rhs * 1e9
         );
         println!(
-            "| {name}: Jacobian (central differences, {} RHS) | {:.2} µs |",
-            2 * n,
+            "| {name}: Jacobian (affine part cached, contact differenced) | {:.2} µs |",
             jacobian * 1e6
+        );
+        println!(
+            "| {name}: Jacobian by central differences of the whole RHS ({} RHS) | {:.2} µs |",
+            2 * n,
+            whole * 1e6
         );
         println!(
             "| {name}: 10 s simulation at 50 m/s, DOP853 rtol 1e-8 ({} steps) | {:.2} ms |",

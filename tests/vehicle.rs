@@ -1429,3 +1429,72 @@ fn a_mirrored_pair_of_linked_bodies_is_the_pair_written_out_and_keeps_the_symmet
         "{error}"
     );
 }
+
+#[test]
+fn the_structured_jacobian_equals_differences_of_the_whole_right_hand_side() {
+    // Truth: central differences of the whole right-hand side
+    // (`central_difference_jacobian`). The vehicles' own Jacobian takes the
+    // affine part (suspension, links, curve loads) from a unit step and
+    // differences only the contact forces, so the two carry the same
+    // truncation error of the contact columns and differ by the rounding
+    // of the difference quotients: the bound is 1e-8 of the row's largest
+    // entry (measured: 4e-11 to 3.4e-10; a wrong or missing column, e.g. a
+    // track body's state left out of the contact's dependencies, is of the
+    // order of the entry itself). Random states: displacements
+    // within ±2 mm (inside the tables), vertical ones within ±20 µm (the
+    // elastic contact stays loaded), velocities within ±2 cm/s.
+    for name in [
+        "wheelset-conical",
+        "wheelset",
+        "bogie-conical",
+        "cooperrider",
+        "kerf-half-car",
+        "kerf-half-car-track",
+        "kerf-half-car-curve",
+    ] {
+        let problem = load(name);
+        let system = problem.system.as_ref();
+        let n = system.dimension();
+        let mut rng = bifur::util::SplitMix64::new(11);
+        let mut worst: f64 = 0.0;
+        for _ in 0..5 {
+            let x: Vec<f64> = (0..n)
+                .map(|i| {
+                    let name = &system.state_names()[i];
+                    let size = if name.ends_with(".z") {
+                        2e-5
+                    } else if name.ends_with("_dot") || name.ends_with(".theta") {
+                        2e-2
+                    } else {
+                        2e-3
+                    };
+                    rng.uniform(-size, size)
+                })
+                .collect();
+            let (mut own, mut whole) = (vec![0.0; n * n], vec![0.0; n * n]);
+            system.jacobian(0.0, &x, &problem.parameters, &mut own);
+            bifur::system::central_difference_jacobian(
+                system,
+                0.0,
+                &x,
+                &problem.parameters,
+                &mut whole,
+            );
+            for i in 0..n {
+                let row = &whole[i * n..(i + 1) * n];
+                let scale = row.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                for j in 0..n {
+                    let error = (own[i * n + j] - row[j]).abs() / scale.max(1e-300);
+                    assert!(
+                        error <= 1e-8,
+                        "{name}: J[{i}][{j}] = {} against {}",
+                        own[i * n + j],
+                        row[j]
+                    );
+                    worst = worst.max(error);
+                }
+            }
+        }
+        eprintln!("{name}: largest difference {worst:.1e} of the row's scale");
+    }
+}

@@ -506,25 +506,23 @@ pub fn geometry_table(
     } else {
         (vec![centre], 0.0, count)
     };
-    // March outwards from the centre in both directions (warm starts).
-    let mut up = Vec::new();
-    let mut roll = centre.roll;
-    for k in 1..=count {
-        let y = (k as f64 - half) * params.step;
-        let row = solve_row(&right, &left, y, roll, params)
-            .ok_or_else(|| GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3)))?;
-        roll = row.roll;
-        up.push(row);
-    }
-    let mut down = Vec::new();
-    roll = centre.roll;
-    for k in 1..=count {
-        let y = -(k as f64 - half) * params.step;
-        let row = solve_row(&right, &left, y, roll, params)
-            .ok_or_else(|| GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3)))?;
-        roll = row.roll;
-        down.push(row);
-    }
+    // March outwards from the centre in both directions (warm starts), the
+    // two directions on two threads.
+    let march = |sign: f64| -> Result<Vec<GeometryRow>, GeometryError> {
+        let mut rows = Vec::with_capacity(count);
+        let mut roll = centre.roll;
+        for k in 1..=count {
+            let y = sign * (k as f64 - half) * params.step;
+            let row = solve_row(&right, &left, y, roll, params).ok_or_else(|| {
+                GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3))
+            })?;
+            roll = row.roll;
+            rows.push(row);
+        }
+        Ok(rows)
+    };
+    let (up, down) = rayon::join(|| march(1.0), || march(-1.0));
+    let (mut up, mut down) = (up?, down?);
     down.reverse();
     let mut all = down;
     all.append(&mut rows);

@@ -22,7 +22,7 @@ pub use assemble::build_vehicle;
 
 use crate::expr::tape::Tape;
 use crate::rail::irregularity::Irregularities;
-use crate::system::{Symmetry, System};
+use crate::system::{central_difference_jacobian, Symmetry, System};
 
 /// A degree of freedom of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -365,6 +365,24 @@ impl System for RailwayVehicle {
         self.with_values(p, |values| self.rhs_with(t, x, values, dx));
     }
 
+    /// The suspension, the curve loads and the links are affine in the
+    /// state: their part of the Jacobian is a constant matrix, computed
+    /// once per parameter vector from n + 1 evaluations without the
+    /// contact. Only the wheel/rail forces are differenced (central, step
+    /// `ε^(1/3) max(|x_j|, 1e-3)`), over the states of the wheelset and its
+    /// track body alone and without the rest of the vehicle: about a fifth
+    /// of the cost of differencing the whole right-hand side (KERF: 9
+    /// columns of the contact against 25 of everything), and the same
+    /// entries to rounding. On a track layout (the frames depend on time)
+    /// the whole right-hand side is differenced.
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
+        if self.curve.as_ref().is_some_and(|c| c.is_layout()) {
+            central_difference_jacobian(self, t, x, p, jac);
+            return;
+        }
+        self.with_values(p, |values| self.structured_jacobian(t, x, values, jac));
+    }
+
     fn is_autonomous(&self) -> bool {
         self.irregularities.is_none() && !self.curve.as_ref().is_some_and(|c| c.is_layout())
     }
@@ -384,12 +402,38 @@ impl System for RailwayVehicle {
 
 impl RailwayVehicle {
     fn rhs_with(&self, t: f64, x: &[f64], values: &[f64], dx: &mut [f64]) {
+        MOTION.with(|cell| {
+            let mut motion = cell.borrow_mut();
+            self.motion_of(x, &mut motion);
+            let frames = self.frames(values, t);
+            self.affine_forces(values, x, dx, &mut motion, frames.as_deref());
+            for b in 0..self.bodies.len() {
+                if self.bodies[b].is_wheelset
+                    && !self.wheelset_contact(t, values, b, frames.as_deref(), &mut motion)
+                {
+                    // Outside the geometry table: a non-finite rate stops the
+                    // integration, which names the state and time.
+                    dx.iter_mut().for_each(|v| *v = f64::NAN);
+                    return;
+                }
+            }
+            self.accelerations(values, Some(x), &mut motion.force, dx);
+        })
+    }
+
+    /// Every body's coordinates and velocities from the state `x`, forces
+    /// zeroed; a linked body's centre of gravity follows its host's link
+    /// point.
+    fn motion_of(&self, x: &[f64], motion: &mut Motion) {
         let count = self.bodies.len();
-        let mut motion = Motion {
-            position: vec![[0.0; SLOTS]; count],
-            velocity: vec![[0.0; SLOTS]; count],
-            force: vec![[0.0; SLOTS]; count],
-        };
+        for slots in [
+            &mut motion.position,
+            &mut motion.velocity,
+            &mut motion.force,
+        ] {
+            slots.clear();
+            slots.resize(count, [0.0; SLOTS]);
+        }
         for (b, body) in self.bodies.iter().enumerate() {
             for (slot, state) in body.states.iter().enumerate() {
                 if let Some(i) = *state {
@@ -402,7 +446,6 @@ impl RailwayVehicle {
                 }
             }
         }
-        // A linked body's centre of gravity follows its host's link point.
         for (b, body) in self.bodies.iter().enumerate() {
             if let Some(link) = &body.link {
                 for motion_of in [&mut motion.position, &mut motion.velocity] {
@@ -414,9 +457,13 @@ impl RailwayVehicle {
                 }
             }
         }
+    }
+
+    /// Each body's track frame at time `t` [s] (None on straight track); a
+    /// linked body shares its host's.
+    fn frames(&self, values: &[f64], t: f64) -> Option<Vec<curving::Frame>> {
         let speed = values[self.speed];
-        // Each body's track frame; a linked body shares its host's.
-        let frames: Option<Vec<curving::Frame>> = self.curve.as_ref().map(|curve| {
+        self.curve.as_ref().map(|curve| {
             self.bodies
                 .iter()
                 .map(|body| {
@@ -427,14 +474,27 @@ impl RailwayVehicle {
                     curve.frame(values, t, speed, x)
                 })
                 .collect()
-        });
+        })
+    }
+
+    /// The forces that are affine in the state: the suspension (and the
+    /// rates of series-damper nodes into `dx`) and the curve loads.
+    fn affine_forces(
+        &self,
+        values: &[f64],
+        x: &[f64],
+        dx: &mut [f64],
+        motion: &mut Motion,
+        frames: Option<&[curving::Frame]>,
+    ) {
+        let speed = values[self.speed];
         let curve_frames = self
             .curve
             .as_ref()
-            .zip(frames.as_deref())
+            .zip(frames)
             .map(|(curve, frames)| (curve, frames, speed));
-        self.suspension_forces(values, x, dx, &mut motion, curve_frames);
-        if let Some(frames) = &frames {
+        self.suspension_forces(values, x, dx, motion, curve_frames);
+        if let Some(frames) = frames {
             for (b, body) in self.bodies.iter().enumerate() {
                 if body.is_track {
                     continue;
@@ -448,38 +508,51 @@ impl RailwayVehicle {
                 force[Dof::Yaw.slot()] += yaw;
             }
         }
-        for (b, body) in self.bodies.iter().enumerate() {
-            if body.is_wheelset {
-                let rail = self.rails[b];
-                let frame = frames.as_ref().map(|f| &f[b]);
-                let position = self.rail_position(t, speed, rail, &motion, frame);
-                let evaluated = match &self.contact {
-                    Contact::Conical(c) => {
-                        c.add_forces(values, speed, b, rail, &position, &mut motion);
-                        true
-                    }
-                    Contact::Table(c) => {
-                        c.add_forces(values, speed, b, rail, &position, &mut motion)
-                    }
-                };
-                if !evaluated {
-                    // Outside the geometry table: a non-finite rate stops the
-                    // integration, which names the state and time.
-                    dx.iter_mut().for_each(|v| *v = f64::NAN);
-                    return;
-                }
+    }
+
+    /// Add the wheel/rail forces on wheelset `b` (and on its track body);
+    /// false when the contact cannot be evaluated.
+    fn wheelset_contact(
+        &self,
+        t: f64,
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        motion: &mut Motion,
+    ) -> bool {
+        let speed = values[self.speed];
+        let rail = self.rails[b];
+        let position = self.rail_position(t, speed, rail, motion, frames.map(|f| &f[b]));
+        match &self.contact {
+            Contact::Conical(c) => {
+                c.add_forces(values, speed, b, rail, &position, motion);
+                true
             }
+            Contact::Table(c) => c.add_forces(values, speed, b, rail, &position, motion),
         }
-        // The links pass the forces on linked bodies to their hosts.
+    }
+
+    /// The rates of the body states from the generalised forces `force`:
+    /// links pass the forces on linked bodies to their hosts, then each
+    /// body's accelerations. With the state `x`, the position rows get the
+    /// velocities; without it (a derivative of the forces alone) they are
+    /// left untouched.
+    fn accelerations(
+        &self,
+        values: &[f64],
+        x: Option<&[f64]>,
+        force: &mut [[f64; SLOTS]],
+        dx: &mut [f64],
+    ) {
         for (b, body) in self.bodies.iter().enumerate() {
             if let Some(link) = &body.link {
-                let f = motion.force[b];
+                let f = force[b];
                 let through = [
                     f[LONGITUDINAL],
                     f[Dof::Lateral.slot()],
                     f[Dof::Vertical.slot()],
                 ];
-                add_point_force(&mut motion.force[link.host], &link.point, &through);
+                add_point_force(&mut force[link.host], &link.point, &through);
             }
         }
         for (b, body) in self.bodies.iter().enumerate() {
@@ -488,17 +561,19 @@ impl RailwayVehicle {
             let divisor = [mass, mass, inertia(0), inertia(2), inertia(1)];
             let mut acceleration = [0.0; 5];
             for slot in 0..5 {
-                acceleration[slot] = motion.force[b][slot] / divisor[slot];
+                acceleration[slot] = force[b][slot] / divisor[slot];
             }
             if self.hosts[b] {
-                self.host_accelerations(b, values, &motion.force[b], &mut acceleration);
+                self.host_accelerations(b, values, &force[b], &mut acceleration);
             }
             for (slot, state) in body.states.iter().enumerate() {
                 if let Some(i) = *state {
                     if slot == Dof::Spin.slot() {
                         dx[i] = acceleration[slot];
                     } else {
-                        dx[i] = x[i + 1];
+                        if let Some(x) = x {
+                            dx[i] = x[i + 1];
+                        }
                         dx[i + 1] = acceleration[slot];
                     }
                 }
@@ -571,6 +646,133 @@ impl RailwayVehicle {
             let sum: f64 = (k + 1..4).map(|j| mass[k][j] * out[j]).sum();
             out[k] = (rhs[k] - sum) / mass[k][k];
         }
+    }
+}
+
+thread_local! {
+    /// The right-hand side's work arrays, reused between calls.
+    static MOTION: std::cell::RefCell<Motion> = const {
+        std::cell::RefCell::new(Motion {
+            position: Vec::new(),
+            velocity: Vec::new(),
+            force: Vec::new(),
+        })
+    };
+    /// The affine part of the last Jacobian: vehicle id, the quantities'
+    /// values and the n × n matrix (row-major).
+    static AFFINE: std::cell::RefCell<(usize, Vec<f64>, Vec<f64>)> =
+        const { std::cell::RefCell::new((0, Vec::new(), Vec::new())) };
+}
+
+impl Motion {
+    fn new() -> Self {
+        Self {
+            position: Vec::new(),
+            velocity: Vec::new(),
+            force: Vec::new(),
+        }
+    }
+}
+
+impl RailwayVehicle {
+    /// The rates without the wheel/rail forces, at time 0 (an autonomous
+    /// vehicle's affine part does not depend on time).
+    fn affine_rates(&self, values: &[f64], x: &[f64], motion: &mut Motion, dx: &mut [f64]) {
+        dx.fill(0.0);
+        self.motion_of(x, motion);
+        let frames = self.frames(values, 0.0);
+        self.affine_forces(values, x, dx, motion, frames.as_deref());
+        self.accelerations(values, Some(x), &mut motion.force, dx);
+    }
+
+    /// The Jacobian of an autonomous vehicle: the affine part (cached per
+    /// parameter vector) plus central differences of the contact forces
+    /// over the states they depend on. See [`System::jacobian`].
+    fn structured_jacobian(&self, t: f64, x: &[f64], values: &[f64], jac: &mut [f64]) {
+        let n = self.dimension();
+        let mut motion = Motion::new();
+        AFFINE.with(|cell| {
+            let mut cache = cell.borrow_mut();
+            if cache.0 != self.id || cache.1.as_slice() != values || cache.2.len() != n * n {
+                let mut matrix = vec![0.0; n * n];
+                let mut state = vec![0.0; n];
+                let (mut base, mut column) = (vec![0.0; n], vec![0.0; n]);
+                self.affine_rates(values, &state, &mut motion, &mut base);
+                for j in 0..n {
+                    // Exactly affine, so a unit step is exact to rounding.
+                    state[j] = 1.0;
+                    self.affine_rates(values, &state, &mut motion, &mut column);
+                    state[j] = 0.0;
+                    for i in 0..n {
+                        matrix[i * n + j] = column[i] - base[i];
+                    }
+                }
+                *cache = (self.id, values.to_vec(), matrix);
+            }
+            jac.copy_from_slice(&cache.2);
+        });
+        let frames = self.frames(values, t);
+        let (mut plus, mut minus) = (Motion::new(), Motion::new());
+        let mut shifted = x.to_vec();
+        let mut column = vec![0.0; n];
+        let mut force = vec![[0.0; SLOTS]; self.bodies.len()];
+        for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
+            for j in self.contact_states(b) {
+                let h = f64::EPSILON.cbrt() * x[j].abs().max(TYPICAL_STATE_SIZE);
+                shifted[j] = x[j] + h;
+                let h_plus = shifted[j] - x[j];
+                self.motion_of(&shifted, &mut plus);
+                let ok_plus = self.wheelset_contact(t, values, b, frames.as_deref(), &mut plus);
+                shifted[j] = x[j] - h;
+                let h_minus = x[j] - shifted[j];
+                self.motion_of(&shifted, &mut minus);
+                let ok_minus = self.wheelset_contact(t, values, b, frames.as_deref(), &mut minus);
+                shifted[j] = x[j];
+                if !(ok_plus && ok_minus) {
+                    jac.iter_mut().for_each(|v| *v = f64::NAN);
+                    return;
+                }
+                for (f, (p, m)) in force.iter_mut().zip(plus.force.iter().zip(&minus.force)) {
+                    for s in 0..SLOTS {
+                        f[s] = (p[s] - m[s]) / (h_plus + h_minus);
+                    }
+                }
+                column.fill(0.0);
+                self.accelerations(values, None, &mut force, &mut column);
+                for i in 0..n {
+                    jac[i * n + j] += column[i];
+                }
+            }
+        }
+    }
+
+    /// The states the wheel/rail forces on wheelset `b` depend on: those
+    /// of the wheelset, of its track body and of the hosts they are linked
+    /// to.
+    fn contact_states(&self, b: usize) -> Vec<usize> {
+        let mut bodies = vec![b];
+        bodies.extend(self.rails[b]);
+        let mut k = 0;
+        while k < bodies.len() {
+            if let Some(link) = &self.bodies[bodies[k]].link {
+                if !bodies.contains(&link.host) {
+                    bodies.push(link.host);
+                }
+            }
+            k += 1;
+        }
+        let mut states = Vec::new();
+        for &c in &bodies {
+            for (slot, state) in self.bodies[c].states.iter().enumerate() {
+                if let Some(i) = *state {
+                    states.push(i);
+                    if slot != Dof::Spin.slot() {
+                        states.push(i + 1);
+                    }
+                }
+            }
+        }
+        states
     }
 }
 
