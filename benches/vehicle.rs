@@ -63,7 +63,7 @@ fn main() {
             rhs * 1e9
         );
         println!(
-            "| {name}: Jacobian (affine part cached, contact differenced) | {:.2} µs |",
+            "| {name}: Jacobian (exact: affine part cached, contact by forward-mode differentiation) | {:.2} µs |",
             jacobian * 1e6
         );
         println!(

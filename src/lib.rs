@@ -18,6 +18,7 @@
 
 pub mod analysis;
 pub mod cont;
+pub mod dual;
 pub mod expr;
 pub mod io;
 pub mod ode;

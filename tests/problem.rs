@@ -22,6 +22,13 @@ fn every_bundled_problem_has_a_jacobian_matching_central_differences() {
         if path.extension().is_none_or(|e| e != "json") {
             continue;
         }
+        // Railway vehicles (exact Jacobians too) have their own test on
+        // states inside their geometry tables (tests/vehicle.rs).
+        let spec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        if spec["model"]["kind"] == "railway" {
+            continue;
+        }
         let problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let system = problem.system.as_ref();
         if !system.has_exact_jacobian() {

@@ -1431,18 +1431,17 @@ fn a_mirrored_pair_of_linked_bodies_is_the_pair_written_out_and_keeps_the_symmet
 }
 
 #[test]
-fn the_structured_jacobian_equals_differences_of_the_whole_right_hand_side() {
-    // Truth: central differences of the whole right-hand side
-    // (`central_difference_jacobian`). The vehicles' own Jacobian takes the
-    // affine part (suspension, links, curve loads) from a unit step and
-    // differences only the contact forces, so the two carry the same
-    // truncation error of the contact columns and differ by the rounding
-    // of the difference quotients: the bound is 1e-8 of the row's largest
-    // entry (measured: 4e-11 to 3.4e-10; a wrong or missing column, e.g. a
-    // track body's state left out of the contact's dependencies, is of the
-    // order of the entry itself). Random states: displacements
-    // within ±2 mm (inside the tables), vertical ones within ±20 µm (the
-    // elastic contact stays loaded), velocities within ±2 cm/s.
+fn the_vehicle_jacobian_equals_extrapolated_differences_of_the_whole_right_hand_side() {
+    // Truth: Richardson-extrapolated central differences of the whole
+    // right-hand side (below). The vehicles' own Jacobian takes the affine
+    // part (suspension, links, curve loads) from unit steps and the contact
+    // forces' part exactly, by forward-mode differentiation (dual numbers),
+    // so the two differ by the reference's own error: bound 1e-7 of the
+    // row's largest entry (measured 1e-9 to 1.2e-8; a wrong or missing
+    // derivative, e.g. a track body's state left out of the contact's
+    // dependencies, is of the order of the entry itself). Random states:
+    // displacements within ±2 mm (inside the tables), vertical ones within
+    // ±20 µm (the elastic contact stays loaded), velocities within ±2 cm/s.
     for name in [
         "wheelset-conical",
         "wheelset",
@@ -1473,20 +1472,39 @@ fn the_structured_jacobian_equals_differences_of_the_whole_right_hand_side() {
                 .collect();
             let (mut own, mut whole) = (vec![0.0; n * n], vec![0.0; n * n]);
             system.jacobian(0.0, &x, &problem.parameters, &mut own);
-            bifur::system::central_difference_jacobian(
-                system,
-                0.0,
-                &x,
-                &problem.parameters,
-                &mut whole,
-            );
+            // Richardson's extrapolation of central differences with steps
+            // of 1e-4 and 5e-5 of the typical size (1e-7 m, rad, m/s): the
+            // default ε^(1/3) step leaves rounding noise of 1e-8..1e-7 of
+            // the entries in these right-hand sides, and the extrapolation
+            // removes the h² error, exactly so inside a knot interval of
+            // the tables' piecewise cubics.
+            let mut shifted = x.clone();
+            let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
+            let mut difference = |j: usize, h: f64, out: &mut Vec<f64>| {
+                shifted[j] = x[j] + h;
+                system.rhs(0.0, &shifted, &problem.parameters, &mut plus);
+                shifted[j] = x[j] - h;
+                system.rhs(0.0, &shifted, &problem.parameters, &mut minus);
+                shifted[j] = x[j];
+                out.clear();
+                out.extend((0..n).map(|i| (plus[i] - minus[i]) / (2.0 * h)));
+            };
+            let (mut coarse, mut fine) = (Vec::new(), Vec::new());
+            for j in 0..n {
+                let h = 1e-4 * x[j].abs().max(1e-3);
+                difference(j, h, &mut coarse);
+                difference(j, 0.5 * h, &mut fine);
+                for i in 0..n {
+                    whole[i * n + j] = (4.0 * fine[i] - coarse[i]) / 3.0;
+                }
+            }
             for i in 0..n {
                 let row = &whole[i * n..(i + 1) * n];
                 let scale = row.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
                 for j in 0..n {
                     let error = (own[i * n + j] - row[j]).abs() / scale.max(1e-300);
                     assert!(
-                        error <= 1e-8,
+                        error <= 1e-7,
                         "{name}: J[{i}][{j}] = {} against {}",
                         own[i * n + j],
                         row[j]

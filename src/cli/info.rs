@@ -60,7 +60,7 @@ pub fn run(args: InfoArgs) -> Result<i32> {
     println!(
         "jacobian: {}",
         if system.has_exact_jacobian() {
-            "exact (symbolic)"
+            "exact (symbolic, or forward-mode differentiation for vehicles)"
         } else {
             "central differences"
         }

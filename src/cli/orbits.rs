@@ -101,8 +101,10 @@ pub struct ContinueArgs {
     #[arg(long, default_value_t = 1e-13)]
     pub atol: f64,
     /// Tolerance of the variational equations' sensitivities when the
-    /// Jacobian is a finite-difference one (default 1e-4): tighter gives a
+    /// Jacobian is a finite-difference one (default 1e-4; vehicles with
+    /// FASTSIM, second contact patches or a track layout): tighter gives a
     /// more accurate monodromy matrix, at more steps on stiff models.
+    /// Exact Jacobians hold the sensitivities to rtol/atol.
     #[arg(long = "sensitivity-tol")]
     pub sensitivity_tol: Option<f64>,
     /// Newton's tolerance on each corrected point: it stops when the

@@ -7,6 +7,7 @@
 //! Creepages are dimensionless (`ξx`, `ξy`) and the spin `ξsp` is in 1/m.
 
 use super::hertz::Material;
+use crate::dual::Scalar;
 
 /// The creep law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,39 +20,40 @@ pub enum CreepLaw {
     Fastsim { strips: usize, elements: usize },
 }
 
-/// The contact patch and load a creep law needs.
+/// The contact patch and load a creep law needs (`T`: `f64`, or a
+/// [`crate::dual::Dual`] carrying derivatives).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CreepContact {
+pub struct CreepContact<T = f64> {
     /// Longitudinal semi-axis [m].
-    pub a: f64,
+    pub a: T,
     /// Lateral semi-axis [m].
-    pub b: f64,
+    pub b: T,
     /// Normal force [N].
-    pub normal_force: f64,
+    pub normal_force: T,
     /// Coefficient of friction [-].
     pub friction: f64,
 }
 
 /// Creepages of one contact.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Creepages {
+pub struct Creepages<T = f64> {
     /// Longitudinal creepage ξx [-].
-    pub longitudinal: f64,
+    pub longitudinal: T,
     /// Lateral creepage ξy [-].
-    pub lateral: f64,
+    pub lateral: T,
     /// Spin creepage ξsp [1/m].
-    pub spin: f64,
+    pub spin: T,
 }
 
 /// Creep forces on the wheel in the contact plane.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct CreepForces {
+pub struct CreepForces<T = f64> {
     /// Longitudinal force Tx [N].
-    pub longitudinal: f64,
+    pub longitudinal: T,
     /// Lateral force Ty [N].
-    pub lateral: f64,
+    pub lateral: T,
     /// Spin moment Mz [N m].
-    pub spin_moment: f64,
+    pub spin_moment: T,
 }
 
 impl CreepForces {
@@ -94,14 +96,15 @@ const KALKER_NU_025: [(f64, f64, f64, f64, f64); 19] = [
 /// Kalker's coefficients `[C11, C22, C23, C33]` for the ratio `a/b`,
 /// interpolated linearly in the tabulated variable (a/b up to 1, b/a above);
 /// `None` outside the table (0.1 ≤ a/b ≤ 10): no extrapolation.
-pub fn kalker_coefficients(a_over_b: f64) -> Option<[f64; 4]> {
+pub fn kalker_coefficients<S: Scalar>(a_over_b: S) -> Option<[S; 4]> {
     let table = &KALKER_NU_025;
-    if !(a_over_b >= table[0].0 * (1.0 - 1e-12) && a_over_b <= table[18].0 * (1.0 + 1e-12)) {
+    let ratio = a_over_b.value();
+    if !(ratio >= table[0].0 * (1.0 - 1e-12) && ratio <= table[18].0 * (1.0 + 1e-12)) {
         return None;
     }
     let k = table
         .iter()
-        .position(|row| row.0 >= a_over_b)
+        .position(|row| row.0 >= ratio)
         .unwrap_or(18)
         .max(1);
     let (lo, hi) = (table[k - 1], table[k]);
@@ -109,10 +112,10 @@ pub fn kalker_coefficients(a_over_b: f64) -> Option<[f64; 4]> {
     let t = if hi.0 <= 1.0 {
         (a_over_b - lo.0) / (hi.0 - lo.0)
     } else {
-        (1.0 / a_over_b - 1.0 / lo.0) / (1.0 / hi.0 - 1.0 / lo.0)
+        (S::constant(1.0) / a_over_b - 1.0 / lo.0) / (1.0 / hi.0 - 1.0 / lo.0)
     };
     let t = t.clamp(0.0, 1.0);
-    let mix = |x: f64, y: f64| x + t * (y - x);
+    let mix = |x: f64, y: f64| t * (y - x) + x;
     Some([
         mix(lo.1, hi.1),
         mix(lo.2, hi.2),
@@ -151,12 +154,39 @@ pub fn creep_forces(
     creepages: &Creepages,
     material: &Material,
 ) -> Result<CreepForces, CreepError> {
-    let CreepContact {
-        a,
-        b,
-        normal_force,
-        friction,
-    } = *contact;
+    match law {
+        CreepLaw::Linear => closed_form_creep_forces(false, contact, creepages, material),
+        CreepLaw::ShenHedrickElkins => closed_form_creep_forces(true, contact, creepages, material),
+        CreepLaw::Fastsim { strips, elements } => {
+            let [c11, c22, c23, _] = checked_coefficients(contact)?;
+            if strips < 1 || elements < 1 {
+                return Err(CreepError::BadInput(
+                    "FASTSIM needs at least one strip and one element".into(),
+                ));
+            }
+            Ok(fastsim(
+                contact.a,
+                contact.b,
+                contact.normal_force,
+                contact.friction,
+                [c11, c22, c23],
+                material.shear_modulus(),
+                creepages,
+                strips,
+                elements,
+            ))
+        }
+    }
+}
+
+/// The inputs checked, and Kalker's coefficients for the contact's a/b.
+fn checked_coefficients<S: Scalar>(contact: &CreepContact<S>) -> Result<[S; 4], CreepError> {
+    let (a, b, normal_force, friction) = (
+        contact.a.value(),
+        contact.b.value(),
+        contact.normal_force.value(),
+        contact.friction,
+    );
     let valid = a > 0.0
         && b > 0.0
         && a.is_finite()
@@ -168,67 +198,61 @@ pub fn creep_forces(
             "need a > 0, b > 0, N >= 0, mu >= 0 (got a = {a}, b = {b}, N = {normal_force}, mu = {friction})"
         )));
     }
-    let [c11, c22, c23, c33] =
-        kalker_coefficients(a / b).ok_or(CreepError::RatioOutOfTable { a_over_b: a / b })?;
+    kalker_coefficients(contact.a / contact.b)
+        .ok_or(CreepError::RatioOutOfTable { a_over_b: a / b })
+}
+
+/// Kalker's linear theory (eq. 3.17) and, when `saturate`, its
+/// Shen–Hedrick–Elkins saturation (eqs. 3.19–3.21), written over
+/// [`Scalar`] so the vehicles' Jacobian gets their exact derivatives.
+pub(crate) fn closed_form_creep_forces<S: Scalar>(
+    saturate: bool,
+    contact: &CreepContact<S>,
+    creepages: &Creepages<S>,
+    material: &Material,
+) -> Result<CreepForces<S>, CreepError> {
+    let [c11, c22, c23, c33] = checked_coefficients(contact)?;
     let g = material.shear_modulus();
-    let c = (a * b).sqrt();
+    let c = (contact.a * contact.b).sqrt();
     let Creepages {
         longitudinal: xi_x,
         lateral: xi_y,
         spin,
     } = *creepages;
     // Eq. 3.17.
+    let area = c * c * g;
     let linear = CreepForces {
-        longitudinal: -g * c * c * c11 * xi_x,
-        lateral: -g * c * c * (c22 * xi_y + c * c23 * spin),
-        spin_moment: -g * c * c * (-c * c23 * xi_y + c * c * c33 * spin),
+        longitudinal: -(area * c11 * xi_x),
+        lateral: -(area * (c22 * xi_y + c * c23 * spin)),
+        spin_moment: -(area * (-(c * c23 * xi_y) + c * c * c33 * spin)),
     };
-    match law {
-        CreepLaw::Linear => Ok(linear),
-        CreepLaw::ShenHedrickElkins => {
-            // Eqs. 3.19–3.21; the spin moment is scaled like the forces.
-            let limit = friction * normal_force;
-            let resultant = linear.longitudinal.hypot(linear.lateral);
-            if resultant == 0.0 || limit == 0.0 {
-                let factor = if limit == 0.0 { 0.0 } else { 1.0 };
-                return Ok(CreepForces {
-                    longitudinal: linear.longitudinal * factor,
-                    lateral: linear.lateral * factor,
-                    spin_moment: linear.spin_moment * factor,
-                });
-            }
-            let x = resultant / limit;
-            let saturated = if x < 3.0 {
-                limit * (x - x * x / 3.0 + x * x * x / 27.0)
-            } else {
-                limit
-            };
-            let factor = saturated / resultant;
-            Ok(CreepForces {
-                longitudinal: linear.longitudinal * factor,
-                lateral: linear.lateral * factor,
-                spin_moment: linear.spin_moment * factor,
-            })
-        }
-        CreepLaw::Fastsim { strips, elements } => {
-            if strips < 1 || elements < 1 {
-                return Err(CreepError::BadInput(
-                    "FASTSIM needs at least one strip and one element".into(),
-                ));
-            }
-            Ok(fastsim(
-                a,
-                b,
-                normal_force,
-                friction,
-                [c11, c22, c23],
-                g,
-                creepages,
-                strips,
-                elements,
-            ))
-        }
+    if !saturate {
+        return Ok(linear);
     }
+    // Eqs. 3.19–3.21; the spin moment is scaled like the forces.
+    let limit = contact.normal_force * contact.friction;
+    let resultant = linear.longitudinal.hypot(linear.lateral);
+    if resultant.value() == 0.0 || limit.value() == 0.0 {
+        // At zero creep the cubic's slope is 1: the forces are the linear ones.
+        let factor = if limit.value() == 0.0 { 0.0 } else { 1.0 };
+        return Ok(CreepForces {
+            longitudinal: linear.longitudinal * factor,
+            lateral: linear.lateral * factor,
+            spin_moment: linear.spin_moment * factor,
+        });
+    }
+    let x = resultant / limit;
+    // saturated / resultant = 1 − x/3 + x²/27 below x = 3, 1/x above.
+    let factor = if x.value() < 3.0 {
+        -(x / 3.0) + x * x / 27.0 + 1.0
+    } else {
+        S::constant(1.0) / x
+    };
+    Ok(CreepForces {
+        longitudinal: linear.longitudinal * factor,
+        lateral: linear.lateral * factor,
+        spin_moment: linear.spin_moment * factor,
+    })
 }
 
 /// Kalker's FASTSIM (Kalker 1982): strips across the ellipse, each swept

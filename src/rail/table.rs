@@ -10,6 +10,7 @@
 
 use super::geometry::{GeometryRow, GeometryTable};
 use super::profile::smoothing_spline;
+use crate::dual::Scalar;
 
 /// The interpolant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -27,21 +28,22 @@ pub enum Side {
     Left,
 }
 
-/// One side's interpolated geometry.
+/// One side's interpolated geometry (`T`: `f64`, or a [`crate::dual::Dual`]
+/// carrying derivatives).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SideGeometry {
+pub struct SideGeometry<T = f64> {
     /// Rolling radius [m].
-    pub rolling_radius: f64,
+    pub rolling_radius: T,
     /// Contact angle [rad].
-    pub contact_angle: f64,
+    pub contact_angle: T,
     /// Lateral distance of the contact from the wheelset centre [m].
-    pub lateral_distance: f64,
+    pub lateral_distance: T,
     /// Wheel and rail profile curvatures at the contact [1/m].
-    pub wheel_curvature: f64,
-    pub rail_curvature: f64,
+    pub wheel_curvature: T,
+    pub rail_curvature: T,
     /// Wheelset roll [rad] and centre height [m] at this coordinate.
-    pub roll: f64,
-    pub height: f64,
+    pub roll: T,
+    pub height: T,
 }
 
 /// A coordinate outside the table.
@@ -135,18 +137,16 @@ impl ContactTable {
     }
 
     /// `side`'s geometry at table coordinate `y_contact` [m] (eq. 3.6).
-    pub fn side(&self, side: Side, y_contact: f64) -> Result<SideGeometry, OutOfTable> {
+    pub fn side<S: Scalar>(&self, side: Side, y_contact: S) -> Result<SideGeometry<S>, OutOfTable> {
         let (low, high) = self.range();
-        if !(y_contact >= low && y_contact <= high) {
-            return Err(OutOfTable {
-                y: y_contact,
-                low,
-                high,
-            });
+        let y = y_contact.value();
+        if !(y >= low && y <= high) {
+            return Err(OutOfTable { y, low, high });
         }
-        let k = crate::util::knot_interval(&self.y, y_contact);
+        let k = crate::util::knot_interval(&self.y, y);
         let h = self.y[k + 1] - self.y[k];
-        let (a, b) = ((self.y[k + 1] - y_contact) / h, (y_contact - self.y[k]) / h);
+        let a = (-y_contact + self.y[k + 1]) / h;
+        let b = (y_contact - self.y[k]) / h;
         let s = if side == Side::Right { 0 } else { 1 };
         let value = |c: usize| {
             let (v, m) = (&self.values[s][c], &self.knot_derivatives[s][c]);
@@ -225,8 +225,8 @@ pub(crate) fn monotone_slopes(x: &[f64], v: &[f64]) -> Vec<f64> {
 /// values `v0`, `v1` and end slopes `d0`, `d1`, at the point whose distance
 /// from the right end is the fraction `a` of `h`: the linear part plus the
 /// slopes' corrections.
-pub(crate) fn hermite(v0: f64, v1: f64, d0: f64, d1: f64, a: f64, h: f64) -> f64 {
-    let b = 1.0 - a;
+pub(crate) fn hermite<S: Scalar>(v0: f64, v1: f64, d0: f64, d1: f64, a: S, h: f64) -> S {
+    let b = -a + 1.0;
     let secant = (v1 - v0) / h;
-    a * v0 + b * v1 + a * b * h * ((d0 - secant) * a - (d1 - secant) * b)
+    a * v0 + b * v1 + a * b * h * (a * (d0 - secant) - b * (d1 - secant))
 }

@@ -5,7 +5,9 @@
 //! spring — the lateral model of the Cooperrider bogie and of most
 //! textbook wheelsets.
 
-use super::{Dof, Motion, RailPosition};
+use super::table_contact::WheelsetForces;
+use super::{Dof, RailPosition, SLOTS};
+use crate::dual::Scalar;
 
 /// Quantity ids of the conical contact.
 #[derive(Clone, Debug)]
@@ -28,75 +30,78 @@ pub(crate) struct ConicalContact {
 /// `w = 0.1 mm` the force differs from the sharp one by at most
 /// `k w ln 2 ≈ 1 kN` at the corner and by less than 1e-9 N a millimetre
 /// away.
-pub(crate) fn flange_force(y: f64, clearance: f64, stiffness: f64, smoothing: f64) -> f64 {
-    let side = |u: f64| {
+pub(crate) fn flange_force<S: Scalar>(y: S, clearance: f64, stiffness: f64, smoothing: f64) -> S {
+    let side = |u: S| {
         if smoothing > 0.0 {
             let s = u / smoothing;
             // softplus without overflow
-            smoothing * if s > 30.0 { s } else { s.exp().ln_1p() }
+            if s.value() > 30.0 {
+                s * smoothing
+            } else {
+                s.exp().ln_1p() * smoothing
+            }
+        } else if u.value() > 0.0 {
+            u
         } else {
-            u.max(0.0)
+            S::constant(0.0)
         }
     };
-    -stiffness * (side(y - clearance) - side(-y - clearance))
+    -((side(y - clearance) - side(-y - clearance)) * stiffness)
 }
 
 /// Eq. 3.20: the resultant `T'` of the linear forces reduced to `T_R`,
 /// returned as the factor `T_R / T'`.
-pub(crate) fn saturation_factor(resultant: f64, limit: f64) -> f64 {
-    if resultant == 0.0 {
-        return 1.0;
+pub(crate) fn saturation_factor<S: Scalar>(resultant: S, limit: f64) -> S {
+    if resultant.value() == 0.0 {
+        return S::constant(1.0);
     }
     let x = resultant / limit;
-    if x < 3.0 {
-        1.0 - x / 3.0 + x * x / 27.0
+    if x.value() < 3.0 {
+        -(x / 3.0) + x * x / 27.0 + 1.0
     } else {
-        1.0 / x
+        S::constant(1.0) / x
     }
 }
 
 impl ConicalContact {
-    /// Add the contact forces on wheelset `b` to its generalised forces.
-    /// Add the contact forces on wheelset `b` and, on the moving track, their
-    /// reaction on its track body `rail`. The rails' mean lateral position
-    /// and velocity (`rails`: track body and irregularities) enter the
-    /// creepage and the flange clearance (eqs. 3.6 and 3.15); the conical
-    /// model has one contact coordinate, so a gauge variation is averaged.
-    pub fn add_forces(
+    /// The contact forces on a wheelset with coordinates `q` and velocities
+    /// `v` over rails at `rails`, and their reaction on its track body
+    /// (moving track). The rails' mean lateral position and velocity
+    /// (track body and irregularities) enter the creepage and the flange
+    /// clearance (eqs. 3.6 and 3.15); the conical model has one contact
+    /// coordinate, so a gauge variation is averaged.
+    pub(crate) fn forces<S: Scalar>(
         &self,
         values: &[f64],
         speed: f64,
-        b: usize,
-        rail: Option<usize>,
-        rails: &RailPosition,
-        motion: &mut Motion,
-    ) {
+        q: &[S; SLOTS],
+        v: &[S; SLOTS],
+        rails: &RailPosition<S>,
+    ) -> WheelsetForces<S> {
         let (lambda, r0, a0) = (
             values[self.conicity],
             values[self.rolling_radius],
             values[self.half_gauge],
         );
         let (f11, f22) = (values[self.f11], values[self.f22]);
-        let q = motion.position[b];
-        let v = motion.velocity[b];
-        let rail_y = 0.5 * (rails.lateral[0] + rails.lateral[1]);
-        let rail_y_dot = 0.5 * (rails.lateral_velocity[0] + rails.lateral_velocity[1]);
+        let rail_y = (rails.lateral[0] + rails.lateral[1]) * 0.5;
+        let rail_y_dot = (rails.lateral_velocity[0] + rails.lateral_velocity[1]) * 0.5;
         let (y, psi) = (q[Dof::Lateral.slot()] - rail_y, q[Dof::Yaw.slot()]);
         let (y_dot, psi_dot) = (v[Dof::Lateral.slot()] - rail_y_dot, v[Dof::Yaw.slot()]);
         let spin = v[Dof::Spin.slot()];
-        let (r_right, r_left) = (r0 + lambda * y, r0 - lambda * y);
+        let (r_right, r_left) = (y * lambda + r0, -(y * lambda) + r0);
         // In a curve the wheelset's yaw rate is ψ̇ + V/R (its track frame
         // turns), and the outer wheel runs the longer way: the a/R terms.
         let curvature = rails.curvature;
         let yaw_rate = psi_dot + speed * curvature;
         // Eq. 3.14 with Ω = −V/r0 + ϑ (eq. 2.1).
-        let xi_x_right = 1.0 - r_right / r0 + (r_right * spin - a0 * yaw_rate) / speed;
-        let xi_x_left = 1.0 - r_left / r0 + (r_left * spin + a0 * yaw_rate) / speed;
+        let xi_x_right = -(r_right / r0) + 1.0 + (r_right * spin - yaw_rate * a0) / speed;
+        let xi_x_left = -(r_left / r0) + 1.0 + (r_left * spin + yaw_rate * a0) / speed;
         // Eq. 3.15 for small contact angles.
-        let xi_y_right = -psi * (1.0 - a0 * curvature) + y_dot / speed;
-        let xi_y_left = -psi * (1.0 + a0 * curvature) + y_dot / speed;
-        let wheel = |xi_x: f64, xi_y: f64| -> (f64, f64) {
-            let (tx, ty) = (-f11 * xi_x, -f22 * xi_y);
+        let xi_y_right = -(psi * (1.0 - a0 * curvature)) + y_dot / speed;
+        let xi_y_left = -(psi * (1.0 + a0 * curvature)) + y_dot / speed;
+        let wheel = |xi_x: S, xi_y: S| -> (S, S) {
+            let (tx, ty) = (-(xi_x * f11), -(xi_y * f22));
             match self.saturation {
                 Some((mu, load)) => {
                     let factor = saturation_factor(tx.hypot(ty), values[mu] * values[load]);
@@ -111,14 +116,16 @@ impl ConicalContact {
         if let Some((clearance, stiffness, smoothing)) = self.flange {
             lateral += flange_force(y, values[clearance], values[stiffness], values[smoothing]);
         }
-        let force = &mut motion.force[b];
-        force[Dof::Lateral.slot()] += lateral;
+        let zero = S::constant(0.0);
+        let mut wheelset = [zero; SLOTS];
+        wheelset[Dof::Lateral.slot()] = lateral;
         // Right contact at y = +a0, left at −a0: M_z = x F_y − y F_x.
-        force[Dof::Yaw.slot()] += a0 * (tx_left - tx_right);
+        wheelset[Dof::Yaw.slot()] = (tx_left - tx_right) * a0;
         // Contact points r below the axle: M_y = z F_x.
-        force[Dof::Spin.slot()] += r_right * tx_right + r_left * tx_left;
-        if let Some(r) = rail {
-            motion.force[r][Dof::Lateral.slot()] -= lateral;
+        wheelset[Dof::Spin.slot()] = r_right * tx_right + r_left * tx_left;
+        WheelsetForces {
+            wheelset,
+            track: [-lateral, zero],
         }
     }
 }

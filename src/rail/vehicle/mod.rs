@@ -20,9 +20,11 @@ mod two_point;
 
 pub use assemble::build_vehicle;
 
+use crate::dual::{Dual, Scalar, DIRECTIONS};
 use crate::expr::tape::Tape;
 use crate::rail::irregularity::Irregularities;
 use crate::system::{central_difference_jacobian, Symmetry, System};
+use table_contact::WheelsetForces;
 
 /// A degree of freedom of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,7 +114,7 @@ pub(crate) struct Motion {
 }
 
 /// Slots of [`Motion`]: the five DOFs and the longitudinal one.
-const SLOTS: usize = 6;
+pub(crate) const SLOTS: usize = 6;
 /// The longitudinal slot.
 const LONGITUDINAL: usize = 5;
 
@@ -157,11 +159,11 @@ pub struct RailwayVehicle {
 /// position: the moving track body plus the irregularities (eqs. 3.6,
 /// 3.13, 3.15), per side (right, left); y to the right, z down [m, m/s].
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct RailPosition {
-    pub lateral: [f64; 2],
-    pub vertical: [f64; 2],
-    pub lateral_velocity: [f64; 2],
-    pub vertical_velocity: [f64; 2],
+pub(crate) struct RailPosition<T = f64> {
+    pub lateral: [T; 2],
+    pub vertical: [T; 2],
+    pub lateral_velocity: [T; 2],
+    pub vertical_velocity: [T; 2],
     /// Curvature 1/R of the track under the wheelset [1/m] (positive:
     /// curving right), for the creepages' curve terms (eqs. 3.14–3.16).
     pub curvature: f64,
@@ -176,7 +178,7 @@ pub(crate) enum Contact {
 
 /// Displacement (x, y, z) of the point `r` of a body with coordinates `q`
 /// (slots y, z, φ, ψ): `Δr_c + (A − I) r` for small angles (eq. 2.7).
-fn point_motion(q: &[f64; SLOTS], r: &[f64; 3]) -> [f64; 3] {
+fn point_motion<S: Scalar>(q: &[S; SLOTS], r: &[f64; 3]) -> [S; 3] {
     let (y, z, phi, psi) = (q[0], q[1], q[2], q[3]);
     [
         q[LONGITUDINAL] - psi * r[1],
@@ -186,7 +188,7 @@ fn point_motion(q: &[f64; SLOTS], r: &[f64; 3]) -> [f64; 3] {
 }
 
 /// Add the force `f` acting at point `r` to the generalised forces.
-fn add_point_force(force: &mut [f64; SLOTS], r: &[f64; 3], f: &[f64; 3]) {
+fn add_point_force<S: Scalar>(force: &mut [S; SLOTS], r: &[S; 3], f: &[S; 3]) {
     force[LONGITUDINAL] += f[0];
     force[0] += f[1];
     force[1] += f[2];
@@ -195,22 +197,25 @@ fn add_point_force(force: &mut [f64; SLOTS], r: &[f64; 3], f: &[f64; 3]) {
 }
 
 impl RailwayVehicle {
-    /// The rails under a wheelset at time `t` [s]: its track body `rail`
-    /// (moving track) plus the irregularities at x = start + V t.
-    fn rail_position(
+    /// The rails under a wheelset at time `t` [s]: its track body's
+    /// coordinates and velocities `rail` (moving track) plus the
+    /// irregularities at x = start + V t.
+    fn rail_position<S: Scalar>(
         &self,
         t: f64,
         speed: f64,
-        rail: Option<usize>,
-        motion: &Motion,
+        rail: Option<&([S; SLOTS], [S; SLOTS])>,
         frame: Option<&curving::Frame>,
-    ) -> RailPosition {
+    ) -> RailPosition<S> {
+        let zero = S::constant(0.0);
         let mut position = RailPosition {
+            lateral: [zero; 2],
+            vertical: [zero; 2],
+            lateral_velocity: [zero; 2],
+            vertical_velocity: [zero; 2],
             curvature: frame.map_or(0.0, |f| f.place.curvature),
-            ..RailPosition::default()
         };
-        if let Some(r) = rail {
-            let (q, v) = (motion.position[r], motion.velocity[r]);
+        if let Some((q, v)) = rail {
             let (y, z) = (Dof::Lateral.slot(), Dof::Vertical.slot());
             position.lateral = [q[y]; 2];
             position.vertical = [q[z]; 2];
@@ -220,13 +225,96 @@ impl RailwayVehicle {
         if let Some((irregularities, start)) = &self.irregularities {
             let (deviation, slope) = irregularities.at(start + speed * t);
             for side in 0..2 {
-                position.lateral[side] += deviation.lateral[side];
-                position.vertical[side] += deviation.vertical[side];
-                position.lateral_velocity[side] += speed * slope.lateral[side];
-                position.vertical_velocity[side] += speed * slope.vertical[side];
+                position.lateral[side] = position.lateral[side] + deviation.lateral[side];
+                position.vertical[side] = position.vertical[side] + deviation.vertical[side];
+                position.lateral_velocity[side] =
+                    position.lateral_velocity[side] + speed * slope.lateral[side];
+                position.vertical_velocity[side] =
+                    position.vertical_velocity[side] + speed * slope.vertical[side];
             }
         }
         position
+    }
+
+    /// Coordinates and velocities (slots of [`Motion`]) of body `c`, the
+    /// state read through `state`; a linked body's centre of gravity
+    /// follows its host's link point.
+    fn body_motion<S: Scalar>(
+        &self,
+        c: usize,
+        state: &impl Fn(usize) -> S,
+    ) -> ([S; SLOTS], [S; SLOTS]) {
+        let body = &self.bodies[c];
+        let zero = S::constant(0.0);
+        let (mut position, mut velocity) = ([zero; SLOTS], [zero; SLOTS]);
+        for (slot, index) in body.states.iter().enumerate() {
+            if let Some(i) = *index {
+                if slot == Dof::Spin.slot() {
+                    velocity[slot] = state(i);
+                } else {
+                    position[slot] = state(i);
+                    velocity[slot] = state(i + 1);
+                }
+            }
+        }
+        if let Some(link) = &body.link {
+            let (host_position, host_velocity) = self.body_motion(link.host, state);
+            for (own, host) in [
+                (&mut position, &host_position),
+                (&mut velocity, &host_velocity),
+            ] {
+                let [along, lateral, vertical] = point_motion(host, &link.point);
+                own[LONGITUDINAL] = along;
+                own[Dof::Lateral.slot()] = lateral;
+                own[Dof::Vertical.slot()] = vertical;
+            }
+        }
+        (position, velocity)
+    }
+
+    /// The wheel/rail forces on wheelset `b` and its track body at the
+    /// state read through `state`; `None` when the contact cannot be
+    /// evaluated (outside the geometry table).
+    fn contact_forces<S: Scalar>(
+        &self,
+        t: f64,
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        state: &impl Fn(usize) -> S,
+    ) -> Option<WheelsetForces<S>> {
+        let speed = values[self.speed];
+        let (q, v) = self.body_motion(b, state);
+        let rail = self.rails[b].map(|r| self.body_motion(r, state));
+        let position = self.rail_position(t, speed, rail.as_ref(), frames.map(|f| &f[b]));
+        match &self.contact {
+            Contact::Conical(c) => Some(c.forces(values, speed, &q, &v, &position)),
+            Contact::Table(c) => c.forces(values, speed, &q, &v, &position),
+        }
+    }
+
+    /// Add the wheel/rail forces on wheelset `b` (and on its track body)
+    /// at state `x` to `force`; false when the contact cannot be evaluated.
+    fn wheelset_contact(
+        &self,
+        t: f64,
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        x: &[f64],
+        force: &mut [[f64; SLOTS]],
+    ) -> bool {
+        let Some(forces) = self.contact_forces(t, values, b, frames, &|i| x[i]) else {
+            return false;
+        };
+        for (f, add) in force[b].iter_mut().zip(&forces.wheelset) {
+            *f += add;
+        }
+        if let Some(r) = self.rails[b] {
+            force[r][Dof::Lateral.slot()] += forces.track[0];
+            force[r][Dof::Vertical.slot()] += forces.track[1];
+        }
+        true
     }
 
     /// Every number of the description at parameters `p`, into `values`.
@@ -368,13 +456,13 @@ impl System for RailwayVehicle {
     /// The suspension, the curve loads and the links are affine in the
     /// state: their part of the Jacobian is a constant matrix, computed
     /// once per parameter vector from n + 1 evaluations without the
-    /// contact. Only the wheel/rail forces are differenced (central, step
-    /// `ε^(1/3) max(|x_j|, 1e-3)`), over the states of the wheelset and its
-    /// track body alone and without the rest of the vehicle: about a fifth
-    /// of the cost of differencing the whole right-hand side (KERF: 9
-    /// columns of the contact against 25 of everything), and the same
-    /// entries to rounding. On a track layout (the frames depend on time)
-    /// the whole right-hand side is differenced.
+    /// contact. The wheel/rail forces are differentiated exactly, by
+    /// forward mode ([`Dual`] numbers seeded along the states of the
+    /// wheelset and its track body; KERF: 9 of 25), and passed through the
+    /// linear map from forces to accelerations. FASTSIM and second contact
+    /// patches, not written over [`Scalar`], are differenced instead
+    /// (central, step `ε^(1/3) max(|x_j|, 1e-3)`); on a track layout (the
+    /// frames depend on time) the whole right-hand side is differenced.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
         if self.curve.as_ref().is_some_and(|c| c.is_layout()) {
             central_difference_jacobian(self, t, x, p, jac);
@@ -385,6 +473,16 @@ impl System for RailwayVehicle {
 
     fn is_autonomous(&self) -> bool {
         self.irregularities.is_none() && !self.curve.as_ref().is_some_and(|c| c.is_layout())
+    }
+
+    /// Exact (to rounding) when the contact is differentiated by forward
+    /// mode and the track is not a layout; see [`System::jacobian`].
+    fn has_exact_jacobian(&self) -> bool {
+        self.contact_is_differentiable()
+            && !self.curve.as_ref().is_some_and(|c| c.is_layout())
+            && (0..self.bodies.len())
+                .filter(|&b| self.bodies[b].is_wheelset)
+                .all(|b| self.contact_states(b).len() <= DIRECTIONS)
     }
 
     fn symmetry(&self) -> Option<&Symmetry> {
@@ -409,7 +507,7 @@ impl RailwayVehicle {
             self.affine_forces(values, x, dx, &mut motion, frames.as_deref());
             for b in 0..self.bodies.len() {
                 if self.bodies[b].is_wheelset
-                    && !self.wheelset_contact(t, values, b, frames.as_deref(), &mut motion)
+                    && !self.wheelset_contact(t, values, b, frames.as_deref(), x, &mut motion.force)
                 {
                     // Outside the geometry table: a non-finite rate stops the
                     // integration, which names the state and time.
@@ -507,28 +605,6 @@ impl RailwayVehicle {
                 force[Dof::Vertical.slot()] += vertical;
                 force[Dof::Yaw.slot()] += yaw;
             }
-        }
-    }
-
-    /// Add the wheel/rail forces on wheelset `b` (and on its track body);
-    /// false when the contact cannot be evaluated.
-    fn wheelset_contact(
-        &self,
-        t: f64,
-        values: &[f64],
-        b: usize,
-        frames: Option<&[curving::Frame]>,
-        motion: &mut Motion,
-    ) -> bool {
-        let speed = values[self.speed];
-        let rail = self.rails[b];
-        let position = self.rail_position(t, speed, rail, motion, frames.map(|f| &f[b]));
-        match &self.contact {
-            Contact::Conical(c) => {
-                c.add_forces(values, speed, b, rail, &position, motion);
-                true
-            }
-            Contact::Table(c) => c.add_forces(values, speed, b, rail, &position, motion),
         }
     }
 
@@ -712,38 +788,118 @@ impl RailwayVehicle {
             jac.copy_from_slice(&cache.2);
         });
         let frames = self.frames(values, t);
-        let (mut plus, mut minus) = (Motion::new(), Motion::new());
-        let mut shifted = x.to_vec();
-        let mut column = vec![0.0; n];
-        let mut force = vec![[0.0; SLOTS]; self.bodies.len()];
         for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
-            for j in self.contact_states(b) {
-                let h = f64::EPSILON.cbrt() * x[j].abs().max(TYPICAL_STATE_SIZE);
-                shifted[j] = x[j] + h;
-                let h_plus = shifted[j] - x[j];
-                self.motion_of(&shifted, &mut plus);
-                let ok_plus = self.wheelset_contact(t, values, b, frames.as_deref(), &mut plus);
-                shifted[j] = x[j] - h;
-                let h_minus = x[j] - shifted[j];
-                self.motion_of(&shifted, &mut minus);
-                let ok_minus = self.wheelset_contact(t, values, b, frames.as_deref(), &mut minus);
-                shifted[j] = x[j];
-                if !(ok_plus && ok_minus) {
-                    jac.iter_mut().for_each(|v| *v = f64::NAN);
-                    return;
-                }
-                for (f, (p, m)) in force.iter_mut().zip(plus.force.iter().zip(&minus.force)) {
-                    for s in 0..SLOTS {
-                        f[s] = (p[s] - m[s]) / (h_plus + h_minus);
-                    }
-                }
-                column.fill(0.0);
-                self.accelerations(values, None, &mut force, &mut column);
-                for i in 0..n {
-                    jac[i * n + j] += column[i];
-                }
+            let states = self.contact_states(b);
+            let ok = if self.contact_is_differentiable() && states.len() <= DIRECTIONS {
+                self.add_contact_derivatives(t, x, values, b, frames.as_deref(), &states, jac)
+            } else {
+                self.add_contact_differences(t, x, values, b, frames.as_deref(), &states, jac)
+            };
+            if !ok {
+                jac.iter_mut().for_each(|v| *v = f64::NAN);
+                return;
             }
         }
+    }
+
+    /// True when the contact is written over [`Scalar`] throughout, so
+    /// [`Dual`] numbers give its exact derivatives.
+    fn contact_is_differentiable(&self) -> bool {
+        match &self.contact {
+            Contact::Conical(_) => true,
+            Contact::Table(c) => c.differentiable(),
+        }
+    }
+
+    /// Add to `jac` the contact's part of the columns `states` for wheelset
+    /// `b`, exactly: the contact forces evaluated on [`Dual`] numbers
+    /// seeded along those states, then passed through the (linear)
+    /// accelerations. False when the contact cannot be evaluated.
+    #[allow(clippy::too_many_arguments)]
+    fn add_contact_derivatives(
+        &self,
+        t: f64,
+        x: &[f64],
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        states: &[usize],
+        jac: &mut [f64],
+    ) -> bool {
+        let n = x.len();
+        let state = |i: usize| match states.iter().position(|&j| j == i) {
+            Some(k) => Dual::variable(x[i], k),
+            None => Dual::constant(x[i]),
+        };
+        let Some(forces) = self.contact_forces(t, values, b, frames, &state) else {
+            return false;
+        };
+        let mut force = vec![[0.0; SLOTS]; self.bodies.len()];
+        let mut column = vec![0.0; n];
+        for (k, &j) in states.iter().enumerate() {
+            force.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
+            for (f, d) in force[b].iter_mut().zip(&forces.wheelset) {
+                *f = d.derivatives[k];
+            }
+            if let Some(r) = self.rails[b] {
+                force[r][Dof::Lateral.slot()] = forces.track[0].derivatives[k];
+                force[r][Dof::Vertical.slot()] = forces.track[1].derivatives[k];
+            }
+            column.fill(0.0);
+            self.accelerations(values, None, &mut force, &mut column);
+            for i in 0..n {
+                jac[i * n + j] += column[i];
+            }
+        }
+        true
+    }
+
+    /// As [`RailwayVehicle::add_contact_derivatives`] by central
+    /// differences of the contact forces (step `ε^(1/3) max(|x_j|, 1e-3)`),
+    /// for contacts not written over [`Scalar`] (FASTSIM, second patches).
+    #[allow(clippy::too_many_arguments)]
+    fn add_contact_differences(
+        &self,
+        t: f64,
+        x: &[f64],
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        states: &[usize],
+        jac: &mut [f64],
+    ) -> bool {
+        let n = x.len();
+        let count = self.bodies.len();
+        let (mut plus, mut minus) = (vec![[0.0; SLOTS]; count], vec![[0.0; SLOTS]; count]);
+        let mut force = vec![[0.0; SLOTS]; count];
+        let mut shifted = x.to_vec();
+        let mut column = vec![0.0; n];
+        for &j in states {
+            let h = f64::EPSILON.cbrt() * x[j].abs().max(TYPICAL_STATE_SIZE);
+            plus.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
+            minus.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
+            shifted[j] = x[j] + h;
+            let h_plus = shifted[j] - x[j];
+            let ok_plus = self.wheelset_contact(t, values, b, frames, &shifted, &mut plus);
+            shifted[j] = x[j] - h;
+            let h_minus = x[j] - shifted[j];
+            let ok_minus = self.wheelset_contact(t, values, b, frames, &shifted, &mut minus);
+            shifted[j] = x[j];
+            if !(ok_plus && ok_minus) {
+                return false;
+            }
+            for (f, (p, m)) in force.iter_mut().zip(plus.iter().zip(&minus)) {
+                for s in 0..SLOTS {
+                    f[s] = (p[s] - m[s]) / (h_plus + h_minus);
+                }
+            }
+            column.fill(0.0);
+            self.accelerations(values, None, &mut force, &mut column);
+            for i in 0..n {
+                jac[i * n + j] += column[i];
+            }
+        }
+        true
     }
 
     /// The states the wheel/rail forces on wheelset `b` depend on: those

@@ -22,9 +22,12 @@
 //! closed form from the normal law (the vertical balance N cos δ0 = load).
 
 use super::two_point::{Patch, PatchTracks};
-use super::{add_point_force, Dof, Motion, RailPosition};
+use super::{add_point_force, Dof, RailPosition, SLOTS};
+use crate::dual::Scalar;
 use crate::rail::creep::CreepForces;
-use crate::rail::creep::{creep_forces, CreepContact, CreepLaw, Creepages};
+use crate::rail::creep::{
+    closed_form_creep_forces, creep_forces, CreepContact, CreepLaw, Creepages,
+};
 use crate::rail::hertz::{hertz_contact, Material};
 use crate::rail::table::{hermite, ContactTable, Side, SideGeometry};
 
@@ -60,10 +63,10 @@ pub(crate) struct TableContact {
 
 /// A Hertz contact at 1 N: semi-axes a, b and approach q(1) [m].
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct UnitContact {
-    pub a: f64,
-    pub b: f64,
-    pub approach: f64,
+pub(crate) struct UnitContact<T = f64> {
+    pub a: T,
+    pub b: T,
+    pub approach: T,
 }
 
 /// How an elastic contact's normal force follows from its penetration q.
@@ -98,35 +101,35 @@ pub(crate) fn unit_contact(side: &SideGeometry, material: &Material) -> Option<U
 /// component of the wheel point's displacement from the rigid contact
 /// position (eq. 3.13 with Δp_z = −penetration), less the patch's gap
 /// measured along its normal. The left wheel is the right one mirrored.
-fn penetration(patch: &Patch, rigid: &SideGeometry, z: f64, phi: f64, sink: f64) -> f64 {
+fn penetration<S: Scalar>(patch: &Patch<S>, rigid: &SideGeometry<S>, z: S, phi: S, sink: f64) -> S {
     let (sin, cos) = patch.contact_angle.sin_cos();
     // The rigid position in these axes: z down, φ right side down.
     let roll = phi + rigid.roll;
     let drop = z + rigid.height + sink;
-    -sin * patch.rolling_radius * roll + cos * (drop + patch.lateral_distance * roll - patch.gap)
+    -(sin * patch.rolling_radius * roll) + cos * (drop + patch.lateral_distance * roll - patch.gap)
 }
 
 /// The main contact of a side as a patch.
-pub(crate) fn main_patch(geometry: &SideGeometry, unit: UnitContact) -> Patch {
+pub(crate) fn main_patch<S: Scalar>(geometry: &SideGeometry<S>, unit: UnitContact<S>) -> Patch<S> {
     Patch {
         rolling_radius: geometry.rolling_radius,
         contact_angle: geometry.contact_angle,
         lateral_distance: geometry.lateral_distance,
-        gap: 0.0,
+        gap: S::constant(0.0),
         unit,
     }
 }
 
 impl TableContact {
-    pub(crate) fn unit_at(&self, y: f64) -> UnitContact {
+    pub(crate) fn unit_at<S: Scalar>(&self, y: S) -> UnitContact<S> {
         let ys = &self.unit_y;
-        let k = crate::util::knot_interval(ys, y);
+        let k = crate::util::knot_interval(ys, y.value());
         let h = ys[k + 1] - ys[k];
         let t = ((y - ys[k]) / h).clamp(0.0, 1.0);
         let (u0, u1) = (self.unit_contacts[k], self.unit_contacts[k + 1]);
         let mix = |c: usize, v0: f64, v1: f64| match self.unit_slopes.get(k..k + 2) {
-            Some([d0, d1]) => hermite(v0, v1, d0[c], d1[c], 1.0 - t, h),
-            _ => v0 + t * (v1 - v0),
+            Some([d0, d1]) => hermite(v0, v1, d0[c], d1[c], -t + 1.0, h),
+            _ => t * (v1 - v0) + v0,
         };
         UnitContact {
             a: mix(0, u0.a, u1.a),
@@ -136,12 +139,12 @@ impl TableContact {
     }
 
     /// Normal force [N] at penetration `q` [m] with the unit contact `unit`.
-    fn normal_force(law: NormalLaw, values: &[f64], q: f64, unit: &UnitContact) -> f64 {
-        if q <= 0.0 {
-            return 0.0;
+    fn normal_force<S: Scalar>(law: NormalLaw, values: &[f64], q: S, unit: &UnitContact<S>) -> S {
+        if q.value() <= 0.0 {
+            return S::constant(0.0);
         }
         match law {
-            NormalLaw::Constant(c) => values[c] * q,
+            NormalLaw::Constant(c) => q * values[c],
             NormalLaw::Hertz => (q / unit.approach).powf(1.5),
         }
     }
@@ -194,50 +197,64 @@ impl TableContact {
     }
 
     /// d(roll)/dy of the table at `y` (central difference inside the table).
-    fn roll_slope(&self, y: f64) -> f64 {
+    fn roll_slope<S: Scalar>(&self, y: S) -> S {
         let h = 1e-6;
         let (low, high) = self.table.range();
-        let (ya, yb) = ((y - h).max(low), (y + h).min(high));
+        let ya = if y.value() - h < low {
+            S::constant(low)
+        } else {
+            y - h
+        };
+        let yb = if y.value() + h > high {
+            S::constant(high)
+        } else {
+            y + h
+        };
         match (
             self.table.side(Side::Right, yb),
             self.table.side(Side::Right, ya),
         ) {
-            (Ok(p), Ok(m)) if yb > ya => (p.roll - m.roll) / (yb - ya),
-            _ => 0.0,
+            (Ok(p), Ok(m)) if yb.value() > ya.value() => (p.roll - m.roll) / (yb - ya),
+            _ => S::constant(0.0),
         }
     }
 
-    /// Add the contact forces on wheelset `b`; false when the wheelset left
-    /// the table or the contact cannot be evaluated (the caller then
-    /// returns a non-finite rate, which stops an integration with the state
-    /// and time named).
+    /// True when [`TableContact::forces`] over [`crate::dual::Dual`] gives
+    /// the exact derivatives: FASTSIM and second patches are not written
+    /// over [`Scalar`].
+    pub fn differentiable(&self) -> bool {
+        self.patches.is_none() && !matches!(self.law, CreepLaw::Fastsim { .. })
+    }
+
+    /// The contact forces on a wheelset with coordinates `q` and velocities
+    /// `v` (slots of [`Motion`]) over rails at `rails`: the generalised
+    /// forces on the wheelset and the lateral and vertical force on its
+    /// track body; `None` when the wheelset left the table or the contact
+    /// cannot be evaluated (the caller then returns a non-finite rate,
+    /// which stops an integration with the state and time named).
     ///
     /// `rails` is where the rails under the wheelset are (the moving track's
     /// body and the irregularities): each side's table coordinate is
     /// y_w − y_rail of that side (eq. 3.6), the lateral creepage takes that
     /// rail's velocity (eq. 3.15), the penetration its vertical position (eq.
-    /// 3.13). On the moving track, `rail` is the track body, which gets the
-    /// reaction, less the static axle load its springs carry at the static
-    /// equilibrium.
-    pub fn add_forces(
+    /// 3.13). The track body gets the reaction, less the static axle load
+    /// its springs carry at the static equilibrium.
+    pub(crate) fn forces<S: Scalar>(
         &self,
         values: &[f64],
         speed: f64,
-        b: usize,
-        rail: Option<usize>,
-        rails: &RailPosition,
-        motion: &mut Motion,
-    ) -> bool {
-        let q = motion.position[b];
-        let v = motion.velocity[b];
+        q: &[S; SLOTS],
+        v: &[S; SLOTS],
+        rails: &RailPosition<S>,
+    ) -> Option<WheelsetForces<S>> {
+        let zero = S::constant(0.0);
         let lateral = Dof::Lateral.slot();
         // Right and left table coordinates; the left wheel is looked up as the
         // right one at minus its coordinate.
-        let y_side =
-            [0, 1].map(|s| ContactTable::contact_coordinate(q[lateral], rails.lateral[s], 0.0));
+        let y_side = [0, 1].map(|s| q[lateral] - rails.lateral[s]);
         let y_dot_side = [0, 1].map(|s| v[lateral] - rails.lateral_velocity[s]);
-        let y = 0.5 * (y_side[0] + y_side[1]);
-        let y_dot = 0.5 * (y_dot_side[0] + y_dot_side[1]);
+        let y = (y_side[0] + y_side[1]) * 0.5;
+        let y_dot = (y_dot_side[0] + y_dot_side[1]) * 0.5;
         let psi = q[Dof::Yaw.slot()];
         let (psi_dot, spin) = (v[Dof::Yaw.slot()], v[Dof::Spin.slot()]);
         // One wheel and one rail profile, mirrored: the left wheel at y sees
@@ -248,30 +265,33 @@ impl TableContact {
             self.table.side(Side::Right, y_side[0]),
             self.table.side(Side::Right, -y_side[1]),
         ) else {
-            return false;
+            return None;
         };
         let r0 = self.centre.rolling_radius;
-        let omega = -speed / r0 + spin;
+        let omega = spin - speed / r0;
         // Hertz at 1 N per side, for the normal law and the creep ellipse.
         let units = [self.unit_at(y_side[0]), self.unit_at(-y_side[1])];
         let rigid = [right, left];
         // Each wheel's patches: the main contact from the table's
         // interpolant, and in two-point zones the other patches.
-        let mut patches: [[Option<Patch>; 5]; 2] = [[None; 5]; 2];
+        let mut patches: [[Option<Patch<S>>; 5]; 2] = [[None; 5]; 2];
         for (s, coordinate) in [y_side[0], -y_side[1]].into_iter().enumerate() {
             let main = Some(main_patch(&rigid[s], units[s]));
             match (&self.patches, self.normal) {
                 (Some(tracks), Some(_)) => {
-                    let (others, main_continues) = tracks.at(coordinate);
+                    let (others, main_continues) = tracks.at(coordinate.value());
                     if main_continues {
                         patches[s][0] = main;
                     }
-                    patches[s][1..].copy_from_slice(&others);
+                    for (slot, other) in patches[s][1..].iter_mut().zip(&others) {
+                        *slot = other.map(|p| p.lift());
+                    }
                 }
                 _ => patches[s][0] = main,
             }
         }
-        let mut normals = [[0.0; 5]; 2];
+        let mut normals = [[zero; 5]; 2];
+        let mut wheelset = [zero; SLOTS];
         let phi_dot = match self.normal {
             Some(law) => {
                 // Elastic: z and φ are states; the left wheel is the right
@@ -293,7 +313,7 @@ impl TableContact {
                 // The static axle load: the wheelset's weight and the
                 // suspension's preload, constant (displacements are from the
                 // static equilibrium).
-                motion.force[b][Dof::Vertical.slot()] += 2.0 * values[self.wheel_load];
+                wheelset[Dof::Vertical.slot()] += S::constant(2.0 * values[self.wheel_load]);
                 v[Dof::Roll.slot()]
             }
             None => {
@@ -301,20 +321,22 @@ impl TableContact {
                 // wheel, i.e. thesis φ = −roll); its slope is even in y, taken
                 // as the mean of the slopes at ±y so the mirror symmetry is
                 // exact.
-                let roll_slope = 0.5 * (self.roll_slope(y) + self.roll_slope(-y));
+                let roll_slope = (self.roll_slope(y) + self.roll_slope(-y)) * 0.5;
                 // Normal forces: vertical balance and zero roll moment.
                 let axle_load = 2.0 * values[self.wheel_load];
                 let (dr, dl) = (right.contact_angle, left.contact_angle);
-                let arm_right = right.lateral_distance * dr.cos() - right.rolling_radius * dr.sin();
-                let arm_left = left.lateral_distance * dl.cos() - left.rolling_radius * dl.sin();
+                let (sin_r, cos_r) = dr.sin_cos();
+                let (sin_l, cos_l) = dl.sin_cos();
+                let arm_right = right.lateral_distance * cos_r - right.rolling_radius * sin_r;
+                let arm_left = left.lateral_distance * cos_l - left.rolling_radius * sin_l;
                 // N_r cos δr + N_l cos δl = W, N_r arm_r = N_l arm_l.
-                let determinant = dr.cos() * arm_left + dl.cos() * arm_right;
-                if determinant.abs() < 1e-12 {
-                    return false;
+                let determinant = cos_r * arm_left + cos_l * arm_right;
+                if determinant.value().abs() < 1e-12 {
+                    return None;
                 }
-                normals[0][0] = axle_load * arm_left / determinant;
-                normals[1][0] = axle_load * arm_right / determinant;
-                -roll_slope * y_dot
+                normals[0][0] = arm_left * axle_load / determinant;
+                normals[1][0] = arm_right * axle_load / determinant;
+                -(roll_slope * y_dot)
             }
         };
         let mu = values[self.friction];
@@ -324,18 +346,22 @@ impl TableContact {
         // Creep forces (Tx, Ty, Mz) of one patch on wheel `s` (sign −1 right,
         // +1 left for the a ψ̇ and a/R terms of eqs. 3.14–3.16; the spin gets
         // the frame's yaw rate too, which eq. 3.16 omits).
-        let creep = |s: usize, patch: &Patch, normal: f64, sign: f64| -> Option<CreepForces> {
-            let delta = patch.contact_angle;
+        let creep = |s: usize, patch: &Patch<S>, normal: S, sign: f64| -> Option<CreepForces<S>> {
+            let (sin, cos) = patch.contact_angle.sin_cos();
             let r = patch.rolling_radius;
             let a = patch.lateral_distance;
             let creepages = Creepages {
-                longitudinal: 1.0 + (r * omega + sign * a * yaw_rate) / speed,
-                lateral: -psi * (1.0 + sign * a * curvature) / delta.cos()
-                    + (y_dot_side[s] - r * phi_dot) / (speed * delta.cos()),
-                spin: (-sign * omega * delta.sin() + yaw_rate * delta.cos()) / speed,
+                longitudinal: (r * omega + a * yaw_rate * sign) / speed + 1.0,
+                lateral: -(psi * (a * (sign * curvature) + 1.0)) / cos
+                    + (y_dot_side[s] - r * phi_dot) / (cos * speed),
+                spin: (-(omega * sin * sign) + yaw_rate * cos) / speed,
             };
-            if normal <= 0.0 {
-                return Some(CreepForces::default());
+            if normal.value() <= 0.0 {
+                return Some(CreepForces {
+                    longitudinal: zero,
+                    lateral: zero,
+                    spin_moment: zero,
+                });
             }
             let scale = normal.cbrt();
             // Kalker's coefficients are tabulated for 0.1 <= a/b <= 10; a
@@ -350,16 +376,46 @@ impl TableContact {
                 normal_force: normal,
                 friction: mu,
             };
-            creep_forces(self.law, &contact, &creepages, &self.material).ok()
+            match self.law {
+                CreepLaw::Linear | CreepLaw::ShenHedrickElkins => closed_form_creep_forces(
+                    self.law == CreepLaw::ShenHedrickElkins,
+                    &contact,
+                    &creepages,
+                    &self.material,
+                )
+                .ok(),
+                CreepLaw::Fastsim { .. } => {
+                    let value = |x: S| x.value();
+                    let forces = creep_forces(
+                        self.law,
+                        &CreepContact {
+                            a: value(contact.a),
+                            b: value(contact.b),
+                            normal_force: value(normal),
+                            friction: mu,
+                        },
+                        &Creepages {
+                            longitudinal: value(creepages.longitudinal),
+                            lateral: value(creepages.lateral),
+                            spin: value(creepages.spin),
+                        },
+                        &self.material,
+                    )
+                    .ok()?;
+                    Some(CreepForces {
+                        longitudinal: S::constant(forces.longitudinal),
+                        lateral: S::constant(forces.lateral),
+                        spin_moment: S::constant(forces.spin_moment),
+                    })
+                }
+            }
         };
-        let mut on_rails = [0.0; 2];
+        let mut on_rails = [zero; 2];
         for s in 0..2 {
             let sign = if s == 0 { -1.0 } else { 1.0 };
             for (patch, &normal) in patches[s].iter().zip(&normals[s]) {
                 let Some(patch) = patch else { continue };
-                let Some(t) = creep(s, patch, normal, sign) else {
-                    return false;
-                };
+                let t = creep(s, patch, normal, sign)?;
                 // Eq. 3.22: creep forces in the contact plane and the normal
                 // force, in track axes (x, y, z down), at the contact point
                 // (0, ±a, r) from the wheelset centre. Right: tangent
@@ -368,27 +424,32 @@ impl TableContact {
                 let (sin, cos) = patch.contact_angle.sin_cos();
                 let on_wheel = [
                     t.longitudinal,
-                    t.lateral * cos + sign * normal * sin,
-                    sign * t.lateral * sin - normal * cos,
+                    t.lateral * cos + normal * sin * sign,
+                    t.lateral * sin * sign - normal * cos,
                 ];
-                let force = &mut motion.force[b];
                 add_point_force(
-                    force,
-                    &[0.0, -sign * patch.lateral_distance, patch.rolling_radius],
+                    &mut wheelset,
+                    &[zero, patch.lateral_distance * -sign, patch.rolling_radius],
                     &on_wheel,
                 );
                 // The spin moment about the contact normal, projected on z.
-                force[Dof::Yaw.slot()] += t.spin_moment * cos;
-                force[Dof::Spin.slot()] += patch.rolling_radius * t.longitudinal;
+                wheelset[Dof::Yaw.slot()] += t.spin_moment * cos;
+                wheelset[Dof::Spin.slot()] += patch.rolling_radius * t.longitudinal;
                 on_rails[0] += on_wheel[1];
                 on_rails[1] += on_wheel[2];
             }
         }
-        if let Some(r) = rail {
-            let track = &mut motion.force[r];
-            track[lateral] -= on_rails[0];
-            track[Dof::Vertical.slot()] -= on_rails[1] + 2.0 * values[self.wheel_load];
-        }
-        true
+        Some(WheelsetForces {
+            wheelset,
+            track: [-on_rails[0], -(on_rails[1] + 2.0 * values[self.wheel_load])],
+        })
     }
+}
+
+/// The forces of one wheelset's contact: the generalised forces on the
+/// wheelset (slots of [`Motion`]) and the lateral and vertical force on
+/// its track body (moving track; unused on rigid track) [N, N m].
+pub(crate) struct WheelsetForces<S> {
+    pub wheelset: [S; SLOTS],
+    pub track: [S; 2],
 }
