@@ -588,6 +588,37 @@ fn wheelset_fold_curve_against_adhesion_runs_end_to_end_and_agrees_with_the_slow
     // relative (issue bound). Below μ ≈ 0.19 the fold speed is flat (the
     // model without flange contact is homogeneous in state and μ), so
     // 0.15 checks that branch and 0.25, 0.35 the rising part.
+    fold_curve_runs_end_to_end_and_agrees_with_the_slow_way("mu", (0.1, 0.4), [0.15, 0.25, 0.35]);
+}
+
+#[test]
+fn wheelset_fold_curve_against_yaw_damping_runs_end_to_end_and_agrees_with_the_slow_way() {
+    // The same against the yaw damping over the issue's [10 %, 200 %] of
+    // nominal. Near 200 % the fold orbit shrinks towards the Bautin point
+    // (about 207 %) and the fold flattens (quadratic coefficient -7e-6 at
+    // 200 %); with finite-difference Jacobians the curve stalled at 166 %
+    // (174 % with tight sensitivities), with the exact vehicle Jacobian it
+    // runs through. Checked at 50 %, 120 % and 190 % against `bifur
+    // critical` (1e-6 relative).
+    fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
+        "yaw_damping",
+        (0.1, 2.0),
+        [0.5, 1.2, 1.9],
+    );
+}
+
+/// fold2 of the conical wheelset's LPC1 against `par2` over `range`, with
+/// UZ marks at `marks` (evenly spaced: `bifur critical --steps 2` takes
+/// the ends and the middle), against `bifur critical` at those values.
+fn fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
+    par2: &str,
+    range: (f64, f64),
+    marks: [f64; 3],
+) {
+    let range2 = format!("{}:{}", range.0, range.1);
+    let mark_list = format!("{},{},{}", marks[0], marks[1], marks[2]);
+    // critical's three values are the ends and the middle of its range.
+    let slow_range = format!("{}:{}", marks[0], marks[2]);
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("wheelset-conical");
@@ -604,15 +635,15 @@ fn wheelset_fold_curve_against_adhesion_runs_end_to_end_and_agrees_with_the_slow
             "--par",
             "V",
             "--par2",
-            "mu",
+            par2,
             "--range2",
-            "0.1:0.4",
+            &range2,
             "--range",
             "20:200",
             "--newton-tol",
             "1e-8",
             "--mark",
-            "0.15,0.25,0.35",
+            &mark_list,
             "-o",
             "lpc.json",
         ],
@@ -627,7 +658,10 @@ fn wheelset_fold_curve_against_adhesion_runs_end_to_end_and_agrees_with_the_slow
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), q| {
             (l.min(q), h.max(q))
         });
-    assert!(low < 0.1 + 1e-6 && high > 0.4 - 1e-6, "{low}..{high}");
+    assert!(
+        low < range.0 + 1e-6 && high > range.1 - 1e-6,
+        "{low}..{high}"
+    );
     let mut args = vec![
         "critical",
         &problem,
@@ -636,9 +670,9 @@ fn wheelset_fold_curve_against_adhesion_runs_end_to_end_and_agrees_with_the_slow
         "--range",
         "20:120",
         "--par2",
-        "mu",
+        par2,
         "--range2",
-        "0.15:0.35",
+        &slow_range,
         "--steps",
         "2",
         "-o",
@@ -656,16 +690,16 @@ fn wheelset_fold_curve_against_adhesion_runs_end_to_end_and_agrees_with_the_slow
         .collect();
     assert_eq!(marks.len(), 3, "{marks:?}");
     for p in slow["points"].as_array().unwrap() {
-        let mu = p["par2"].as_f64().unwrap();
-        assert_eq!(p["set_by"], "LPC", "μ = {mu}");
+        let q = p["par2"].as_f64().unwrap();
+        assert_eq!(p["set_by"], "LPC", "{par2} = {q}");
         let v_slow = p["nonlinear"].as_f64().unwrap();
         let (v_curve, _) = *marks
             .iter()
-            .find(|(_, q)| (q - mu).abs() < 1e-6)
-            .expect("a UZ point at this μ");
+            .find(|(_, mark)| (mark - q).abs() < 1e-6)
+            .expect("a UZ point at this value");
         assert!(
             (v_slow - v_curve).abs() < 1e-6 * v_slow,
-            "μ = {mu}: slow way {v_slow}, fold2 {v_curve}"
+            "{par2} = {q}: slow way {v_slow}, fold2 {v_curve}"
         );
     }
 }
