@@ -88,6 +88,7 @@ pub struct Fold2Args {
 }
 
 /// The curve being continued.
+#[derive(Clone)]
 enum Curve<'a> {
     Hopf(HopfCurveProblem<'a, dyn System + 'a>),
     Fold(Box<CycleCurve<'a, dyn System + 'a>>),
@@ -484,7 +485,13 @@ pub fn run(args: Fold2Args) -> Result<i32> {
     };
     let mut stops = Vec::new();
     let mut failed = false;
+    // The curve adapts as it goes (borders, phase reference, parameters):
+    // each direction starts from the state it had at the start point.
+    let start = curve.clone();
     for (run, direction) in [-1.0, 1.0].into_iter().enumerate() {
+        if run > 0 {
+            curve = start.clone();
+        }
         recorder.run = run;
         recorder.skip_first = run > 0;
         recorder.left_range = None;

@@ -85,6 +85,25 @@ pub struct CycleCurve<'a, S: System + ?Sized> {
     kappa: f64,
 }
 
+// By hand: a derive would ask `S: Clone`, and `S` is usually `dyn System`.
+impl<S: System + ?Sized> Clone for CycleCurve<'_, S> {
+    fn clone(&self) -> Self {
+        Self {
+            inner: self.inner.clone(),
+            kind: self.kind,
+            second: self.second,
+            marks: self.marks.clone(),
+            border_left: self.border_left.clone(),
+            border_right: self.border_right.clone(),
+            last: self.last.clone(),
+            pair_left: self.pair_left.clone(),
+            pair_right: self.pair_right.clone(),
+            last_pair: self.last_pair.clone(),
+            kappa: self.kappa,
+        }
+    }
+}
+
 /// What one NS evaluation leaves: the left and right null-vector pairs
 /// (the next borders) and the centre's segment maps.
 #[derive(Clone)]

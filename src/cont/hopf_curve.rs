@@ -32,6 +32,22 @@ pub struct HopfCurveProblem<'a, S: System + ?Sized> {
     pub last_lyapunov: Option<f64>,
 }
 
+// By hand: a derive would ask `S: Clone`, and `S` is usually `dyn System`.
+impl<S: System + ?Sized> Clone for HopfCurveProblem<'_, S> {
+    fn clone(&self) -> Self {
+        Self {
+            system: self.system,
+            parameters: self.parameters.clone(),
+            first: self.first,
+            second: self.second,
+            reference_re: self.reference_re.clone(),
+            reference_im: self.reference_im.clone(),
+            marks: self.marks.clone(),
+            last_lyapunov: self.last_lyapunov,
+        }
+    }
+}
+
 impl<'a, S: System + ?Sized> HopfCurveProblem<'a, S> {
     /// Start from a Hopf point with eigenvector `re + i·im` (`J v = iω v`).
     pub fn new(

@@ -100,6 +100,27 @@ pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
     accepted_size: f64,
 }
 
+// By hand: a derive would ask `S: Clone`, and `S` is usually `dyn System`.
+impl<S: System + ?Sized> Clone for PeriodicOrbitProblem<'_, S> {
+    fn clone(&self) -> Self {
+        Self {
+            system: self.system,
+            parameters: self.parameters.clone(),
+            index: self.index,
+            settings: self.settings.clone(),
+            orbit_symmetry: self.orbit_symmetry,
+            symmetry: self.symmetry.clone(),
+            reference: self.reference.clone(),
+            reference_velocity: self.reference_velocity.clone(),
+            factors: self.factors.clone(),
+            antisymmetric_basis: self.antisymmetric_basis.clone(),
+            stats: self.stats,
+            last_size: self.last_size,
+            accepted_size: self.accepted_size,
+        }
+    }
+}
+
 /// A located fold whose orbit is smaller than this fraction of the last
 /// branch point's is the branch running through a Hopf point.
 const COLLAPSED_ORBIT: f64 = 0.05;

@@ -225,13 +225,26 @@ fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, String
             y_label: format!("critical {}", parameters[0]),
         });
     }
-    let points: Vec<(f64, f64)> = value["points"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default()
-        .iter()
-        .filter_map(|p| Some((number(&p["par"][1])?, number(&p["par"][0])?)))
-        .collect();
+    // One line per run: both directions leave the start point, so the
+    // first run is drawn reversed and the second continues from its end.
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    for p in value["points"].as_array().cloned().unwrap_or_default() {
+        let (Some(q), Some(v)) = (number(&p["par"][1]), number(&p["par"][0])) else {
+            continue;
+        };
+        let run = p["run"].as_u64().unwrap_or(0) as usize;
+        if runs.len() <= run {
+            runs.resize(run + 1, Vec::new());
+        }
+        runs[run].push((q, v));
+    }
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for (k, mut run) in runs.into_iter().enumerate() {
+        if k == 0 {
+            run.reverse();
+        }
+        points.extend(run);
+    }
     let mut layers = vec![Layer::Line {
         points,
         dashed: false,
