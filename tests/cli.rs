@@ -390,3 +390,75 @@ fn a_branch_through_its_hopf_point_reports_no_false_fold() {
         assert!((mu + 0.25).abs() < 1e-8, "LPC at {mu}");
     }
 }
+
+#[test]
+fn the_state_weight_sets_the_arclength_norm_of_orbit_branches() {
+    // Truth: the pseudo-arclength constraint τ·Δy = ds in the weighted norm
+    // ds² = w Σ Δy² + Δp² (states and period weighted, the parameter not).
+    // With w = 10 and --ds-max 0.05 every step's weighted chord is at most
+    // ds/cos of the tangent's turn (the corrector refuses turns with
+    // cos < 0.8): bound 1.25 ds-max. The unweighted branch, measured in the
+    // same norm, takes longer steps (the option has an effect), and both
+    // locate the Bautin fold at μ = −β²/4 = −0.25 (locate tolerance 1e-8).
+    let chords = |dir: &std::path::Path| -> (Vec<f64>, f64) {
+        let branch = common::read(dir, "po.json");
+        let points = branch["points"].as_array().unwrap().clone();
+        let unknowns = |p: &serde_json::Value| -> Vec<f64> {
+            let mut y: Vec<f64> = p["state"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            y.push(p["period"].as_f64().unwrap());
+            y
+        };
+        let lengths = points
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (unknowns(&w[0]), unknowns(&w[1]));
+                let states: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum();
+                let dp = w[1]["par"].as_f64().unwrap() - w[0]["par"].as_f64().unwrap();
+                (10.0 * states + dp * dp).sqrt()
+            })
+            .collect();
+        let fold = branch["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["type"] == "LPC")
+            .expect("the fold of cycles")["par"]
+            .as_f64()
+            .unwrap();
+        (lengths, fold)
+    };
+    let weighted = tempfile::tempdir().unwrap();
+    common::bautin_branches(
+        weighted.path(),
+        &[
+            "--ds-max",
+            "0.05",
+            "--state-weight",
+            "10",
+            "--max-points",
+            "150",
+        ],
+    );
+    let plain = tempfile::tempdir().unwrap();
+    common::bautin_branches(plain.path(), &["--ds-max", "0.05", "--max-points", "150"]);
+    let (steps, fold) = chords(weighted.path());
+    assert!((fold + 0.25).abs() < 1e-8, "weighted: LPC at {fold}");
+    let longest = steps.iter().fold(0.0_f64, |m, s| m.max(*s));
+    assert!(longest <= 1.25 * 0.05, "weighted chord {longest}");
+    let (plain_steps, plain_fold) = chords(plain.path());
+    assert!(
+        (plain_fold + 0.25).abs() < 1e-8,
+        "plain: LPC at {plain_fold}"
+    );
+    let plain_longest = plain_steps.iter().fold(0.0_f64, |m, s| m.max(*s));
+    assert!(
+        plain_longest > 2.0 * 0.05,
+        "unweighted chord {plain_longest}"
+    );
+    eprintln!("longest weighted chord: {longest:.4} (w = 10), {plain_longest:.4} (w = 1)");
+}

@@ -113,6 +113,13 @@ pub struct ContinueArgs {
     /// integration tolerance and Newton stagnates just above 1e-9.
     #[arg(long = "newton-tol", default_value_t = 1e-9)]
     pub newton_tol: f64,
+    /// Weight of the orbit's unknowns against the parameter in the
+    /// arclength (ds² = w Σ dy² + dp²). Railway states are millimetres in
+    /// metres against speeds in m/s: `1e6` counts them in millimetres, so
+    /// folds of cycles are rounded with steps of useful size instead of
+    /// sharp corners that the step must shrink to pass.
+    #[arg(long = "state-weight", default_value_t = 1.0)]
+    pub state_weight: f64,
     /// Output branch file (bifur.branch/1).
     #[arg(short, long, default_value = "po.json")]
     pub output: PathBuf,
@@ -367,6 +374,7 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         parameter_min: low,
         parameter_max: high,
         newton_tolerance: args.newton_tol,
+        state_weight: args.state_weight,
         ..Default::default()
     };
     params.validate()?;

@@ -10,7 +10,7 @@
 //! safeguarded regula falsi (Illinois) along the arclength until the parameter
 //! varies by less than the requested tolerance across the bracket.
 
-use super::linalg::{dot, norm, solve, Complex};
+use super::linalg::{dot, solve, Complex};
 use faer::Mat;
 use std::fmt;
 use thiserror::Error;
@@ -206,6 +206,13 @@ pub struct ContinuationParams {
     /// Special points are located until the parameter varies by less than
     /// this across the bracket. Default: 1e-8.
     pub locate_tolerance: f64,
+    /// Weight of the unknowns other than the continuation parameter in the
+    /// arclength, `ds² = w Σ dy_i² + dp²`. Default: 1. A model whose
+    /// states are small in their units against the parameter's (a vehicle:
+    /// millimetres in metres against m/s) has sharp folds in the unweighted
+    /// arclength, which the step must shrink to round; `w = 1e6` measures
+    /// such states in thousandths.
+    pub state_weight: f64,
 }
 
 impl Default for ContinuationParams {
@@ -220,6 +227,7 @@ impl Default for ContinuationParams {
             newton_tolerance: 1e-9,
             max_newton_iterations: 10,
             locate_tolerance: 1e-8,
+            state_weight: 1.0,
         }
     }
 }
@@ -228,6 +236,12 @@ impl ContinuationParams {
     /// Check the settings; the message says what to change.
     pub fn validate(&self) -> Result<(), ContError> {
         let bad = |m: String| Err(ContError::InvalidParams(m));
+        if !(self.state_weight > 0.0 && self.state_weight.is_finite()) {
+            return bad(format!(
+                "the state weight must be positive and finite (got {})",
+                self.state_weight
+            ));
+        }
         if !(self.ds > 0.0 && self.ds_min > 0.0 && self.ds_max > 0.0) {
             return bad("ds, ds_min and ds_max must be positive".into());
         }
@@ -446,9 +460,10 @@ pub fn solve_at_fixed_parameter<P: ContinuationProblem + ?Sized>(
     Ok((corrected.y, corrected.jacobian))
 }
 
-/// Unit tangent: the null vector of `F_y`, oriented by `reference` (the
-/// solution of `[F_y; referenceᵀ] τ = e_(N+1)`).
-fn tangent(jacobian: &Mat<f64>, reference: &[f64]) -> Option<Vec<f64>> {
+/// Unit tangent (in the arclength's norm, states weighted by `weight`):
+/// the null vector of `F_y`, oriented by `reference` (the solution of
+/// `[F_y; referenceᵀ] τ = e_(N+1)`).
+fn tangent(jacobian: &Mat<f64>, reference: &[f64], weight: f64) -> Option<Vec<f64>> {
     let n = jacobian.nrows();
     let mut bordered = Mat::zeros(n + 1, n + 1);
     for i in 0..n {
@@ -462,9 +477,25 @@ fn tangent(jacobian: &Mat<f64>, reference: &[f64]) -> Option<Vec<f64>> {
     let mut rhs = vec![0.0; n + 1];
     rhs[n] = 1.0;
     let mut t = solve(&bordered, &rhs)?;
-    let length = norm(&t);
+    let length = weighted_dot(&t, &t, weight).sqrt();
     t.iter_mut().for_each(|v| *v /= length);
     Some(t)
+}
+
+/// `v` with every component but the last (the continuation parameter)
+/// times `weight`: the arclength constraint's row for the tangent `v`.
+fn weighted(v: &[f64], weight: f64) -> Vec<f64> {
+    let last = v.len() - 1;
+    v.iter()
+        .enumerate()
+        .map(|(i, x)| if i < last { weight * x } else { *x })
+        .collect()
+}
+
+/// The arclength's inner product: the states weighted by `weight`.
+fn weighted_dot(a: &[f64], b: &[f64], weight: f64) -> f64 {
+    let last = a.len() - 1;
+    weight * dot(&a[..last], &b[..last]) + a[last] * b[last]
 }
 
 fn sign(v: f64) -> i8 {
@@ -504,9 +535,11 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
         0.0,
         params,
     )?;
-    let mut tau = tangent(&start.jacobian, start_constraint).ok_or(ContError::Singular {
-        parameter: start.y[n],
-    })?;
+    let mut tau = tangent(&start.jacobian, start_constraint, params.state_weight).ok_or(
+        ContError::Singular {
+            parameter: start.y[n],
+        },
+    )?;
     if dot(&tau, orientation) < 0.0 {
         tau.iter_mut().for_each(|v| *v = -*v);
     }
@@ -548,17 +581,17 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
             let corrected = correct(
                 problem,
                 predicted,
-                &previous.tangent,
+                &weighted(&previous.tangent, params.state_weight),
                 &previous.y,
                 ds,
                 params,
             )?;
-            let new_tangent =
-                tangent(&corrected.jacobian, &previous.tangent).ok_or(ContError::Singular {
+            let new_tangent = tangent(&corrected.jacobian, &previous.tangent, params.state_weight)
+                .ok_or(ContError::Singular {
                     parameter: corrected.y[n],
                 })?;
             // A sharp turn means the corrector jumped to another branch.
-            if dot(&new_tangent, &previous.tangent) < 0.8 {
+            if weighted_dot(&new_tangent, &previous.tangent, params.state_weight) < 0.8 {
                 return Err(ContError::Evaluation(
                     "the tangent turned too sharply (possible branch jump)".into(),
                 ));
@@ -716,8 +749,9 @@ fn locate<P: ContinuationProblem + ?Sized>(
         let width = s_hi - s_lo;
         s = s.clamp(s_lo + 0.05 * width, s_hi - 0.05 * width);
         let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
-        let corrected = correct(problem, predicted, &a.tangent, &a.y, s, params).ok()?;
-        let t = tangent(&corrected.jacobian, &a.tangent)?;
+        let constraint = weighted(&a.tangent, params.state_weight);
+        let corrected = correct(problem, predicted, &constraint, &a.y, s, params).ok()?;
+        let t = tangent(&corrected.jacobian, &a.tangent, params.state_weight)?;
         let analysis = problem
             .analyse(&corrected.y, &corrected.jacobian, &t)
             .ok()?;
