@@ -1437,12 +1437,16 @@ fn the_vehicle_jacobian_equals_extrapolated_differences_of_the_whole_right_hand_
     // part (suspension, links, curve loads) from unit steps and the contact
     // forces' part exactly, by forward-mode differentiation (dual numbers),
     // so the two differ by the reference's own error: bound 1e-7 of the
-    // row's largest entry (measured 1e-9 to 1.2e-8; a wrong or missing
+    // row's largest entry (measured 1e-9 to 1.2e-8, 3.3e-8 for the
+    // differenced second-patch contact; a wrong or missing
     // derivative, e.g. a track body's state left out of the contact's
     // dependencies, is of the order of the entry itself). Random states:
     // displacements within ±2 mm (inside the tables), vertical ones within
     // ±20 µm (the elastic contact stays loaded), velocities within ±2 cm/s.
-    for name in [
+    // The elastic S1002/UIC60 wheelset with second contact patches takes
+    // the differenced path for its contact (not written over dual numbers).
+    let dir = tempfile::tempdir().unwrap();
+    let mut problems: Vec<(String, Problem)> = [
         "wheelset-conical",
         "wheelset",
         "bogie-conical",
@@ -1450,8 +1454,16 @@ fn the_vehicle_jacobian_equals_extrapolated_differences_of_the_whole_right_hand_
         "kerf-half-car",
         "kerf-half-car-track",
         "kerf-half-car-curve",
-    ] {
-        let problem = load(name);
+    ]
+    .iter()
+    .map(|name| (name.to_string(), load(name)))
+    .collect();
+    problems.push((
+        "wheelset with second patches".into(),
+        two_point_wheelset(dir.path(), 1e-4, 0.012, Some(1e-4)),
+    ));
+    assert!(!problems.last().unwrap().1.system.has_exact_jacobian());
+    for (name, problem) in &problems {
         let system = problem.system.as_ref();
         let n = system.dimension();
         let mut rng = bifur::util::SplitMix64::new(11);

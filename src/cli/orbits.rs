@@ -102,7 +102,7 @@ pub struct ContinueArgs {
     pub atol: f64,
     /// Tolerance of the variational equations' sensitivities when the
     /// Jacobian is a finite-difference one (default 1e-4; vehicles with
-    /// FASTSIM, second contact patches or a track layout): tighter gives a
+    /// second contact patches or a track layout): tighter gives a
     /// more accurate monodromy matrix, at more steps on stiff models.
     /// Exact Jacobians hold the sensitivities to rtol/atol.
     #[arg(long = "sensitivity-tol")]

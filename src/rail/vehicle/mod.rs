@@ -459,8 +459,8 @@ impl System for RailwayVehicle {
     /// contact. The wheel/rail forces are differentiated exactly, by
     /// forward mode ([`Dual`] numbers seeded along the states of the
     /// wheelset and its track body; KERF: 9 of 25), and passed through the
-    /// linear map from forces to accelerations. FASTSIM and second contact
-    /// patches, not written over [`Scalar`], are differenced instead
+    /// linear map from forces to accelerations. Second contact patches, not
+    /// written over [`Scalar`], are differenced instead
     /// (central, step `ε^(1/3) max(|x_j|, 1e-3)`); on a track layout (the
     /// frames depend on time) the whole right-hand side is differenced.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
@@ -788,16 +788,22 @@ impl RailwayVehicle {
             jac.copy_from_slice(&cache.2);
         });
         let frames = self.frames(values, t);
+        let mut column = vec![0.0; n];
         for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
             let states = self.contact_states(b);
-            let ok = if self.contact_is_differentiable() && states.len() <= DIRECTIONS {
-                self.add_contact_derivatives(t, x, values, b, frames.as_deref(), &states, jac)
-            } else {
-                self.add_contact_differences(t, x, values, b, frames.as_deref(), &states, jac)
-            };
-            if !ok {
+            let Some(columns) =
+                self.contact_force_derivatives(t, x, values, b, frames.as_deref(), &states)
+            else {
                 jac.iter_mut().for_each(|v| *v = f64::NAN);
                 return;
+            };
+            // Forces to rates: the accelerations are linear in the forces.
+            for (&j, mut force) in states.iter().zip(columns) {
+                column.fill(0.0);
+                self.accelerations(values, None, &mut force, &mut column);
+                for i in 0..n {
+                    jac[i * n + j] += column[i];
+                }
             }
         }
     }
@@ -811,12 +817,13 @@ impl RailwayVehicle {
         }
     }
 
-    /// Add to `jac` the contact's part of the columns `states` for wheelset
-    /// `b`, exactly: the contact forces evaluated on [`Dual`] numbers
-    /// seeded along those states, then passed through the (linear)
-    /// accelerations. False when the contact cannot be evaluated.
-    #[allow(clippy::too_many_arguments)]
-    fn add_contact_derivatives(
+    /// The derivatives of the wheel/rail forces on wheelset `b` (and its
+    /// track body) with respect to each of `states`, one force array per
+    /// state: exact where the contact is written over [`Scalar`] ([`Dual`]
+    /// numbers seeded along the states), otherwise central differences of
+    /// the contact alone (step `ε^(1/3) max(|x_j|, 1e-3)`; second
+    /// patches). `None` when the contact cannot be evaluated.
+    fn contact_force_derivatives(
         &self,
         t: f64,
         x: &[f64],
@@ -824,60 +831,34 @@ impl RailwayVehicle {
         b: usize,
         frames: Option<&[curving::Frame]>,
         states: &[usize],
-        jac: &mut [f64],
-    ) -> bool {
-        let n = x.len();
-        let state = |i: usize| match states.iter().position(|&j| j == i) {
-            Some(k) => Dual::variable(x[i], k),
-            None => Dual::constant(x[i]),
-        };
-        let Some(forces) = self.contact_forces(t, values, b, frames, &state) else {
-            return false;
-        };
-        let mut force = vec![[0.0; SLOTS]; self.bodies.len()];
-        let mut column = vec![0.0; n];
-        for (k, &j) in states.iter().enumerate() {
-            force.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
-            for (f, d) in force[b].iter_mut().zip(&forces.wheelset) {
-                *f = d.derivatives[k];
-            }
-            if let Some(r) = self.rails[b] {
-                force[r][Dof::Lateral.slot()] = forces.track[0].derivatives[k];
-                force[r][Dof::Vertical.slot()] = forces.track[1].derivatives[k];
-            }
-            column.fill(0.0);
-            self.accelerations(values, None, &mut force, &mut column);
-            for i in 0..n {
-                jac[i * n + j] += column[i];
-            }
-        }
-        true
-    }
-
-    /// As [`RailwayVehicle::add_contact_derivatives`] by central
-    /// differences of the contact forces (step `ε^(1/3) max(|x_j|, 1e-3)`),
-    /// for contacts not written over [`Scalar`] (FASTSIM, second patches).
-    #[allow(clippy::too_many_arguments)]
-    fn add_contact_differences(
-        &self,
-        t: f64,
-        x: &[f64],
-        values: &[f64],
-        b: usize,
-        frames: Option<&[curving::Frame]>,
-        states: &[usize],
-        jac: &mut [f64],
-    ) -> bool {
-        let n = x.len();
+    ) -> Option<Vec<Vec<[f64; SLOTS]>>> {
         let count = self.bodies.len();
-        let (mut plus, mut minus) = (vec![[0.0; SLOTS]; count], vec![[0.0; SLOTS]; count]);
-        let mut force = vec![[0.0; SLOTS]; count];
+        if self.contact_is_differentiable() && states.len() <= DIRECTIONS {
+            let state = |i: usize| match states.iter().position(|&j| j == i) {
+                Some(k) => Dual::variable(x[i], k),
+                None => Dual::constant(x[i]),
+            };
+            let forces = self.contact_forces(t, values, b, frames, &state)?;
+            let columns = (0..states.len())
+                .map(|k| {
+                    let mut force = vec![[0.0; SLOTS]; count];
+                    for (f, d) in force[b].iter_mut().zip(&forces.wheelset) {
+                        *f = d.derivatives[k];
+                    }
+                    if let Some(r) = self.rails[b] {
+                        force[r][Dof::Lateral.slot()] = forces.track[0].derivatives[k];
+                        force[r][Dof::Vertical.slot()] = forces.track[1].derivatives[k];
+                    }
+                    force
+                })
+                .collect();
+            return Some(columns);
+        }
         let mut shifted = x.to_vec();
-        let mut column = vec![0.0; n];
+        let mut columns = Vec::with_capacity(states.len());
         for &j in states {
             let h = f64::EPSILON.cbrt() * x[j].abs().max(TYPICAL_STATE_SIZE);
-            plus.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
-            minus.iter_mut().for_each(|f| *f = [0.0; SLOTS]);
+            let (mut plus, mut minus) = (vec![[0.0; SLOTS]; count], vec![[0.0; SLOTS]; count]);
             shifted[j] = x[j] + h;
             let h_plus = shifted[j] - x[j];
             let ok_plus = self.wheelset_contact(t, values, b, frames, &shifted, &mut plus);
@@ -886,20 +867,16 @@ impl RailwayVehicle {
             let ok_minus = self.wheelset_contact(t, values, b, frames, &shifted, &mut minus);
             shifted[j] = x[j];
             if !(ok_plus && ok_minus) {
-                return false;
+                return None;
             }
-            for (f, (p, m)) in force.iter_mut().zip(plus.iter().zip(&minus)) {
+            for (p, m) in plus.iter_mut().zip(&minus) {
                 for s in 0..SLOTS {
-                    f[s] = (p[s] - m[s]) / (h_plus + h_minus);
+                    p[s] = (p[s] - m[s]) / (h_plus + h_minus);
                 }
             }
-            column.fill(0.0);
-            self.accelerations(values, None, &mut force, &mut column);
-            for i in 0..n {
-                jac[i * n + j] += column[i];
-            }
+            columns.push(plus);
         }
-        true
+        Some(columns)
     }
 
     /// The states the wheel/rail forces on wheelset `b` depend on: those

@@ -25,9 +25,7 @@ use super::two_point::{Patch, PatchTracks};
 use super::{add_point_force, Dof, RailPosition, SLOTS};
 use crate::dual::Scalar;
 use crate::rail::creep::CreepForces;
-use crate::rail::creep::{
-    closed_form_creep_forces, creep_forces, CreepContact, CreepLaw, Creepages,
-};
+use crate::rail::creep::{closed_form_creep_forces, CreepContact, CreepLaw, Creepages};
 use crate::rail::hertz::{hertz_contact, Material};
 use crate::rail::table::{hermite, ContactTable, Side, SideGeometry};
 
@@ -220,10 +218,10 @@ impl TableContact {
     }
 
     /// True when [`TableContact::forces`] over [`crate::dual::Dual`] gives
-    /// the exact derivatives: FASTSIM and second patches are not written
-    /// over [`Scalar`].
+    /// the exact derivatives: second patches are not written over
+    /// [`Scalar`] (their interpolation between rows is f64).
     pub fn differentiable(&self) -> bool {
-        self.patches.is_none() && !matches!(self.law, CreepLaw::Fastsim { .. })
+        self.patches.is_none()
     }
 
     /// The contact forces on a wheelset with coordinates `q` and velocities
@@ -376,39 +374,14 @@ impl TableContact {
                 normal_force: normal,
                 friction: mu,
             };
-            match self.law {
-                CreepLaw::Linear | CreepLaw::ShenHedrickElkins => closed_form_creep_forces(
-                    self.law == CreepLaw::ShenHedrickElkins,
-                    &contact,
-                    &creepages,
-                    &self.material,
-                )
-                .ok(),
-                CreepLaw::Fastsim { .. } => {
-                    let value = |x: S| x.value();
-                    let forces = creep_forces(
-                        self.law,
-                        &CreepContact {
-                            a: value(contact.a),
-                            b: value(contact.b),
-                            normal_force: value(normal),
-                            friction: mu,
-                        },
-                        &Creepages {
-                            longitudinal: value(creepages.longitudinal),
-                            lateral: value(creepages.lateral),
-                            spin: value(creepages.spin),
-                        },
-                        &self.material,
-                    )
-                    .ok()?;
-                    Some(CreepForces {
-                        longitudinal: S::constant(forces.longitudinal),
-                        lateral: S::constant(forces.lateral),
-                        spin_moment: S::constant(forces.spin_moment),
-                    })
-                }
-            }
+            // Vehicles take the closed-form laws only (the problem file
+            // refuses others).
+            let saturate = match self.law {
+                CreepLaw::Linear => false,
+                CreepLaw::ShenHedrickElkins => true,
+                CreepLaw::Fastsim { .. } => return None,
+            };
+            closed_form_creep_forces(saturate, &contact, &creepages, &self.material).ok()
         };
         let mut on_rails = [zero; 2];
         for s in 0..2 {
