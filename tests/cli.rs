@@ -70,7 +70,7 @@ fn bundled_problem_by_name_from_the_project_root() {
 fn bad_input_exits_2_with_a_message() {
     let dir = tempfile::tempdir().unwrap();
     let problem = bundled("lorenz");
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["simulate", "no-such-problem", "--t-end", "1"],
             "cannot read the file",
@@ -122,6 +122,22 @@ fn bad_input_exits_2_with_a_message() {
                 "0.01",
             ],
             "a Newton tolerance of 0.01 would accept points off the branch",
+        ),
+        (
+            &[
+                "continue",
+                &problem,
+                "--par",
+                "r",
+                "--range",
+                "20:30",
+                "--from-simulation",
+                "--at",
+                "r=25",
+                "--state-weight",
+                "0",
+            ],
+            "the state weight must be positive and finite (got 0)",
         ),
     ];
     for (args, fragment) in cases {
