@@ -241,18 +241,27 @@ pub(crate) fn closed_form_creep_forces<S: Scalar>(
             spin_moment: linear.spin_moment * factor,
         });
     }
-    let x = resultant / limit;
-    // saturated / resultant = 1 − x/3 + x²/27 below x = 3, 1/x above.
-    let factor = if x.value() < 3.0 {
-        -(x / 3.0) + x * x / 27.0 + 1.0
-    } else {
-        S::constant(1.0) / x
-    };
+    let factor = saturation_factor(resultant, limit);
     Ok(CreepForces {
         longitudinal: linear.longitudinal * factor,
         lateral: linear.lateral * factor,
         spin_moment: linear.spin_moment * factor,
     })
+}
+
+/// Eq. 3.20: the resultant `T'` [N] of the linear forces reduced to
+/// `T_R` within the limit `μN` [N], returned as the factor `T_R / T'`:
+/// `1 − x/3 + x²/27` below `x = T'/μN = 3`, `1/x` above, 1 at zero creep.
+pub(crate) fn saturation_factor<S: Scalar>(resultant: S, limit: S) -> S {
+    if resultant.value() == 0.0 {
+        return S::constant(1.0);
+    }
+    let x = resultant / limit;
+    if x.value() < 3.0 {
+        -(x / 3.0) + x * x / 27.0 + 1.0
+    } else {
+        S::constant(1.0) / x
+    }
 }
 
 /// Kalker's FASTSIM (Kalker 1982): strips across the ellipse, each swept

@@ -8,6 +8,7 @@
 use super::table_contact::WheelsetForces;
 use super::{Dof, RailPosition, SLOTS};
 use crate::dual::Scalar;
+use crate::rail::creep::saturation_factor;
 
 /// Quantity ids of the conical contact.
 #[derive(Clone, Debug)]
@@ -47,20 +48,6 @@ pub(crate) fn flange_force<S: Scalar>(y: S, clearance: f64, stiffness: f64, smoo
         }
     };
     -((side(y - clearance) - side(-y - clearance)) * stiffness)
-}
-
-/// Eq. 3.20: the resultant `T'` of the linear forces reduced to `T_R`,
-/// returned as the factor `T_R / T'`.
-pub(crate) fn saturation_factor<S: Scalar>(resultant: S, limit: f64) -> S {
-    if resultant.value() == 0.0 {
-        return S::constant(1.0);
-    }
-    let x = resultant / limit;
-    if x.value() < 3.0 {
-        -(x / 3.0) + x * x / 27.0 + 1.0
-    } else {
-        S::constant(1.0) / x
-    }
 }
 
 impl ConicalContact {
@@ -104,7 +91,8 @@ impl ConicalContact {
             let (tx, ty) = (-(xi_x * f11), -(xi_y * f22));
             match self.saturation {
                 Some((mu, load)) => {
-                    let factor = saturation_factor(tx.hypot(ty), values[mu] * values[load]);
+                    let limit = S::constant(values[mu] * values[load]);
+                    let factor = saturation_factor(tx.hypot(ty), limit);
                     (tx * factor, ty * factor)
                 }
                 None => (tx, ty),

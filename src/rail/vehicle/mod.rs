@@ -307,6 +307,18 @@ impl RailwayVehicle {
         let Some(forces) = self.contact_forces(t, values, b, frames, &|i| x[i]) else {
             return false;
         };
+        self.add_wheelset_forces(b, &forces, force);
+        true
+    }
+
+    /// Add a wheelset's contact forces to the generalised forces of the
+    /// wheelset `b` and of its track body.
+    fn add_wheelset_forces(
+        &self,
+        b: usize,
+        forces: &WheelsetForces<f64>,
+        force: &mut [[f64; SLOTS]],
+    ) {
         for (f, add) in force[b].iter_mut().zip(&forces.wheelset) {
             *f += add;
         }
@@ -314,7 +326,6 @@ impl RailwayVehicle {
             force[r][Dof::Lateral.slot()] += forces.track[0];
             force[r][Dof::Vertical.slot()] += forces.track[1];
         }
-        true
     }
 
     /// Every number of the description at parameters `p`, into `values`.
@@ -464,7 +475,7 @@ impl System for RailwayVehicle {
     /// (central, step `ε^(1/3) max(|x_j|, 1e-3)`); on a track layout (the
     /// frames depend on time) the whole right-hand side is differenced.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        if self.curve.as_ref().is_some_and(|c| c.is_layout()) {
+        if self.on_layout() {
             central_difference_jacobian(self, t, x, p, jac);
             return;
         }
@@ -472,17 +483,16 @@ impl System for RailwayVehicle {
     }
 
     fn is_autonomous(&self) -> bool {
-        self.irregularities.is_none() && !self.curve.as_ref().is_some_and(|c| c.is_layout())
+        self.irregularities.is_none() && !self.on_layout()
     }
 
     /// Exact (to rounding) when the contact is differentiated by forward
     /// mode and the track is not a layout; see [`System::jacobian`].
     fn has_exact_jacobian(&self) -> bool {
-        self.contact_is_differentiable()
-            && !self.curve.as_ref().is_some_and(|c| c.is_layout())
+        !self.on_layout()
             && (0..self.bodies.len())
                 .filter(|&b| self.bodies[b].is_wheelset)
-                .all(|b| self.contact_states(b).len() <= DIRECTIONS)
+                .all(|b| self.contact_is_exact(&self.contact_states(b)))
     }
 
     fn symmetry(&self) -> Option<&Symmetry> {
@@ -523,38 +533,15 @@ impl RailwayVehicle {
     /// zeroed; a linked body's centre of gravity follows its host's link
     /// point.
     fn motion_of(&self, x: &[f64], motion: &mut Motion) {
-        let count = self.bodies.len();
-        for slots in [
-            &mut motion.position,
-            &mut motion.velocity,
-            &mut motion.force,
-        ] {
-            slots.clear();
-            slots.resize(count, [0.0; SLOTS]);
+        motion.position.clear();
+        motion.velocity.clear();
+        for b in 0..self.bodies.len() {
+            let (position, velocity) = self.body_motion(b, &|i| x[i]);
+            motion.position.push(position);
+            motion.velocity.push(velocity);
         }
-        for (b, body) in self.bodies.iter().enumerate() {
-            for (slot, state) in body.states.iter().enumerate() {
-                if let Some(i) = *state {
-                    if slot == Dof::Spin.slot() {
-                        motion.velocity[b][slot] = x[i];
-                    } else {
-                        motion.position[b][slot] = x[i];
-                        motion.velocity[b][slot] = x[i + 1];
-                    }
-                }
-            }
-        }
-        for (b, body) in self.bodies.iter().enumerate() {
-            if let Some(link) = &body.link {
-                for motion_of in [&mut motion.position, &mut motion.velocity] {
-                    let [along, lateral, vertical] =
-                        point_motion(&motion_of[link.host], &link.point);
-                    motion_of[b][LONGITUDINAL] = along;
-                    motion_of[b][Dof::Lateral.slot()] = lateral;
-                    motion_of[b][Dof::Vertical.slot()] = vertical;
-                }
-            }
-        }
+        motion.force.clear();
+        motion.force.resize(self.bodies.len(), [0.0; SLOTS]);
     }
 
     /// Each body's track frame at time `t` [s] (None on straight track); a
@@ -727,13 +714,7 @@ impl RailwayVehicle {
 
 thread_local! {
     /// The right-hand side's work arrays, reused between calls.
-    static MOTION: std::cell::RefCell<Motion> = const {
-        std::cell::RefCell::new(Motion {
-            position: Vec::new(),
-            velocity: Vec::new(),
-            force: Vec::new(),
-        })
-    };
+    static MOTION: std::cell::RefCell<Motion> = const { std::cell::RefCell::new(Motion::new()) };
     /// The affine part of the last Jacobian: vehicle id, the quantities'
     /// values and the n × n matrix (row-major).
     static AFFINE: std::cell::RefCell<(usize, Vec<f64>, Vec<f64>)> =
@@ -741,7 +722,7 @@ thread_local! {
 }
 
 impl Motion {
-    fn new() -> Self {
+    const fn new() -> Self {
         Self {
             position: Vec::new(),
             velocity: Vec::new(),
@@ -761,9 +742,9 @@ impl RailwayVehicle {
         self.accelerations(values, Some(x), &mut motion.force, dx);
     }
 
-    /// The Jacobian of an autonomous vehicle: the affine part (cached per
-    /// parameter vector) plus central differences of the contact forces
-    /// over the states they depend on. See [`System::jacobian`].
+    /// The Jacobian of a vehicle off track layouts: the affine part (cached
+    /// per parameter vector) plus the contact forces' derivatives over the
+    /// states they depend on. See [`System::jacobian`].
     fn structured_jacobian(&self, t: f64, x: &[f64], values: &[f64], jac: &mut [f64]) {
         let n = self.dimension();
         let mut motion = Motion::new();
@@ -808,13 +789,21 @@ impl RailwayVehicle {
         }
     }
 
-    /// True when the contact is written over [`Scalar`] throughout, so
-    /// [`Dual`] numbers give its exact derivatives.
-    fn contact_is_differentiable(&self) -> bool {
-        match &self.contact {
+    /// True when the contact is written over [`Scalar`] throughout and
+    /// the `states` it depends on fit a [`Dual`], so its derivatives are
+    /// exact.
+    fn contact_is_exact(&self, states: &[usize]) -> bool {
+        let differentiable = match &self.contact {
             Contact::Conical(_) => true,
             Contact::Table(c) => c.differentiable(),
-        }
+        };
+        differentiable && states.len() <= DIRECTIONS
+    }
+
+    /// True on a track layout: the frames, and with them the affine part
+    /// of the right-hand side, depend on time.
+    fn on_layout(&self) -> bool {
+        self.curve.as_ref().is_some_and(|c| c.is_layout())
     }
 
     /// The derivatives of the wheel/rail forces on wheelset `b` (and its
@@ -833,7 +822,7 @@ impl RailwayVehicle {
         states: &[usize],
     ) -> Option<Vec<Vec<[f64; SLOTS]>>> {
         let count = self.bodies.len();
-        if self.contact_is_differentiable() && states.len() <= DIRECTIONS {
+        if self.contact_is_exact(states) {
             let state = |i: usize| match states.iter().position(|&j| j == i) {
                 Some(k) => Dual::variable(x[i], k),
                 None => Dual::constant(x[i]),
@@ -842,13 +831,11 @@ impl RailwayVehicle {
             let columns = (0..states.len())
                 .map(|k| {
                     let mut force = vec![[0.0; SLOTS]; count];
-                    for (f, d) in force[b].iter_mut().zip(&forces.wheelset) {
-                        *f = d.derivatives[k];
-                    }
-                    if let Some(r) = self.rails[b] {
-                        force[r][Dof::Lateral.slot()] = forces.track[0].derivatives[k];
-                        force[r][Dof::Vertical.slot()] = forces.track[1].derivatives[k];
-                    }
+                    let along = WheelsetForces {
+                        wheelset: forces.wheelset.map(|d| d.derivatives[k]),
+                        track: forces.track.map(|d| d.derivatives[k]),
+                    };
+                    self.add_wheelset_forces(b, &along, &mut force);
                     force
                 })
                 .collect();
