@@ -7,7 +7,7 @@ use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSetting
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
 };
-use bifur::problem::Problem;
+use bifur::models::load_problem;
 use std::path::Path;
 use std::time::Instant;
 
@@ -42,7 +42,7 @@ fn main() {
     println!("|---|---|");
 
     // 1. Bautin: equilibria to HB1, then HB1 -> LPC1 -> mu = 0.5, defaults.
-    let bautin = Problem::load(&root.join("problems/bautin.json")).unwrap();
+    let bautin = load_problem(&root.join("problems/bautin.json")).unwrap();
     let system = bautin.system.as_ref();
     let mut times = Vec::new();
     let mut points = 0;

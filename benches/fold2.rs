@@ -13,7 +13,7 @@ use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSetting
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
 };
-use bifur::problem::Problem;
+use bifur::models::load_problem;
 use bifur::system::System;
 use std::path::Path;
 use std::time::Instant;
@@ -150,7 +150,7 @@ fn main() {
     println!("| benchmark | figure |");
     println!("|---|---|");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let bautin = Problem::load(&root.join("problems/bautin.json")).unwrap();
+    let bautin = load_problem(&root.join("problems/bautin.json")).unwrap();
     let system = bautin.system.as_ref();
     let mut parameters = bautin.parameters.clone();
     parameters[0] = 0.3;

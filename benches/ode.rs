@@ -1,10 +1,10 @@
 //! Integrator and monodromy benchmarks. Run: `cargo bench --bench ode`.
 //! Prints a table; figures go to docs/performance.md.
 
+use bifur::models::load_problem;
 use bifur::ode::{
     flow_with_monodromy, Integrator, IntegratorParams, MonodromyMethod, NoObserver, SystemOde,
 };
-use bifur::problem::Problem;
 use bifur::system::System;
 use std::path::Path;
 use std::time::Instant;
@@ -82,7 +82,7 @@ impl System for LinearChain {
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let lorenz = Problem::load(&root.join("problems/lorenz.json")).expect("bundled problem");
+    let lorenz = load_problem(&root.join("problems/lorenz.json")).expect("bundled problem");
     let system = lorenz.system.as_ref();
     let params = IntegratorParams {
         rtol: 1e-10,

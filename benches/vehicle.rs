@@ -2,8 +2,8 @@
 //! RHS and Jacobian cost of the bundled vehicles (2 to 29 states), and a
 //! 10 s simulation of each at 50 m/s.
 
+use bifur::models::load_problem;
 use bifur::ode::{Integrator, IntegratorParams, NoObserver, SystemOde};
-use bifur::problem::Problem;
 use std::path::Path;
 use std::time::Instant;
 
@@ -18,7 +18,7 @@ fn main() {
         "kerf-half-car",
         "kerf-half-car-track",
     ] {
-        let problem = Problem::load(&root.join(format!("problems/{name}.json"))).unwrap();
+        let problem = load_problem(&root.join(format!("problems/{name}.json"))).unwrap();
         let system = problem.system.as_ref();
         let n = system.dimension();
         let mut p = problem.parameters.clone();

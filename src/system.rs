@@ -90,6 +90,13 @@ pub trait System: Sync {
         1.0
     }
 
+    /// The SI unit of state `i`, where the system fixes it (a vehicle's
+    /// displacements are in m, its angles in rad); default none, the
+    /// problem file may give units instead.
+    fn state_unit(&self, _i: usize) -> Option<&'static str> {
+        None
+    }
+
     /// Names of quantities computed from the state that time series carry
     /// after the states (a rail's displacement under a wheel, say); default
     /// none.

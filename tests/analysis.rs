@@ -3,12 +3,13 @@
 use bifur::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
 use bifur::analysis::poincare::{poincare_section, Section};
 use bifur::analysis::sweep::{ramp_values, sweep, SweepSettings};
+use bifur::models::load_problem;
 use bifur::ode::{Direction, IntegratorParams};
 use bifur::problem::Problem;
 use std::path::Path;
 
 fn bundled(name: &str) -> Problem {
-    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+    load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
 }
 

@@ -9,6 +9,7 @@ mod common;
 use common::{bundled_spec, write_problem};
 
 use bifur::cont::linalg::solve;
+use bifur::models::load_problem;
 use bifur::problem::Problem;
 use faer::Mat;
 use serde_json::json;
@@ -211,7 +212,7 @@ fn bogie_frames_in_a_curve_follow_the_chord_geometry() {
         .remove("x");
     let path = dir.path().join("no-x.json");
     std::fs::write(&path, spec.to_string()).unwrap();
-    let error = Problem::load(&path).unwrap_err().to_string();
+    let error = load_problem(&path).unwrap_err().to_string();
     assert!(
         error.contains("lateral1") && error.contains("model.bodies[].x"),
         "{error}"
@@ -386,7 +387,7 @@ fn malformed_curves_are_refused_naming_the_field() {
         spec["model"]["curve"] = curve.clone();
         let path = dir.path().join("bad.json");
         std::fs::write(&path, spec.to_string()).unwrap();
-        let error = Problem::load(&path).unwrap_err().to_string();
+        let error = load_problem(&path).unwrap_err().to_string();
         assert!(error.contains(field), "{curve}: {error}");
     }
 }
@@ -423,7 +424,7 @@ fn eq_starts_from_the_settled_quasi_static_position_in_a_curve() {
     let branch = common::read(dir.path(), "eq.json");
     let first = &branch["points"][0];
     assert_eq!(first["par"].as_f64().unwrap(), 500.0);
-    let problem = Problem::load(std::path::Path::new(&common::bundled(
+    let problem = load_problem(std::path::Path::new(&common::bundled(
         "kerf-half-car-curve",
     )))
     .unwrap();

@@ -5,6 +5,7 @@ use bifur::cont::equilibrium::EquilibriumProblem;
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
 };
+use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use std::path::Path;
 
@@ -64,12 +65,12 @@ fn trace(
 }
 
 fn bundled(name: &str) -> Problem {
-    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+    load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
 }
 
 fn inline(text: &str) -> Problem {
-    Problem::from_text(text, Path::new("inline.json")).unwrap()
+    problem_from_text(text, Path::new("inline.json")).unwrap()
 }
 
 fn only(collect: &Collect, kind: SpecialKind) -> &SpecialPoint {
@@ -127,7 +128,7 @@ fn brusselator_hopf_point() {
     // A², so the Hopf point is B = 1 + A² with ω = A.
     let problem = bundled("brusselator");
     for a in [0.5f64, 1.0, 2.0] {
-        let mut problem_a = Problem::load(&problem.file).unwrap();
+        let mut problem_a = load_problem(&problem.file).unwrap();
         problem_a.set_parameter("A", a).unwrap();
         let b0 = 0.5 + a * a;
         let collect = trace(&problem_a, "B", &[a, b0 / a], b0, (0.1, 2.0 + a * a), 1.0);

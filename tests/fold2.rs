@@ -9,8 +9,8 @@ use common::{
 
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
 use bifur::cont::periodic::sample_trajectory;
+use bifur::models::load_problem;
 use bifur::ode::IntegratorParams;
-use bifur::problem::Problem;
 use serde_json::Value;
 use std::path::Path;
 
@@ -28,13 +28,13 @@ fn first_lyapunov_coefficient_of_normal_forms() {
     // z' = iz + 2β z|z|² and l1 = Re(c1)/ω = 2β (Kuznetsov 2004, §3.5).
     // Hopf normal form x' = μx − y − x(x² + y²): β = −1, l1 = −2. Bound
     // 1e-6: central differences of the exact Jacobian.
-    let bautin = Problem::load(Path::new(&bundled("bautin"))).unwrap();
+    let bautin = load_problem(Path::new(&bundled("bautin"))).unwrap();
     for beta in [-1.0, 0.3, 1.0, 2.0] {
         let l1 = first_lyapunov_coefficient(bautin.system.as_ref(), &[0.0, 0.0], &[0.0, beta], 1.0)
             .unwrap();
         assert!((l1 - 2.0 * beta).abs() < 1e-6, "β = {beta}: {l1}");
     }
-    let hopf = Problem::load(Path::new(&bundled("hopf"))).unwrap();
+    let hopf = load_problem(Path::new(&bundled("hopf"))).unwrap();
     let l1 = first_lyapunov_coefficient(hopf.system.as_ref(), &[0.0, 0.0], &[0.0], 1.0).unwrap();
     assert!((l1 + 2.0).abs() < 1e-6, "{l1}");
 }
@@ -48,7 +48,7 @@ fn first_lyapunov_coefficient_predicts_the_brusselator_orbit_size() {
     // A = 1 (HB at B = 2, ω = 1, σ = (B − 2)/2): at B = 2.002 the orbit
     // found by simulation must match l1 to 1 % (the O(σ) remainder is
     // about 0.1 %).
-    let problem = Problem::load(Path::new(&bundled("brusselator"))).unwrap();
+    let problem = load_problem(Path::new(&bundled("brusselator"))).unwrap();
     let system = problem.system.as_ref();
     let l1 = first_lyapunov_coefficient(system, &[1.0, 2.0], &[1.0, 2.0], 1.0).unwrap();
     assert!(l1 < 0.0, "supercritical");

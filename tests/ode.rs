@@ -1,5 +1,6 @@
 //! Integrators, events and monodromy matrices against analytic truth.
 
+use bifur::models::load_problem;
 use bifur::ode::{
     flow_with_monodromy, Control, Direction, EventLocator, Integrator, IntegratorParams, Method,
     MonodromyMethod, NoObserver, OdeError, OdeFunction, Step, StepControl, StepObserver, SystemOde,
@@ -21,7 +22,7 @@ impl OdeFunction for Harmonic {
 }
 
 fn bundled(name: &str) -> Problem {
-    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+    load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
 }
 

@@ -6,13 +6,14 @@ use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, 
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
 };
+use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use bifur::system::System;
 use std::f64::consts::PI;
 use std::path::Path;
 
 fn bundled(name: &str) -> Problem {
-    Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
+    load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
 }
 
@@ -553,7 +554,7 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
         r#""symmetry": {"z": "-z"}"#,
     );
     assert_ne!(text, base);
-    let problem = Problem::from_text(&text, Path::new("pitchfork-plane.json")).unwrap();
+    let problem = problem_from_text(&text, Path::new("pitchfork-plane.json")).unwrap();
     let system = problem.system.as_ref();
     let settings = ShootingSettings::for_system(system);
     let symmetry = bifur::cont::orbit_start::classify_symmetry(

@@ -2,8 +2,8 @@
 //! matches central differences; every malformed file is refused with a message
 //! that names the file, the field and what is wrong.
 
+use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::ode_model::jacobian_discrepancy;
-use bifur::problem::Problem;
 use bifur::util::SplitMix64;
 use std::path::{Path, PathBuf};
 
@@ -29,7 +29,7 @@ fn every_bundled_problem_has_a_jacobian_matching_central_differences() {
         if spec["model"]["kind"] == "railway" {
             continue;
         }
-        let problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let problem = load_problem(&path).unwrap_or_else(|e| panic!("{e}"));
         let system = problem.system.as_ref();
         if !system.has_exact_jacobian() {
             continue;
@@ -54,7 +54,7 @@ fn every_bundled_problem_has_a_jacobian_matching_central_differences() {
 
 /// Load `text` as a problem and return the error message.
 fn error_of(text: &str) -> String {
-    match Problem::from_text(text, Path::new("problems/broken.json")) {
+    match problem_from_text(text, Path::new("problems/broken.json")) {
         Ok(_) => panic!("the file must be refused:\n{text}"),
         Err(e) => e.to_string(),
     }
@@ -250,7 +250,7 @@ fn reserved_and_invalid_names() {
 
 #[test]
 fn overrides_are_checked() {
-    let mut problem = Problem::load(&problems_dir().join("lorenz.json")).unwrap();
+    let mut problem = load_problem(&problems_dir().join("lorenz.json")).unwrap();
     assert!(problem.set_parameter("r", 470.0 / 19.0).is_ok());
     let error = problem.set_parameter("rho", 1.0).unwrap_err();
     assert!(

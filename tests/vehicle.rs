@@ -8,13 +8,14 @@ mod common;
 use common::{bundled, bundled_spec, wheelset_branches, write_problem};
 
 use bifur::cont::linalg::eigenvalues;
+use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use faer::Mat;
 use std::path::Path;
 use std::process::Command;
 
 fn load(name: &str) -> Problem {
-    Problem::load(Path::new(&bundled(name))).unwrap()
+    load_problem(Path::new(&bundled(name))).unwrap()
 }
 
 fn jacobian_at_rest(problem: &Problem, parameters: &[f64]) -> Mat<f64> {
@@ -169,7 +170,7 @@ fn free_conical_wheelset_runs_at_klingels_wavelength() {
     let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
     let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
     file["model"]["suspension"] = serde_json::json!([]);
-    let problem = Problem::from_text(&file.to_string(), Path::new("free.json")).unwrap();
+    let problem = problem_from_text(&file.to_string(), Path::new("free.json")).unwrap();
     let mut p = problem.parameters.clone();
     p[problem.system.parameter_index("V").unwrap()] = 1.0;
     let spectrum = eigenvalues(&jacobian_at_rest(&problem, &p)).unwrap();
@@ -372,7 +373,7 @@ fn malformed_vehicles_are_refused_naming_the_field() {
     for (edit, field, message) in cases {
         let mut file = base.clone();
         edit(&mut file);
-        let error = Problem::from_text(&file.to_string(), Path::new("bad.json")).unwrap_err();
+        let error = problem_from_text(&file.to_string(), Path::new("bad.json")).unwrap_err();
         let text = error.to_string();
         assert!(text.contains(field) && text.contains(message), "{text}");
     }
@@ -400,7 +401,7 @@ fn a_damper_with_series_stiffness_matches_its_hand_equations() {
               "contact": {{"kind": "conical", "conicity": 0.1, "rolling_radius": 0.46,
                            "half_gauge": 0.75, "f11": 0.0, "f22": 0.0}}}}}}"#
         );
-        Problem::from_text(&text, Path::new("series.json")).unwrap()
+        problem_from_text(&text, Path::new("series.json")).unwrap()
     };
     let k_s = 4.0e6;
     let problem = build(k_s);
@@ -441,7 +442,7 @@ fn mirrored_series_dampers_swap_under_the_symmetry() {
     let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
     file["model"]["suspension"][0]["damping"]["x"] = 2.0e4.into();
     file["model"]["suspension"][0]["series_stiffness"] = serde_json::json!({"x": 3.0e6});
-    let problem = Problem::from_text(&file.to_string(), Path::new("yaw.json")).unwrap();
+    let problem = problem_from_text(&file.to_string(), Path::new("yaw.json")).unwrap();
     let system = problem.system.as_ref();
     let names = system.state_names();
     assert_eq!(&names[4..], ["primary_r.w_x", "primary_l.w_x"]);
@@ -1033,7 +1034,7 @@ fn equilibrium_commands_refuse_a_time_dependent_vehicle() {
     let text = std::fs::read_to_string(&problem)
         .unwrap()
         .replace("bump.csv", "bad.csv");
-    let error = Problem::from_text(&text, &problem).unwrap_err().to_string();
+    let error = problem_from_text(&text, &problem).unwrap_err().to_string();
     assert!(
         error.contains("model.irregularities.file") && error.contains("x must increase"),
         "{error}"
@@ -1268,7 +1269,7 @@ fn malformed_links_are_refused_naming_the_field() {
         }
         let path = dir.path().join("bad-link.json");
         std::fs::write(&path, spec.to_string()).unwrap();
-        let message = match Problem::load(&path) {
+        let message = match load_problem(&path) {
             Ok(_) => panic!("{pointer}: accepted"),
             Err(e) => e.to_string(),
         };
@@ -1441,14 +1442,14 @@ fn a_mirrored_pair_of_linked_bodies_is_the_pair_written_out_and_keeps_the_symmet
     spec["model"]["bodies"][2]["link"]["at"] = serde_json::json!([1.0, 0.0, 0.2]);
     let path = dir.path().join("centred.json");
     std::fs::write(&path, spec.to_string()).unwrap();
-    let error = Problem::load(&path).unwrap_err().to_string();
+    let error = load_problem(&path).unwrap_err().to_string();
     assert!(error.contains("model.bodies[2].mirror"), "{error}");
     // An unmirrored element naming the pair is ambiguous.
     let mut spec = boxes_spec(true);
     spec["model"]["suspension"][2]["mirror"] = serde_json::json!(false);
     let path = dir.path().join("ambiguous.json");
     std::fs::write(&path, spec.to_string()).unwrap();
-    let error = Problem::load(&path).unwrap_err().to_string();
+    let error = load_problem(&path).unwrap_err().to_string();
     assert!(
         error.contains("model.suspension[2].between[0]") && error.contains("box_r or box_l"),
         "{error}"
@@ -1830,14 +1831,14 @@ fn a_wheelset_on_stiff_beam_rails_runs_as_on_rigid_rails() {
         spec["model"]["track"][key] = value;
         let path = dir.path().join("bad.json");
         std::fs::write(&path, spec.to_string()).unwrap();
-        let text = Problem::load(&path).unwrap_err().to_string();
+        let text = load_problem(&path).unwrap_err().to_string();
         assert!(text.contains(field) && text.contains(message), "{text}");
     }
     let mut conical = bundled_spec("wheelset-conical");
     conical["model"]["track"] = typical_beam_track();
     let path = dir.path().join("conical.json");
     std::fs::write(&path, conical.to_string()).unwrap();
-    let text = Problem::load(&path).unwrap_err().to_string();
+    let text = load_problem(&path).unwrap_err().to_string();
     assert!(text.contains("needs the table contact"), "{text}");
     let (soft, stiff) = (difference(1e9), difference(1e10));
     eprintln!(
@@ -1902,7 +1903,7 @@ fn the_kerf_half_car_on_stiff_vertical_and_lateral_beam_rails_runs_as_on_rigid_r
     quasi_static["model"]["track"] = track;
     let path = dir.path().join("quasi.json");
     std::fs::write(&path, quasi_static.to_string()).unwrap();
-    let text = Problem::load(&path).unwrap_err().to_string();
+    let text = load_problem(&path).unwrap_err().to_string();
     assert!(
         text.contains("model.track.vertical") && text.contains("elastic normal contact"),
         "{text}"

@@ -1,5 +1,6 @@
 //! The 25-state test model shared by the benchmarks.
 
+use bifur::models::problem_from_text;
 use bifur::problem::Problem;
 use std::path::Path;
 
@@ -37,5 +38,5 @@ pub fn chain_problem(oscillators: usize) -> Problem {
         definitions.join(", "),
         equations.join(", ")
     );
-    Problem::from_text(&text, Path::new("chain.json")).expect("valid generated problem")
+    problem_from_text(&text, Path::new("chain.json")).expect("valid generated problem")
 }

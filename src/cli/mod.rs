@@ -25,6 +25,7 @@ mod simulate;
 mod sweep;
 
 use anyhow::{anyhow, Context, Result};
+use bifur::models::load_problem;
 use bifur::problem::{resolve_problem_path, Problem};
 use clap::{Args, Parser, Subcommand};
 
@@ -97,7 +98,7 @@ impl ProblemArgs {
     /// Load the problem and apply the overrides.
     pub fn load(&self) -> Result<Problem> {
         let path = resolve_problem_path(&self.problem);
-        let mut problem = Problem::load(&path)?;
+        let mut problem = load_problem(&path)?;
         for assignment in &self.set {
             let (name, value) = parse_assignment(assignment, "--set")?;
             problem

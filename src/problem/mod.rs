@@ -2,32 +2,22 @@
 //! checking, and turning them into a [`System`] with parameter values and an
 //! initial state.
 //!
+//! This layer knows the generic parts of a problem file and the `ode`
+//! model kind; the model kinds of higher layers (a railway vehicle) are
+//! dispatched by `crate::models`, which builds the system and hands it to
+//! [`Problem::from_parts`].
+//!
 //! Every error names the file and the field (or the line and column for JSON
 //! syntax) and says what is wrong.
 
 pub mod file;
 pub mod ode_model;
 
+pub use crate::field::FieldError;
 use crate::system::System;
-use file::{parse_problem, ModelSpec, ProblemFile, PROBLEM_FORMAT};
+use file::{ProblemFile, ReadError, PROBLEM_FORMAT};
 use std::fmt;
 use std::path::{Path, PathBuf};
-
-/// An error in one field of a problem description.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FieldError {
-    pub field: String,
-    pub message: String,
-}
-
-impl FieldError {
-    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            message: message.into(),
-        }
-    }
-}
 
 /// Why a problem could not be loaded.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +27,41 @@ pub struct ProblemError {
     pub line: Option<usize>,
     pub column: Option<usize>,
     pub message: String,
+}
+
+impl ProblemError {
+    /// The file could not be read at all.
+    pub fn unreadable(path: &Path, error: &std::io::Error) -> Self {
+        Self {
+            file: path.to_path_buf(),
+            field: None,
+            line: None,
+            column: None,
+            message: format!("cannot read the file: {error}"),
+        }
+    }
+
+    /// The file is not valid JSON or does not fit the format.
+    pub fn unparsable(path: &Path, error: ReadError) -> Self {
+        Self {
+            file: path.to_path_buf(),
+            field: error.field,
+            line: error.line,
+            column: error.column,
+            message: error.message,
+        }
+    }
+
+    /// A field of the file is wrong.
+    pub fn in_field(path: &Path, error: FieldError) -> Self {
+        Self {
+            file: path.to_path_buf(),
+            field: Some(error.field),
+            line: None,
+            column: None,
+            message: error.message,
+        }
+    }
 }
 
 impl fmt::Display for ProblemError {
@@ -81,59 +106,36 @@ impl fmt::Debug for Problem {
     }
 }
 
-impl Problem {
-    /// Read and check a problem file.
-    pub fn load(path: &Path) -> Result<Problem, ProblemError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ProblemError {
-            file: path.to_path_buf(),
-            field: None,
-            line: None,
-            column: None,
-            message: format!("cannot read the file: {e}"),
-        })?;
-        Self::from_text(&text, path)
-    }
-
-    /// Check a problem given as text; `path` is used in messages.
-    pub fn from_text(text: &str, path: &Path) -> Result<Problem, ProblemError> {
-        let file = parse_problem(text).map_err(|e| ProblemError {
-            file: path.to_path_buf(),
-            field: e.field,
-            line: e.line,
-            column: e.column,
-            message: e.message,
-        })?;
-        Self::from_file(file, path).map_err(|e| ProblemError {
-            file: path.to_path_buf(),
-            field: Some(e.field),
-            line: None,
-            column: None,
-            message: e.message,
-        })
-    }
-
-    fn from_file(file: ProblemFile, path: &Path) -> Result<Problem, FieldError> {
-        if file.format != PROBLEM_FORMAT {
+impl<M> ProblemFile<M> {
+    /// Check the parts every problem file has, before its model is built:
+    /// the format string and the name.
+    pub fn check_header(&self) -> Result<(), FieldError> {
+        if self.format != PROBLEM_FORMAT {
             return Err(FieldError::new(
                 "format",
                 format!(
                     "'{}' is not a known format; expected '{PROBLEM_FORMAT}'",
-                    file.format
+                    self.format
                 ),
             ));
         }
-        if file.name.trim().is_empty() {
+        if self.name.trim().is_empty() {
             return Err(FieldError::new("name", "the problem needs a name"));
         }
-        let parameters: Vec<(String, f64)> = file.parameters.0.clone();
-        let system: Box<dyn System + Send + Sync> = match &file.model {
-            ModelSpec::Ode(spec) => Box::new(ode_model::build_ode_system(spec, &parameters)?),
-            ModelSpec::Railway(spec) => Box::new(crate::rail::vehicle::build_vehicle(
-                spec,
-                &parameters,
-                path.parent().unwrap_or(Path::new(".")),
-            )?),
-        };
+        Ok(())
+    }
+}
+
+impl Problem {
+    /// The problem of `file` (header checked) with its model built as
+    /// `system`: initial state and units checked against the system's
+    /// names. The system's own state units fill in those the file does not
+    /// give.
+    pub fn from_parts<M>(
+        file: ProblemFile<M>,
+        system: Box<dyn System + Send + Sync>,
+        path: &Path,
+    ) -> Result<Problem, FieldError> {
         let mut initial_state = vec![0.0; system.dimension()];
         for (name, value) in file.initial_state.iter() {
             let field = format!("initial_state.{name}");
@@ -157,13 +159,10 @@ impl Problem {
             }
         }
         let mut units = file.units.0;
-        if matches!(file.model, ModelSpec::Railway(_)) {
-            // Vehicle states have fixed units; the file may still override.
-            for name in system.state_names() {
-                if !units.iter().any(|(n, _)| n == name) {
-                    if let Some(unit) = crate::rail::vehicle::state_unit(name) {
-                        units.push((name.clone(), unit.to_string()));
-                    }
+        for (i, name) in system.state_names().iter().enumerate() {
+            if !units.iter().any(|(n, _)| n == name) {
+                if let Some(unit) = system.state_unit(i) {
+                    units.push((name.clone(), unit.to_string()));
                 }
             }
         }

@@ -3,17 +3,15 @@
 //! file of position along the track against deviation, and felt by a
 //! vehicle running at V as the time functions y_irr(x0 + V t), z_irr(x0 + V t).
 //!
-//! The file has a column `x` [m] (increasing) and any of `y_right`,
-//! `y_left`, `z_right`, `z_left` [m] (missing ones are zero; y positive to
-//! the right, z positive down, like the vehicle's axes); CSV with a header row
-//! or a `bifur.series/1` file. Between the samples the deviations follow the
+//! The file (read by `crate::models`) has a column `x` [m] (increasing)
+//! and any of `y_right`, `y_left`, `z_right`, `z_left` [m] (missing ones
+//! are zero; y positive to the right, z positive down, like the vehicle's
+//! axes); CSV with a header row or a `bifur.series/1` file. Between the samples the deviations follow the
 //! monotone cubic of [`crate::rail::table`] (a continuous slope, so the rails'
 //! velocities V dy/dx are continuous); before the first and after the last
 //! sample the track is perfect.
 
-use crate::io::series::read_series;
 use crate::rail::table::{hermite, monotone_slopes};
-use std::path::Path;
 
 /// Column names of the four deviations, in [`Deviation`] order.
 pub const COLUMNS: [&str; 4] = ["y_right", "y_left", "z_right", "z_left"];
@@ -36,32 +34,6 @@ pub struct Irregularities {
 }
 
 impl Irregularities {
-    /// Read an irregularity file; the message names the file and the fault.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let table = read_series(path)?;
-        let x = table.column("x").ok_or_else(|| {
-            format!(
-                "{}: no column 'x' (position along the track [m]); columns: {}",
-                path.display(),
-                table.columns.join(", ")
-            )
-        })?;
-        if let Some(unknown) = table
-            .columns
-            .iter()
-            .find(|c| *c != "x" && !COLUMNS.contains(&c.as_str()))
-        {
-            return Err(format!(
-                "{}: column '{unknown}' is not x, {}",
-                path.display(),
-                COLUMNS.join(", ")
-            ));
-        }
-        let values: [Vec<f64>; 4] =
-            COLUMNS.map(|c| table.column(c).unwrap_or_else(|| vec![0.0; x.len()]));
-        Self::new(x, values).map_err(|e| format!("{}: {e}", path.display()))
-    }
-
     /// From samples: positions `x` [m] and the four deviations [m] there.
     pub fn new(x: Vec<f64>, values: [Vec<f64>; 4]) -> Result<Self, String> {
         if x.len() < 2 {

@@ -113,7 +113,7 @@ pub fn bundled_spec(name: &str) -> serde_json::Value {
 pub fn write_problem(dir: &Path, file: &str, spec: &serde_json::Value) -> bifur::problem::Problem {
     let path = dir.join(file);
     std::fs::write(&path, spec.to_string()).unwrap();
-    bifur::problem::Problem::load(&path).unwrap()
+    bifur::models::load_problem(&path).unwrap()
 }
 
 /// The Manchester benchmark's S1002 wheel and UIC60 rail (bundled).

@@ -3,15 +3,20 @@
 //! the left/right symmetry.
 
 use super::conical::ConicalContact;
+use super::contact_patch::{main_patch, unit_contact, UnitContact};
 use super::curving::Curve;
-use super::spec::{BodyKind, ContactSpec, DirectionalSpec, Quantity, RailwaySpec, TrackSpec};
-use super::table_contact::{main_patch, unit_contact, NormalLaw, TableContact, UnitContact};
+use super::spec::{
+    BodyKind, ContactSpec, CreepLawSpec, DirectionalSpec, InterpolationSpec, NormalLawSpec,
+    Quantity, RailwaySpec, TrackSpec,
+};
+use super::table_contact::{NormalLaw, TableContact};
 use super::two_point::PatchTracks;
 use super::Contact;
+use super::VehicleFiles;
 use super::{Body, Dof, Element, Link, RailwayVehicle};
 use crate::expr::compile_parameter_expressions;
 use crate::expr::parse::{parse, Ast};
-use crate::problem::FieldError;
+use crate::field::FieldError;
 use crate::system::Symmetry;
 
 /// Every number of the description, collected for one compiled tape.
@@ -77,13 +82,12 @@ enum Requirement {
 }
 
 /// Build the vehicle of `spec`; `parameters` are the problem's names and
-/// defaults. Errors name the field of the problem file.
-/// Profile files of a table contact are read relative to `base` (the
-/// problem file's folder).
+/// defaults, `files` the data files the description names, already read.
+/// Errors name the field of the problem file.
 pub fn build_vehicle(
     spec: &RailwaySpec,
     parameters: &[(String, f64)],
-    base: &std::path::Path,
+    mut files: VehicleFiles,
 ) -> Result<RailwayVehicle, FieldError> {
     let parameter_names: Vec<String> = parameters.iter().map(|(n, _)| n.clone()).collect();
     let defaults: Vec<f64> = parameters.iter().map(|(_, v)| *v).collect();
@@ -511,15 +515,18 @@ pub fn build_vehicle(
                 }
                 Some(n) => {
                     vertical_wheelsets_required(&bodies)?;
-                    Some(match n.law.as_str() {
-                        "constant" => {
-                            let stiffness = n.stiffness.clone().unwrap_or(Quantity::Number(1e9));
+                    Some(match n.law {
+                        NormalLawSpec::Constant => {
+                            let stiffness = n
+                                .stiffness
+                                .clone()
+                                .unwrap_or(Quantity::Number(DEFAULT_HERTZ_SPRING));
                             let key = format!("{field}.normal.stiffness");
                             let id = quantities.add(&stiffness, &key)?;
                             checks.push((id, key, Requirement::Positive));
                             NormalLaw::Constant(id)
                         }
-                        "hertz" => {
+                        NormalLawSpec::Hertz => {
                             if n.stiffness.is_some() {
                                 return Err(FieldError::new(
                                     format!("{field}.normal.stiffness"),
@@ -527,12 +534,6 @@ pub fn build_vehicle(
                                 ));
                             }
                             NormalLaw::Hertz
-                        }
-                        other => {
-                            return Err(FieldError::new(
-                                format!("{field}.normal.law"),
-                                format!("'{other}' is not constant or hertz"),
-                            ))
                         }
                     })
                 }
@@ -546,7 +547,7 @@ pub fn build_vehicle(
             let friction = quantities.add(&t.friction, &format!("{field}.friction"))?;
             checks.push((friction, format!("{field}.friction"), Requirement::Positive));
             Contact::Table(Box::new(table_contact(
-                t, base, wheel_load, friction, normal,
+                t, &mut files, wheel_load, friction, normal,
             )?))
         }
     };
@@ -754,9 +755,12 @@ pub fn build_vehicle(
     let irregularities = match &spec.irregularities {
         None => None,
         Some(irr) => {
-            let path = base.join(&irr.file);
-            let table = crate::rail::irregularity::Irregularities::read(&path)
-                .map_err(|e| FieldError::new("model.irregularities.file", e))?;
+            let table = files.irregularities.take().unwrap_or_else(|| {
+                Err(FieldError::new(
+                    "model.irregularities.file",
+                    "the irregularity file was not read before assembly",
+                ))
+            })?;
             Some((table, irr.start.unwrap_or(0.0)))
         }
     };
@@ -1042,15 +1046,15 @@ fn beam_state_names(
     }
 }
 
-/// Why a vehicle does not take Polach's creep law.
-const POLACH_REFUSED: &str = "Polach's method is offered by `bifur creep` only: it is not \
-    differentiable at zero creepage (its slope mixes C11 and C22 by direction), so a vehicle's \
-    linearisation at rest, and with it the Hopf points, is not defined; use she";
+/// The default constant Hertzian spring c_hertz [N/m] (thesis eq. 3.12:
+/// the order of the linearised Hertz spring of a wheel at its static
+/// load).
+const DEFAULT_HERTZ_SPRING: f64 = 1e9;
 
-/// Read the profiles, compute and prepare the geometry table.
+/// Compute and prepare the geometry table from the profiles read before.
 fn table_contact(
     t: &super::spec::TableSpec,
-    base: &std::path::Path,
+    files: &mut VehicleFiles,
     wheel_load: usize,
     friction: usize,
     normal: Option<NormalLaw>,
@@ -1058,35 +1062,17 @@ fn table_contact(
     use crate::rail::creep::CreepLaw;
     use crate::rail::geometry::{geometry_table, GeometryParams, RailPlacement, TrackSetup};
     use crate::rail::hertz::Material;
-    use crate::rail::profile::{Profile, ProfileKind, ProfileOptions};
     use crate::rail::table::{monotone_slopes, ContactTable, Interpolation, Side};
     let field = "model.contact";
-    let read = |name: &str, kind: ProfileKind, key: &str| -> Result<Profile, FieldError> {
-        let path = base.join(name);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            FieldError::new(format!("{field}.{key}"), format!("{}: {e}", path.display()))
-        })?;
-        Profile::from_text(&text, kind, &ProfileOptions::default()).map_err(|e| {
-            FieldError::new(format!("{field}.{key}"), format!("{}: {e}", path.display()))
-        })
+    let interpolation = match t.interpolation {
+        InterpolationSpec::Linear => Interpolation::Linear,
+        InterpolationSpec::Cubic => Interpolation::CubicSpline,
+        InterpolationSpec::Monotone => Interpolation::Monotone,
     };
-    // The cheap fields first: a misspelt law is reported before the
-    // geometry table is computed.
-    let interpolation = match t.interpolation.as_deref().unwrap_or("linear") {
-        "linear" => Interpolation::Linear,
-        "cubic" => Interpolation::CubicSpline,
-        "monotone" => Interpolation::Monotone,
-        other => {
-            return Err(FieldError::new(
-                format!("{field}.interpolation"),
-                format!("'{other}' is not linear, cubic or monotone"),
-            ))
-        }
-    };
-    let law = match t.law.as_deref().unwrap_or("she") {
-        "she" => CreepLaw::ShenHedrickElkins,
-        "linear" => CreepLaw::Linear,
-        "fastsim" => {
+    let law = match t.law {
+        CreepLawSpec::ShenHedrickElkins => CreepLaw::ShenHedrickElkins,
+        CreepLawSpec::Linear => CreepLaw::Linear,
+        CreepLawSpec::Fastsim => {
             let grid = t.fastsim_grid.unwrap_or(20);
             if !(2..=100).contains(&grid) {
                 return Err(FieldError::new(
@@ -1099,16 +1085,15 @@ fn table_contact(
                 elements: grid,
             }
         }
-        "polach" => return Err(FieldError::new(format!("{field}.law"), POLACH_REFUSED)),
-        other => {
-            return Err(FieldError::new(
-                format!("{field}.law"),
-                format!("'{other}' is not she, linear or fastsim"),
-            ))
-        }
     };
-    let wheel = read(&t.wheel, ProfileKind::Wheel, "wheel")?;
-    let rail = read(&t.rail, ProfileKind::Rail, "rail")?;
+    let unread = |key: &str| {
+        Err(FieldError::new(
+            format!("{field}.{key}"),
+            "the profile was not read before assembly",
+        ))
+    };
+    let wheel = files.wheel.take().unwrap_or_else(|| unread("wheel"))?;
+    let rail = files.rail.take().unwrap_or_else(|| unread("rail"))?;
     let defaults = TrackSetup::default();
     let setup = TrackSetup {
         rails: RailPlacement::Gauge {

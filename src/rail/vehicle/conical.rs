@@ -5,8 +5,7 @@
 //! spring — the lateral model of the Cooperrider bogie and of most
 //! textbook wheelsets.
 
-use super::table_contact::WheelsetForces;
-use super::{Dof, RailPosition, SLOTS};
+use super::{Dof, RailPosition, WheelsetForces, SLOTS};
 use crate::dual::Scalar;
 use crate::rail::creep::saturation_factor;
 

@@ -14,18 +14,35 @@ pub mod spec;
 
 mod assemble;
 mod conical;
+mod contact_patch;
 mod curving;
 mod table_contact;
 mod two_point;
 
 pub use assemble::build_vehicle;
 
+use crate::field::FieldError;
+use crate::rail::profile::Profile;
+
 use crate::dual::{Dual, Scalar, DIRECTIONS};
 use crate::expr::tape::Tape;
 use crate::rail::beam_track::RailLoad;
 use crate::rail::irregularity::Irregularities;
 use crate::system::{central_difference_jacobian, Symmetry, System};
-use table_contact::WheelsetForces;
+
+/// The data files a vehicle description names, read before assembly (by
+/// `crate::models`, which knows where files are). A read error is kept and
+/// reported when assembly reaches its field, so that the description's
+/// cheaper checks come first, as they would if assembly read the files.
+#[derive(Debug, Default)]
+pub struct VehicleFiles {
+    /// The table contact's wheel profile (`model.contact.wheel`).
+    pub wheel: Option<Result<Profile, FieldError>>,
+    /// The table contact's rail profile (`model.contact.rail`).
+    pub rail: Option<Result<Profile, FieldError>>,
+    /// The track irregularities (`model.irregularities.file`).
+    pub irregularities: Option<Result<Irregularities, FieldError>>,
+}
 
 /// A degree of freedom of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -201,6 +218,19 @@ pub(crate) struct RailPosition<T = f64> {
     /// Curvature 1/R of the track under the wheelset [1/m] (positive:
     /// curving right), for the creepages' curve terms (eqs. 3.14–3.16).
     pub curvature: f64,
+}
+
+/// The forces of one wheelset's contact: the generalised forces on the
+/// wheelset (slots of [`Motion`]), the lateral and vertical force on
+/// its track body (moving track; unused on rigid track) and, where the
+/// contact resolves the two wheels (table contact), the lateral force on
+/// each rail (right, left; beam track) [N, N m].
+pub(crate) struct WheelsetForces<S> {
+    pub wheelset: [S; SLOTS],
+    pub track: [S; 2],
+    pub rail_lateral: Option<[S; 2]>,
+    /// The vertical force on each rail (z down) [N], table contact.
+    pub rail_vertical: Option<[S; 2]>,
 }
 
 /// The wheel/rail contact model of every wheelset.
@@ -588,6 +618,10 @@ impl System for RailwayVehicle {
 
     fn symmetry(&self) -> Option<&Symmetry> {
         self.symmetry.as_ref()
+    }
+
+    fn state_unit(&self, i: usize) -> Option<&'static str> {
+        state_unit(&self.state_names[i])
     }
 
     /// Displacements of a vehicle are millimetres, rotations milliradians:

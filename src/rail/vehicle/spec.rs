@@ -4,7 +4,8 @@
 //! speed, adhesion, stiffnesses and dampings are continuation parameters.
 //! Documented in docs/formats.md.
 
-use serde::Deserialize;
+use crate::field::{deserialize_tagged, from_nested};
+use serde::{Deserialize, Deserializer};
 
 /// A number, or an expression of parameters.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -199,17 +200,107 @@ pub struct ElementSpec {
     pub mirror: bool,
 }
 
-/// Contact between every wheelset and the track.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(tag = "kind", deny_unknown_fields)]
+/// Contact between every wheelset and the track, by `"kind"`.
+#[derive(Clone, Debug)]
 pub enum ContactSpec {
-    /// Conical wheels on knife-edge rails with linear creep, optional
-    /// saturation and a flange dead-band spring (the Cooperrider-type model).
-    #[serde(rename = "conical")]
+    /// `conical`: conical wheels on knife-edge rails with linear creep,
+    /// optional saturation and a flange dead-band spring (the
+    /// Cooperrider-type model).
     Conical(ConicalSpec),
-    /// Real wheel and rail profiles: a geometry table computed at load.
-    #[serde(rename = "table")]
+    /// `table`: real wheel and rail profiles, a geometry table computed at
+    /// load.
     Table(TableSpec),
+}
+
+impl<'de> Deserialize<'de> for ContactSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserialize_tagged(deserializer, &["conical", "table"], |kind, rest| {
+            Ok(match kind {
+                0 => ContactSpec::Conical(from_nested(rest)?),
+                _ => ContactSpec::Table(from_nested(rest)?),
+            })
+        })
+    }
+}
+
+/// The creep law of a table contact (`"law"`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(try_from = "String")]
+pub enum CreepLawSpec {
+    /// `she`: Shen–Hedrick–Elkins (the default).
+    #[default]
+    ShenHedrickElkins,
+    /// `linear`: Kalker's linear theory.
+    Linear,
+    /// `fastsim`: Kalker's simplified theory on a grid of `fastsim_grid`.
+    Fastsim,
+}
+
+/// Why a vehicle does not take Polach's creep law.
+const POLACH_REFUSED: &str = "Polach's method is offered by `bifur creep` only: it is not \
+    differentiable at zero creepage (its slope mixes C11 and C22 by direction), so a vehicle's \
+    linearisation at rest, and with it the Hopf points, is not defined; use she";
+
+impl TryFrom<String> for CreepLawSpec {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        match name.as_str() {
+            "she" => Ok(CreepLawSpec::ShenHedrickElkins),
+            "linear" => Ok(CreepLawSpec::Linear),
+            "fastsim" => Ok(CreepLawSpec::Fastsim),
+            "polach" => Err(POLACH_REFUSED.into()),
+            other => Err(format!("'{other}' is not she, linear or fastsim")),
+        }
+    }
+}
+
+/// How the geometry table is interpolated between its rows
+/// (`"interpolation"`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(try_from = "String")]
+pub enum InterpolationSpec {
+    /// `linear` (the default).
+    #[default]
+    Linear,
+    /// `cubic`: a cubic spline (thesis §5.3 compares it with linear).
+    Cubic,
+    /// `monotone`: piecewise cubic Hermite, a continuous slope without the
+    /// spline's overshoot next to contact jumps.
+    Monotone,
+}
+
+impl TryFrom<String> for InterpolationSpec {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        match name.as_str() {
+            "linear" => Ok(InterpolationSpec::Linear),
+            "cubic" => Ok(InterpolationSpec::Cubic),
+            "monotone" => Ok(InterpolationSpec::Monotone),
+            other => Err(format!("'{other}' is not linear, cubic or monotone")),
+        }
+    }
+}
+
+/// The law of an elastic normal contact (`"normal": {"law": ...}`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(try_from = "String")]
+pub enum NormalLawSpec {
+    /// `constant`: a Hertzian spring, eq. 3.12 (the thesis's choice).
+    Constant,
+    /// `hertz`: N = (q/q(1))^{3/2}, eq. 3.10, with q(1) from the Hertz
+    /// approach at 1 N at each contact position.
+    Hertz,
+}
+
+impl TryFrom<String> for NormalLawSpec {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        match name.as_str() {
+            "constant" => Ok(NormalLawSpec::Constant),
+            "hertz" => Ok(NormalLawSpec::Hertz),
+            other => Err(format!("'{other}' is not constant or hertz")),
+        }
+    }
 }
 
 /// `"contact": {"kind": "table", ...}`: profiles and set-up as for `bifur
@@ -242,7 +333,7 @@ pub struct TableSpec {
     /// spline's overshoot next to contact jumps; what continuation of small
     /// orbits needs).
     #[serde(default)]
-    pub interpolation: Option<String>,
+    pub interpolation: InterpolationSpec,
     /// Static load on each wheel [N].
     pub wheel_load: Quantity,
     /// Coefficient of adhesion μ [-].
@@ -250,7 +341,7 @@ pub struct TableSpec {
     /// `she` (Shen–Hedrick–Elkins, default), `linear` (Kalker) or
     /// `fastsim` (Kalker's simplified theory, about 20 times slower).
     #[serde(default)]
-    pub law: Option<String>,
+    pub law: CreepLawSpec,
     /// FASTSIM's strips and elements per strip (default 20).
     #[serde(default)]
     pub fastsim_grid: Option<usize>,
@@ -272,10 +363,8 @@ pub struct TableSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NormalSpec {
-    /// `constant` (a Hertzian spring, eq. 3.12; the thesis's choice) or
-    /// `hertz` (N = (q/q(1))^{3/2}, eq. 3.10, with q(1) from the Hertz
-    /// approach at 1 N at each contact position).
-    pub law: String,
+    /// `constant` or `hertz`.
+    pub law: NormalLawSpec,
     /// The constant Hertzian spring c_hertz [N/m]; default 1e9.
     #[serde(default)]
     pub stiffness: Option<Quantity>,
@@ -325,28 +414,46 @@ pub struct FlangeSpec {
     pub smoothing: Option<Quantity>,
 }
 
-/// The track.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(tag = "kind", deny_unknown_fields)]
+/// The track, by `"kind"`.
+#[derive(Clone, Debug, Default)]
 pub enum TrackSpec {
-    /// Rigid, straight, without irregularities.
+    /// `rigid`: rigid, straight, without irregularities.
     #[default]
-    #[serde(rename = "rigid")]
     Rigid,
     /// The simple moving track of thesis §7.1 (eq. 7.1): under each
     /// wheelset a body of the given mass (both rails, sleepers and ballast
     /// moving as one, no roll) on lateral and vertical springs and dampers to
     /// the ground; it gets the states `WHEELSET_track.y` (and `.z` with an
     /// elastic normal contact, the only one with vertical dynamics).
-    #[serde(rename = "moving")]
+    /// `moving`.
     Moving(MovingTrackSpec),
     /// Rails as Euler–Bernoulli beams on discrete sleepers, laterally
     /// (thesis §7.2, eqs. 7.2–7.7): each rail's modes over `length`, pads
     /// to sleepers shared by both rails, ballast under them; the wheels
     /// load the rails where they are, `start + V t + x_body` along the
     /// track, so the problem depends on time (simulation tools only).
-    #[serde(rename = "beam")]
+    /// `beam`.
     Beam(BeamTrackSpec),
+}
+
+/// An object with no fields but its `kind`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NoFields {}
+
+impl<'de> Deserialize<'de> for TrackSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserialize_tagged(deserializer, &["rigid", "moving", "beam"], |kind, rest| {
+            Ok(match kind {
+                0 => {
+                    from_nested::<NoFields>(rest)?;
+                    TrackSpec::Rigid
+                }
+                1 => TrackSpec::Moving(from_nested(rest)?),
+                _ => TrackSpec::Beam(from_nested(rest)?),
+            })
+        })
+    }
 }
 
 /// Numbers of the beam track (SI units, plain numbers).

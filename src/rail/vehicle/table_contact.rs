@@ -21,14 +21,15 @@
 //! centre sits the static sink below the rigid contact position, found in
 //! closed form from the normal law (the vertical balance N cos δ0 = load).
 
-use super::two_point::{Patch, PatchTracks};
-use super::{add_point_force, Dof, RailPosition, SLOTS};
+use super::contact_patch::{main_patch, Patch, UnitContact};
+use super::two_point::PatchTracks;
+use super::{add_point_force, Dof, RailPosition, WheelsetForces, SLOTS};
 use crate::dual::Scalar;
 use crate::rail::creep::CreepForces;
 use crate::rail::creep::{
     closed_form_creep_forces, creep_forces, CreepContact, CreepLaw, Creepages,
 };
-use crate::rail::hertz::{hertz_contact, Material};
+use crate::rail::hertz::Material;
 use crate::rail::table::{hermite, ContactTable, Side, SideGeometry};
 
 /// The prepared contact of a wheelset on its track.
@@ -61,14 +62,6 @@ pub(crate) struct TableContact {
     pub centre_patches: Vec<Patch>,
 }
 
-/// A Hertz contact at 1 N: semi-axes a, b and approach q(1) [m].
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct UnitContact<T = f64> {
-    pub a: T,
-    pub b: T,
-    pub approach: T,
-}
-
 /// How an elastic contact's normal force follows from its penetration q.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum NormalLaw {
@@ -76,22 +69,6 @@ pub(crate) enum NormalLaw {
     Constant(usize),
     /// N = (q / q(1))^{3/2} (eq. 3.10).
     Hertz,
-}
-
-/// Hertz semi-axes at 1 N for one side's geometry (half curvature sums:
-/// longitudinal from the rolling circle in the contact plane, lateral from
-/// the two profiles). `None` when the profiles conform (lateral sum ≤ 0).
-pub(crate) fn unit_contact(side: &SideGeometry, material: &Material) -> Option<UnitContact> {
-    let longitudinal = 0.5 * side.contact_angle.cos() / side.rolling_radius;
-    let lateral = 0.5 * (side.wheel_curvature + side.rail_curvature);
-    if lateral <= 0.0 {
-        return None;
-    }
-    hertz_contact(longitudinal, lateral, 1.0, material).map(|h| UnitContact {
-        a: h.a,
-        b: h.b,
-        approach: h.approach,
-    })
 }
 
 /// Penetration [m] of the right wheel into its rail at `patch` (positive:
@@ -107,17 +84,6 @@ fn penetration<S: Scalar>(patch: &Patch<S>, rigid: &SideGeometry<S>, z: S, phi: 
     let roll = phi + rigid.roll;
     let drop = z + rigid.height + sink;
     -(sin * patch.rolling_radius * roll) + cos * (drop + patch.lateral_distance * roll - patch.gap)
-}
-
-/// The main contact of a side as a patch.
-pub(crate) fn main_patch<S: Scalar>(geometry: &SideGeometry<S>, unit: UnitContact<S>) -> Patch<S> {
-    Patch {
-        rolling_radius: geometry.rolling_radius,
-        contact_angle: geometry.contact_angle,
-        lateral_distance: geometry.lateral_distance,
-        gap: S::constant(0.0),
-        unit,
-    }
 }
 
 impl TableContact {
@@ -451,17 +417,4 @@ impl TableContact {
             rail_vertical: Some(vertical_on_wheels.map(|f| -f)),
         })
     }
-}
-
-/// The forces of one wheelset's contact: the generalised forces on the
-/// wheelset (slots of [`Motion`]), the lateral and vertical force on
-/// its track body (moving track; unused on rigid track) and, where the
-/// contact resolves the two wheels (table contact), the lateral force on
-/// each rail (right, left; beam track) [N, N m].
-pub(crate) struct WheelsetForces<S> {
-    pub wheelset: [S; SLOTS],
-    pub track: [S; 2],
-    pub rail_lateral: Option<[S; 2]>,
-    /// The vertical force on each rail (z down) [N], table contact.
-    pub rail_vertical: Option<[S; 2]>,
 }

@@ -16,45 +16,10 @@
 //! is continued to the other row at the detection gap, where it carries no
 //! load as long as the penetration stays below that gap.
 
-use super::table_contact::{unit_contact, UnitContact};
-use crate::dual::Scalar;
+use super::contact_patch::{unit_contact, Patch, UnitContact};
 use crate::rail::geometry::{GeometryRow, SideContact};
 use crate::rail::hertz::Material;
 use crate::rail::table::SideGeometry;
-
-/// One contact patch of the right wheel: the rigid contact point of a table
-/// row, or interpolated between rows.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Patch<T = f64> {
-    /// Rolling radius [m].
-    pub rolling_radius: T,
-    /// Contact angle [rad].
-    pub contact_angle: T,
-    /// Lateral distance of the contact from the wheelset centre [m].
-    pub lateral_distance: T,
-    /// Vertical gap [m] between wheel and rail at this point when the
-    /// wheelset sits at its rigid contact position (0 for the main contact).
-    pub gap: T,
-    /// Hertz ellipse and approach at 1 N.
-    pub unit: UnitContact<T>,
-}
-
-impl Patch {
-    /// The patch as constants of another scalar type.
-    pub fn lift<S: Scalar>(&self) -> Patch<S> {
-        Patch {
-            rolling_radius: S::constant(self.rolling_radius),
-            contact_angle: S::constant(self.contact_angle),
-            lateral_distance: S::constant(self.lateral_distance),
-            gap: S::constant(self.gap),
-            unit: UnitContact {
-                a: S::constant(self.unit.a),
-                b: S::constant(self.unit.b),
-                approach: S::constant(self.unit.approach),
-            },
-        }
-    }
-}
 
 /// A patch at a table row, with its position on the wheel for matching.
 #[derive(Clone, Copy, Debug)]
