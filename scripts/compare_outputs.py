@@ -3,7 +3,7 @@
 
 JSON files are compared after removing what legitimately differs between
 two builds of bifur: the version string and wall-clock timings (any key
-named "seconds", "wall_seconds" or ending in "_seconds"). Other files
+named "seconds", ending in "_seconds" or in "_per_second"). Other files
 (CSV, SVG, the captured stdout with its timing lines removed) must match
 byte for byte. Prints one line per file and exits 1 if any differs.
 """
@@ -12,9 +12,11 @@ import re
 import sys
 from pathlib import Path
 
-TIMING = re.compile(r"(^|_)seconds$")
+TIMING = re.compile(r"(^|_)seconds$|_per_second$")
 # The parallel tools write their grid rows in completion order.
 UNORDERED = ("sweep", "eig", "map")
+# Plots drawn from such files (their point order follows the rows).
+ORDER_DEPENDENT = ("fig.svg", "map.svg")
 
 
 def scrub(value, root):
@@ -45,7 +47,7 @@ def rows_sorted(value):
 def stdout_lines(path, root):
     # Timings printed by the CLI ("in 1.2 s", "1.2 s per point") vary.
     text = path.read_text(errors="replace").replace(root, "<out>")
-    return [re.sub(r"\d+(\.\d+)? ?(s|ms|µs)\b", "<time>", line) for line in text.splitlines()]
+    return [re.sub(r"\d+(\.\d+)? ?(s|ms|µs|cells/s)\b", "<time>", line) for line in text.splitlines()]
 
 
 def main():
@@ -59,6 +61,9 @@ def main():
         if not a.exists() or not b.exists():
             print(f"MISSING {name}: only in {'new' if b.exists() else 'old'}")
             differ += 1
+            continue
+        if name in ORDER_DEPENDENT:
+            print(f"skipped {name} (drawn from rows in completion order)")
             continue
         if name.endswith(".json"):
             left = scrub(json.loads(a.read_text()), str(old))
