@@ -22,6 +22,7 @@ pub mod dual;
 pub mod expr;
 pub mod field;
 pub mod io;
+pub mod linalg;
 pub mod models;
 pub mod ode;
 pub mod plot;

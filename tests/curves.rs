@@ -8,7 +8,7 @@
 mod common;
 use common::{bundled_spec, write_problem};
 
-use bifur::cont::linalg::solve;
+use bifur::linalg::solve;
 use bifur::models::load_problem;
 use bifur::problem::Problem;
 use faer::Mat;

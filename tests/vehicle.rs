@@ -7,7 +7,7 @@
 mod common;
 use common::{bundled, bundled_spec, wheelset_branches, write_problem};
 
-use bifur::cont::linalg::eigenvalues;
+use bifur::linalg::eigenvalues;
 use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use faer::Mat;
@@ -1625,7 +1625,7 @@ fn the_readme_main_job_finds_both_critical_speeds_of_the_kerf_half_car() {
             system.rhs(0.0, &x, &p, &mut f);
             system.jacobian(0.0, &x, &p, &mut jac);
             let a = Mat::from_fn(n, n, |i, j| jac[i * n + j]);
-            let step = bifur::cont::linalg::solve(&a, &f).unwrap();
+            let step = bifur::linalg::solve(&a, &f).unwrap();
             x.iter_mut().zip(&step).for_each(|(xi, di)| *xi -= di);
             if step.iter().fold(0.0_f64, |m, d| m.max(d.abs())) < 1e-15 {
                 break;

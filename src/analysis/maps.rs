@@ -4,8 +4,8 @@
 //! in parallel; results reach the caller as they finish.
 
 use crate::cont::equilibrium::EquilibriumProblem;
-use crate::cont::linalg::eigenvalues;
 use crate::cont::{solve_at_fixed_parameter, ContinuationParams};
+use crate::linalg::eigenvalues;
 use crate::ode::SystemOde;
 use crate::ode::{Control, Integrator, IntegratorParams, NoObserver, OdeError, Step, StepObserver};
 use crate::system::System;

@@ -332,18 +332,272 @@ pub(super) fn load_branch_start(
     Ok((branch, branch_parameter))
 }
 
+/// Where the branch starts (`--from FILE --point LABEL` or
+/// `--from-simulation --at P=VALUE`), and how, for the file's `start`.
+fn branch_start(
+    args: &ContinueArgs,
+    problem: &mut bifur::problem::Problem,
+    index: usize,
+    settings: &ShootingSettings,
+) -> Result<(OrbitStart, Map<String, Value>)> {
+    let mut started_from = Map::new();
+    let start = if let Some(path) = &args.from {
+        let label = args.point.as_deref().expect("clap requires --point");
+        started_from.insert("from".into(), json!(path.display().to_string()));
+        started_from.insert("point".into(), json!(label));
+        start_from_file(args, problem, index, settings, path, label)?
+    } else if args.from_simulation {
+        let (start, record) = start_from_simulated(args, problem, index, settings)?;
+        started_from.insert("from_simulation".into(), record);
+        start
+    } else {
+        bail!("say where the branch starts: --from FILE --point LABEL, or --from-simulation --at {}=VALUE", args.par);
+    };
+    Ok((start, started_from))
+}
+
+/// The direction along the parameter of a start from an orbit.
+fn direction(args: &ContinueArgs) -> f64 {
+    if args.direction == Way::Up {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// A start at point `label` of the branch file `path`: from a Hopf point,
+/// by branch switching at a PD or BPC point, or on an orbit of the branch.
+fn start_from_file(
+    args: &ContinueArgs,
+    problem: &mut bifur::problem::Problem,
+    index: usize,
+    settings: &ShootingSettings,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<OrbitStart> {
+    let direction = direction(args);
+    let (branch, _) = load_branch_start(problem, &args.problem, path, label)?;
+    let special = find_special(&branch, label, path).map_err(|e| anyhow!(e))?;
+    let (kind, state) =
+        super::common::special_kind_and_state(special, problem.system.dimension(), path, label)?;
+    let system = problem.system.as_ref();
+    let p_start = problem.parameters[index];
+    Ok(match kind {
+        SpecialKind::Hopf => {
+            let omega = field_f64(special, "omega", path, label)?;
+            let re = field_vec(special, "eigenvector_re", path, label)?;
+            let im = field_vec(special, "eigenvector_im", path, label)?;
+            start_from_hopf(
+                system,
+                p_start,
+                &state,
+                omega,
+                &re,
+                &im,
+                args.amplitude,
+                settings,
+            )?
+        }
+        SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles => {
+            let period = field_f64(special, "period", path, label)?;
+            let w = field_vec(special, "direction", path, label)?;
+            start_from_switch(
+                system,
+                &problem.parameters,
+                index,
+                kind,
+                &state,
+                period,
+                &w,
+                args.amplitude,
+                settings,
+            )?
+        }
+        SpecialKind::Bautin | SpecialKind::CuspOfCycles | SpecialKind::UserPoint => {
+            bail!("{}: point '{label}' ({kind}) belongs to a two-parameter curve; start orbits from an HB, LPC, PD, BPC or NS point of a branch file", path.display())
+        }
+        SpecialKind::Fold | SpecialKind::BranchPoint => {
+            bail!("{}: point '{label}' is a {kind} of equilibria; periodic orbits start from an HB point", path.display())
+        }
+        SpecialKind::FoldOfCycles | SpecialKind::NeimarkSacker => {
+            let period = field_f64(special, "period", path, label)?;
+            let symmetry = classify_symmetry(
+                system,
+                &problem.parameters,
+                &state,
+                period,
+                &settings.integrator,
+            );
+            start_from_orbit(
+                system,
+                &problem.parameters,
+                index,
+                &state,
+                period,
+                symmetry,
+                direction,
+                settings,
+            )?
+        }
+    })
+}
+
+/// A start on the orbit a simulation at `--at` settles on, and the record
+/// of it for the file.
+fn start_from_simulated(
+    args: &ContinueArgs,
+    problem: &mut bifur::problem::Problem,
+    index: usize,
+    settings: &ShootingSettings,
+) -> Result<(OrbitStart, Value)> {
+    let direction = direction(args);
+    let at = args.at.as_deref().expect("clap requires --at");
+    let (name, value) = parse_assignment(at, "--at")?;
+    if name != args.par {
+        bail!(
+            "--at {at}: give the continuation parameter, --at {}=VALUE",
+            args.par
+        );
+    }
+    problem
+        .set_parameter(name, value)
+        .map_err(|e| anyhow!("--at {at}: {e}"))?;
+    let system = problem.system.as_ref();
+    let integration = IntegratorParams {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let (x0, period) = orbit_from_simulation(
+        system,
+        &problem.parameters,
+        &problem.initial_state,
+        args.t_transient,
+        &integration,
+    )
+    .map_err(|e| anyhow!("--from-simulation at {at}: {e}"))?;
+    let symmetry = classify_symmetry(
+        system,
+        &problem.parameters,
+        &x0,
+        period,
+        &settings.integrator,
+    );
+    let record = json!({"at": value, "t_transient": args.t_transient, "period": period});
+    eprintln!(
+        "simulation settled on an orbit of period {period:.8} ({})",
+        match symmetry {
+            OrbitSymmetry::HalfPeriod => "symmetric",
+            OrbitSymmetry::Spatial => "inside the symmetry plane",
+            OrbitSymmetry::None => "no symmetry used",
+        }
+    );
+    let start = start_from_orbit(
+        system,
+        &problem.parameters,
+        index,
+        &x0,
+        period,
+        symmetry,
+        direction,
+        settings,
+    )?;
+    Ok((start, record))
+}
+
+impl ContinueArgs {
+    /// The shooting settings from the options, checked.
+    fn shooting_settings(&self, system: &dyn System) -> Result<ShootingSettings> {
+        if self.shooting == Shooting::Multiple && self.segments < 2 {
+            bail!(
+                "--segments {} : multiple shooting needs at least 2 segments",
+                self.segments
+            );
+        }
+        let mut settings = ShootingSettings::for_system(system);
+        settings.segments = if self.shooting == Shooting::Multiple {
+            self.segments
+        } else {
+            1
+        };
+        settings.integrator = IntegratorParams {
+            method: Method::Dop853,
+            rtol: self.rtol,
+            atol: self.atol,
+            sensitivity_tolerance: self.sensitivity_tol,
+            ..Default::default()
+        };
+        settings.integrator.validate()?;
+        if let Some(method) = self.monodromy {
+            settings.monodromy = match method {
+                Monodromy::Variational => MonodromyMethod::Variational,
+                Monodromy::Ind => MonodromyMethod::InternalDifferentiation,
+            };
+        }
+        Ok(settings)
+    }
+
+    /// The continuation settings over the range `low..high`, checked.
+    fn continuation_params(&self, low: f64, high: f64) -> Result<ContinuationParams> {
+        let params = ContinuationParams {
+            ds: self.ds,
+            ds_max: self.ds_max,
+            max_points: self.max_points,
+            parameter_min: low,
+            parameter_max: high,
+            newton_tolerance: self.newton_tol,
+            state_weight: self.state_weight,
+            ..Default::default()
+        };
+        params.validate()?;
+        Ok(params)
+    }
+}
+
+/// What `continue` prints at the end: the file, the special points and
+/// the branch's nonlinear critical value.
+fn print_report(
+    args: &ContinueArgs,
+    summary: &bifur::cont::BranchSummary,
+    labels: &[(String, f64, bool)],
+    stability: &[(f64, bool)],
+    special_points: &[(f64, String, usize)],
+    start: (f64, &str),
+) {
+    println!(
+        "{} orbits written to {} ({})",
+        summary.points,
+        args.output.display(),
+        summary.stop
+    );
+    for (label, p, _) in labels {
+        println!("  {label}: {} = {p:.10}", args.par);
+    }
+    match lowest_stable_parameter(stability, special_points, start) {
+        Some((value, by)) => println!(
+            "nonlinear critical value of {} on this branch (lowest {} with a stable orbit): {value:.10} ({by})",
+            args.par, args.par
+        ),
+        None => println!("no stable orbit on this branch"),
+    }
+    let list: Vec<&str> = labels.iter().map(|(l, _, _)| l.as_str()).collect();
+    println!(
+        "special points: {}",
+        if list.is_empty() {
+            "none".into()
+        } else {
+            list.join(" ")
+        }
+    );
+}
+
 pub fn run(args: ContinueArgs) -> Result<i32> {
     let mut problem = args.problem.load_autonomous("continue")?;
     let (low, high) = parse_range(&args.range, "--range")?;
     if !(args.amplitude > 0.0 && args.amplitude.is_finite()) {
         bail!("--amplitude {} must be positive", args.amplitude);
     }
-    if args.shooting == Shooting::Multiple && args.segments < 2 {
-        bail!(
-            "--segments {} : multiple shooting needs at least 2 segments",
-            args.segments
-        );
-    }
+    let settings = args.shooting_settings(problem.system.as_ref())?;
     let names: Vec<String> = problem.system.parameter_names().to_vec();
     let index = names.iter().position(|n| *n == args.par).ok_or_else(|| {
         anyhow!(
@@ -353,171 +607,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
             names.join(", ")
         )
     })?;
-    let mut settings = ShootingSettings::for_system(problem.system.as_ref());
-    settings.segments = if args.shooting == Shooting::Multiple {
-        args.segments
-    } else {
-        1
-    };
-    settings.integrator = IntegratorParams {
-        method: Method::Dop853,
-        rtol: args.rtol,
-        atol: args.atol,
-        sensitivity_tolerance: args.sensitivity_tol,
-        ..Default::default()
-    };
-    settings.integrator.validate()?;
-    let params = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        parameter_min: low,
-        parameter_max: high,
-        newton_tolerance: args.newton_tol,
-        state_weight: args.state_weight,
-        ..Default::default()
-    };
-    params.validate()?;
-    if let Some(method) = args.monodromy {
-        settings.monodromy = match method {
-            Monodromy::Variational => MonodromyMethod::Variational,
-            Monodromy::Ind => MonodromyMethod::InternalDifferentiation,
-        };
-    }
-    let direction = if args.direction == Way::Up { 1.0 } else { -1.0 };
-    let mut started_from = Map::new();
-
-    let start: OrbitStart = if let Some(path) = &args.from {
-        let label = args.point.as_deref().expect("clap requires --point");
-        let (branch, _) = load_branch_start(&mut problem, &args.problem, path, label)?;
-        let special = find_special(&branch, label, path).map_err(|e| anyhow!(e))?;
-        let (kind, state) = super::common::special_kind_and_state(
-            special,
-            problem.system.dimension(),
-            path,
-            label,
-        )?;
-        started_from.insert("from".into(), json!(path.display().to_string()));
-        started_from.insert("point".into(), json!(label));
-        let system = problem.system.as_ref();
-        let p_start = problem.parameters[index];
-        match kind {
-            SpecialKind::Hopf => {
-                let omega = field_f64(special, "omega", path, label)?;
-                let re = field_vec(special, "eigenvector_re", path, label)?;
-                let im = field_vec(special, "eigenvector_im", path, label)?;
-                start_from_hopf(
-                    system,
-                    p_start,
-                    &state,
-                    omega,
-                    &re,
-                    &im,
-                    args.amplitude,
-                    &settings,
-                )?
-            }
-            SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles => {
-                let period = field_f64(special, "period", path, label)?;
-                let w = field_vec(special, "direction", path, label)?;
-                start_from_switch(
-                    system,
-                    &problem.parameters,
-                    index,
-                    kind,
-                    &state,
-                    period,
-                    &w,
-                    args.amplitude,
-                    &settings,
-                )?
-            }
-            SpecialKind::Bautin | SpecialKind::CuspOfCycles | SpecialKind::UserPoint => {
-                bail!("{}: point '{label}' ({kind}) belongs to a two-parameter curve; start orbits from an HB, LPC, PD, BPC or NS point of a branch file", path.display())
-            }
-            SpecialKind::Fold | SpecialKind::BranchPoint => {
-                bail!("{}: point '{label}' is a {kind} of equilibria; periodic orbits start from an HB point", path.display())
-            }
-            SpecialKind::FoldOfCycles | SpecialKind::NeimarkSacker => {
-                let period = field_f64(special, "period", path, label)?;
-                let symmetry = classify_symmetry(
-                    system,
-                    &problem.parameters,
-                    &state,
-                    period,
-                    &settings.integrator,
-                );
-                start_from_orbit(
-                    system,
-                    &problem.parameters,
-                    index,
-                    &state,
-                    period,
-                    symmetry,
-                    direction,
-                    &settings,
-                )?
-            }
-        }
-    } else if args.from_simulation {
-        let at = args.at.as_deref().expect("clap requires --at");
-        let (name, value) = parse_assignment(at, "--at")?;
-        if name != args.par {
-            bail!(
-                "--at {at}: give the continuation parameter, --at {}=VALUE",
-                args.par
-            );
-        }
-        problem
-            .set_parameter(name, value)
-            .map_err(|e| anyhow!("--at {at}: {e}"))?;
-        let system = problem.system.as_ref();
-        let integration = IntegratorParams {
-            rtol: 1e-10,
-            atol: 1e-12,
-            ..Default::default()
-        };
-        let (x0, period) = orbit_from_simulation(
-            system,
-            &problem.parameters,
-            &problem.initial_state,
-            args.t_transient,
-            &integration,
-        )
-        .map_err(|e| anyhow!("--from-simulation at {at}: {e}"))?;
-        let symmetry = classify_symmetry(
-            system,
-            &problem.parameters,
-            &x0,
-            period,
-            &settings.integrator,
-        );
-        started_from.insert(
-            "from_simulation".into(),
-            json!({"at": value, "t_transient": args.t_transient, "period": period}),
-        );
-        eprintln!(
-            "simulation settled on an orbit of period {period:.8} ({})",
-            match symmetry {
-                OrbitSymmetry::HalfPeriod => "symmetric",
-                OrbitSymmetry::Spatial => "inside the symmetry plane",
-                OrbitSymmetry::None => "no symmetry used",
-            }
-        );
-        start_from_orbit(
-            system,
-            &problem.parameters,
-            index,
-            &x0,
-            period,
-            symmetry,
-            direction,
-            &settings,
-        )?
-    } else {
-        bail!("say where the branch starts: --from FILE --point LABEL, or --from-simulation --at {}=VALUE", args.par);
-    };
-
+    let params = args.continuation_params(low, high)?;
+    let (start, started_from) = branch_start(&args, &mut problem, index, &settings)?;
     let p_start = *start.guess.last().expect("parameter");
     if p_start < low || p_start > high {
         bail!(
@@ -630,30 +721,13 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
             "seconds": started.elapsed().as_secs_f64(),
         }),
     )?;
-    println!(
-        "{} orbits written to {} ({})",
-        summary.points,
-        args.output.display(),
-        summary.stop
-    );
-    for (label, p, _) in &labels {
-        println!("  {label}: {} = {p:.10}", args.par);
-    }
-    match lowest_stable_parameter(&stability, &special_points, (p_start, &start_label)) {
-        Some((value, by)) => println!(
-            "nonlinear critical value of {} on this branch (lowest {} with a stable orbit): {value:.10} ({by})",
-            args.par, args.par
-        ),
-        None => println!("no stable orbit on this branch"),
-    }
-    let list: Vec<&str> = labels.iter().map(|(l, _, _)| l.as_str()).collect();
-    println!(
-        "special points: {}",
-        if list.is_empty() {
-            "none".into()
-        } else {
-            list.join(" ")
-        }
+    print_report(
+        &args,
+        &summary,
+        &labels,
+        &stability,
+        &special_points,
+        (p_start, &start_label),
     );
     Ok(if summary.stop.is_failure() {
         EXIT_PARTIAL

@@ -10,7 +10,7 @@
 //! safeguarded regula falsi (Illinois) along the arclength until the parameter
 //! varies by less than the requested tolerance across the bracket.
 
-use super::linalg::{dot, solve, Complex};
+use crate::linalg::{dot, Complex, LuWorkspace};
 use faer::Mat;
 use std::fmt;
 use thiserror::Error;
@@ -364,85 +364,138 @@ struct Corrected {
     iterations: usize,
 }
 
-/// Newton on `F(y) = 0`, `c·(y − y_ref) = target`.
-fn correct<P: ContinuationProblem + ?Sized>(
-    problem: &mut P,
-    mut y: Vec<f64>,
-    constraint: &[f64],
-    y_ref: &[f64],
-    target: f64,
-    params: &ContinuationParams,
-) -> Result<Corrected, ContError> {
-    let n = problem.equations();
-    let mut residual = vec![0.0; n];
-    let mut jacobian = Mat::zeros(n, n + 1);
-    let mut first_residual = None;
-    let mut parameters_settled = false;
-    for iteration in 1..=params.max_newton_iterations {
-        problem.evaluate(&y, &mut residual, &mut jacobian)?;
-        let size = residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
-        let initial = *first_residual.get_or_insert(size);
-        if !size.is_finite() || size > 1e6 * (1.0 + initial) {
-            break;
-        }
-        // At a nearly degenerate fold of cycles (a small quadratic
-        // coefficient: close to a cusp) the fold condition fixes the orbit
-        // along its null direction only weakly, and Newton's steps wander
-        // along it at the residual's noise floor while the parameters,
-        // which depend on that direction only quadratically, have settled.
-        // Such a point is as converged as the evaluation allows. Only for
-        // two-parameter curves: one-parameter branches iterate on.
-        if problem.parameter_unknowns() > 1
-            && iteration > 2
-            && parameters_settled
-            && size <= params.newton_tolerance
-        {
-            return Ok(Corrected {
-                y,
-                jacobian,
-                iterations: iteration - 1,
-            });
-        }
-        let mut bordered = Mat::zeros(n + 1, n + 1);
-        for i in 0..n {
-            for j in 0..=n {
-                bordered[(i, j)] = jacobian[(i, j)];
-            }
-        }
-        let mut rhs = vec![0.0; n + 1];
-        for j in 0..=n {
-            bordered[(n, j)] = constraint[j];
-        }
-        for i in 0..n {
-            rhs[i] = -residual[i];
-        }
-        let offset: Vec<f64> = y.iter().zip(y_ref).map(|(a, b)| a - b).collect();
-        rhs[n] = target - dot(constraint, &offset);
-        let parameter = y[n];
-        let delta = solve(&bordered, &rhs).ok_or(ContError::Singular { parameter })?;
-        for (yi, di) in y.iter_mut().zip(&delta) {
-            *yi += di;
-        }
-        let step = delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-        let scale = 1.0 + y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let parameter_step = delta[n + 1 - problem.parameter_unknowns()..]
-            .iter()
-            .fold(0.0f64, |m, d| m.max(d.abs()));
-        parameters_settled = parameter_step <= params.newton_tolerance * scale;
-        if step <= params.newton_tolerance * scale {
-            return Ok(Corrected {
-                y,
-                jacobian,
-                iterations: iteration,
-            });
+/// The work arrays of the corrector and the tangent, sized once for a
+/// problem of `n` equations: the residual, `F_y`, the bordered matrix
+/// `[F_y; cᵀ]`, its right-hand side and its LU factorisation. Newton's
+/// iterations allocate nothing.
+struct Workspace {
+    residual: Vec<f64>,
+    jacobian: Mat<f64>,
+    bordered: Mat<f64>,
+    rhs: Mat<f64>,
+    lu: LuWorkspace,
+}
+
+impl Workspace {
+    fn new(n: usize) -> Self {
+        Self {
+            residual: vec![0.0; n],
+            jacobian: Mat::zeros(n, n + 1),
+            bordered: Mat::zeros(n + 1, n + 1),
+            rhs: Mat::zeros(n + 1, 1),
+            lu: LuWorkspace::new(n + 1),
         }
     }
-    problem.evaluate(&y, &mut residual, &mut jacobian).ok();
-    Err(ContError::NewtonFailed {
-        parameter: y[n],
-        residual: residual.iter().fold(0.0f64, |m, r| m.max(r.abs())),
-        iterations: params.max_newton_iterations,
-    })
+
+    /// Solve `[J; rowᵀ] x = rhs` (the right-hand side already in
+    /// `self.rhs`, `J` in `jacobian`, or in `self.jacobian` when `None`)
+    /// into `self.rhs`; false when singular.
+    fn solve_bordered(&mut self, jacobian: Option<&Mat<f64>>, row: &[f64]) -> bool {
+        let jacobian = jacobian.unwrap_or(&self.jacobian);
+        let n = jacobian.nrows();
+        for j in 0..=n {
+            for i in 0..n {
+                self.bordered[(i, j)] = jacobian[(i, j)];
+            }
+            self.bordered[(n, j)] = row[j];
+        }
+        self.lu.factor(self.bordered.as_ref());
+        self.lu.solve_in_place(self.rhs.as_mut())
+    }
+
+    /// Newton on `F(y) = 0`, `c·(y − y_ref) = target`.
+    fn correct<P: ContinuationProblem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        mut y: Vec<f64>,
+        constraint: &[f64],
+        y_ref: &[f64],
+        target: f64,
+        params: &ContinuationParams,
+    ) -> Result<Corrected, ContError> {
+        let n = problem.equations();
+        let mut first_residual = None;
+        let mut parameters_settled = false;
+        for iteration in 1..=params.max_newton_iterations {
+            problem.evaluate(&y, &mut self.residual, &mut self.jacobian)?;
+            let size = self.residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+            let initial = *first_residual.get_or_insert(size);
+            if !size.is_finite() || size > 1e6 * (1.0 + initial) {
+                break;
+            }
+            // At a nearly degenerate fold of cycles (a small quadratic
+            // coefficient: close to a cusp) the fold condition fixes the
+            // orbit along its null direction only weakly, and Newton's steps
+            // wander along it at the residual's noise floor while the
+            // parameters, which depend on that direction only quadratically,
+            // have settled. Such a point is as converged as the evaluation
+            // allows. Only for two-parameter curves: one-parameter branches
+            // iterate on.
+            if problem.parameter_unknowns() > 1
+                && iteration > 2
+                && parameters_settled
+                && size <= params.newton_tolerance
+            {
+                return Ok(Corrected {
+                    y,
+                    jacobian: self.jacobian.clone(),
+                    iterations: iteration - 1,
+                });
+            }
+            for i in 0..n {
+                self.rhs[(i, 0)] = -self.residual[i];
+            }
+            let offset: f64 = constraint
+                .iter()
+                .zip(y.iter().zip(y_ref))
+                .map(|(c, (a, b))| c * (a - b))
+                .sum();
+            self.rhs[(n, 0)] = target - offset;
+            let parameter = y[n];
+            if !self.solve_bordered(None, constraint) {
+                return Err(ContError::Singular { parameter });
+            }
+            for (k, yi) in y.iter_mut().enumerate() {
+                *yi += self.rhs[(k, 0)];
+            }
+            let step = (0..=n).fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
+            let scale = 1.0 + y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let parameter_step = (n + 1 - problem.parameter_unknowns()..=n)
+                .fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
+            parameters_settled = parameter_step <= params.newton_tolerance * scale;
+            if step <= params.newton_tolerance * scale {
+                return Ok(Corrected {
+                    y,
+                    jacobian: self.jacobian.clone(),
+                    iterations: iteration,
+                });
+            }
+        }
+        problem
+            .evaluate(&y, &mut self.residual, &mut self.jacobian)
+            .ok();
+        Err(ContError::NewtonFailed {
+            parameter: y[n],
+            residual: self.residual.iter().fold(0.0f64, |m, r| m.max(r.abs())),
+            iterations: params.max_newton_iterations,
+        })
+    }
+
+    /// Unit tangent (in the arclength's norm, states weighted by `weight`):
+    /// the null vector of `F_y`, oriented by `reference` (the solution of
+    /// `[F_y; referenceᵀ] τ = e_(N+1)`).
+    fn tangent(&mut self, jacobian: &Mat<f64>, reference: &[f64], weight: f64) -> Option<Vec<f64>> {
+        let n = jacobian.nrows();
+        self.rhs.fill(0.0);
+        self.rhs[(n, 0)] = 1.0;
+        if !self.solve_bordered(Some(jacobian), reference) {
+            return None;
+        }
+        let mut t: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
+        let length = weighted_dot(&t, &t, weight).sqrt();
+        t.iter_mut().for_each(|v| *v /= length);
+        Some(t)
+    }
 }
 
 /// Newton at a fixed continuation parameter: `F(y) = 0` with the last
@@ -456,30 +509,9 @@ pub fn solve_at_fixed_parameter<P: ContinuationProblem + ?Sized>(
     let n = problem.equations();
     let mut constraint = vec![0.0; n + 1];
     constraint[n] = 1.0;
-    let corrected = correct(problem, guess.to_vec(), &constraint, guess, 0.0, params)?;
+    let mut workspace = Workspace::new(n);
+    let corrected = workspace.correct(problem, guess.to_vec(), &constraint, guess, 0.0, params)?;
     Ok((corrected.y, corrected.jacobian))
-}
-
-/// Unit tangent (in the arclength's norm, states weighted by `weight`):
-/// the null vector of `F_y`, oriented by `reference` (the solution of
-/// `[F_y; referenceᵀ] τ = e_(N+1)`).
-fn tangent(jacobian: &Mat<f64>, reference: &[f64], weight: f64) -> Option<Vec<f64>> {
-    let n = jacobian.nrows();
-    let mut bordered = Mat::zeros(n + 1, n + 1);
-    for i in 0..n {
-        for j in 0..=n {
-            bordered[(i, j)] = jacobian[(i, j)];
-        }
-    }
-    for j in 0..=n {
-        bordered[(n, j)] = reference[j];
-    }
-    let mut rhs = vec![0.0; n + 1];
-    rhs[n] = 1.0;
-    let mut t = solve(&bordered, &rhs)?;
-    let length = weighted_dot(&t, &t, weight).sqrt();
-    t.iter_mut().for_each(|v| *v /= length);
-    Some(t)
 }
 
 /// `v` with every component but the last (the continuation parameter)
@@ -508,10 +540,438 @@ fn sign(v: f64) -> i8 {
     }
 }
 
-/// Trace a branch. The start is `guess`, corrected under
-/// `start_constraint·(y − guess) = 0` (e.g. the parameter fixed, or an
-/// amplitude fixed when leaving a Hopf point); the branch then runs in the
-/// direction whose tangent has a positive product with `orientation`.
+/// The arclength step: its first value, bounds and how it adapts to the
+/// corrector's effort.
+#[derive(Clone, Copy, Debug)]
+struct StepControl {
+    ds: f64,
+    ds_min: f64,
+    ds_max: f64,
+}
+
+impl StepControl {
+    /// Factor on the step after a failed correction.
+    const FAILURE: f64 = 0.5;
+    /// Factor on the step after an easy correction.
+    const GROWTH: f64 = 1.3;
+    /// Factor on the step after a laborious correction.
+    const SHRINK: f64 = 0.7;
+    /// At most this many Newton iterations is an easy correction.
+    const EASY: usize = 3;
+    /// At least this many is a laborious one.
+    const LABORIOUS: usize = 6;
+
+    fn new(params: &ContinuationParams) -> Self {
+        Self {
+            ds: params.ds,
+            ds_min: params.ds_min,
+            ds_max: params.ds_max,
+        }
+    }
+
+    /// Shrink after a failure; false when the step fell below its minimum.
+    fn failed(&mut self) -> bool {
+        self.ds *= Self::FAILURE;
+        self.ds >= self.ds_min
+    }
+
+    /// Adapt to the Newton iterations a point took.
+    fn adapt(&mut self, iterations: usize) {
+        if iterations <= Self::EASY {
+            self.ds = (self.ds * Self::GROWTH).min(self.ds_max);
+        } else if iterations >= Self::LABORIOUS {
+            self.ds = (self.ds * Self::SHRINK).max(self.ds_min);
+        }
+    }
+}
+
+/// What the tracer reports, in branch order: each point, preceded by the
+/// special points located between it and the one before.
+#[derive(Clone, Debug)]
+pub enum BranchEvent {
+    /// A converged point and its index on the branch.
+    Point { index: usize, point: BranchPoint },
+    /// A located special point (reported before the point that follows it).
+    Special(SpecialPoint),
+}
+
+/// A branch traced point by point: [`BranchTracer::start`] corrects the
+/// start, then every [`Iterator::next`] gives the next event, computing the
+/// next point when none is pending. [`BranchTracer::summary`] says how the
+/// branch ended once the iterator is exhausted.
+pub struct BranchTracer<'a, P: ContinuationProblem + ?Sized> {
+    problem: &'a mut P,
+    params: &'a ContinuationParams,
+    workspace: Workspace,
+    step: StepControl,
+    previous: BranchPoint,
+    pending: std::collections::VecDeque<BranchEvent>,
+    summary: BranchSummary,
+    /// Set when the branch ended (the events already pending still come).
+    ended: bool,
+}
+
+impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
+    /// Correct the start `guess` under `start_constraint·(y − guess) = 0`
+    /// (e.g. the parameter fixed, or an amplitude fixed when leaving a Hopf
+    /// point); the branch then runs in the direction whose tangent has a
+    /// positive product with `orientation`. The start is the first event.
+    pub fn start(
+        problem: &'a mut P,
+        guess: &[f64],
+        start_constraint: &[f64],
+        orientation: &[f64],
+        params: &'a ContinuationParams,
+    ) -> Result<Self, ContError> {
+        params.validate()?;
+        let n = problem.equations();
+        assert_eq!(
+            guess.len(),
+            n + 1,
+            "guess must hold the unknowns and the parameter"
+        );
+        let mut workspace = Workspace::new(n);
+        let start = workspace.correct(
+            problem,
+            guess.to_vec(),
+            start_constraint,
+            guess,
+            0.0,
+            params,
+        )?;
+        let mut tau = workspace
+            .tangent(&start.jacobian, start_constraint, params.state_weight)
+            .ok_or(ContError::Singular {
+                parameter: start.y[n],
+            })?;
+        if dot(&tau, orientation) < 0.0 {
+            tau.iter_mut().for_each(|v| *v = -*v);
+        }
+        let analysis = problem.analyse(&start.y, &start.jacobian, &tau)?;
+        let previous = BranchPoint {
+            y: start.y,
+            tangent: tau,
+            analysis,
+            newton_iterations: start.iterations,
+        };
+        problem.accept(&previous.y);
+        let mut tracer = Self {
+            problem,
+            params,
+            workspace,
+            step: StepControl::new(params),
+            pending: std::collections::VecDeque::new(),
+            summary: BranchSummary {
+                points: 1,
+                special_points: 0,
+                stop: StopReason::MaxPoints,
+                newton_iterations: start.iterations,
+            },
+            ended: false,
+            previous: previous.clone(),
+        };
+        tracer.pending.push_back(BranchEvent::Point {
+            index: 0,
+            point: previous,
+        });
+        if !tracer.in_range(tracer.previous.parameter()) {
+            tracer.end(StopReason::LeftRange {
+                parameter: tracer.previous.parameter(),
+            });
+        }
+        Ok(tracer)
+    }
+
+    /// How the branch ended (final once the iterator returned `None`), and
+    /// its cost.
+    pub fn summary(&self) -> &BranchSummary {
+        &self.summary
+    }
+
+    /// End the branch for `reason`; events already pending still come.
+    pub fn end(&mut self, reason: StopReason) {
+        self.summary.stop = reason;
+        self.ended = true;
+    }
+
+    fn in_range(&self, p: f64) -> bool {
+        p >= self.params.parameter_min && p <= self.params.parameter_max
+    }
+
+    /// Predict by `ds` along the previous tangent and correct.
+    fn attempt(&mut self, ds: f64) -> Result<(Corrected, Vec<f64>), ContError> {
+        let n = self.problem.equations();
+        let previous = &self.previous;
+        let weight = self.params.state_weight;
+        let predicted: Vec<f64> = previous
+            .y
+            .iter()
+            .zip(&previous.tangent)
+            .map(|(y, t)| y + ds * t)
+            .collect();
+        let corrected = self.workspace.correct(
+            self.problem,
+            predicted,
+            &weighted(&previous.tangent, weight),
+            &previous.y,
+            ds,
+            self.params,
+        )?;
+        let new_tangent = self
+            .workspace
+            .tangent(&corrected.jacobian, &previous.tangent, weight)
+            .ok_or(ContError::Singular {
+                parameter: corrected.y[n],
+            })?;
+        // A sharp turn means the corrector jumped to another branch.
+        if weighted_dot(&new_tangent, &previous.tangent, weight) < 0.8 {
+            return Err(ContError::Evaluation(
+                "the tangent turned too sharply (possible branch jump)".into(),
+            ));
+        }
+        Ok((corrected, new_tangent))
+    }
+
+    /// Land exactly on the end of the range rather than beyond it: redo the
+    /// step with the secant's length to the bound (at most four times).
+    fn land_on_bound(&mut self, corrected: &mut Corrected, tangent: &mut Vec<f64>) {
+        let n = self.problem.equations();
+        let p_new = corrected.y[n];
+        let bound = if p_new > self.params.parameter_max {
+            self.params.parameter_max
+        } else {
+            self.params.parameter_min
+        };
+        let p_old = self.previous.parameter();
+        let mut step = self.step.ds;
+        for _ in 0..4 {
+            let p_now = corrected.y[n];
+            if (p_now - bound).abs() <= 1e-9 * (1.0 + bound.abs()) || p_now == p_old {
+                break;
+            }
+            step *= (bound - p_old) / (p_now - p_old);
+            match self.attempt(step) {
+                Ok(result) => (*corrected, *tangent) = result,
+                Err(_) => break,
+            }
+        }
+        self.step.ds = step;
+    }
+
+    /// Compute the next point (and the special points before it) into the
+    /// pending events, or end the branch.
+    fn advance(&mut self) -> Result<(), ContError> {
+        if self.summary.points >= self.params.max_points {
+            self.end(StopReason::MaxPoints);
+            return Ok(());
+        }
+        // Predict and correct, shrinking the step on failure.
+        let (mut corrected, mut new_tangent) = match self.attempt(self.step.ds) {
+            Ok(result) => result,
+            Err(error) => {
+                if !self.step.failed() {
+                    self.end(StopReason::StepTooSmall {
+                        parameter: self.previous.parameter(),
+                        cause: error.to_string(),
+                    });
+                }
+                return Ok(());
+            }
+        };
+        let n = self.problem.equations();
+        let last = !self.in_range(corrected.y[n]);
+        if last {
+            self.land_on_bound(&mut corrected, &mut new_tangent);
+        }
+        let analysis = self
+            .problem
+            .analyse(&corrected.y, &corrected.jacobian, &new_tangent)?;
+        let point = BranchPoint {
+            y: corrected.y,
+            tangent: new_tangent,
+            analysis,
+            newton_iterations: corrected.iterations,
+        };
+        self.summary.newton_iterations += corrected.iterations;
+        for special in self.specials_before(&point) {
+            self.summary.special_points += 1;
+            self.pending.push_back(BranchEvent::Special(special));
+        }
+        self.problem.accept(&point.y);
+        let index = self.summary.points;
+        self.summary.points += 1;
+        self.pending.push_back(BranchEvent::Point {
+            index,
+            point: point.clone(),
+        });
+        if last {
+            self.end(StopReason::LeftRange {
+                parameter: point.parameter(),
+            });
+            return Ok(());
+        }
+        self.step.adapt(point.newton_iterations);
+        self.previous = point;
+        Ok(())
+    }
+
+    /// The special points between the previous point and `point`, located
+    /// and confirmed, in branch order. Turning points and user points come
+    /// from the tangent and the parameter alone, so they are looked for
+    /// everywhere; the other tests (multipliers, eigenvalues, normal-form
+    /// coefficients) only between reliable points.
+    fn specials_before(&mut self, point: &BranchPoint) -> Vec<SpecialPoint> {
+        let previous = self.previous.clone();
+        let reliable = previous.analysis.reliable && point.analysis.reliable;
+        let mut found: Vec<SpecialPoint> = Vec::new();
+        for (k, (a, b)) in previous
+            .analysis
+            .tests
+            .iter()
+            .zip(&point.analysis.tests)
+            .enumerate()
+        {
+            let geometric = matches!(
+                a.kind,
+                SpecialKind::Fold | SpecialKind::FoldOfCycles | SpecialKind::UserPoint
+            );
+            if !((reliable || geometric) && sign(a.value) != sign(b.value) && sign(a.value) != 0) {
+                continue;
+            }
+            let after_index = self.summary.points - 1;
+            if let Some(mut special) = self.locate(&previous, point, k, after_index) {
+                if self.problem.confirm(special.kind, &special.point.analysis) {
+                    special.data = self.problem.special_data(special.kind, &special.point.y);
+                    found.push(special);
+                }
+            }
+        }
+        found.sort_by(|a, b| {
+            let sa = dot(&a.point.y, &previous.tangent);
+            let sb = dot(&b.point.y, &previous.tangent);
+            sa.total_cmp(&sb)
+        });
+        found
+    }
+
+    /// Locate the zero of test function `k` between `a` and `b` (the
+    /// current step apart along the arclength from `a`).
+    fn locate(
+        &mut self,
+        a: &BranchPoint,
+        b: &BranchPoint,
+        k: usize,
+        after_index: usize,
+    ) -> Option<SpecialPoint> {
+        let n = self.problem.equations();
+        let params = self.params;
+        let ds = self.step.ds;
+        let kind = a.analysis.tests[k].kind;
+        let (mut s_lo, mut s_hi) = (0.0, ds);
+        let (mut v_lo, mut v_hi) = (a.analysis.tests[k].value, b.analysis.tests[k].value);
+        let mut lo = a.clone();
+        let mut hi = b.clone();
+        let mut retained_side = 0i8;
+        for _ in 0..80 {
+            let slope = lo.tangent[n].abs().max(hi.tangent[n].abs());
+            if (s_hi - s_lo) * slope <= params.locate_tolerance
+                || (s_hi - s_lo) <= 1e-14 * (1.0 + ds)
+            {
+                break;
+            }
+            // Regula falsi with the Illinois modification, kept inside the
+            // middle 90 % of the bracket so that sign-only tests bisect.
+            let mut s = if v_hi != v_lo {
+                s_lo - v_lo * (s_hi - s_lo) / (v_hi - v_lo)
+            } else {
+                0.5 * (s_lo + s_hi)
+            };
+            let width = s_hi - s_lo;
+            s = s.clamp(s_lo + 0.05 * width, s_hi - 0.05 * width);
+            let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
+            let constraint = weighted(&a.tangent, params.state_weight);
+            let corrected = self
+                .workspace
+                .correct(self.problem, predicted, &constraint, &a.y, s, params)
+                .ok()?;
+            let t = self
+                .workspace
+                .tangent(&corrected.jacobian, &a.tangent, params.state_weight)?;
+            let analysis = self
+                .problem
+                .analyse(&corrected.y, &corrected.jacobian, &t)
+                .ok()?;
+            let v = analysis.tests[k].value;
+            let point = BranchPoint {
+                y: corrected.y,
+                tangent: t,
+                analysis,
+                newton_iterations: corrected.iterations,
+            };
+            if v == 0.0 {
+                lo = point.clone();
+                hi = point;
+                break;
+            }
+            if sign(v) == sign(v_lo) {
+                s_lo = s;
+                v_lo = v;
+                lo = point;
+                if retained_side == 1 {
+                    v_hi *= 0.5;
+                }
+                retained_side = 1;
+            } else {
+                s_hi = s;
+                v_hi = v;
+                hi = point;
+                if retained_side == -1 {
+                    v_lo *= 0.5;
+                }
+                retained_side = -1;
+            }
+        }
+        let bracket = (lo.parameter(), hi.parameter());
+        // Report the end of the bracket with the smaller |test| (for
+        // sign-only tests the two are equally good; take the later one).
+        let chosen = if lo.analysis.tests[k].value.abs() < hi.analysis.tests[k].value.abs() {
+            lo
+        } else {
+            hi
+        };
+        Some(SpecialPoint {
+            kind,
+            point: chosen,
+            after_index,
+            bracket,
+            data: Vec::new(),
+        })
+    }
+}
+
+impl<P: ContinuationProblem + ?Sized> Iterator for BranchTracer<'_, P> {
+    type Item = Result<BranchEvent, ContError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(event) = self.pending.pop_front() {
+                return Some(Ok(event));
+            }
+            if self.ended {
+                return None;
+            }
+            if let Err(error) = self.advance() {
+                self.ended = true;
+                return Some(Err(error));
+            }
+        }
+    }
+}
+
+/// Trace a branch with [`BranchTracer`], handing each event to `observer`
+/// (which may stop the run). The start is `guess`, corrected under
+/// `start_constraint·(y − guess) = 0`; the branch runs in the direction
+/// whose tangent has a positive product with `orientation`.
 pub fn trace_branch<P: ContinuationProblem + ?Sized>(
     problem: &mut P,
     guess: &[f64],
@@ -520,284 +980,17 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
     params: &ContinuationParams,
     observer: &mut dyn ContinuationObserver,
 ) -> Result<BranchSummary, ContError> {
-    params.validate()?;
-    let n = problem.equations();
-    assert_eq!(
-        guess.len(),
-        n + 1,
-        "guess must hold the unknowns and the parameter"
-    );
-    let start = correct(
-        problem,
-        guess.to_vec(),
-        start_constraint,
-        guess,
-        0.0,
-        params,
-    )?;
-    let mut tau = tangent(&start.jacobian, start_constraint, params.state_weight).ok_or(
-        ContError::Singular {
-            parameter: start.y[n],
-        },
-    )?;
-    if dot(&tau, orientation) < 0.0 {
-        tau.iter_mut().for_each(|v| *v = -*v);
-    }
-    let analysis = problem.analyse(&start.y, &start.jacobian, &tau)?;
-    let mut previous = BranchPoint {
-        y: start.y,
-        tangent: tau,
-        analysis,
-        newton_iterations: start.iterations,
-    };
-    problem.accept(&previous.y);
-    let mut summary = BranchSummary {
-        points: 1,
-        special_points: 0,
-        stop: StopReason::MaxPoints,
-        newton_iterations: start.iterations,
-    };
-    if !observer.on_point(0, &previous) {
-        summary.stop = StopReason::Stopped;
-        return Ok(summary);
-    }
-    let in_range = |p: f64| p >= params.parameter_min && p <= params.parameter_max;
-    if !in_range(previous.parameter()) {
-        summary.stop = StopReason::LeftRange {
-            parameter: previous.parameter(),
-        };
-        return Ok(summary);
-    }
-    let mut ds = params.ds;
-    while summary.points < params.max_points {
-        // Predict and correct, shrinking the step on failure.
-        let attempt = |problem: &mut P, ds: f64| -> Result<(Corrected, Vec<f64>), ContError> {
-            let predicted: Vec<f64> = previous
-                .y
-                .iter()
-                .zip(&previous.tangent)
-                .map(|(y, t)| y + ds * t)
-                .collect();
-            let corrected = correct(
-                problem,
-                predicted,
-                &weighted(&previous.tangent, params.state_weight),
-                &previous.y,
-                ds,
-                params,
-            )?;
-            let new_tangent = tangent(&corrected.jacobian, &previous.tangent, params.state_weight)
-                .ok_or(ContError::Singular {
-                    parameter: corrected.y[n],
-                })?;
-            // A sharp turn means the corrector jumped to another branch.
-            if weighted_dot(&new_tangent, &previous.tangent, params.state_weight) < 0.8 {
-                return Err(ContError::Evaluation(
-                    "the tangent turned too sharply (possible branch jump)".into(),
-                ));
-            }
-            Ok((corrected, new_tangent))
-        };
-        let (mut corrected, mut new_tangent) = match attempt(problem, ds) {
-            Ok(result) => result,
-            Err(error) => {
-                ds *= 0.5;
-                if ds < params.ds_min {
-                    summary.stop = StopReason::StepTooSmall {
-                        parameter: previous.parameter(),
-                        cause: error.to_string(),
-                    };
-                    return Ok(summary);
-                }
-                continue;
-            }
-        };
-        // Land exactly on the end of the range rather than beyond it.
-        let mut last = false;
-        let p_new = corrected.y[n];
-        if !in_range(p_new) {
-            let bound = if p_new > params.parameter_max {
-                params.parameter_max
-            } else {
-                params.parameter_min
-            };
-            let p_old = previous.parameter();
-            let mut step = ds;
-            for _ in 0..4 {
-                let p_now = corrected.y[n];
-                if (p_now - bound).abs() <= 1e-9 * (1.0 + bound.abs()) || p_now == p_old {
+    let mut tracer = BranchTracer::start(problem, guess, start_constraint, orientation, params)?;
+    while let Some(event) = tracer.next() {
+        match event? {
+            BranchEvent::Special(special) => observer.on_special(&special),
+            BranchEvent::Point { index, point } => {
+                if !observer.on_point(index, &point) {
+                    tracer.end(StopReason::Stopped);
                     break;
                 }
-                step *= (bound - p_old) / (p_now - p_old);
-                match attempt(problem, step) {
-                    Ok(result) => (corrected, new_tangent) = result,
-                    Err(_) => break,
-                }
             }
-            ds = step;
-            last = true;
-        }
-        let analysis = problem.analyse(&corrected.y, &corrected.jacobian, &new_tangent)?;
-        let point = BranchPoint {
-            y: corrected.y,
-            tangent: new_tangent,
-            analysis,
-            newton_iterations: corrected.iterations,
-        };
-        summary.newton_iterations += corrected.iterations;
-
-        // Special points between `previous` and `point`. Turning points and
-        // user points come from the tangent and the parameter alone, so they
-        // are looked for everywhere; the other tests (multipliers,
-        // eigenvalues, normal-form coefficients) only between reliable points.
-        let reliable = previous.analysis.reliable && point.analysis.reliable;
-        {
-            let mut found: Vec<SpecialPoint> = Vec::new();
-            for (k, (a, b)) in previous
-                .analysis
-                .tests
-                .iter()
-                .zip(&point.analysis.tests)
-                .enumerate()
-            {
-                let geometric = matches!(
-                    a.kind,
-                    SpecialKind::Fold | SpecialKind::FoldOfCycles | SpecialKind::UserPoint
-                );
-                if (reliable || geometric) && sign(a.value) != sign(b.value) && sign(a.value) != 0 {
-                    if let Some(special) = locate(
-                        problem,
-                        &previous,
-                        &point,
-                        k,
-                        ds,
-                        summary.points - 1,
-                        params,
-                    ) {
-                        if problem.confirm(special.kind, &special.point.analysis) {
-                            let mut special = special;
-                            special.data = problem.special_data(special.kind, &special.point.y);
-                            found.push(special);
-                        }
-                    }
-                }
-            }
-            found.sort_by(|a, b| {
-                let sa = dot(&a.point.y, &previous.tangent);
-                let sb = dot(&b.point.y, &previous.tangent);
-                sa.total_cmp(&sb)
-            });
-            for special in &found {
-                observer.on_special(special);
-                summary.special_points += 1;
-            }
-        }
-        problem.accept(&point.y);
-        let index = summary.points;
-        summary.points += 1;
-        if !observer.on_point(index, &point) {
-            summary.stop = StopReason::Stopped;
-            return Ok(summary);
-        }
-        if last {
-            summary.stop = StopReason::LeftRange {
-                parameter: point.parameter(),
-            };
-            return Ok(summary);
-        }
-        if point.newton_iterations <= 3 {
-            ds = (ds * 1.3).min(params.ds_max);
-        } else if point.newton_iterations >= 6 {
-            ds = (ds * 0.7).max(params.ds_min);
-        }
-        previous = point;
-    }
-    summary.stop = StopReason::MaxPoints;
-    Ok(summary)
-}
-
-/// Locate the zero of test function `k` between `a` and `b` (which are `ds`
-/// apart along the arclength from `a`).
-fn locate<P: ContinuationProblem + ?Sized>(
-    problem: &mut P,
-    a: &BranchPoint,
-    b: &BranchPoint,
-    k: usize,
-    ds: f64,
-    after_index: usize,
-    params: &ContinuationParams,
-) -> Option<SpecialPoint> {
-    let n = problem.equations();
-    let kind = a.analysis.tests[k].kind;
-    let (mut s_lo, mut s_hi) = (0.0, ds);
-    let (mut v_lo, mut v_hi) = (a.analysis.tests[k].value, b.analysis.tests[k].value);
-    let mut lo = a.clone();
-    let mut hi = b.clone();
-    let mut retained_side = 0i8;
-    for _ in 0..80 {
-        let slope = lo.tangent[n].abs().max(hi.tangent[n].abs());
-        if (s_hi - s_lo) * slope <= params.locate_tolerance || (s_hi - s_lo) <= 1e-14 * (1.0 + ds) {
-            break;
-        }
-        // Regula falsi with the Illinois modification, kept inside the
-        // middle 90 % of the bracket so that sign-only tests bisect.
-        let mut s = if v_hi != v_lo {
-            s_lo - v_lo * (s_hi - s_lo) / (v_hi - v_lo)
-        } else {
-            0.5 * (s_lo + s_hi)
-        };
-        let width = s_hi - s_lo;
-        s = s.clamp(s_lo + 0.05 * width, s_hi - 0.05 * width);
-        let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
-        let constraint = weighted(&a.tangent, params.state_weight);
-        let corrected = correct(problem, predicted, &constraint, &a.y, s, params).ok()?;
-        let t = tangent(&corrected.jacobian, &a.tangent, params.state_weight)?;
-        let analysis = problem
-            .analyse(&corrected.y, &corrected.jacobian, &t)
-            .ok()?;
-        let v = analysis.tests[k].value;
-        let point = BranchPoint {
-            y: corrected.y,
-            tangent: t,
-            analysis,
-            newton_iterations: corrected.iterations,
-        };
-        if v == 0.0 {
-            lo = point.clone();
-            hi = point;
-            break;
-        }
-        if sign(v) == sign(v_lo) {
-            s_lo = s;
-            v_lo = v;
-            lo = point;
-            if retained_side == 1 {
-                v_hi *= 0.5;
-            }
-            retained_side = 1;
-        } else {
-            s_hi = s;
-            v_hi = v;
-            hi = point;
-            if retained_side == -1 {
-                v_lo *= 0.5;
-            }
-            retained_side = -1;
         }
     }
-    let bracket = (lo.parameter(), hi.parameter());
-    // Report the end of the bracket with the smaller |test| (for sign-only
-    // tests the two are equally good; take the later one).
-    let chosen = if lo.analysis.tests[k].value.abs() < hi.analysis.tests[k].value.abs() {
-        lo
-    } else {
-        hi
-    };
-    Some(SpecialPoint {
-        kind,
-        point: chosen,
-        after_index,
-        bracket,
-        data: Vec::new(),
-    })
+    Ok(tracer.summary().clone())
 }

@@ -13,7 +13,7 @@
 //!   the parity).
 
 use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
-use super::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
+use crate::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
 

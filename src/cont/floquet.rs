@@ -15,7 +15,7 @@
 //! the cost of an `(mn)`-dimensional eigenproblem. One root of each
 //! multiplier is kept: the one in an angular sector of width `2π/m`.
 
-use super::linalg::{eigenpairs, eigenvalues, Complex};
+use crate::linalg::{eigenpairs, eigenvalues, Complex};
 use faer::Mat;
 use std::f64::consts::PI;
 

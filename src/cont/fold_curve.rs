@@ -45,8 +45,8 @@ use super::driver::{
     user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
 };
 use super::floquet::product_eigenvalues;
-use super::linalg::{dot, norm, solve};
 use super::periodic::PeriodicOrbitProblem;
+use crate::linalg::{dot, norm, solve};
 use crate::system::System;
 use faer::Mat;
 

@@ -14,7 +14,7 @@
 //! Jacobian (first and second differences: errors about 1e-10 and 1e-8
 //! relative for smooth systems, far below what the sign needs).
 
-use super::linalg::{eigenpairs, solve};
+use crate::linalg::{eigenpairs, solve};
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
 

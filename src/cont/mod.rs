@@ -10,7 +10,6 @@ pub mod floquet;
 pub mod fold_curve;
 pub mod hopf_curve;
 pub mod hopf_normal_form;
-pub mod linalg;
 pub mod orbit_start;
 pub mod periodic;
 

@@ -4,8 +4,8 @@
 //! integration.
 
 use super::driver::{ContError, SpecialKind};
-use super::linalg::norm;
 use super::periodic::{sample_trajectory, symmetry_defects, OrbitSymmetry, ShootingSettings};
+use crate::linalg::norm;
 use crate::ode::{
     Control, Direction, EventLocator, Integrator, IntegratorParams, NoObserver, Step, StepObserver,
     SystemOde,

@@ -22,7 +22,7 @@
 
 use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
-use super::linalg::{dot, Complex};
+use crate::linalg::{dot, Complex};
 use crate::ode::{
     flow_with_sensitivities, interior_extremum, Control, IntegrationStats, Integrator,
     IntegratorParams, MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,

@@ -351,6 +351,60 @@ pub struct Outcome {
     pub stats: IntegrationStats,
 }
 
+/// The PI step-size controller (Hairer, Nørsett & Wanner II, §IV.2 and
+/// Gustafsson's stabilisation): the next step from this step's error
+/// estimate and the previous one.
+struct ErrorControl {
+    alpha: f64,
+    beta: f64,
+    previous_error: f64,
+    rejected_last: bool,
+}
+
+impl ErrorControl {
+    /// Safety factor on the predicted step.
+    const SAFETY: f64 = 0.9;
+    /// Smallest factor on the step (after a rejection: at most 1/0.2 shrink).
+    const MIN_FACTOR: f64 = 0.2;
+    /// Largest factor on the step after an accepted one.
+    const MAX_FACTOR: f64 = 6.0;
+
+    fn new(order: f64) -> Self {
+        let beta = 0.04;
+        Self {
+            alpha: 1.0 / order - 0.75 * beta,
+            beta,
+            previous_error: 1e-4,
+            rejected_last: false,
+        }
+    }
+
+    /// The divisor of the step after a rejected one (10 after a non-finite
+    /// state).
+    fn rejected(&mut self, error: f64, finite: bool) -> f64 {
+        self.rejected_last = true;
+        if finite {
+            (error.powf(self.alpha) / Self::SAFETY).min(1.0 / Self::MIN_FACTOR)
+        } else {
+            10.0
+        }
+    }
+
+    /// The next step after the accepted step `h` with error `error`.
+    fn accepted(&mut self, h: f64, error: f64) -> f64 {
+        let error = error.max(1e-16);
+        let factor = (error.powf(self.alpha) / self.previous_error.powf(self.beta) / Self::SAFETY)
+            .clamp(1.0 / Self::MAX_FACTOR, 1.0 / Self::MIN_FACTOR);
+        let mut h_new = h / factor;
+        if self.rejected_last {
+            h_new = h_new.min(h);
+        }
+        self.previous_error = error.max(1e-4);
+        self.rejected_last = false;
+        h_new
+    }
+}
+
 /// An integrator with its work buffers, sized once for a dimension and reused.
 pub struct Integrator {
     params: IntegratorParams,
@@ -429,22 +483,8 @@ impl Integrator {
         }
 
         let step_control = self.params.step_control.clone();
-        let mut h = match &step_control {
-            StepControl::Adaptive => self
-                .params
-                .initial_step
-                .unwrap_or_else(|| self.initial_step(f, t, t_end, direction)),
-            StepControl::Fixed(h) => *h,
-            StepControl::Sequence(steps) => steps.first().map_or(t_end - t0, |h| h.abs()),
-        }
-        .min(self.params.max_step)
-        .min((t_end - t).abs());
-        let order = method.order() as f64;
-        let beta = 0.04;
-        let alpha = 1.0 / order - 0.75 * beta;
-        let (safety, min_factor, max_factor) = (0.9, 0.2, 6.0);
-        let mut previous_error: f64 = 1e-4;
-        let mut rejected_last = false;
+        let mut h = self.first_step(f, &step_control, t0, t_end, direction);
+        let mut controller = ErrorControl::new(method.order() as f64);
         let mut last_failure_non_finite = false;
         let mut sequence_index = 0;
 
@@ -495,41 +535,14 @@ impl Integrator {
                 // Reject: shrink and retry.
                 self.stats.rejected_steps += 1;
                 last_failure_non_finite = !finite;
-                let shrink = if finite {
-                    (error.powf(alpha) / safety).min(1.0 / min_factor)
-                } else {
-                    10.0
-                };
-                h /= shrink;
-                rejected_last = true;
+                h /= controller.rejected(error, finite);
                 continue;
             }
             last_failure_non_finite = false;
-
-            // Accept.
-            self.stats.steps += 1;
-            if wants_dense {
-                self.dense_output(f, t, signed_h);
-            }
-            self.dense.valid = wants_dense;
-            {
-                let step = Step {
-                    t_old: t,
-                    t_new,
-                    x_old: &self.x,
-                    x_new: &self.x_new,
-                    f_old: &self.k[0],
-                    f_new: &self.k[fsal],
-                    method,
-                    dense: &self.dense,
-                };
-                let control = observer.on_step(&step);
-                std::mem::swap(&mut self.x, &mut self.x_new);
-                self.k.swap(0, fsal);
-                t = t_new;
-                if control == Control::Stop {
-                    return Ok(self.outcome(t, !last));
-                }
+            let control = self.accept(f, observer, t, t_new, signed_h, wants_dense);
+            t = t_new;
+            if control == Control::Stop {
+                return Ok(self.outcome(t, !last));
             }
             if last {
                 return Ok(self.outcome(t, false));
@@ -543,21 +556,68 @@ impl Integrator {
             }
             match &step_control {
                 StepControl::Adaptive => {
-                    let error = error.max(1e-16);
-                    let factor = (error.powf(alpha) / previous_error.powf(beta) / safety)
-                        .clamp(1.0 / max_factor, 1.0 / min_factor);
-                    let mut h_new = h / factor;
-                    if rejected_last {
-                        h_new = h_new.min(h);
-                    }
-                    previous_error = error.max(1e-4);
-                    rejected_last = false;
-                    h = h_new.min(self.params.max_step);
+                    h = controller.accepted(h, error).min(self.params.max_step);
                 }
                 StepControl::Fixed(fixed) => h = *fixed,
                 StepControl::Sequence(_) => sequence_index += 1,
             }
         }
+    }
+
+    /// The first step's size: given, estimated (Hairer's starting step),
+    /// fixed, or the sequence's first; within the largest step and the span.
+    fn first_step<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        step_control: &StepControl,
+        t0: f64,
+        t_end: f64,
+        direction: f64,
+    ) -> f64 {
+        match step_control {
+            StepControl::Adaptive => self
+                .params
+                .initial_step
+                .unwrap_or_else(|| self.initial_step(f, t0, t_end, direction)),
+            StepControl::Fixed(h) => *h,
+            StepControl::Sequence(steps) => steps.first().map_or(t_end - t0, |h| h.abs()),
+        }
+        .min(self.params.max_step)
+        .min((t_end - t0).abs())
+    }
+
+    /// Accept the attempted step from `t` to `t_new`: count it, build its
+    /// dense output if the observer wants it, report it, and move on.
+    fn accept<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        observer: &mut dyn StepObserver,
+        t: f64,
+        t_new: f64,
+        signed_h: f64,
+        wants_dense: bool,
+    ) -> Control {
+        let method = self.params.method;
+        let fsal = method.stages() - 1;
+        self.stats.steps += 1;
+        if wants_dense {
+            self.dense_output(f, t, signed_h);
+        }
+        self.dense.valid = wants_dense;
+        let step = Step {
+            t_old: t,
+            t_new,
+            x_old: &self.x,
+            x_new: &self.x_new,
+            f_old: &self.k[0],
+            f_new: &self.k[fsal],
+            method,
+            dense: &self.dense,
+        };
+        let control = observer.on_step(&step);
+        std::mem::swap(&mut self.x, &mut self.x_new);
+        self.k.swap(0, fsal);
+        control
     }
 
     fn outcome(&self, t: f64, stopped_early: bool) -> Outcome {

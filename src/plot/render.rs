@@ -2,6 +2,7 @@
 //! with a bundled font so no system font library is needed.
 
 use super::layers::{FileLayers, Layer};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -131,52 +132,16 @@ fn failed<E: std::fmt::Debug>(e: E) -> String {
     format!("drawing failed: {e:?}")
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
+/// Draw every file's layers on `chart`; returns how many legend entries
+/// were made.
+fn draw_layers<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     files: &[FileLayers],
-    style: &FigureStyle,
-) -> Result<(), String>
+    colours: Option<&(f64, f64, String)>,
+) -> Result<usize, String>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(failed)?;
-    let ((x0, x1), (y0, y1)) =
-        bounds(files).ok_or("nothing to plot: the files hold no finite points")?;
-    let colours = value_range(files);
-    let (plot_area, bar_area) = if colours.is_some() {
-        let width = root.dim_in_pixel().0;
-        let (left, right) = root.split_horizontally(width.saturating_sub(110));
-        (left, Some(right))
-    } else {
-        (root.clone(), None)
-    };
-    let first = &files[0];
-    let x_label = style
-        .x_label
-        .clone()
-        .unwrap_or_else(|| first.x_label.clone());
-    let y_label = style
-        .y_label
-        .clone()
-        .unwrap_or_else(|| first.y_label.clone());
-    let mut builder = ChartBuilder::on(&plot_area);
-    builder
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(72);
-    if let Some(title) = &style.title {
-        builder.caption(title, ("sans-serif", 22));
-    }
-    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(failed)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(failed)?;
     let mut legends = 0;
     for (file_index, file) in files.iter().enumerate() {
         let mut labelled = false;
@@ -185,7 +150,7 @@ where
                 Layer::Cells {
                     cells, half_width, ..
                 } => {
-                    let (low, high, _) = colours.clone().expect("cells give a range");
+                    let (low, high, _) = colours.cloned().expect("cells give a range");
                     chart
                         .draw_series(cells.iter().map(|&(cx, cy, v)| {
                             let c = ViridisRGB.get_color_normalized(v, low, high);
@@ -250,6 +215,97 @@ where
             }
         }
     }
+    Ok(legends)
+}
+
+/// The colour bar of a map's values from `low` to `high`, captioned
+/// `legend`, in `area`.
+fn draw_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    low: f64,
+    high: f64,
+    legend: String,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(14)
+        .margin_bottom(62)
+        .margin_right(8)
+        .y_label_area_size(60)
+        .caption(legend, ("sans-serif", 14))
+        .build_cartesian_2d(0.0..1.0, low..high)
+        .map_err(failed)?;
+    bar.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .disable_y_mesh()
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(failed)?;
+    let steps = 64;
+    bar.draw_series((0..steps).map(|k| {
+        let a = low + (high - low) * k as f64 / steps as f64;
+        let b = low + (high - low) * (k + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            ViridisRGB
+                .get_color_normalized((a + b) / 2.0, low, high)
+                .filled(),
+        )
+    }))
+    .map_err(failed)?;
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    files: &[FileLayers],
+    style: &FigureStyle,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(failed)?;
+    let ((x0, x1), (y0, y1)) =
+        bounds(files).ok_or("nothing to plot: the files hold no finite points")?;
+    let colours = value_range(files);
+    let (plot_area, bar_area) = if colours.is_some() {
+        let width = root.dim_in_pixel().0;
+        let (left, right) = root.split_horizontally(width.saturating_sub(110));
+        (left, Some(right))
+    } else {
+        (root.clone(), None)
+    };
+    let first = &files[0];
+    let x_label = style
+        .x_label
+        .clone()
+        .unwrap_or_else(|| first.x_label.clone());
+    let y_label = style
+        .y_label
+        .clone()
+        .unwrap_or_else(|| first.y_label.clone());
+    let mut builder = ChartBuilder::on(&plot_area);
+    builder
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(72);
+    if let Some(title) = &style.title {
+        builder.caption(title, ("sans-serif", 22));
+    }
+    let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(failed)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(failed)?;
+    let legends = draw_layers(&mut chart, files, colours.as_ref())?;
     if legends > 1 || (legends == 1 && files.len() > 1) {
         chart
             .configure_series_labels()
@@ -261,33 +317,7 @@ where
             .map_err(failed)?;
     }
     if let (Some(area), Some((low, high, legend))) = (bar_area, colours) {
-        let mut bar = ChartBuilder::on(&area)
-            .margin_top(14)
-            .margin_bottom(62)
-            .margin_right(8)
-            .y_label_area_size(60)
-            .caption(legend, ("sans-serif", 14))
-            .build_cartesian_2d(0.0..1.0, low..high)
-            .map_err(failed)?;
-        bar.configure_mesh()
-            .disable_x_mesh()
-            .disable_x_axis()
-            .disable_y_mesh()
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(failed)?;
-        let steps = 64;
-        bar.draw_series((0..steps).map(|k| {
-            let a = low + (high - low) * k as f64 / steps as f64;
-            let b = low + (high - low) * (k + 1) as f64 / steps as f64;
-            Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                ViridisRGB
-                    .get_color_normalized((a + b) / 2.0, low, high)
-                    .filled(),
-            )
-        }))
-        .map_err(failed)?;
+        draw_colour_bar(&area, low, high, legend)?;
     }
     root.present().map_err(failed)
 }

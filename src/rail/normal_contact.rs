@@ -132,9 +132,41 @@ pub fn solve_normal_contact(
             "need a non-empty grid and a positive normal force".into(),
         ));
     }
-    let (dx, dy) = grid.element();
-    let area = dx * dy;
-    let e_star = material.contact_modulus();
+    let all = separations(grid, &separation)?;
+    let groups = unknown_groups(grid, &all)?;
+    let influence = Influence {
+        grid,
+        e_star: material.contact_modulus(),
+    };
+    let qp = ReducedQp::new(&influence, &groups, &all, normal_force);
+    let (forces, multiplier) = qp.solve()?;
+    let area = influence.area();
+    let mut pressure = vec![0.0; grid.len()];
+    for (group, f) in groups.iter().zip(&forces) {
+        for &k in group {
+            pressure[k] = f.max(0.0) * normal_force / area;
+        }
+    }
+    // δ from the equality multiplier: C F + h − δ = slack ≥ 0, zero where
+    // loaded (the reduced problem's multiplier is the same δ: its objective
+    // and its load constraint carry the same group weights).
+    let approach = -multiplier * qp.length + qp.h_min;
+    let peak = pressure.iter().copied().fold(0.0, f64::max);
+    let loaded = pressure.iter().filter(|p| **p > 1e-6 * peak).count();
+    Ok(NormalContactSolution {
+        pressure,
+        approach,
+        contact_area: loaded as f64 * area,
+        peak_pressure: peak,
+    })
+}
+
+/// The undeformed separation at every element centre, checked (`+∞` is
+/// allowed: an element that cannot touch).
+fn separations(
+    grid: &ContactGrid,
+    separation: &impl Fn(f64, f64) -> f64,
+) -> Result<Vec<f64>, NormalContactError> {
     let all: Vec<f64> = (0..grid.len())
         .map(|k| {
             let (x, y) = grid.centre(k);
@@ -153,8 +185,12 @@ pub fn solve_normal_contact(
             all[k]
         )));
     }
-    // The unknowns: the elements that can touch, grouped with their mirror
-    // images in x when the grid is mirrored (then both carry one force).
+    Ok(all)
+}
+
+/// The unknowns: the elements that can touch, grouped with their mirror
+/// images in x when the grid is mirrored (then both carry one force).
+fn unknown_groups(grid: &ContactGrid, all: &[f64]) -> Result<Vec<Vec<usize>>, NormalContactError> {
     if grid.mirror_x && (grid.x0 + grid.x1).abs() > 1e-12 * (grid.x1 - grid.x0) {
         return Err(NormalContactError(format!(
             "a grid mirrored in x must be centred on x = 0 (got x0 = {}, x1 = {})",
@@ -188,111 +224,139 @@ pub fn solve_normal_contact(
             std::cmp::Ordering::Less => {}
         }
     }
-    let n = groups.len();
-    if n == 0 {
+    if groups.is_empty() {
         return Err(NormalContactError(
             "no element of the grid can touch (every separation is infinite)".into(),
         ));
     }
-    let h: Vec<f64> = groups.iter().map(|g| all[g[0]]).collect();
-    let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
-    // Displacement at element a per unit force on element b [m/N].
-    let element_influence = |a: usize, b: usize| -> f64 {
-        let (xa, ya) = grid.centre(a);
-        let (xb, yb) = grid.centre(b);
+    Ok(groups)
+}
+
+/// The half-space influence of the grid's elements on each other.
+struct Influence<'a> {
+    grid: &'a ContactGrid,
+    /// Contact modulus E* [Pa].
+    e_star: f64,
+}
+
+impl Influence<'_> {
+    fn area(&self) -> f64 {
+        let (dx, dy) = self.grid.element();
+        dx * dy
+    }
+
+    /// Displacement at element a per unit force on element b [m/N].
+    fn element(&self, a: usize, b: usize) -> f64 {
+        let (dx, dy) = self.grid.element();
+        let (xa, ya) = self.grid.centre(a);
+        let (xb, yb) = self.grid.centre(b);
         let integral = rectangle_integral(
             xb - 0.5 * dx - xa,
             xb + 0.5 * dx - xa,
             yb - 0.5 * dy - ya,
             yb + 0.5 * dy - ya,
         );
-        integral / (std::f64::consts::PI * e_star * area)
-    };
-    // Displacement at the first element of group i per unit force on every
-    // element of group j; with the weights below, the reduced QP is the full
-    // one restricted to mirror-symmetric forces (the objective counts each
-    // pair twice, the same factor as the load constraint's weight 2).
-    let influence = |i: usize, j: usize| -> f64 {
-        let sum: f64 = groups[j]
+        integral / (std::f64::consts::PI * self.e_star * self.area())
+    }
+}
+
+/// The nondimensional QP over the groups of unknowns: F = N f, lengths by
+/// `length`, the self-influence of one element under the whole load, so
+/// entries are O(1).
+struct ReducedQp {
+    p: CscMatrix<f64>,
+    q: Vec<f64>,
+    weight: Vec<f64>,
+    length: f64,
+    h_min: f64,
+}
+
+impl ReducedQp {
+    fn new(influence: &Influence, groups: &[Vec<usize>], all: &[f64], normal_force: f64) -> Self {
+        let n = groups.len();
+        let h: Vec<f64> = groups.iter().map(|g| all[g[0]]).collect();
+        let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
+        // Displacement at the first element of group i per unit force on
+        // every element of group j; with the weights below, the reduced QP
+        // is the full one restricted to mirror-symmetric forces (the
+        // objective counts each pair twice, the same factor as the load
+        // constraint's weight 2).
+        let group_influence = |i: usize, j: usize| -> f64 {
+            let sum: f64 = groups[j]
+                .iter()
+                .map(|&b| influence.element(groups[i][0], b))
+                .sum();
+            sum * groups[i].len() as f64
+        };
+        let weight: Vec<f64> = groups.iter().map(|g| g.len() as f64).collect();
+        let length = influence.element(groups[0][0], groups[0][0]) * normal_force;
+        let mut column_pointers = Vec::with_capacity(n + 1);
+        let mut rows = Vec::with_capacity(n * (n + 1) / 2);
+        let mut values = Vec::with_capacity(n * (n + 1) / 2);
+        column_pointers.push(0);
+        for j in 0..n {
+            for i in 0..=j {
+                rows.push(i);
+                values.push(group_influence(i, j) * normal_force / length);
+            }
+            column_pointers.push(rows.len());
+        }
+        let p = CscMatrix::new(n, n, column_pointers, rows, values);
+        let q: Vec<f64> = h
             .iter()
-            .map(|&b| element_influence(groups[i][0], b))
-            .sum();
-        sum * groups[i].len() as f64
-    };
-    let weight: Vec<f64> = groups.iter().map(|g| g.len() as f64).collect();
-    // Nondimensional form: F = N f, lengths by the self-influence of one
-    // element under the whole load, so entries are O(1).
-    let length = element_influence(groups[0][0], groups[0][0]) * normal_force;
-    let mut column_pointers = Vec::with_capacity(n + 1);
-    let mut rows = Vec::with_capacity(n * (n + 1) / 2);
-    let mut values = Vec::with_capacity(n * (n + 1) / 2);
-    column_pointers.push(0);
-    for j in 0..n {
-        for i in 0..=j {
-            rows.push(i);
-            values.push(influence(i, j) * normal_force / length);
-        }
-        column_pointers.push(rows.len());
-    }
-    let p = CscMatrix::new(n, n, column_pointers, rows, values);
-    let q: Vec<f64> = h
-        .iter()
-        .zip(&weight)
-        .map(|(v, w)| w * (v - h_min) / length)
-        .collect();
-    // Constraints: Σ w f = 1 (zero cone), −f ≤ 0 (non-negative cone).
-    let mut a_pointers = Vec::with_capacity(n + 1);
-    let mut a_rows = Vec::with_capacity(2 * n);
-    let mut a_values = Vec::with_capacity(2 * n);
-    a_pointers.push(0);
-    for (j, w) in weight.iter().enumerate() {
-        a_rows.push(0);
-        a_values.push(*w);
-        a_rows.push(1 + j);
-        a_values.push(-1.0);
-        a_pointers.push(a_rows.len());
-    }
-    let a = CscMatrix::new(n + 1, n, a_pointers, a_rows, a_values);
-    let mut b = vec![0.0; n + 1];
-    b[0] = 1.0;
-    let cones = [
-        SupportedConeT::ZeroConeT(1),
-        SupportedConeT::NonnegativeConeT(n),
-    ];
-    let settings = DefaultSettings {
-        verbose: false,
-        tol_gap_abs: 1e-12,
-        tol_gap_rel: 1e-12,
-        tol_feas: 1e-12,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| NormalContactError(format!("the QP could not be set up: {e:?}")))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        status => {
-            return Err(NormalContactError(format!(
-                "the QP solver stopped with {status:?}"
-            )))
+            .zip(&weight)
+            .map(|(v, w)| w * (v - h_min) / length)
+            .collect();
+        Self {
+            p,
+            q,
+            weight,
+            length,
+            h_min,
         }
     }
-    let mut pressure = vec![0.0; grid.len()];
-    for (group, f) in groups.iter().zip(&solver.solution.x) {
-        for &k in group {
-            pressure[k] = f.max(0.0) * normal_force / area;
+
+    /// The forces per group (fractions of the load) and the load
+    /// constraint's multiplier, by Clarabel.
+    fn solve(&self) -> Result<(Vec<f64>, f64), NormalContactError> {
+        let n = self.weight.len();
+        // Constraints: Σ w f = 1 (zero cone), −f ≤ 0 (non-negative cone).
+        let mut a_pointers = Vec::with_capacity(n + 1);
+        let mut a_rows = Vec::with_capacity(2 * n);
+        let mut a_values = Vec::with_capacity(2 * n);
+        a_pointers.push(0);
+        for (j, w) in self.weight.iter().enumerate() {
+            a_rows.push(0);
+            a_values.push(*w);
+            a_rows.push(1 + j);
+            a_values.push(-1.0);
+            a_pointers.push(a_rows.len());
         }
+        let a = CscMatrix::new(n + 1, n, a_pointers, a_rows, a_values);
+        let mut b = vec![0.0; n + 1];
+        b[0] = 1.0;
+        let cones = [
+            SupportedConeT::ZeroConeT(1),
+            SupportedConeT::NonnegativeConeT(n),
+        ];
+        let settings = DefaultSettings {
+            verbose: false,
+            tol_gap_abs: 1e-12,
+            tol_gap_rel: 1e-12,
+            tol_feas: 1e-12,
+            ..DefaultSettings::default()
+        };
+        let mut solver = DefaultSolver::new(&self.p, &self.q, &a, &b, &cones, settings)
+            .map_err(|e| NormalContactError(format!("the QP could not be set up: {e:?}")))?;
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            status => {
+                return Err(NormalContactError(format!(
+                    "the QP solver stopped with {status:?}"
+                )))
+            }
+        }
+        Ok((solver.solution.x.clone(), solver.solution.z[0]))
     }
-    // δ from the equality multiplier: C F + h − δ = slack ≥ 0, zero where
-    // loaded (the reduced problem's multiplier is the same δ: its objective
-    // and its load constraint carry the same group weights).
-    let approach = -solver.solution.z[0] * length + h_min;
-    let peak = pressure.iter().copied().fold(0.0, f64::max);
-    let loaded = pressure.iter().filter(|p| **p > 1e-6 * peak).count();
-    Ok(NormalContactSolution {
-        pressure,
-        approach,
-        contact_area: loaded as f64 * area,
-        peak_pressure: peak,
-    })
 }

@@ -86,6 +86,28 @@ fn penetration<S: Scalar>(patch: &Patch<S>, rigid: &SideGeometry<S>, z: S, phi: 
     -(sin * patch.rolling_radius * roll) + cos * (drop + patch.lateral_distance * roll - patch.gap)
 }
 
+/// A wheelset's motion as its contact patches' creepages need it (thesis
+/// eqs. 3.14–3.16).
+#[derive(Clone, Copy)]
+struct WheelMotion<S> {
+    /// Forward speed V [m/s].
+    speed: f64,
+    /// Rotation rate about the axle, ϑ − V/r0 [rad/s].
+    omega: S,
+    /// Yaw angle ψ [rad].
+    psi: S,
+    /// Yaw rate in the track frame, ψ̇ + V/R [rad/s].
+    yaw_rate: S,
+    /// Track curvature 1/R [1/m].
+    curvature: f64,
+    /// Roll rate φ̇ [rad/s].
+    phi_dot: S,
+    /// Lateral velocity of each wheel over its rail (right, left) [m/s].
+    y_dot_side: [S; 2],
+    /// Coefficient of adhesion μ [-].
+    friction: f64,
+}
+
 impl TableContact {
     pub(crate) fn unit_at<S: Scalar>(&self, y: S) -> UnitContact<S> {
         let ys = &self.unit_y;
@@ -219,10 +241,6 @@ impl TableContact {
         // right one at minus its coordinate.
         let y_side = [0, 1].map(|s| q[lateral] - rails.lateral[s]);
         let y_dot_side = [0, 1].map(|s| v[lateral] - rails.lateral_velocity[s]);
-        let y = (y_side[0] + y_side[1]) * 0.5;
-        let y_dot = (y_dot_side[0] + y_dot_side[1]) * 0.5;
-        let psi = q[Dof::Yaw.slot()];
-        let (psi_dot, spin) = (v[Dof::Yaw.slot()], v[Dof::Spin.slot()]);
         // One wheel and one rail profile, mirrored: the left wheel at y sees
         // what the right one sees at −y, which keeps the model exactly
         // symmetric (the two sides' contact searches agree only to their
@@ -233,49 +251,13 @@ impl TableContact {
         ) else {
             return None;
         };
-        let r0 = self.centre.rolling_radius;
-        let omega = spin - speed / r0;
-        // Hertz at 1 N per side, for the normal law and the creep ellipse.
-        let units = [self.unit_at(y_side[0]), self.unit_at(-y_side[1])];
         let rigid = [right, left];
-        // Each wheel's patches: the main contact from the table's
-        // interpolant, and in two-point zones the other patches.
-        let mut patches: [[Option<Patch<S>>; 5]; 2] = [[None; 5]; 2];
-        for (s, coordinate) in [y_side[0], -y_side[1]].into_iter().enumerate() {
-            let main = Some(main_patch(&rigid[s], units[s]));
-            match (&self.patches, self.normal) {
-                (Some(tracks), Some(_)) => {
-                    let (others, main_continues) = tracks.at(coordinate.value());
-                    if main_continues {
-                        patches[s][0] = main;
-                    }
-                    for (slot, other) in patches[s][1..].iter_mut().zip(&others) {
-                        *slot = other.map(|p| p.lift());
-                    }
-                }
-                _ => patches[s][0] = main,
-            }
-        }
+        let patches = self.wheel_patches(y_side, &rigid);
         let mut normals = [[zero; 5]; 2];
         let mut wheelset = [zero; SLOTS];
         let phi_dot = match self.normal {
             Some(law) => {
-                // Elastic: z and φ are states; the left wheel is the right
-                // one mirrored (state (−y, z, −φ)).
-                let z = [0, 1].map(|s| q[Dof::Vertical.slot()] - rails.vertical[s]);
-                let phi = [q[Dof::Roll.slot()], -q[Dof::Roll.slot()]];
-                // The sink is measured from the rigid contact position of
-                // the centred wheelset as the interpolant gives it (with the
-                // rows half a step off the centre, not exactly the table's 0).
-                let sink = self.static_sink(law, values) - self.centre.height;
-                for s in 0..2 {
-                    for (patch, normal) in patches[s].iter().zip(&mut normals[s]) {
-                        if let Some(patch) = patch {
-                            let depth = penetration(patch, &rigid[s], z[s], phi[s], sink);
-                            *normal = Self::normal_force(law, values, depth, &patch.unit);
-                        }
-                    }
-                }
+                normals = self.elastic_normals(law, values, q, rails, &rigid, &patches);
                 // The static axle load: the wheelset's weight and the
                 // suspension's preload, constant (displacements are from the
                 // static equilibrium).
@@ -283,98 +265,23 @@ impl TableContact {
                 v[Dof::Roll.slot()]
             }
             None => {
-                // Roll rate from the table's roll (positive lifting the right
-                // wheel, i.e. thesis φ = −roll); its slope is even in y, taken
-                // as the mean of the slopes at ±y so the mirror symmetry is
-                // exact.
-                let roll_slope = (self.roll_slope(y) + self.roll_slope(-y)) * 0.5;
-                // Normal forces: vertical balance and zero roll moment.
-                let axle_load = 2.0 * values[self.wheel_load];
-                let (dr, dl) = (right.contact_angle, left.contact_angle);
-                let (sin_r, cos_r) = dr.sin_cos();
-                let (sin_l, cos_l) = dl.sin_cos();
-                let arm_right = right.lateral_distance * cos_r - right.rolling_radius * sin_r;
-                let arm_left = left.lateral_distance * cos_l - left.rolling_radius * sin_l;
-                // N_r cos δr + N_l cos δl = W, N_r arm_r = N_l arm_l.
-                let determinant = cos_r * arm_left + cos_l * arm_right;
-                if determinant.value().abs() < 1e-12 {
-                    return None;
-                }
-                normals[0][0] = arm_left * axle_load / determinant;
-                normals[1][0] = arm_right * axle_load / determinant;
-                -(roll_slope * y_dot)
+                let y = (y_side[0] + y_side[1]) * 0.5;
+                let y_dot = (y_dot_side[0] + y_dot_side[1]) * 0.5;
+                self.quasi_static_normals(values, y, y_dot, &rigid, &mut normals)?
             }
         };
-        let mu = values[self.friction];
-        // In a curve the wheelset's yaw rate is ψ̇ + V/R: its track frame turns.
-        let curvature = rails.curvature;
-        let yaw_rate = psi_dot + speed * curvature;
-        // Creep forces (Tx, Ty, Mz) of one patch on wheel `s` (sign −1 right,
-        // +1 left for the a ψ̇ and a/R terms of eqs. 3.14–3.16; the spin gets
-        // the frame's yaw rate too, which eq. 3.16 omits).
-        let creep = |s: usize, patch: &Patch<S>, normal: S, sign: f64| -> Option<CreepForces<S>> {
-            let (sin, cos) = patch.contact_angle.sin_cos();
-            let r = patch.rolling_radius;
-            let a = patch.lateral_distance;
-            let creepages = Creepages {
-                longitudinal: (r * omega + a * yaw_rate * sign) / speed + 1.0,
-                lateral: -(psi * (a * (sign * curvature) + 1.0)) / cos
-                    + (y_dot_side[s] - r * phi_dot) / (cos * speed),
-                spin: (-(omega * sin * sign) + yaw_rate * cos) / speed,
-            };
-            if normal.value() <= 0.0 {
-                return Some(CreepForces {
-                    longitudinal: zero,
-                    lateral: zero,
-                    spin_moment: zero,
-                });
-            }
-            let scale = normal.cbrt();
-            // Kalker's coefficients are tabulated for 0.1 <= a/b <= 10; a
-            // flange contact can be more elongated. Keep c = √(ab) and
-            // clamp the ratio (the nearest tabulated shape).
-            let (a, b) = (patch.unit.a * scale, patch.unit.b * scale);
-            let c = (a * b).sqrt();
-            let ratio = (a / b).clamp(0.1, 10.0).sqrt();
-            let contact = CreepContact {
-                a: c * ratio,
-                b: c / ratio,
-                normal_force: normal,
-                friction: mu,
-            };
-            let saturate = match self.law {
-                CreepLaw::Linear => false,
-                CreepLaw::ShenHedrickElkins => true,
-                CreepLaw::Fastsim { .. } => {
-                    // On values only: `differentiable` is false for FASTSIM,
-                    // so the Jacobian differences this contact instead of
-                    // reading derivatives from here.
-                    let f = creep_forces(
-                        self.law,
-                        &CreepContact {
-                            a: contact.a.value(),
-                            b: contact.b.value(),
-                            normal_force: normal.value(),
-                            friction: mu,
-                        },
-                        &Creepages {
-                            longitudinal: creepages.longitudinal.value(),
-                            lateral: creepages.lateral.value(),
-                            spin: creepages.spin.value(),
-                        },
-                        &self.material,
-                    )
-                    .ok()?;
-                    return Some(CreepForces {
-                        longitudinal: S::constant(f.longitudinal),
-                        lateral: S::constant(f.lateral),
-                        spin_moment: S::constant(f.spin_moment),
-                    });
-                }
-                // Refused when the problem loads.
-                CreepLaw::Polach => return None,
-            };
-            closed_form_creep_forces(saturate, &contact, &creepages, &self.material).ok()
+        let omega = v[Dof::Spin.slot()] - speed / self.centre.rolling_radius;
+        let motion = WheelMotion {
+            speed,
+            omega,
+            psi: q[Dof::Yaw.slot()],
+            // In a curve the wheelset's yaw rate is ψ̇ + V/R: its track
+            // frame turns.
+            yaw_rate: v[Dof::Yaw.slot()] + speed * rails.curvature,
+            curvature: rails.curvature,
+            phi_dot,
+            y_dot_side,
+            friction: values[self.friction],
         };
         let mut on_rails = [zero; 2];
         let mut lateral_on_wheels = [zero; 2];
@@ -383,7 +290,7 @@ impl TableContact {
             let sign = if s == 0 { -1.0 } else { 1.0 };
             for (patch, &normal) in patches[s].iter().zip(&normals[s]) {
                 let Some(patch) = patch else { continue };
-                let t = creep(s, patch, normal, sign)?;
+                let t = self.patch_creep(&motion, s, patch, normal, sign)?;
                 // Eq. 3.22: creep forces in the contact plane and the normal
                 // force, in track axes (x, y, z down), at the contact point
                 // (0, ±a, r) from the wheelset centre. Right: tangent
@@ -415,6 +322,190 @@ impl TableContact {
             rail_lateral: Some(lateral_on_wheels.map(|f| -f)),
             // The whole normal force (the beams carry the moving wheel load).
             rail_vertical: Some(vertical_on_wheels.map(|f| -f)),
+        })
+    }
+
+    /// Each wheel's patches at table coordinates `y_side` (right, left):
+    /// the main contact from the table's interpolant `rigid`, and in
+    /// two-point zones the other patches.
+    fn wheel_patches<S: Scalar>(
+        &self,
+        y_side: [S; 2],
+        rigid: &[SideGeometry<S>; 2],
+    ) -> [[Option<Patch<S>>; 5]; 2] {
+        // Hertz at 1 N per side, for the normal law and the creep ellipse.
+        let units = [self.unit_at(y_side[0]), self.unit_at(-y_side[1])];
+        let mut patches: [[Option<Patch<S>>; 5]; 2] = [[None; 5]; 2];
+        for (s, coordinate) in [y_side[0], -y_side[1]].into_iter().enumerate() {
+            let main = Some(main_patch(&rigid[s], units[s]));
+            match (&self.patches, self.normal) {
+                (Some(tracks), Some(_)) => {
+                    let (others, main_continues) = tracks.at(coordinate.value());
+                    if main_continues {
+                        patches[s][0] = main;
+                    }
+                    for (slot, other) in patches[s][1..].iter_mut().zip(&others) {
+                        *slot = other.map(|p| p.lift());
+                    }
+                }
+                _ => patches[s][0] = main,
+            }
+        }
+        patches
+    }
+
+    /// Elastic normal forces of every patch (thesis eqs. 3.10–3.13): z and
+    /// φ are states; the left wheel is the right one mirrored (state
+    /// (−y, z, −φ)).
+    fn elastic_normals<S: Scalar>(
+        &self,
+        law: NormalLaw,
+        values: &[f64],
+        q: &[S; SLOTS],
+        rails: &RailPosition<S>,
+        rigid: &[SideGeometry<S>; 2],
+        patches: &[[Option<Patch<S>>; 5]; 2],
+    ) -> [[S; 5]; 2] {
+        let mut normals = [[S::constant(0.0); 5]; 2];
+        let z = [0, 1].map(|s| q[Dof::Vertical.slot()] - rails.vertical[s]);
+        let phi = [q[Dof::Roll.slot()], -q[Dof::Roll.slot()]];
+        // The sink is measured from the rigid contact position of the
+        // centred wheelset as the interpolant gives it (with the rows half a
+        // step off the centre, not exactly the table's 0).
+        let sink = self.static_sink(law, values) - self.centre.height;
+        for s in 0..2 {
+            for (patch, normal) in patches[s].iter().zip(&mut normals[s]) {
+                if let Some(patch) = patch {
+                    let depth = penetration(patch, &rigid[s], z[s], phi[s], sink);
+                    *normal = Self::normal_force(law, values, depth, &patch.unit);
+                }
+            }
+        }
+        normals
+    }
+
+    /// Quasi-static normal forces of the main patches (vertical balance and
+    /// zero roll moment) at mean table coordinate `y` moving at `y_dot`;
+    /// returns the roll rate φ̇ the table's roll gives. `None` where the
+    /// balance is singular.
+    fn quasi_static_normals<S: Scalar>(
+        &self,
+        values: &[f64],
+        y: S,
+        y_dot: S,
+        rigid: &[SideGeometry<S>; 2],
+        normals: &mut [[S; 5]; 2],
+    ) -> Option<S> {
+        let [right, left] = rigid;
+        // Roll rate from the table's roll (positive lifting the right
+        // wheel, i.e. thesis φ = −roll); its slope is even in y, taken as
+        // the mean of the slopes at ±y so the mirror symmetry is exact.
+        let roll_slope = (self.roll_slope(y) + self.roll_slope(-y)) * 0.5;
+        let axle_load = 2.0 * values[self.wheel_load];
+        let (sin_r, cos_r) = right.contact_angle.sin_cos();
+        let (sin_l, cos_l) = left.contact_angle.sin_cos();
+        let arm_right = right.lateral_distance * cos_r - right.rolling_radius * sin_r;
+        let arm_left = left.lateral_distance * cos_l - left.rolling_radius * sin_l;
+        // N_r cos δr + N_l cos δl = W, N_r arm_r = N_l arm_l.
+        let determinant = cos_r * arm_left + cos_l * arm_right;
+        if determinant.value().abs() < 1e-12 {
+            return None;
+        }
+        normals[0][0] = arm_left * axle_load / determinant;
+        normals[1][0] = arm_right * axle_load / determinant;
+        Some(-(roll_slope * y_dot))
+    }
+
+    /// Creep forces (Tx, Ty, Mz) of one patch with normal force `normal` on
+    /// wheel `s` (sign −1 right, +1 left for the a ψ̇ and a/R terms of eqs.
+    /// 3.14–3.16; the spin gets the frame's yaw rate too, which eq. 3.16
+    /// omits). `None` where the creep law fails.
+    fn patch_creep<S: Scalar>(
+        &self,
+        motion: &WheelMotion<S>,
+        s: usize,
+        patch: &Patch<S>,
+        normal: S,
+        sign: f64,
+    ) -> Option<CreepForces<S>> {
+        let zero = S::constant(0.0);
+        let WheelMotion {
+            speed,
+            omega,
+            psi,
+            yaw_rate,
+            curvature,
+            phi_dot,
+            friction,
+            ..
+        } = *motion;
+        let (sin, cos) = patch.contact_angle.sin_cos();
+        let r = patch.rolling_radius;
+        let a = patch.lateral_distance;
+        let creepages = Creepages {
+            longitudinal: (r * omega + a * yaw_rate * sign) / speed + 1.0,
+            lateral: -(psi * (a * (sign * curvature) + 1.0)) / cos
+                + (motion.y_dot_side[s] - r * phi_dot) / (cos * speed),
+            spin: (-(omega * sin * sign) + yaw_rate * cos) / speed,
+        };
+        if normal.value() <= 0.0 {
+            return Some(CreepForces {
+                longitudinal: zero,
+                lateral: zero,
+                spin_moment: zero,
+            });
+        }
+        let scale = normal.cbrt();
+        // Kalker's coefficients are tabulated for 0.1 <= a/b <= 10; a
+        // flange contact can be more elongated. Keep c = √(ab) and clamp
+        // the ratio (the nearest tabulated shape).
+        let (a, b) = (patch.unit.a * scale, patch.unit.b * scale);
+        let c = (a * b).sqrt();
+        let ratio = (a / b).clamp(0.1, 10.0).sqrt();
+        let contact = CreepContact {
+            a: c * ratio,
+            b: c / ratio,
+            normal_force: normal,
+            friction,
+        };
+        let saturate = match self.law {
+            CreepLaw::Linear => false,
+            CreepLaw::ShenHedrickElkins => true,
+            CreepLaw::Fastsim { .. } => return self.fastsim_values(&contact, &creepages),
+            // Refused when the problem loads.
+            CreepLaw::Polach => return None,
+        };
+        closed_form_creep_forces(saturate, &contact, &creepages, &self.material).ok()
+    }
+
+    /// FASTSIM on values only: [`TableContact::differentiable`] is false for
+    /// FASTSIM, so the Jacobian differences this contact instead of reading
+    /// derivatives from here.
+    fn fastsim_values<S: Scalar>(
+        &self,
+        contact: &CreepContact<S>,
+        creepages: &Creepages<S>,
+    ) -> Option<CreepForces<S>> {
+        let f = creep_forces(
+            self.law,
+            &CreepContact {
+                a: contact.a.value(),
+                b: contact.b.value(),
+                normal_force: contact.normal_force.value(),
+                friction: contact.friction,
+            },
+            &Creepages {
+                longitudinal: creepages.longitudinal.value(),
+                lateral: creepages.lateral.value(),
+                spin: creepages.spin.value(),
+            },
+            &self.material,
+        )
+        .ok()?;
+        Some(CreepForces {
+            longitudinal: S::constant(f.longitudinal),
+            lateral: S::constant(f.lateral),
+            spin_moment: S::constant(f.spin_moment),
         })
     }
 }

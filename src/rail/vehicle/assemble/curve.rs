@@ -127,17 +127,18 @@ fn layout_sections(sections: &[SectionSpec], base: f64) -> Result<Vec<Section>, 
             ends.push(None);
             continue;
         }
-        let curvature =
-            match section.radius {
-                None => 0.0,
-                Some(r) if r.is_finite() && r != 0.0 => 1.0 / r,
-                Some(r) => return Err(FieldError::new(
+        let curvature = match section.radius {
+            None => 0.0,
+            Some(r) if r.is_finite() && r != 0.0 => 1.0 / r,
+            Some(r) => {
+                return Err(FieldError::new(
                     format!("{key}.radius"),
                     format!(
                         "{r} m is not a radius (finite, not zero; leave it out for straight track)"
                     ),
-                )),
-            };
+                ))
+            }
+        };
         let cant = section.cant.unwrap_or(0.0);
         if !(cant.is_finite() && cant.abs() < base) {
             return Err(FieldError::new(
