@@ -515,7 +515,6 @@ fn functions(code: &str) -> Vec<(String, usize, usize)> {
 }
 
 #[test]
-#[ignore = "until the long functions are split (issue 15, in progress)"]
 fn no_function_is_longer_than_150_lines() {
     let tree = read_tree();
     let mut long = Vec::new();

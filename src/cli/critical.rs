@@ -14,6 +14,7 @@ use bifur::cont::periodic::ShootingSettings;
 use bifur::cont::ContinuationParams;
 use bifur::io::results::ResultFile;
 use bifur::ode::IntegratorParams;
+use bifur::system::System;
 use clap::Args;
 use serde_json::{json, Map, Value};
 use std::path::PathBuf;
@@ -75,6 +76,74 @@ fn record(q: f64, index: usize, values: &Result<CriticalValues, String>) -> Valu
     }
 }
 
+/// The table `critical` prints: each value of the second parameter with
+/// both critical values and what sets the nonlinear one.
+fn print_table(
+    args: &CriticalArgs,
+    results: &[(f64, Result<CriticalValues, String>)],
+    changes: &[Value],
+) {
+    println!(
+        "{:>14} {:>16} {:>16}  set by",
+        args.par2,
+        format!("linear {}", args.par),
+        format!("nonlinear {}", args.par)
+    );
+    let show = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.8}"));
+    for (q, r) in results {
+        match r {
+            Ok(v) => println!(
+                "{q:>14.6} {:>16} {:>16}  {}",
+                show(v.linear),
+                show(v.nonlinear),
+                v.source
+                    .as_ref()
+                    .map_or("-".to_string(), |s| format!("{} ({})", s.kind, s.branch))
+            ),
+            Err(e) => println!("{q:>14.6} failed: {e}"),
+        }
+        if let Ok(v) = r {
+            for w in &v.warnings {
+                println!("{:>14}   note: {w}", "");
+            }
+        }
+    }
+    for c in changes {
+        println!(
+            "the nonlinear value changes from {} to {} between {} = {} and {}",
+            c["from"], c["to"], args.par2, c["between"][0], c["between"][1]
+        );
+    }
+}
+
+/// The shooting and continuation settings from the options, checked.
+fn critical_settings(
+    args: &CriticalArgs,
+    system: &dyn System,
+    range: (f64, f64),
+) -> Result<CriticalSettings> {
+    let mut shooting = ShootingSettings::for_system(system);
+    shooting.integrator = IntegratorParams {
+        rtol: args.rtol,
+        atol: args.atol,
+        ..shooting.integrator
+    };
+    shooting.integrator.validate()?;
+    let continuation = ContinuationParams {
+        ds: args.ds,
+        ds_max: args.ds_max,
+        max_points: args.max_points,
+        ..Default::default()
+    };
+    continuation.validate()?;
+    Ok(CriticalSettings {
+        range,
+        continuation,
+        shooting,
+        amplitude: args.amplitude,
+    })
+}
+
 pub fn run(args: CriticalArgs) -> Result<i32> {
     let problem = args.problem.load_autonomous("critical")?;
     let system = problem.system.as_ref();
@@ -94,26 +163,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     let values: Vec<f64> = (0..=args.steps)
         .map(|k| low2 + (high2 - low2) * k as f64 / args.steps as f64)
         .collect();
-    let mut shooting = ShootingSettings::for_system(system);
-    shooting.integrator = IntegratorParams {
-        rtol: args.rtol,
-        atol: args.atol,
-        ..shooting.integrator
-    };
-    shooting.integrator.validate()?;
-    let continuation = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        ..Default::default()
-    };
-    continuation.validate()?;
-    let settings = CriticalSettings {
-        range,
-        continuation,
-        shooting,
-        amplitude: args.amplitude,
-    };
+    let settings = critical_settings(&args, system, range)?;
     let mut header = Map::new();
     header.insert("type".into(), json!("critical"));
     header.insert("parameters".into(), json!([args.par, args.par2]));
@@ -199,37 +249,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         failed == 0,
         &json!({"values": results.len(), "failed": failed, "seconds": seconds, "threads": threads}),
     )?;
-    println!(
-        "{:>14} {:>16} {:>16}  set by",
-        args.par2,
-        format!("linear {}", args.par),
-        format!("nonlinear {}", args.par)
-    );
-    let show = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.8}"));
-    for (q, r) in &results {
-        match r {
-            Ok(v) => println!(
-                "{q:>14.6} {:>16} {:>16}  {}",
-                show(v.linear),
-                show(v.nonlinear),
-                v.source
-                    .as_ref()
-                    .map_or("-".to_string(), |s| format!("{} ({})", s.kind, s.branch))
-            ),
-            Err(e) => println!("{q:>14.6} failed: {e}"),
-        }
-        if let Ok(v) = r {
-            for w in &v.warnings {
-                println!("{:>14}   note: {w}", "");
-            }
-        }
-    }
-    for c in &changes {
-        println!(
-            "the nonlinear value changes from {} to {} between {} = {} and {}",
-            c["from"], c["to"], args.par2, c["between"][0], c["between"][1]
-        );
-    }
+    print_table(&args, &results, &changes);
     println!("wrote {} ({seconds:.2} s)", args.output.display());
     Ok(if failed == 0 { 0 } else { EXIT_PARTIAL })
 }

@@ -314,59 +314,40 @@ fn extras(curve: &Curve<'_>) -> Map<String, Value> {
     extra
 }
 
-pub fn run(args: Fold2Args) -> Result<i32> {
-    let mut problem = args.problem.load_autonomous("fold2")?;
-    let (branch, branch_parameter) =
-        load_branch_start(&mut problem, &args.problem, &args.from, &args.point)?;
-    if branch_parameter != args.par {
-        bail!(
-            "--par {}: {} was continued in '{branch_parameter}'; give --par {branch_parameter}",
-            args.par,
-            args.from.display()
-        );
-    }
-    let special = find_special(&branch, &args.point, &args.from).map_err(|e| anyhow!(e))?;
-    let system: &dyn System = problem.system.as_ref();
-    let first = parameter_index(system, &args.par, "--par")?;
-    let second = parameter_index(system, &args.par2, "--par2")?;
-    if first == second {
-        bail!("--par and --par2 are both '{}'", args.par);
-    }
-    let (low2, high2) = parse_range(&args.range2, "--range2")?;
-    let first_range = match &args.range {
-        Some(r) => parse_range(r, "--range")?,
-        None => (f64::NEG_INFINITY, f64::INFINITY),
-    };
-    let q0 = problem.parameters[second];
-    if q0 < low2 || q0 > high2 {
-        bail!(
-            "the start value {} = {q0} lies outside --range2 {}",
-            args.par2,
-            args.range2
-        );
-    }
-    let label = &args.point;
-    let path = &args.from;
-    let n = system.dimension();
-    let (kind, state) = super::common::special_kind_and_state(special, n, path, label)?;
-    let parameters = problem.parameters.clone();
-    let mut settings = ShootingSettings::for_system(system);
-    settings.segments = args.segments.max(1);
-    settings.integrator = IntegratorParams {
-        rtol: args.rtol,
-        atol: args.atol,
-        sensitivity_tolerance: args.sensitivity_tol,
-        ..settings.integrator
-    };
-    settings.integrator.validate()?;
-    let (mut curve, guess) = match kind {
+/// Where a curve starts: the special point's kind and state, the two
+/// parameters' indices and the shooting settings.
+struct CurveStart<'s> {
+    kind: SpecialKind,
+    state: &'s [f64],
+    first: usize,
+    second: usize,
+    settings: &'s ShootingSettings,
+}
+
+/// The curve problem of the start point `special` and its first guess.
+fn curve_problem<'a>(
+    args: &Fold2Args,
+    system: &'a dyn System,
+    parameters: Vec<f64>,
+    special: &Value,
+    start_point: &CurveStart,
+) -> Result<(Curve<'a>, Vec<f64>)> {
+    let CurveStart {
+        kind,
+        state,
+        first,
+        second,
+        settings,
+    } = *start_point;
+    let (path, label) = (&args.from, &args.point);
+    Ok(match kind {
         SpecialKind::Hopf => {
             let omega = field_f64(special, "omega", path, label)?;
             let re = field_vec(special, "eigenvector_re", path, label)?;
             let im = field_vec(special, "eigenvector_im", path, label)?;
             let mut hopf = HopfCurveProblem::new(system, parameters, first, second, &re, &im);
             hopf.marks = args.mark.clone();
-            let guess = hopf.initial_guess(&state, omega);
+            let guess = hopf.initial_guess(state, omega);
             (Curve::Hopf(hopf), guess)
         }
         SpecialKind::FoldOfCycles
@@ -374,8 +355,8 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         | SpecialKind::BranchPointOfCycles
         | SpecialKind::NeimarkSacker => {
             let period = field_f64(special, "period", path, label)?;
-            let symmetry = classify_symmetry(system, &parameters, &state, period, &settings.integrator);
-            let start = start_from_orbit(system, &parameters, first, &state, period, symmetry, 1.0, &settings)?;
+            let symmetry = classify_symmetry(system, &parameters, state, period, &settings.integrator);
+            let start = start_from_orbit(system, &parameters, first, state, period, symmetry, 1.0, settings)?;
             let inner = PeriodicOrbitProblem::new(
                 system,
                 parameters,
@@ -413,19 +394,25 @@ pub fn run(args: Fold2Args) -> Result<i32> {
             "{}: point '{label}' is a {other} point; fold2 continues LPC, PD, NS, BPC (of symmetric orbits) and HB points",
             path.display()
         ),
-    };
-    let symmetric =
-        matches!(&curve, Curve::Fold(f) if f.inner.orbit_symmetry == OrbitSymmetry::HalfPeriod);
-    let params = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        parameter_min: low2,
-        parameter_max: high2,
-        newton_tolerance: args.newton_tol,
-        ..Default::default()
-    };
-    params.validate()?;
+    })
+}
+
+/// The curve file with its header (`bifur.curve/1`).
+fn curve_file(
+    args: &Fold2Args,
+    system: &dyn System,
+    problem: &bifur::problem::Problem,
+    start: &CurveStart,
+    symmetric: bool,
+) -> Result<ResultFile> {
+    let CurveStart {
+        kind,
+        first,
+        second,
+        settings,
+        ..
+    } = *start;
+    let (path, label) = (&args.from, &args.point);
     let mut header = Map::new();
     header.insert("type".into(), json!(kind.label()));
     header.insert("parameters".into(), json!([args.par, args.par2]));
@@ -445,7 +432,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
                    "rtol": settings.integrator.rtol, "atol": settings.integrator.atol}),
         );
     }
-    let mut file = ResultFile::create(
+    ResultFile::create(
         &args.output,
         "bifur.curve/1",
         &problem.name,
@@ -453,7 +440,89 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         header,
         "points",
     )
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    .with_context(|| format!("cannot write {}", args.output.display()))
+}
+
+impl Fold2Args {
+    /// The shooting settings from the options, checked.
+    fn shooting_settings(&self, system: &dyn System) -> Result<ShootingSettings> {
+        let mut settings = ShootingSettings::for_system(system);
+        settings.segments = self.segments.max(1);
+        settings.integrator = IntegratorParams {
+            rtol: self.rtol,
+            atol: self.atol,
+            sensitivity_tolerance: self.sensitivity_tol,
+            ..settings.integrator
+        };
+        settings.integrator.validate()?;
+        Ok(settings)
+    }
+
+    /// The continuation settings over the second parameter's range.
+    fn continuation_params(&self, low: f64, high: f64) -> Result<ContinuationParams> {
+        let params = ContinuationParams {
+            ds: self.ds,
+            ds_max: self.ds_max,
+            max_points: self.max_points,
+            parameter_min: low,
+            parameter_max: high,
+            newton_tolerance: self.newton_tol,
+            ..Default::default()
+        };
+        params.validate()?;
+        Ok(params)
+    }
+}
+
+pub fn run(args: Fold2Args) -> Result<i32> {
+    let mut problem = args.problem.load_autonomous("fold2")?;
+    let (branch, branch_parameter) =
+        load_branch_start(&mut problem, &args.problem, &args.from, &args.point)?;
+    if branch_parameter != args.par {
+        bail!(
+            "--par {}: {} was continued in '{branch_parameter}'; give --par {branch_parameter}",
+            args.par,
+            args.from.display()
+        );
+    }
+    let special = find_special(&branch, &args.point, &args.from).map_err(|e| anyhow!(e))?;
+    let system: &dyn System = problem.system.as_ref();
+    let first = parameter_index(system, &args.par, "--par")?;
+    let second = parameter_index(system, &args.par2, "--par2")?;
+    if first == second {
+        bail!("--par and --par2 are both '{}'", args.par);
+    }
+    let (low2, high2) = parse_range(&args.range2, "--range2")?;
+    let first_range = match &args.range {
+        Some(r) => parse_range(r, "--range")?,
+        None => (f64::NEG_INFINITY, f64::INFINITY),
+    };
+    let q0 = problem.parameters[second];
+    if q0 < low2 || q0 > high2 {
+        bail!(
+            "the start value {} = {q0} lies outside --range2 {}",
+            args.par2,
+            args.range2
+        );
+    }
+    let label = &args.point;
+    let path = &args.from;
+    let n = system.dimension();
+    let (kind, state) = super::common::special_kind_and_state(special, n, path, label)?;
+    let parameters = problem.parameters.clone();
+    let settings = args.shooting_settings(system)?;
+    let start = CurveStart {
+        kind,
+        state: &state,
+        first,
+        second,
+        settings: &settings,
+    };
+    let (mut curve, guess) = curve_problem(&args, system, parameters, special, &start)?;
+    let symmetric =
+        matches!(&curve, Curve::Fold(f) if f.inner.orbit_symmetry == OrbitSymmetry::HalfPeriod);
+    let params = args.continuation_params(low2, high2)?;
+    let mut file = curve_file(&args, system, &problem, &start, symmetric)?;
     file.set_trailer("special", &Vec::<Value>::new())?;
     let m = guess.len();
     let mut constraint = vec![0.0; m];

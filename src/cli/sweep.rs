@@ -11,6 +11,7 @@ use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::analysis::sweep::{ramp_values, sweep, SweepPoint, SweepSettings};
 use bifur::io::results::ResultFile;
+use bifur::system::System;
 use clap::Args;
 use rayon::prelude::*;
 use serde_json::{json, Map, Value};
@@ -91,26 +92,12 @@ fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> Value {
     })
 }
 
-pub fn run(args: SweepArgs) -> Result<i32> {
-    let problem = args.problem.load()?;
-    let system = problem.system.as_ref();
-    let index = parameter_index(system, &args.par, "--par")?;
-    for (value, option) in [(args.from, "--from"), (args.to, "--to")] {
-        if !value.is_finite() {
-            bail!("{option} {value}: must be a finite number");
-        }
-    }
-    positive(args.step, "--step")?;
-    let settings = SweepSettings {
-        transient: non_negative(args.transient, "--transient")?,
-        record: positive(args.record, "--record")?,
-        observed: observed_states(system, &args.observe, "--observe")?,
-        disturbance: state_amounts(system, &args.disturb, "--disturb")?,
-        integrator: args.integrator.params()?,
-    };
-    let mut starts = vec![problem.initial_state.clone()];
+/// The ramps of the sweep: from each start (the initial state, or each
+/// `--start`), up and, with `--both`, down again.
+fn ramps(args: &SweepArgs, system: &dyn System, initial_state: &[f64]) -> Result<Vec<Ramp>> {
+    let mut starts = vec![initial_state.to_vec()];
     for entry in &args.start {
-        let mut x = problem.initial_state.clone();
+        let mut x = initial_state.to_vec();
         for part in entry.split(',') {
             let (name, value) = super::parse_assignment(part, "--start")?;
             x[state_index(system, name, "--start")?] = value;
@@ -153,6 +140,18 @@ pub fn run(args: SweepArgs) -> Result<i32> {
             });
         }
     }
+    Ok(ramps)
+}
+
+/// The sweep file's header fields.
+fn sweep_header(
+    args: &SweepArgs,
+    system: &dyn System,
+    parameters: &[f64],
+    index: usize,
+    ramps: &[Ramp],
+    settings: &SweepSettings,
+) -> Map<String, Value> {
     let names = system.state_names();
     let observed_names: Vec<String> = settings
         .observed
@@ -165,7 +164,7 @@ pub fn run(args: SweepArgs) -> Result<i32> {
     header.insert("states".into(), json!(names));
     header.insert(
         "fixed".into(),
-        fixed_parameters(system, &problem.parameters, &[index]),
+        fixed_parameters(system, parameters, &[index]),
     );
     header.insert(
         "ramps".into(),
@@ -184,6 +183,34 @@ pub fn run(args: SweepArgs) -> Result<i32> {
                "disturb": settings.disturbance.iter().map(|(i, a)| json!({names[*i].clone(): a})).collect::<Vec<_>>(),
                "method": args.integrator.method.to_string(), "rtol": args.integrator.rtol, "atol": args.integrator.atol}),
     );
+    header
+}
+
+pub fn run(args: SweepArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    let system = problem.system.as_ref();
+    let index = parameter_index(system, &args.par, "--par")?;
+    for (value, option) in [(args.from, "--from"), (args.to, "--to")] {
+        if !value.is_finite() {
+            bail!("{option} {value}: must be a finite number");
+        }
+    }
+    positive(args.step, "--step")?;
+    let settings = SweepSettings {
+        transient: non_negative(args.transient, "--transient")?,
+        record: positive(args.record, "--record")?,
+        observed: observed_states(system, &args.observe, "--observe")?,
+        disturbance: state_amounts(system, &args.disturb, "--disturb")?,
+        integrator: args.integrator.params()?,
+    };
+    let ramps = ramps(&args, system, &problem.initial_state)?;
+    let names = system.state_names();
+    let observed_names: Vec<String> = settings
+        .observed
+        .iter()
+        .map(|&i| names[i].clone())
+        .collect();
+    let header = sweep_header(&args, system, &problem.parameters, index, &ramps, &settings);
     let mut file = ResultFile::create(
         &args.output,
         "bifur.sweep/1",
