@@ -24,6 +24,7 @@ pub mod field;
 pub mod io;
 pub mod linalg;
 pub mod models;
+pub mod numeric;
 pub mod ode;
 pub mod plot;
 pub mod problem;

@@ -5,6 +5,8 @@
 //! the continuation engine (`cont`) and the brute-force tools only ever see a
 //! [`System`].
 
+use crate::numeric::difference;
+
 /// A Z2 symmetry given as a signed permutation of the states:
 /// `(S x)[i] = sign[i] * x[target[i]]`, with `f(S x) = S f(x)` for every `x`.
 ///
@@ -220,29 +222,28 @@ impl ColumnDifference {
         }
     }
 
-    /// The scaled step `ε^(1/3) max(|x_j|, typical size of j)`.
+    /// The rule's step for state `j` ([`difference::step`] with the
+    /// state's typical size).
     fn step<S: System + ?Sized>(&self, system: &S, j: usize) -> f64 {
-        f64::EPSILON.cbrt() * self.x[j].abs().max(system.typical_size(j))
+        difference::step(self.x[j], system.typical_size(j))
     }
 
-    /// `∂f/∂x_j` by a central difference with step `h` into `column` (the
-    /// steps actually representable in floating point are used).
+    /// `∂f/∂x_j` by a central difference with step `h` into `column`.
     fn difference<S: System + ?Sized>(&mut self, system: &S, t: f64, p: &[f64], j: usize, h: f64) {
         let x = self.x[j];
-        self.shifted[j] = x + h;
-        let h_plus = self.shifted[j] - x;
-        system.rhs(t, &self.shifted, p, &mut self.plus);
-        self.shifted[j] = x - h;
-        let h_minus = x - self.shifted[j];
-        system.rhs(t, &self.shifted, p, &mut self.minus);
+        let shifted = &mut self.shifted;
+        difference::central_with_step(
+            x,
+            h,
+            &mut self.plus,
+            &mut self.minus,
+            &mut self.column,
+            |v, out| {
+                shifted[j] = v;
+                system.rhs(t, shifted, p, out);
+            },
+        );
         self.shifted[j] = x;
-        for (c, (a, b)) in self
-            .column
-            .iter_mut()
-            .zip(self.plus.iter().zip(&self.minus))
-        {
-            *c = (a - b) / (h_plus + h_minus);
-        }
     }
 }
 

@@ -7,10 +7,11 @@
 //! tangent solves `[F_y; τ_kᵀ] τ = e_(N+1)`, normalised, so it keeps the
 //! orientation of the previous one. A test function whose sign differs
 //! between two points brackets a special point, which is then located by a
-//! safeguarded regula falsi (Illinois) along the arclength until the parameter
-//! varies by less than the requested tolerance across the bracket.
+//! safeguarded regula falsi ([`Illinois`]) along the arclength until the
+//! parameter varies by less than the requested tolerance across the bracket.
 
 use crate::linalg::{dot, Complex, LuWorkspace};
+use crate::numeric::roots::{BracketEnd, Illinois};
 use faer::Mat;
 use std::fmt;
 use thiserror::Error;
@@ -867,27 +868,22 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         let params = self.params;
         let ds = self.step.ds;
         let kind = a.analysis.tests[k].kind;
-        let (mut s_lo, mut s_hi) = (0.0, ds);
-        let (mut v_lo, mut v_hi) = (a.analysis.tests[k].value, b.analysis.tests[k].value);
+        let mut bracket = Illinois::new(
+            0.0,
+            a.analysis.tests[k].value,
+            ds,
+            b.analysis.tests[k].value,
+        );
         let mut lo = a.clone();
         let mut hi = b.clone();
-        let mut retained_side = 0i8;
         for _ in 0..80 {
             let slope = lo.tangent[n].abs().max(hi.tangent[n].abs());
-            if (s_hi - s_lo) * slope <= params.locate_tolerance
-                || (s_hi - s_lo) <= 1e-14 * (1.0 + ds)
+            if bracket.width() * slope <= params.locate_tolerance
+                || bracket.width() <= 1e-14 * (1.0 + ds)
             {
                 break;
             }
-            // Regula falsi with the Illinois modification, kept inside the
-            // middle 90 % of the bracket so that sign-only tests bisect.
-            let mut s = if v_hi != v_lo {
-                s_lo - v_lo * (s_hi - s_lo) / (v_hi - v_lo)
-            } else {
-                0.5 * (s_lo + s_hi)
-            };
-            let width = s_hi - s_lo;
-            s = s.clamp(s_lo + 0.05 * width, s_hi - 0.05 * width);
+            let s = bracket.next();
             let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
             let constraint = weighted(&a.tangent, params.state_weight);
             let corrected = self
@@ -913,22 +909,9 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 hi = point;
                 break;
             }
-            if sign(v) == sign(v_lo) {
-                s_lo = s;
-                v_lo = v;
-                lo = point;
-                if retained_side == 1 {
-                    v_hi *= 0.5;
-                }
-                retained_side = 1;
-            } else {
-                s_hi = s;
-                v_hi = v;
-                hi = point;
-                if retained_side == -1 {
-                    v_lo *= 0.5;
-                }
-                retained_side = -1;
+            match bracket.update(s, v) {
+                BracketEnd::Low => lo = point,
+                BracketEnd::High => hi = point,
             }
         }
         let bracket = (lo.parameter(), hi.parameter());

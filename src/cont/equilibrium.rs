@@ -14,6 +14,7 @@
 
 use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
 use crate::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
+use crate::numeric::difference;
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
 
@@ -78,17 +79,24 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
                 jacobian[(i, j)] = self.jac[i * n + j];
             }
         }
-        // ∂f/∂p by central differences (truncation and rounding balance at
-        // about 1e-11 relative).
+        // ∂f/∂p by the central difference of the step rule (truncation
+        // and rounding balance at about 1e-11 relative).
         let p0 = p[self.index];
-        let h = f64::EPSILON.cbrt() * p0.abs().max(1.0);
-        p[self.index] = p0 + h;
-        self.system.rhs(0.0, x, &p, &mut self.f_plus);
-        p[self.index] = p0 - h;
-        self.system.rhs(0.0, x, &p, &mut self.f_minus);
-        let width = (p0 + h) - (p0 - h);
+        let mut column = vec![0.0; n];
+        let (system, index) = (self.system, self.index);
+        difference::central(
+            p0,
+            1.0,
+            &mut self.f_plus,
+            &mut self.f_minus,
+            &mut column,
+            |v, out| {
+                p[index] = v;
+                system.rhs(0.0, x, &p, out);
+            },
+        );
         for i in 0..n {
-            jacobian[(i, n)] = (self.f_plus[i] - self.f_minus[i]) / width;
+            jacobian[(i, n)] = column[i];
         }
         if residual.iter().any(|r| !r.is_finite()) {
             return Err(ContError::Evaluation(format!(

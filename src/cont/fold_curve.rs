@@ -47,6 +47,7 @@ use super::driver::{
 use super::floquet::product_eigenvalues;
 use super::periodic::PeriodicOrbitProblem;
 use crate::linalg::{dot, norm, solve};
+use crate::numeric::difference;
 use crate::system::System;
 use faer::Mat;
 
@@ -422,11 +423,11 @@ impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
         let conditions = |g: [[f64; 2]; 2]| [g[0][0], g[1][0]];
 
         // Along Q first (the centre's segment maps must remain).
-        let hq = f64::EPSILON.cbrt() * (1.0 + q.abs());
+        let (q_plus, q_minus, q_width) = difference::points(q, 1.0);
         let mut g_q = [[0.0; 2]; 2];
         let mut r_q = [vec![0.0; size], vec![0.0; size]];
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            self.inner_at(y_inner, q + sign * hq, &mut r, &mut ji)?;
+        for (k, at) in [q_plus, q_minus].into_iter().enumerate() {
+            self.inner_at(y_inner, at, &mut r, &mut ji)?;
             let a = pair_matrix(&state_map(n, &ji), kappa);
             let (_, g) = bordered_pair(&a, &self.pair_left, &self.pair_right, false)
                 .ok_or(singular.clone())?;
@@ -503,14 +504,14 @@ impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
             for j in 0..=size {
                 jacobian[(i, j)] = ji[(i, j)];
             }
-            jacobian[(i, size + 2)] = (r_q[0][i] - r_q[1][i]) / (2.0 * hq);
+            jacobian[(i, size + 2)] = (r_q[0][i] - r_q[1][i]) / q_width;
         }
         for k in 0..2 {
             for j in 0..=size {
                 jacobian[(size + k, j)] = gradients[k][j];
             }
             jacobian[(size + k, size + 1)] = kappa_derivative[k];
-            jacobian[(size + k, size + 2)] = (g_q[0][k] - g_q[1][k]) / (2.0 * hq);
+            jacobian[(size + k, size + 2)] = (g_q[0][k] - g_q[1][k]) / q_width;
         }
         self.last_pair = Some(PairEvaluation {
             left: v,
@@ -566,11 +567,11 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
         let mut ji = Mat::zeros(size, size + 1);
 
         // Along Q (before the centre, so the centre's segment maps remain).
-        let hq = f64::EPSILON.cbrt() * (1.0 + q.abs());
+        let (q_plus, q_minus, q_width) = difference::points(q, 1.0);
         let mut r_q = [vec![0.0; size], vec![0.0; size]];
         let mut g_q = [0.0; 2];
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            self.inner_at(y_inner, q + sign * hq, &mut r, &mut ji)?;
+        for (k, at) in [q_plus, q_minus].into_iter().enumerate() {
+            self.inner_at(y_inner, at, &mut r, &mut ji)?;
             let a = defining_matrix(self.kind, n, &ji, self.inner.antisymmetric_subspace());
             g_q[k] = bordered(&a, &self.border_left, &self.border_right, false)
                 .ok_or(singular.clone())?
@@ -636,7 +637,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             for j in 0..=size {
                 jacobian[(i, j)] = ji[(i, j)];
             }
-            jacobian[(i, size + 1)] = (r_q[0][i] - r_q[1][i]) / (2.0 * hq);
+            jacobian[(i, size + 1)] = (r_q[0][i] - r_q[1][i]) / q_width;
         }
         for j in 0..=size {
             let derivative: f64 = (0..rows)
@@ -645,7 +646,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 / (2.0 * h);
             jacobian[(size, j)] = -derivative;
         }
-        jacobian[(size, size + 1)] = (g_q[0] - g_q[1]) / (2.0 * hq);
+        jacobian[(size, size + 1)] = (g_q[0] - g_q[1]) / q_width;
         let parameter_sensitivity = (0..rows).map(|i| v[i] * ji[(i, size)]).sum();
         self.last = Some(Evaluation {
             left: v_sub,

@@ -14,6 +14,7 @@ use super::driver::{
     user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
 };
 use super::hopf_normal_form::first_lyapunov_coefficient;
+use crate::numeric::difference;
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
 
@@ -163,15 +164,16 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
         let mut minus = vec![0.0; m];
         let columns: Vec<usize> = (0..n).chain([m - 1, m]).collect();
         let mut shifted = y.to_vec();
+        let mut column = vec![0.0; m];
         for &j in &columns {
-            let h = f64::EPSILON.cbrt() * (1.0 + y[j].abs());
-            shifted[j] = y[j] + h;
-            self.residual_at(&shifted, &mut plus);
-            shifted[j] = y[j] - h;
-            self.residual_at(&shifted, &mut minus);
-            shifted[j] = y[j];
+            let centre = y[j];
+            difference::central(centre, 1.0, &mut plus, &mut minus, &mut column, |v, out| {
+                shifted[j] = v;
+                self.residual_at(&shifted, out);
+            });
+            shifted[j] = centre;
             for i in 0..m {
-                jacobian[(i, j)] = (plus[i] - minus[i]) / (2.0 * h);
+                jacobian[(i, j)] = column[i];
             }
         }
         Ok(())

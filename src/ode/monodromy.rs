@@ -16,6 +16,7 @@ use super::integrator::{
     StepControl,
 };
 use super::{OdeFunction, SystemOde};
+use crate::numeric::difference;
 use crate::system::System;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -134,15 +135,14 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
     flow_with_sensitivities(system, parameters, None, t0, x0, duration, params, method)
 }
 
-/// Parameter vectors `p ± h e_k` with `h = ε^(1/3) max(|p_k|, 1)`, and the
-/// actual distance between them.
+/// Parameter vectors `p ± h e_k` by the step rule of
+/// [`difference`] (typical size 1), and the distance between them.
 fn perturbed_parameters(parameters: &[f64], k: usize) -> (Vec<f64>, Vec<f64>, f64) {
-    let h = f64::EPSILON.cbrt() * parameters[k].abs().max(1.0);
+    let (at_plus, at_minus, width) = difference::points(parameters[k], 1.0);
     let mut plus = parameters.to_vec();
     let mut minus = parameters.to_vec();
-    plus[k] += h;
-    minus[k] -= h;
-    let width = plus[k] - minus[k];
+    plus[k] = at_plus;
+    minus[k] = at_minus;
     (plus, minus, width)
 }
 
@@ -218,15 +218,16 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
                 .map(|j| {
                     let mut integrator = Integrator::new(replay.clone(), n)?;
                     let (plus, minus, width) = if j < n {
-                        let delta = f64::EPSILON.cbrt() * x0[j].abs().max(system.typical_size(j));
+                        let (at_plus, at_minus, width) =
+                            difference::points(x0[j], system.typical_size(j));
                         let mut x = x0.to_vec();
-                        x[j] = x0[j] + delta;
+                        x[j] = at_plus;
                         let plus =
                             integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
-                        x[j] = x0[j] - delta;
+                        x[j] = at_minus;
                         let minus =
                             integrator.integrate(&ode, t0, &x, t0 + duration, &mut NoObserver)?;
-                        (plus, minus, (x0[j] + delta) - (x0[j] - delta))
+                        (plus, minus, width)
                     } else {
                         let (p_plus, p_minus, width) =
                             perturbed.as_ref().expect("parameter column");

@@ -18,6 +18,7 @@
 //! motion would leave the range of the Δr data are refused, never
 //! extrapolated.
 
+use crate::numeric::roots;
 use std::fmt;
 
 /// Δr(y) as a piecewise-linear function of samples (SI units: y [m], Δr [m]).
@@ -245,19 +246,13 @@ impl DeltaR {
                 self.check_range(-amplitude, amplitude, amplitude)?;
                 let mut c = 0.0;
                 if balance(0.0).abs() > 1e-15 * amplitude {
-                    let (mut lo, mut hi) = (a + amplitude, b - amplitude);
+                    let (lo, hi) = (a + amplitude, b - amplitude);
                     if lo >= hi || balance(lo) * balance(hi) > 0.0 {
                         return Err(ConicityError::NoOscillation { amplitude });
                     }
-                    for _ in 0..200 {
-                        let mid = 0.5 * (lo + hi);
-                        if balance(lo) * balance(mid) <= 0.0 {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    c = 0.5 * (lo + hi);
+                    // The balance keeps the sign it has at `lo` below the centre.
+                    let sign = balance(lo).signum() * f64::from(balance(lo) != 0.0);
+                    c = roots::bisection(lo, hi, 0.0, 200, |mid| sign * balance(mid) > 0.0);
                     self.check_range(c - amplitude, c + amplitude, amplitude)?;
                 }
                 let top = self.integral(c + amplitude);

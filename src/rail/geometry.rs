@@ -17,6 +17,7 @@
 //! found by the secant method until both minima vanish together.
 
 use super::profile::Profile;
+use crate::numeric::roots;
 use crate::util::golden_section_minimum;
 use serde::Serialize;
 
@@ -221,16 +222,16 @@ impl<'a> Pair<'a> {
     fn rail_at(&self, target: f64) -> Option<f64> {
         let (lo, hi) = self.rail.range();
         let (sb, cb) = self.inclination.sin_cos();
-        let mut s = ((target - self.rail_offset) / cb).clamp(lo, hi);
-        for _ in 0..30 {
+        let start = ((target - self.rail_offset) / cb).clamp(lo, hi);
+        let stop = roots::NewtonStop {
+            absolute: 1e-13,
+            relative: 0.0,
+            max_iterations: 30,
+        };
+        let s = roots::newton(start, None, stop, |s| {
             let (d, d1, _) = self.rail.evaluate(s);
-            let value = self.rail_offset + s * cb + d * sb - target;
-            let step = value / (cb + d1 * sb);
-            s -= step;
-            if step.abs() < 1e-13 {
-                break;
-            }
-        }
+            (self.rail_offset + s * cb + d * sb - target, cb + d1 * sb)
+        });
         (s >= lo - 1e-12 && s <= hi + 1e-12).then_some(s)
     }
 
@@ -455,24 +456,17 @@ fn solve_row(
         }
         Some((l.best_gap - r.best_gap, r, l))
     };
-    // Secant on the roll angle, safeguarded by a bracket.
-    let (mut a, mut b) = (roll_guess, roll_guess + 1e-5);
-    let mut fa = mismatch(a)?.0;
-    let mut fb = mismatch(b)?.0;
-    for _ in 0..60 {
-        if (fb - fa).abs() < 1e-18 {
-            break;
-        }
-        let c = b - fb * (b - a) / (fb - fa);
-        let c = c.clamp(b - 0.02, b + 0.02);
-        a = b;
-        fa = fb;
-        b = c;
-        fb = mismatch(b)?.0;
-        if fb.abs() < 1e-13 || (b - a).abs() < 1e-15 {
-            break;
-        }
-    }
+    // Secant on the roll angle, its steps clamped to 0.02 rad.
+    let settings = roots::SecantSettings {
+        max_step: 0.02,
+        f_tolerance: 1e-13,
+        x_tolerance: 1e-15,
+        flat: 1e-18,
+        max_iterations: 60,
+    };
+    let b = roots::secant(roll_guess, roll_guess + 1e-5, &settings, |roll| {
+        mismatch(roll).map(|m| m.0)
+    })?;
     let (_, r, l) = mismatch(b)?;
     // Lower the wheelset until it touches: z = −min gap (right = left now).
     let z = -r.best_gap;

@@ -18,6 +18,7 @@
 //! `δ ∝ N^(2/3)`, which is the load–penetration law `N = (q/q(1))^(3/2)` of
 //! eq. 3.10.
 
+use crate::numeric::roots;
 use std::f64::consts::PI;
 
 /// Elastic constants of wheel and rail (taken equal).
@@ -102,16 +103,10 @@ fn curvature_ratio(minor_over_major: f64) -> f64 {
 /// curvature ratio `ratio = B_max/B_min ≥ 1`, and `K(e)`, `b/a`.
 fn coefficients(ratio: f64) -> (f64, f64, f64, f64) {
     // Bisection on log(b/a): the ratio falls monotonically as b/a grows.
-    let (mut lo, mut hi) = (-30.0f64, 0.0f64);
-    while hi - lo > 1e-13 {
-        let mid = 0.5 * (lo + hi);
-        if curvature_ratio(mid.exp()) > ratio {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let shape = (0.5 * (lo + hi)).exp();
+    let log_shape = roots::bisection(-30.0, 0.0, 1e-13, usize::MAX, |mid| {
+        curvature_ratio(mid.exp()) > ratio
+    });
+    let shape = log_shape.exp();
     let e2 = 1.0 - shape * shape;
     let (big_k, big_e) = elliptic_integrals(e2.sqrt());
     let m = (2.0 * big_e / (PI * (1.0 - e2))).cbrt();

@@ -26,6 +26,7 @@ use crate::rail::profile::Profile;
 
 use crate::dual::{Dual, Scalar, DIRECTIONS};
 use crate::expr::tape::Tape;
+use crate::numeric::difference;
 use crate::rail::beam_track::RailLoad;
 use crate::rail::irregularity::Irregularities;
 use crate::system::{central_difference_jacobian, Symmetry, System};
@@ -1001,13 +1002,11 @@ impl RailwayVehicle {
         let mut shifted = x.to_vec();
         let mut columns = Vec::with_capacity(states.len());
         for &j in states {
-            let h = f64::EPSILON.cbrt() * x[j].abs().max(TYPICAL_STATE_SIZE);
+            let (at_plus, at_minus, width) = difference::points(x[j], TYPICAL_STATE_SIZE);
             let (mut plus, mut minus) = (vec![[0.0; SLOTS]; count], vec![[0.0; SLOTS]; count]);
-            shifted[j] = x[j] + h;
-            let h_plus = shifted[j] - x[j];
+            shifted[j] = at_plus;
             let ok_plus = self.wheelset_contact(t, values, b, frames, &shifted, &mut plus);
-            shifted[j] = x[j] - h;
-            let h_minus = x[j] - shifted[j];
+            shifted[j] = at_minus;
             let ok_minus = self.wheelset_contact(t, values, b, frames, &shifted, &mut minus);
             shifted[j] = x[j];
             if !(ok_plus && ok_minus) {
@@ -1015,7 +1014,7 @@ impl RailwayVehicle {
             }
             for (p, m) in plus.iter_mut().zip(&minus) {
                 for s in 0..SLOTS {
-                    p[s] = (p[s] - m[s]) / (h_plus + h_minus);
+                    p[s] = (p[s] - m[s]) / width;
                 }
             }
             columns.push(plus);

@@ -25,6 +25,7 @@ use super::contact_patch::{main_patch, Patch, UnitContact};
 use super::two_point::PatchTracks;
 use super::{add_point_force, Dof, RailPosition, WheelsetForces, SLOTS};
 use crate::dual::Scalar;
+use crate::numeric::roots;
 use crate::rail::creep::CreepForces;
 use crate::rail::creep::{
     closed_form_creep_forces, creep_forces, CreepContact, CreepLaw, Creepages,
@@ -153,12 +154,17 @@ impl TableContact {
             NormalLaw::Constant(c) => normal / values[c],
             NormalLaw::Hertz => main.unit.approach * normal.powf(2.0 / 3.0),
         };
-        let mut drop = q0 / cos;
+        let drop = q0 / cos;
         let others = &self.centre_patches[1..];
         if others.iter().all(|p| p.gap >= drop) {
             return drop;
         }
-        for _ in 0..60 {
+        let stop = roots::NewtonStop {
+            absolute: 0.0,
+            relative: 1e-14,
+            max_iterations: 60,
+        };
+        roots::newton(drop, None, stop, |drop| {
             let (mut residual, mut slope) = (-load, 0.0);
             for patch in &self.centre_patches {
                 let cos = patch.contact_angle.cos();
@@ -175,13 +181,8 @@ impl TableContact {
                     slope += dn * cos * cos;
                 }
             }
-            let step = residual / slope;
-            drop -= step;
-            if step.abs() <= 1e-14 * drop.abs() {
-                break;
-            }
-        }
-        drop
+            (residual, slope)
+        })
     }
 
     /// d(roll)/dy of the table at `y` (central difference inside the table).
