@@ -15,11 +15,11 @@ pub struct FieldError {
 }
 
 impl FieldError {
-    /// An error at `field` saying `message`.
-    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+    /// An error at `field` saying `message` (text, or another error).
+    pub fn new(field: impl Into<String>, message: impl std::fmt::Display) -> Self {
         Self {
             field: field.into(),
-            message: message.into(),
+            message: message.to_string(),
         }
     }
 }

@@ -7,6 +7,7 @@
 
 use crate::field::{deserialize_tagged, from_nested, FieldError};
 use crate::io::series::read_series;
+use crate::io::FileError;
 use crate::problem::file::{parse_problem, OdeModelSpec, ProblemFile};
 use crate::problem::{ode_model, Problem, ProblemError};
 use crate::rail::irregularity::{Irregularities, COLUMNS};
@@ -111,13 +112,15 @@ fn read_profile(
 
 /// Read an irregularity file (CSV or `bifur.series/1`: a column `x` and
 /// any of [`COLUMNS`]); the message names the file and the fault.
-pub fn read_irregularities(path: &Path) -> Result<Irregularities, String> {
+pub fn read_irregularities(path: &Path) -> Result<Irregularities, FileError> {
     let table = read_series(path)?;
     let x = table.column("x").ok_or_else(|| {
-        format!(
-            "{}: no column 'x' (position along the track [m]); columns: {}",
-            path.display(),
-            table.columns.join(", ")
+        FileError::new(
+            path,
+            format!(
+                "no column 'x' (position along the track [m]); columns: {}",
+                table.columns.join(", ")
+            ),
         )
     })?;
     if let Some(unknown) = table
@@ -125,13 +128,12 @@ pub fn read_irregularities(path: &Path) -> Result<Irregularities, String> {
         .iter()
         .find(|c| *c != "x" && !COLUMNS.contains(&c.as_str()))
     {
-        return Err(format!(
-            "{}: column '{unknown}' is not x, {}",
-            path.display(),
-            COLUMNS.join(", ")
+        return Err(FileError::new(
+            path,
+            format!("column '{unknown}' is not x, {}", COLUMNS.join(", ")),
         ));
     }
     let values: [Vec<f64>; 4] =
         COLUMNS.map(|c| table.column(c).unwrap_or_else(|| vec![0.0; x.len()]));
-    Irregularities::new(x, values).map_err(|e| format!("{}: {e}", path.display()))
+    Irregularities::new(x, values).map_err(|e| FileError::new(path, e))
 }

@@ -97,7 +97,8 @@ fn branch_layers_split_at_stability_changes() {
         },
         0,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(
         wrong.contains("'q' is not one of its states (x, y)"),
         "{wrong}"

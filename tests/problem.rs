@@ -252,12 +252,12 @@ fn reserved_and_invalid_names() {
 fn overrides_are_checked() {
     let mut problem = load_problem(&problems_dir().join("lorenz.json")).unwrap();
     assert!(problem.set_parameter("r", 470.0 / 19.0).is_ok());
-    let error = problem.set_parameter("rho", 1.0).unwrap_err();
+    let error = problem.set_parameter("rho", 1.0).unwrap_err().to_string();
     assert!(
         error.contains("'rho' is not a parameter") && error.contains("sigma, r, b"),
         "{error}"
     );
-    let error = problem.set_initial_state("w", 1.0).unwrap_err();
+    let error = problem.set_initial_state("w", 1.0).unwrap_err().to_string();
     assert!(
         error.contains("'w' is not a state") && error.contains("x, y, z"),
         "{error}"

@@ -4,7 +4,7 @@
 //! in parallel; results reach the caller as they finish.
 
 use crate::cont::equilibrium::EquilibriumProblem;
-use crate::cont::{solve_at_fixed_parameter, ContinuationParams};
+use crate::cont::{solve_at_fixed_parameter, ContError, ContinuationParams};
 use crate::linalg::eigenvalues;
 use crate::ode::SystemOde;
 use crate::ode::{Control, Integrator, IntegratorParams, NoObserver, OdeError, Step, StepObserver};
@@ -12,6 +12,7 @@ use crate::system::System;
 use faer::Mat;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
+use thiserror::Error;
 
 /// Settings of a transient map cell.
 #[derive(Clone, Debug)]
@@ -95,6 +96,19 @@ pub fn transient_response<S: System + ?Sized>(
     Ok(observer.largest)
 }
 
+/// Why a grid cell or the grid could not be computed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum MapError {
+    #[error("the problem has no parameters")]
+    NoParameters,
+    #[error("no equilibrium near the initial state: {0}")]
+    NoEquilibrium(ContError),
+    #[error("the eigenvalue solver failed")]
+    Eigenvalues,
+    #[error("cannot start {threads} threads: {message}")]
+    Threads { threads: usize, message: String },
+}
+
 /// The equilibrium at one grid cell and its rightmost eigenvalue.
 #[derive(Clone, Debug)]
 pub struct EquilibriumStability {
@@ -109,20 +123,20 @@ pub fn equilibrium_stability<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
     guess: &[f64],
-) -> Result<EquilibriumStability, String> {
+) -> Result<EquilibriumStability, MapError> {
     let n = system.dimension();
     // The equilibrium problem continues parameter 0; it is held fixed here.
     if parameters.is_empty() {
-        return Err("the problem has no parameters".into());
+        return Err(MapError::NoParameters);
     }
     let mut problem = EquilibriumProblem::new(system, parameters.to_vec(), 0);
     let mut y = guess.to_vec();
     y.push(parameters[0]);
     let (solution, jacobian) =
         solve_at_fixed_parameter(&mut problem, &y, &ContinuationParams::default())
-            .map_err(|e| format!("no equilibrium near the initial state: {e}"))?;
+            .map_err(MapError::NoEquilibrium)?;
     let jx = Mat::from_fn(n, n, |i, j| jacobian[(i, j)]);
-    let spectrum = eigenvalues(&jx).ok_or("the eigenvalue solver failed")?;
+    let spectrum = eigenvalues(&jx).ok_or(MapError::Eigenvalues)?;
     let rightmost = spectrum
         .iter()
         .copied()
@@ -130,7 +144,7 @@ pub fn equilibrium_stability<S: System + ?Sized>(
             a[0].total_cmp(&b[0])
                 .then(a[1].abs().total_cmp(&b[1].abs()))
         })
-        .ok_or("no eigenvalues")?;
+        .ok_or(MapError::Eigenvalues)?;
     Ok(EquilibriumStability {
         state: solution[..n].to_vec(),
         rightmost: [rightmost[0], rightmost[1].abs()],
@@ -155,11 +169,14 @@ pub fn run_grid<T: Send>(
     threads: usize,
     cell: impl Fn(f64, f64) -> T + Sync,
     on_cell: &mut dyn FnMut(GridCell<T>) -> bool,
-) -> Result<(), String> {
+) -> Result<(), MapError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+        .map_err(|e| MapError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
     let jobs: Vec<(usize, usize)> = (0..first.len())
         .flat_map(|i| (0..second.len()).map(move |j| (i, j)))
         .collect();

@@ -282,7 +282,7 @@ pub fn run_eigmap(args: EigmapArgs) -> Result<i32> {
         |parameters| match equilibrium_stability(system, parameters, guess) {
             Ok(s) => json!({"max_real": s.rightmost[0], "imag": s.rightmost[1],
                             "stable": s.rightmost[0] < 0.0, "state": s.state}),
-            Err(e) => json!({"error": e}),
+            Err(e) => json!({"error": e.to_string()}),
         },
     )
 }

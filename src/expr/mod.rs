@@ -17,27 +17,20 @@ pub mod tape;
 use graph::{Graph, Input, NodeId};
 use parse::{Ast, BinaryOp};
 use std::collections::HashMap;
-use std::fmt;
 use tape::Tape;
+use thiserror::Error;
 
 /// Names that the expression language reserves.
 pub const RESERVED_NAMES: [&str; 2] = ["t", "pi"];
 
 /// An error in a model's expressions, naming the field it is in
 /// (e.g. `model.equations.x`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{field}: {message}")]
 pub struct ModelError {
     pub field: String,
     pub message: String,
 }
-
-impl fmt::Display for ModelError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.field, self.message)
-    }
-}
-
-impl std::error::Error for ModelError {}
 
 /// A set of ODE right-hand sides compiled from text, with their Jacobian.
 #[derive(Clone, Debug)]

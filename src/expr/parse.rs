@@ -13,7 +13,7 @@
 //! Numbers take any float syntax Rust accepts after a digit or a dot:
 //! `2`, `2.`, `.5`, `1e-3`, `6.02E+23`.
 
-use std::fmt;
+use thiserror::Error;
 
 /// A function of one argument.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -127,19 +127,12 @@ impl Ast {
 }
 
 /// A syntax error at a 1-based character column.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("column {column}: {message}")]
 pub struct ParseError {
     pub column: usize,
     pub message: String,
 }
-
-impl fmt::Display for ParseError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "column {}: {}", self.column, self.message)
-    }
-}
-
-impl std::error::Error for ParseError {}
 
 #[derive(Clone, Debug, PartialEq)]
 enum Token {

@@ -12,6 +12,7 @@
 //! points; `special` and the closing fields are rewritten with each point.
 
 use super::stream::JsonRecordFile;
+use super::FileError;
 use serde_json::{json, Map, Value};
 use std::collections::HashMap;
 use std::io;
@@ -113,26 +114,30 @@ impl BranchWriter {
 }
 
 /// Read a branch file, checking its format.
-pub fn read_branch(path: &Path) -> Result<Value, String> {
+pub fn read_branch(path: &Path) -> Result<Value, FileError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read the file: {e}", path.display()))?;
+        .map_err(|e| FileError::new(path, format!("cannot read the file: {e}")))?;
     let value: Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not valid JSON: {e}", path.display()))?;
+        .map_err(|e| FileError::new(path, format!("not valid JSON: {e}")))?;
     match value.get("format").and_then(Value::as_str) {
         Some(BRANCH_FORMAT) => Ok(value),
-        Some(other) => Err(format!(
-            "{}: field 'format' is '{other}', expected '{BRANCH_FORMAT}'",
-            path.display()
+        Some(other) => Err(FileError::new(
+            path,
+            format!("field 'format' is '{other}', expected '{BRANCH_FORMAT}'"),
         )),
-        None => Err(format!(
-            "{}: field 'format' is missing; not a branch file",
-            path.display()
+        None => Err(FileError::new(
+            path,
+            "field 'format' is missing; not a branch file",
         )),
     }
 }
 
 /// The special point `label` of a branch; the error lists the labels present.
-pub fn find_special<'a>(branch: &'a Value, label: &str, path: &Path) -> Result<&'a Value, String> {
+pub fn find_special<'a>(
+    branch: &'a Value,
+    label: &str,
+    path: &Path,
+) -> Result<&'a Value, FileError> {
     let special = branch
         .get("special")
         .and_then(Value::as_array)
@@ -146,14 +151,16 @@ pub fn find_special<'a>(branch: &'a Value, label: &str, path: &Path) -> Result<&
                 .iter()
                 .filter_map(|s| s.get("label").and_then(Value::as_str))
                 .collect();
-            format!(
-                "{}: no special point '{label}' (the branch has: {})",
-                path.display(),
-                if labels.is_empty() {
-                    "none".to_string()
-                } else {
-                    labels.join(", ")
-                }
+            FileError::new(
+                path,
+                format!(
+                    "no special point '{label}' (the branch has: {})",
+                    if labels.is_empty() {
+                        "none".to_string()
+                    } else {
+                        labels.join(", ")
+                    }
+                ),
             )
         })
 }

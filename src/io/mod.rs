@@ -12,3 +12,39 @@ pub mod patch;
 pub mod results;
 pub mod series;
 pub mod stream;
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Why a result or data file could not be read: the file, the line where
+/// the fault is (text files) and what is wrong.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("{}{}: {message}", .path.display(), .line.map(|l| format!(" line {l}")).unwrap_or_default())]
+pub struct FileError {
+    /// The file.
+    pub path: PathBuf,
+    /// The 1-based line of the fault, for text files.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl FileError {
+    /// A fault of the file `path` as a whole.
+    pub fn new(path: &std::path::Path, message: impl std::fmt::Display) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            line: None,
+            message: message.to_string(),
+        }
+    }
+
+    /// A fault at `line` of the text file `path`.
+    pub fn at_line(path: &std::path::Path, line: usize, message: impl std::fmt::Display) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            line: Some(line),
+            message: message.to_string(),
+        }
+    }
+}

@@ -13,6 +13,7 @@
 //! after every write.
 
 use super::stream::JsonRecordFile;
+use super::FileError;
 use crate::ode::IntegrationStats;
 use serde_json::{json, Map, Value};
 use std::fs::File;
@@ -156,16 +157,18 @@ impl SeriesTable {
 /// Read a series: CSV (comma, semicolon or white-space separated; an optional
 /// header row names the columns, else they are `c1, c2, ...`) or a
 /// `bifur.series/1` JSON file. Errors name the file, the line and the fault.
-pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_series(path: &Path) -> Result<SeriesTable, FileError> {
+    let text = std::fs::read_to_string(path).map_err(|e| FileError::new(path, e))?;
     if text.trim_start().starts_with('{') {
         let value: Value = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
+            .map_err(|e| FileError::new(path, format!("not JSON: {e}")))?;
         if value["format"] != SERIES_FORMAT {
-            return Err(format!(
-                "{}: field 'format' is {}, expected \"{SERIES_FORMAT}\"",
-                path.display(),
-                value["format"]
+            return Err(FileError::new(
+                path,
+                format!(
+                    "field 'format' is {}, expected \"{SERIES_FORMAT}\"",
+                    value["format"]
+                ),
             ));
         }
         let columns: Vec<String> = value["columns"]
@@ -175,11 +178,11 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
                     .filter_map(|c| c.as_str().map(String::from))
                     .collect()
             })
-            .ok_or_else(|| format!("{}: field 'columns' is missing", path.display()))?;
+            .ok_or_else(|| FileError::new(path, "field 'columns' is missing"))?;
         let mut rows = Vec::new();
         for (k, row) in value["rows"]
             .as_array()
-            .ok_or_else(|| format!("{}: field 'rows' is missing", path.display()))?
+            .ok_or_else(|| FileError::new(path, "field 'rows' is missing"))?
             .iter()
             .enumerate()
         {
@@ -189,10 +192,9 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
             match row {
                 Some(r) if r.len() == columns.len() => rows.push(r),
                 _ => {
-                    return Err(format!(
-                        "{}: rows[{k}] is not {} numbers",
-                        path.display(),
-                        columns.len()
+                    return Err(FileError::new(
+                        path,
+                        format!("rows[{k}] is not {} numbers", columns.len()),
                     ))
                 }
             }
@@ -217,10 +219,10 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
         match (values, &columns) {
             (Err(_), None) if rows.is_empty() => columns = Some(fields),
             (Err(_), _) => {
-                return Err(format!(
-                    "{} line {}: '{line}' is not a row of numbers",
-                    path.display(),
-                    number + 1
+                return Err(FileError::at_line(
+                    path,
+                    number + 1,
+                    format!("'{line}' is not a row of numbers"),
                 ))
             }
             (Ok(values), _) => {
@@ -228,19 +230,17 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
                 if values.len() != width
                     || rows.first().is_some_and(|r: &Vec<f64>| r.len() != width)
                 {
-                    return Err(format!(
-                        "{} line {}: {} values, expected {width}",
-                        path.display(),
+                    return Err(FileError::at_line(
+                        path,
                         number + 1,
-                        values.len()
+                        format!("{} values, expected {width}", values.len()),
                     ));
                 }
                 if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
-                    return Err(format!(
-                        "{} line {}: value {} is not finite",
-                        path.display(),
+                    return Err(FileError::at_line(
+                        path,
                         number + 1,
-                        bad + 1
+                        format!("value {} is not finite", bad + 1),
                     ));
                 }
                 rows.push(values);
@@ -248,7 +248,7 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, String> {
         }
     }
     if rows.is_empty() {
-        return Err(format!("{}: no rows of numbers", path.display()));
+        return Err(FileError::new(path, "no rows of numbers"));
     }
     let width = rows[0].len();
     let columns = columns.unwrap_or_else(|| (1..=width).map(|k| format!("c{k}")).collect());

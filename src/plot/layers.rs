@@ -2,6 +2,7 @@
 //! plain layers (lines, dot clouds, labelled markers, heat-map cells) in
 //! the file's own coordinates, so files of different kinds overlay.
 
+use crate::io::FileError;
 use serde_json::Value;
 use std::path::Path;
 
@@ -47,8 +48,8 @@ pub struct Axes {
     pub y: Option<String>,
 }
 
-fn err(path: &Path, message: impl std::fmt::Display) -> String {
-    format!("{}: {message}", path.display())
+fn err(path: &Path, message: impl std::fmt::Display) -> FileError {
+    FileError::new(path, message)
 }
 
 fn names(value: &Value) -> Vec<String> {
@@ -72,7 +73,7 @@ fn pick(
     available: &[String],
     what: &str,
     default: usize,
-) -> Result<usize, String> {
+) -> Result<usize, FileError> {
     match wanted {
         Some(name) => available.iter().position(|n| n == name).ok_or_else(|| {
             err(
@@ -89,7 +90,7 @@ fn pick(
 }
 
 /// Read `path` and turn it into layers; `series` is the file's colour index.
-pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
     let text = std::fs::read_to_string(path).map_err(|e| err(path, e))?;
     let value: Value =
         serde_json::from_str(&text).map_err(|e| err(path, format!("not JSON: {e}")))?;
@@ -120,7 +121,7 @@ pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLay
 /// Branch: parameter against the maximum of a state over the orbit
 /// (periodic) or the state (equilibrium); stable solid, unstable dashed;
 /// special points labelled.
-fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
     let states = names(&value["states"]);
     let k = pick(path, &axes.y, &states, "states", 0)?;
     let state_name = &states[k];
@@ -189,7 +190,7 @@ fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<File
 /// design parameter, so a curve overlays the `critical` file of the same
 /// pair, which draws both critical values against the second parameter
 /// (linear dashed, nonlinear solid).
-fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, String> {
+fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, FileError> {
     let parameters = names(&value["parameters"]);
     if parameters.len() != 2 {
         return Err(err(path, "field 'parameters' must name two parameters"));
@@ -267,7 +268,7 @@ fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, String
 }
 
 /// Sweep: every recorded maximum against the parameter, as dots.
-fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
     let observed = names(&value["observe"]);
     let k = pick(path, &axes.y, &observed, "observed states", 0)?;
     let state = &observed[k];
@@ -298,7 +299,12 @@ fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileL
 }
 
 /// Poincaré section: two states of the section points.
-fn poincare(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, String> {
+fn poincare(
+    path: &Path,
+    value: &Value,
+    axes: &Axes,
+    series: usize,
+) -> Result<FileLayers, FileError> {
     let states = names(&value["states"]);
     let section_state = value["section"]["state"].as_str().unwrap_or("");
     let others: Vec<usize> = (0..states.len())
@@ -339,7 +345,7 @@ fn spacing(v: &[f64]) -> f64 {
 }
 
 /// Grid map: one coloured cell per grid point.
-fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, String> {
+fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, FileError> {
     let parameters = names(&value["parameters"]);
     let grid: Vec<Vec<f64>> = value["values"]
         .as_array()
@@ -395,7 +401,7 @@ fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, String> {
 /// Contact patch: the loaded elements coloured by pressure over the
 /// contact plane (lateral t across, longitudinal x up), and Hertz's
 /// ellipse dashed (thesis fig. 5.9).
-fn patch(path: &Path, value: &Value) -> Result<FileLayers, String> {
+fn patch(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
     let grid = &value["grid"];
     let field =
         |key: &str| number(&grid[key]).ok_or_else(|| err(path, format!("grid.{key} is missing")));
@@ -441,8 +447,8 @@ fn patch(path: &Path, value: &Value) -> Result<FileLayers, String> {
 
 /// Creep-force surface: Ty/μN coloured over (ξx, ξy), as thesis figs.
 /// 3.13/3.14 show it in relief.
-fn creep_surface(path: &Path, value: &Value) -> Result<FileLayers, String> {
-    let axis = |key: &str| -> Result<Vec<f64>, String> {
+fn creep_surface(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
+    let axis = |key: &str| -> Result<Vec<f64>, FileError> {
         let values: Vec<f64> = value[key]
             .as_array()
             .map(|a| a.iter().filter_map(number).collect())
@@ -487,7 +493,7 @@ fn series_file(
     value: &Value,
     axes: &Axes,
     series: usize,
-) -> Result<FileLayers, String> {
+) -> Result<FileLayers, FileError> {
     let columns = names(&value["columns"]);
     let ix = match &axes.x {
         Some(_) => pick(path, &axes.x, &columns, "columns", 0)?,

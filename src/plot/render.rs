@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::path::Path;
+use thiserror::Error;
 
 /// DejaVu Sans (Bitstream Vera licence, assets/fonts/DejaVuSans-LICENSE.txt).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -128,8 +129,25 @@ fn value_range(files: &[FileLayers]) -> Option<(f64, f64, String)> {
     Some((range.0, range.1, legend))
 }
 
-fn failed<E: std::fmt::Debug>(e: E) -> String {
-    format!("drawing failed: {e:?}")
+fn failed<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Drawing(format!("{e:?}"))
+}
+
+/// Why a figure could not be drawn.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum PlotError {
+    /// No file was given.
+    #[error("no files to plot")]
+    NoFiles,
+    /// The files hold no finite point.
+    #[error("nothing to plot: the files hold no finite points")]
+    Empty,
+    /// The output's extension names no backend.
+    #[error("{}: the output must end in .svg or .png", .0.display())]
+    Extension(std::path::PathBuf),
+    /// The drawing backend failed.
+    #[error("drawing failed: {0}")]
+    Drawing(String),
 }
 
 /// Draw every file's layers on `chart`; returns how many legend entries
@@ -138,7 +156,7 @@ fn draw_layers<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     files: &[FileLayers],
     colours: Option<&(f64, f64, String)>,
-) -> Result<usize, String>
+) -> Result<usize, PlotError>
 where
     DB::ErrorType: 'static,
 {
@@ -225,7 +243,7 @@ fn draw_colour_bar<DB: DrawingBackend>(
     low: f64,
     high: f64,
     legend: String,
-) -> Result<(), String>
+) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
@@ -263,13 +281,12 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     files: &[FileLayers],
     style: &FigureStyle,
-) -> Result<(), String>
+) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(failed)?;
-    let ((x0, x1), (y0, y1)) =
-        bounds(files).ok_or("nothing to plot: the files hold no finite points")?;
+    let ((x0, x1), (y0, y1)) = bounds(files).ok_or(PlotError::Empty)?;
     let colours = value_range(files);
     let (plot_area, bar_area) = if colours.is_some() {
         let width = root.dim_in_pixel().0;
@@ -324,9 +341,9 @@ where
 
 /// Draw `files` (overlaid, in order) to `output`: SVG for `.svg`, PNG for
 /// `.png`. Axis labels default to the first file's.
-pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Result<(), String> {
+pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Result<(), PlotError> {
     if files.is_empty() {
-        return Err("no files to plot".into());
+        return Err(PlotError::NoFiles);
     }
     register_font();
     let extension = output
@@ -344,9 +361,6 @@ pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Resul
             files,
             style,
         ),
-        _ => Err(format!(
-            "{}: the output must end in .svg or .png",
-            output.display()
-        )),
+        _ => Err(PlotError::Extension(output.to_path_buf())),
     }
 }

@@ -18,9 +18,30 @@ use crate::system::System;
 use file::{ProblemFile, ReadError, PROBLEM_FORMAT};
 use std::fmt;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a parameter or initial state cannot be set.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum OverrideError {
+    /// The name is not a parameter (state) of the problem.
+    #[error("'{name}' is not a {what} of problem '{problem}' ({what}s: {known})")]
+    Unknown {
+        what: &'static str,
+        name: String,
+        problem: String,
+        known: String,
+    },
+    /// The value is not finite.
+    #[error("{what} '{name}' must be finite, not {value}")]
+    NotFinite {
+        what: &'static str,
+        name: String,
+        value: f64,
+    },
+}
 
 /// Why a problem could not be loaded.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Error, PartialEq)]
 pub struct ProblemError {
     pub file: PathBuf,
     pub field: Option<String>,
@@ -64,6 +85,7 @@ impl ProblemError {
     }
 }
 
+/// `FILE: field 'F' (line L, column C): message`, the parts that are known.
 impl fmt::Display for ProblemError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file.display())?;
@@ -76,8 +98,6 @@ impl fmt::Display for ProblemError {
         write!(f, ": {}", self.message)
     }
 }
-
-impl std::error::Error for ProblemError {}
 
 /// A loaded problem: the system, the parameter values in use and the initial
 /// state.
@@ -179,39 +199,49 @@ impl Problem {
     }
 
     /// Set a parameter by name; the error lists the known names.
-    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), OverrideError> {
         let names = self.system.parameter_names();
         match names.iter().position(|n| n == name) {
             Some(i) if value.is_finite() => {
                 self.parameters[i] = value;
                 Ok(())
             }
-            Some(_) => Err(format!("parameter '{name}' must be finite, not {value}")),
-            None => Err(format!(
-                "'{name}' is not a parameter of problem '{}' (parameters: {})",
-                self.name,
-                if names.is_empty() {
+            Some(_) => Err(OverrideError::NotFinite {
+                what: "parameter",
+                name: name.to_string(),
+                value,
+            }),
+            None => Err(OverrideError::Unknown {
+                what: "parameter",
+                name: name.to_string(),
+                problem: self.name.clone(),
+                known: if names.is_empty() {
                     "none".to_string()
                 } else {
                     names.join(", ")
-                }
-            )),
+                },
+            }),
         }
     }
 
     /// Set an initial state component by name; the error lists the states.
-    pub fn set_initial_state(&mut self, name: &str, value: f64) -> Result<(), String> {
+    pub fn set_initial_state(&mut self, name: &str, value: f64) -> Result<(), OverrideError> {
         match self.system.state_index(name) {
             Some(i) if value.is_finite() => {
                 self.initial_state[i] = value;
                 Ok(())
             }
-            Some(_) => Err(format!("state '{name}' must be finite, not {value}")),
-            None => Err(format!(
-                "'{name}' is not a state of problem '{}' (states: {})",
-                self.name,
-                self.system.state_names().join(", ")
-            )),
+            Some(_) => Err(OverrideError::NotFinite {
+                what: "state",
+                name: name.to_string(),
+                value,
+            }),
+            None => Err(OverrideError::Unknown {
+                what: "state",
+                name: name.to_string(),
+                problem: self.name.clone(),
+                known: self.system.state_names().join(", "),
+            }),
         }
     }
 

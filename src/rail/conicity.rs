@@ -19,7 +19,7 @@
 //! extrapolated.
 
 use crate::numeric::roots;
-use std::fmt;
+use thiserror::Error;
 
 /// Δr(y) as a piecewise-linear function of samples (SI units: y [m], Δr [m]).
 #[derive(Clone, Debug)]
@@ -40,41 +40,26 @@ pub enum ConicityMethod {
 }
 
 /// Why a conicity could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
 pub enum ConicityError {
     /// The samples are unusable (fewer than 3, unsorted, not finite).
+    #[error("{0}")]
     BadData(String),
     /// The motion for this amplitude leaves the data range.
+    #[error(
+        "amplitude {:.2} mm needs Δr beyond the data range [{:.2}, {:.2}] mm",
+        .amplitude * 1e3,
+        .low * 1e3,
+        .high * 1e3
+    )]
     OutOfRange { amplitude: f64, low: f64, high: f64 },
     /// Δr gives no restoring motion at this amplitude (e.g. Δr ≤ 0 for y > 0).
+    #[error(
+        "no kinematic oscillation of amplitude {:.2} mm: Δr does not restore the wheelset",
+        .amplitude * 1e3
+    )]
     NoOscillation { amplitude: f64 },
 }
-
-impl fmt::Display for ConicityError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ConicityError::BadData(m) => write!(f, "{m}"),
-            ConicityError::OutOfRange {
-                amplitude,
-                low,
-                high,
-            } => write!(
-                f,
-                "amplitude {:.2} mm needs Δr beyond the data range [{:.2}, {:.2}] mm",
-                amplitude * 1e3,
-                low * 1e3,
-                high * 1e3
-            ),
-            ConicityError::NoOscillation { amplitude } => write!(
-                f,
-                "no kinematic oscillation of amplitude {:.2} mm: Δr does not restore the wheelset",
-                amplitude * 1e3
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ConicityError {}
 
 /// Gauss–Legendre nodes and weights on [−1, 1], 32 points (Golub–Welsch).
 fn gauss_legendre(count: usize) -> Vec<(f64, f64)> {

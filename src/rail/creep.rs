@@ -8,6 +8,7 @@
 
 use super::hertz::Material;
 use crate::dual::Scalar;
+use thiserror::Error;
 
 /// The creep law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -127,27 +128,15 @@ pub fn kalker_coefficients<S: Scalar>(a_over_b: S) -> Option<[S; 4]> {
 }
 
 /// Why creep forces could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
 pub enum CreepError {
     /// The semi-axis ratio lies outside Kalker's table.
+    #[error("semi-axis ratio a/b = {a_over_b:.4} lies outside Kalker's table (0.1 to 10)")]
     RatioOutOfTable { a_over_b: f64 },
     /// A non-positive or non-finite input.
+    #[error("{0}")]
     BadInput(String),
 }
-
-impl std::fmt::Display for CreepError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            CreepError::RatioOutOfTable { a_over_b } => write!(
-                f,
-                "semi-axis ratio a/b = {a_over_b:.4} lies outside Kalker's table (0.1 to 10)"
-            ),
-            CreepError::BadInput(m) => write!(f, "{m}"),
-        }
-    }
-}
-
-impl std::error::Error for CreepError {}
 
 /// Creep forces by `law`.
 pub fn creep_forces(

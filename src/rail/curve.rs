@@ -10,6 +10,7 @@
 //! ahead from the tangent at s is ∫ (Θ − Θ(s)) ds.
 
 use crate::util::knot_interval;
+use thiserror::Error;
 
 /// One section of a layout: over `length` [m] the curvature and the cant
 /// go linearly from their start to their end values (equal ends: a straight
@@ -54,21 +55,32 @@ pub struct TrackLayout {
     headings: Vec<f64>,
 }
 
+/// Why sections do not make a layout.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum LayoutError {
+    #[error("a layout needs at least one section")]
+    Empty,
+    #[error("section {section}: length {length} m must be positive")]
+    Length { section: usize, length: f64 },
+    #[error("section {section}: curvature and cant must be finite")]
+    NotFinite { section: usize },
+}
+
 impl TrackLayout {
     /// A layout from its sections, each of positive finite length with
     /// finite curvatures and cants; the message says which section is wrong.
-    pub fn new(sections: Vec<Section>) -> Result<Self, String> {
+    pub fn new(sections: Vec<Section>) -> Result<Self, LayoutError> {
         if sections.is_empty() {
-            return Err("a layout needs at least one section".into());
+            return Err(LayoutError::Empty);
         }
         let mut starts = vec![0.0];
         let mut headings = vec![0.0];
         for (k, section) in sections.iter().enumerate() {
             if !(section.length.is_finite() && section.length > 0.0) {
-                return Err(format!(
-                    "section {k}: length {} m must be positive",
-                    section.length
-                ));
+                return Err(LayoutError::Length {
+                    section: k,
+                    length: section.length,
+                });
             }
             if !section
                 .curvature
@@ -76,7 +88,7 @@ impl TrackLayout {
                 .chain(&section.cant)
                 .all(|v| v.is_finite())
             {
-                return Err(format!("section {k}: curvature and cant must be finite"));
+                return Err(LayoutError::NotFinite { section: k });
             }
             let l = section.length;
             let [k0, k1] = section.curvature;
@@ -246,7 +258,7 @@ mod tests {
             curvature: [0.0, 0.0],
             cant: [0.0, 0.0],
         };
-        let error = TrackLayout::new(vec![bad]).unwrap_err();
+        let error = TrackLayout::new(vec![bad]).unwrap_err().to_string();
         assert!(error.contains("section 0"), "{error}");
         assert!(TrackLayout::new(Vec::new()).is_err());
     }

@@ -20,6 +20,7 @@ use super::profile::Profile;
 use crate::numeric::roots;
 use crate::util::golden_section_minimum;
 use serde::Serialize;
+use thiserror::Error;
 
 /// How the rails are placed laterally.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -149,16 +150,9 @@ pub struct GeometryRow {
 }
 
 /// Why a table could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{0}")]
 pub struct GeometryError(pub String);
-
-impl std::fmt::Display for GeometryError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for GeometryError {}
 
 /// A computed table with its flagged intervals.
 #[derive(Clone, Debug)]

@@ -12,6 +12,7 @@
 //! sample the track is perfect.
 
 use crate::rail::table::{hermite, monotone_slopes};
+use thiserror::Error;
 
 /// Column names of the four deviations, in [`Deviation`] order.
 pub const COLUMNS: [&str; 4] = ["y_right", "y_left", "z_right", "z_left"];
@@ -25,6 +26,25 @@ pub struct Deviation {
     pub vertical: [f64; 2],
 }
 
+/// Why samples do not make irregularities.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum IrregularityError {
+    #[error("an irregularity needs at least 2 samples")]
+    TooFewSamples,
+    #[error("x is not finite in every row")]
+    PositionNotFinite,
+    #[error("x must increase: row {row} has x = {x} after {previous}")]
+    NotIncreasing { row: usize, x: f64, previous: f64 },
+    #[error("{column} is not finite in row {row}")]
+    NotFinite { column: &'static str, row: usize },
+    #[error("{column} = {value} m in row {row}: deviations are metres, and this is over 10 cm (millimetres?)")]
+    TooLarge {
+        column: &'static str,
+        value: f64,
+        row: usize,
+    },
+}
+
 /// Irregularities along the track, ready for lookup.
 #[derive(Clone, Debug)]
 pub struct Irregularities {
@@ -35,32 +55,33 @@ pub struct Irregularities {
 
 impl Irregularities {
     /// From samples: positions `x` [m] and the four deviations [m] there.
-    pub fn new(x: Vec<f64>, values: [Vec<f64>; 4]) -> Result<Self, String> {
+    pub fn new(x: Vec<f64>, values: [Vec<f64>; 4]) -> Result<Self, IrregularityError> {
         if x.len() < 2 {
-            return Err("an irregularity needs at least 2 samples".into());
+            return Err(IrregularityError::TooFewSamples);
         }
         if x.iter().any(|v| !v.is_finite()) {
-            return Err("x is not finite in every row".into());
+            return Err(IrregularityError::PositionNotFinite);
         }
         if let Some(k) = x.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(format!(
-                "x must increase: row {} has x = {} after {}",
-                k + 2,
-                x[k + 1],
-                x[k]
-            ));
+            return Err(IrregularityError::NotIncreasing {
+                row: k + 2,
+                x: x[k + 1],
+                previous: x[k],
+            });
         }
         for (c, column) in values.iter().enumerate() {
             if let Some(k) = column.iter().position(|v| !v.is_finite()) {
-                return Err(format!("{} is not finite in row {}", COLUMNS[c], k + 1));
+                return Err(IrregularityError::NotFinite {
+                    column: COLUMNS[c],
+                    row: k + 1,
+                });
             }
             if let Some(k) = column.iter().position(|v| v.abs() > 0.1) {
-                return Err(format!(
-                    "{} = {} m in row {}: deviations are metres, and this is over 10 cm (millimetres?)",
-                    COLUMNS[c],
-                    column[k],
-                    k + 1
-                ));
+                return Err(IrregularityError::TooLarge {
+                    column: COLUMNS[c],
+                    value: column[k],
+                    row: k + 1,
+                });
             }
         }
         let slopes = [0, 1, 2, 3].map(|c| monotone_slopes(&x, &values[c]));

@@ -18,6 +18,7 @@
 use super::hertz::Material;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use thiserror::Error;
 
 /// A rectangular grid of `nx × ny` elements over `[x0, x1] × [y0, y1]` [m]
 /// (x longitudinal, y lateral).
@@ -81,16 +82,9 @@ pub struct NormalContactSolution {
 }
 
 /// Why the contact could not be solved.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{0}")]
 pub struct NormalContactError(pub String);
-
-impl std::fmt::Display for NormalContactError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for NormalContactError {}
 
 fn antiderivative(x: f64, y: f64) -> f64 {
     let term = |a: f64, b: f64| {

@@ -14,6 +14,7 @@ use super::geometry::{contact_section, ContactSection, SideContact, TrackSetup};
 use super::hertz::{hertz_contact, HertzContact, Material};
 use super::normal_contact::{solve_normal_contact, ContactGrid, NormalContactSolution};
 use super::profile::Profile;
+use thiserror::Error;
 
 /// The patch at one wheelset position.
 #[derive(Clone, Debug)]
@@ -37,16 +38,9 @@ pub struct ContactPatch {
 }
 
 /// Why a patch could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{0}")]
 pub struct PatchError(pub String);
-
-impl std::fmt::Display for PatchError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for PatchError {}
 
 /// A cross-section in contact-plane coordinates `(t, n)`, ordered in `t`.
 fn in_contact_plane(points: &[(f64, f64)], origin: (f64, f64), angle: f64) -> Vec<(f64, f64)> {

@@ -11,7 +11,7 @@
 //! `mirror.y`/`mirror.z` flags and `units.len.f`; plain files by the options
 //! of [`ProfileOptions`].
 
-use std::fmt;
+use thiserror::Error;
 
 /// Whether a profile is a wheel or a rail.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,16 +49,9 @@ impl Default for ProfileOptions {
 }
 
 /// Why a profile could not be read.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{0}")]
 pub struct ProfileError(pub String);
-
-impl fmt::Display for ProfileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ProfileError {}
 
 /// A profile as a smooth function `z(s)`: a cubic spline through (or, with
 /// smoothing, near) the points, natural at the ends.

@@ -11,6 +11,7 @@
 use super::geometry::{GeometryRow, GeometryTable};
 use super::profile::smoothing_spline;
 use crate::dual::Scalar;
+use thiserror::Error;
 
 /// The interpolant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,26 +48,20 @@ pub struct SideGeometry<T = f64> {
 }
 
 /// A coordinate outside the table.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Error, PartialEq)]
+#[error(
+    "table coordinate y = {:.3} mm lies outside the geometry table [{:.3}, {:.3}] mm",
+    .y * 1e3,
+    .low * 1e3,
+    .high * 1e3
+)]
 pub struct OutOfTable {
+    /// The coordinate asked for [m].
     pub y: f64,
+    /// The table's range [m].
     pub low: f64,
     pub high: f64,
 }
-
-impl std::fmt::Display for OutOfTable {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "table coordinate y = {:.3} mm lies outside the geometry table [{:.3}, {:.3}] mm",
-            self.y * 1e3,
-            self.low * 1e3,
-            self.high * 1e3
-        )
-    }
-}
-
-impl std::error::Error for OutOfTable {}
 
 const COLUMNS: usize = 7;
 
@@ -99,15 +94,24 @@ fn side_columns(row: &GeometryRow, side: Side) -> [f64; COLUMNS] {
     ]
 }
 
+/// Why a geometry table cannot be interpolated.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum TableError {
+    #[error("a geometry table needs at least 3 rows")]
+    TooFewRows { rows: usize },
+    #[error("the geometry table's y must increase")]
+    NotIncreasing,
+}
+
 impl ContactTable {
     /// From a computed table (rows must have increasing, evenly or unevenly spaced y).
-    pub fn new(table: &GeometryTable, interpolation: Interpolation) -> Result<Self, String> {
+    pub fn new(table: &GeometryTable, interpolation: Interpolation) -> Result<Self, TableError> {
         let rows = &table.rows;
         if rows.len() < 3 {
-            return Err("a geometry table needs at least 3 rows".into());
+            return Err(TableError::TooFewRows { rows: rows.len() });
         }
         if rows.windows(2).any(|w| w[1].y <= w[0].y) {
-            return Err("the geometry table's y must increase".into());
+            return Err(TableError::NotIncreasing);
         }
         let y: Vec<f64> = rows.iter().map(|r| r.y).collect();
         let mut values: [[Vec<f64>; COLUMNS]; 2] = Default::default();

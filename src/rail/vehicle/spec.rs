@@ -6,6 +6,7 @@
 
 use crate::field::{deserialize_tagged, from_nested};
 use serde::{Deserialize, Deserializer};
+use thiserror::Error;
 
 /// A number, or an expression of parameters.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -223,6 +224,12 @@ impl<'de> Deserialize<'de> for ContactSpec {
     }
 }
 
+/// A name in a vehicle description that is not one of the accepted ones,
+/// with the message that says which are.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("{0}")]
+pub struct UnknownName(String);
+
 /// The creep law of a table contact (`"law"`).
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(try_from = "String")]
@@ -242,14 +249,16 @@ const POLACH_REFUSED: &str = "Polach's method is offered by `bifur creep` only: 
     linearisation at rest, and with it the Hopf points, is not defined; use she";
 
 impl TryFrom<String> for CreepLawSpec {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
+    type Error = UnknownName;
+    fn try_from(name: String) -> Result<Self, UnknownName> {
         match name.as_str() {
             "she" => Ok(CreepLawSpec::ShenHedrickElkins),
             "linear" => Ok(CreepLawSpec::Linear),
             "fastsim" => Ok(CreepLawSpec::Fastsim),
-            "polach" => Err(POLACH_REFUSED.into()),
-            other => Err(format!("'{other}' is not she, linear or fastsim")),
+            "polach" => Err(UnknownName(POLACH_REFUSED.into())),
+            other => Err(UnknownName(format!(
+                "'{other}' is not she, linear or fastsim"
+            ))),
         }
     }
 }
@@ -270,13 +279,15 @@ pub enum InterpolationSpec {
 }
 
 impl TryFrom<String> for InterpolationSpec {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
+    type Error = UnknownName;
+    fn try_from(name: String) -> Result<Self, UnknownName> {
         match name.as_str() {
             "linear" => Ok(InterpolationSpec::Linear),
             "cubic" => Ok(InterpolationSpec::Cubic),
             "monotone" => Ok(InterpolationSpec::Monotone),
-            other => Err(format!("'{other}' is not linear, cubic or monotone")),
+            other => Err(UnknownName(format!(
+                "'{other}' is not linear, cubic or monotone"
+            ))),
         }
     }
 }
@@ -293,12 +304,12 @@ pub enum NormalLawSpec {
 }
 
 impl TryFrom<String> for NormalLawSpec {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
+    type Error = UnknownName;
+    fn try_from(name: String) -> Result<Self, UnknownName> {
         match name.as_str() {
             "constant" => Ok(NormalLawSpec::Constant),
             "hertz" => Ok(NormalLawSpec::Hertz),
-            other => Err(format!("'{other}' is not constant or hertz")),
+            other => Err(UnknownName(format!("'{other}' is not constant or hertz"))),
         }
     }
 }

@@ -20,6 +20,15 @@ use super::contact_patch::{unit_contact, Patch, UnitContact};
 use crate::rail::geometry::{GeometryRow, SideContact};
 use crate::rail::hertz::Material;
 use crate::rail::table::SideGeometry;
+use thiserror::Error;
+
+/// The wheel and rail profiles conform at a table row: no Hertz ellipse.
+#[derive(Clone, Copy, Debug, Error, PartialEq)]
+#[error("at y = {:.2} mm the wheel and rail profiles conform (no Hertz ellipse)", .y * 1e3)]
+pub(crate) struct ConformingProfiles {
+    /// The row's lateral displacement [m].
+    pub y: f64,
+}
 
 /// A patch at a table row, with its position on the wheel for matching.
 #[derive(Clone, Copy, Debug)]
@@ -94,15 +103,11 @@ impl PatchTracks {
         jump: f64,
         detection_gap: f64,
         material: &Material,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ConformingProfiles> {
         let mut per_row = Vec::with_capacity(rows.len());
         for row in rows {
-            let main = row_patch(&row.right, true, material).ok_or_else(|| {
-                format!(
-                    "at y = {:.2} mm the wheel and rail profiles conform (no Hertz ellipse)",
-                    row.y * 1e3
-                )
-            })?;
+            let main =
+                row_patch(&row.right, true, material).ok_or(ConformingProfiles { y: row.y })?;
             let mut patches = vec![main];
             if let Some(second) = row
                 .right_second
