@@ -70,7 +70,8 @@ def main():
             right = scrub(json.loads(b.read_text()), str(new))
             if name.startswith(UNORDERED):
                 left, right = rows_sorted(left), rows_sorted(right)
-            same = left == right
+            # Key order matters too (files are compared as written).
+            same = json.dumps(left) == json.dumps(right)
         elif name == "stdout.txt":
             same = stdout_lines(a, str(old)) == stdout_lines(b, str(new))
         else:

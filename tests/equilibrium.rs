@@ -104,7 +104,7 @@ fn lorenz_hopf_point_of_the_nontrivial_equilibria() {
         "HB at {}",
         hopf.point.parameter()
     );
-    let omega = hopf.data.iter().find(|(n, _)| *n == "omega").unwrap().1[0];
+    let omega = hopf.data.omega().unwrap();
     assert!(
         (omega - (b * (10.0 + r_hopf)).sqrt()).abs() < 1e-6,
         "omega {omega}"
@@ -138,7 +138,7 @@ fn brusselator_hopf_point() {
             "A = {a}: HB at {}",
             hopf.point.parameter()
         );
-        let omega = hopf.data.iter().find(|(n, _)| *n == "omega").unwrap().1[0];
+        let omega = hopf.data.omega().unwrap();
         assert!((omega - a).abs() < 1e-6);
     }
 }

@@ -601,12 +601,7 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
         "BPC at {}",
         point.parameter()
     );
-    let direction = bpc[0]
-        .data
-        .iter()
-        .find(|(name, _)| *name == "direction")
-        .map(|(_, v)| v.clone())
-        .unwrap();
+    let direction = bpc[0].data.direction().unwrap().to_vec();
     assert!(
         direction[2].abs() > 0.99,
         "the direction breaks the symmetry: {direction:?}"

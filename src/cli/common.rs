@@ -1,7 +1,10 @@
 //! Options and lookups shared by the analysis subcommands.
 
-use super::parse_assignment;
+use super::{parse_assignment, ProblemArgs};
 use anyhow::{anyhow, bail, Result};
+use bifur::cont::ContinuationParams;
+use bifur::field::UniqueMap;
+use bifur::io::branch::{read_branch, BranchFile, SpecialRead};
 use bifur::ode::{IntegratorParams, Method};
 use bifur::system::System;
 use clap::Args;
@@ -107,17 +110,16 @@ pub fn non_negative(value: f64, option: &str) -> Result<f64> {
     Ok(value)
 }
 
-/// Names and values of the parameters except `skip`, as a JSON object.
-pub fn fixed_parameters(system: &dyn System, values: &[f64], skip: &[usize]) -> serde_json::Value {
-    let map: serde_json::Map<String, serde_json::Value> = system
+/// Names and values of the parameters except `skip`, in order.
+pub fn fixed_parameters(system: &dyn System, values: &[f64], skip: &[usize]) -> UniqueMap<f64> {
+    system
         .parameter_names()
         .iter()
         .zip(values)
         .enumerate()
         .filter(|(k, _)| !skip.contains(k))
-        .map(|(_, (name, v))| (name.clone(), serde_json::json!(v)))
-        .collect();
-    serde_json::Value::Object(map)
+        .map(|(_, (name, v))| (name.clone(), *v))
+        .collect()
 }
 
 /// Worker threads: `requested`, or one per core for 0.
@@ -129,36 +131,178 @@ pub fn worker_threads(requested: usize) -> usize {
     }
 }
 
-/// The special point `label` of a branch file: its kind and state, checked
-/// against the problem's dimension.
-pub fn special_kind_and_state(
-    special: &serde_json::Value,
+/// The special point `label` of a branch file: its kind, checked against
+/// the problem's dimension.
+pub fn special_kind(
+    special: &SpecialRead,
     dimension: usize,
     path: &std::path::Path,
     label: &str,
-) -> Result<(bifur::cont::SpecialKind, Vec<f64>)> {
-    let kind_text = special
-        .get("type")
-        .and_then(serde_json::Value::as_str)
-        .unwrap_or_default();
-    let kind = bifur::cont::SpecialKind::from_label(kind_text).ok_or_else(|| {
+) -> Result<bifur::cont::SpecialKind> {
+    let kind = bifur::cont::SpecialKind::from_label(&special.kind).ok_or_else(|| {
         anyhow!(
-            "{}: point '{label}' has an unknown type '{kind_text}'",
-            path.display()
+            "{}: point '{label}' has an unknown type '{}'",
+            path.display(),
+            special.kind
         )
     })?;
-    let state = bifur::io::branch::number_array(special, "state").ok_or_else(|| {
-        anyhow!(
-            "{}: point '{label}' has no numeric array 'state'",
-            path.display()
-        )
-    })?;
-    if state.len() != dimension {
+    if special.state.len() != dimension {
         bail!(
             "{}: point '{label}' has {} states, the problem has {dimension}",
             path.display(),
-            state.len()
+            special.state.len()
         );
     }
-    Ok((kind, state))
+    Ok(kind)
+}
+
+/// The arclength steps of a continuation, each default per command (the
+/// command's documentation gives it).
+#[derive(Args, Clone, Debug)]
+pub struct StepArgs {
+    /// First arclength step [default 0.01].
+    #[arg(long)]
+    pub ds: Option<f64>,
+    /// Largest arclength step [default 0.1; fold2: 0.05].
+    #[arg(long = "ds-max")]
+    pub ds_max: Option<f64>,
+    /// Most points on the branch, per direction [default 300; eq: 500].
+    #[arg(long = "max-points")]
+    pub max_points: Option<usize>,
+}
+
+/// A command's defaults for [`StepArgs`].
+pub struct StepDefaults {
+    pub ds: f64,
+    pub ds_max: f64,
+    pub max_points: usize,
+}
+
+/// The defaults of `eq`, `continue` and `critical`.
+pub const STEPS: StepDefaults = StepDefaults {
+    ds: 0.01,
+    ds_max: 0.1,
+    max_points: 300,
+};
+
+impl StepArgs {
+    /// The continuation settings over `range` with the command's
+    /// `defaults`, Newton's tolerance and the state weight, checked.
+    pub fn params(
+        &self,
+        defaults: StepDefaults,
+        range: (f64, f64),
+        newton_tolerance: f64,
+        state_weight: f64,
+    ) -> Result<ContinuationParams> {
+        let params = ContinuationParams {
+            ds: self.ds.unwrap_or(defaults.ds),
+            ds_max: self.ds_max.unwrap_or(defaults.ds_max),
+            max_points: self.max_points.unwrap_or(defaults.max_points),
+            parameter_min: range.0,
+            parameter_max: range.1,
+            newton_tolerance,
+            state_weight,
+            ..Default::default()
+        };
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// The most points, with the command's default.
+    pub fn max_points(&self, defaults: &StepDefaults) -> usize {
+        self.max_points.unwrap_or(defaults.max_points)
+    }
+}
+
+/// The tolerances of shooting: the integrations', the variational
+/// sensitivities' and Newton's.
+#[derive(Args, Clone, Debug)]
+pub struct ShootingTolerances {
+    /// Relative tolerance of the shooting integrations.
+    #[arg(long, default_value_t = 1e-11)]
+    pub rtol: f64,
+    /// Absolute tolerance of the shooting integrations.
+    #[arg(long, default_value_t = 1e-13)]
+    pub atol: f64,
+    /// Tolerance of the variational equations' sensitivities when the
+    /// Jacobian is a finite-difference one (default 1e-4; vehicles with
+    /// second contact patches or a track layout): tighter gives a
+    /// more accurate monodromy matrix, at more steps on stiff models.
+    /// Exact Jacobians hold the sensitivities to rtol/atol.
+    #[arg(long = "sensitivity-tol")]
+    pub sensitivity_tol: Option<f64>,
+    /// Newton's tolerance on each corrected point: it stops when the
+    /// update is below tol·(1 + the largest unknown). Raise it (e.g. 1e-8)
+    /// when the shooting map of a stiff model is accurate only to about its
+    /// integration tolerance and Newton stagnates just above 1e-9.
+    #[arg(long = "newton-tol", default_value_t = 1e-9)]
+    pub newton_tol: f64,
+}
+
+impl ShootingTolerances {
+    /// The shooting integrator (DOP853) at these tolerances, checked.
+    pub fn integrator(&self, base: IntegratorParams) -> Result<IntegratorParams> {
+        let params = IntegratorParams {
+            method: Method::Dop853,
+            rtol: self.rtol,
+            atol: self.atol,
+            sensitivity_tolerance: self.sensitivity_tol,
+            ..base
+        };
+        params.validate()?;
+        Ok(params)
+    }
+}
+
+/// Read a branch file for a start at point `label`: apply its fixed
+/// parameters, the point's parameter value, then the user's `--set` (except
+/// on the branch parameter). Returns the branch.
+pub fn load_branch_start(
+    problem: &mut bifur::problem::Problem,
+    args: &ProblemArgs,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<BranchFile> {
+    let branch = read_branch(path)?;
+    let special = branch.special(label, path)?;
+    // The branch's fixed parameters, then any --set on top.
+    for (name, v) in branch.fixed.iter() {
+        problem
+            .set_parameter(name, *v)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    }
+    problem
+        .set_parameter(&branch.parameter, special.par)
+        .map_err(|e| anyhow!("{}: field 'parameter': {e}", path.display()))?;
+    for assignment in &args.set {
+        let (name, value) = parse_assignment(assignment, "--set")?;
+        if name != branch.parameter {
+            problem
+                .set_parameter(name, value)
+                .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
+        }
+    }
+    Ok(branch)
+}
+
+/// A field a start needs from special point `label` of `path`.
+pub fn needed<T: Clone>(
+    value: &Option<T>,
+    field: &str,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<T> {
+    value
+        .clone()
+        .ok_or_else(|| anyhow!("{}: point '{label}' has no value '{field}'", path.display()))
+}
+
+/// Disturbances `(state, amount)` as the files record them, one
+/// `{STATE: amount}` each.
+pub fn disturbances(names: &[String], amounts: &[(usize, f64)]) -> Vec<UniqueMap<f64>> {
+    amounts
+        .iter()
+        .map(|(i, a)| UniqueMap(vec![(names[*i].clone(), *a)]))
+        .collect()
 }

@@ -151,7 +151,7 @@ pub fn run(args: CreepArgs) -> Result<i32> {
         } else {
             let law_name = format!("{:?}", args.law).to_lowercase();
             let document = serde_json::json!({
-                "format": "bifur.creep-surface/1", "command": super::command_line(),
+                "format": bifur::io::formats::CREEP_SURFACE, "command": super::command_line(),
                 "version": bifur::VERSION, "law": law_name,
                 "contact": {"a": args.a, "b": args.b, "normal_force": args.normal_force, "friction": args.mu},
                 "spin": args.spin, "xi_x": xs, "xi_y": ys,

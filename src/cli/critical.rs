@@ -12,11 +12,16 @@ use bifur::analysis::maps::run_grid;
 use bifur::cont::critical::{critical_values, CriticalSettings, CriticalValues};
 use bifur::cont::periodic::ShootingSettings;
 use bifur::cont::ContinuationParams;
+use bifur::io::curve::{CriticalChange, CriticalRecord, CriticalStats, CurveHeader};
 use bifur::io::results::ResultFile;
 use bifur::ode::IntegratorParams;
 use bifur::system::System;
 use clap::Args;
-use serde_json::{json, Map, Value};
+
+/// An optional name as the JSON the table shows (`"LPC"`, `null`).
+fn json(value: &Option<String>) -> String {
+    serde_json::to_string(value).unwrap_or_default()
+}
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -64,15 +69,24 @@ pub struct CriticalArgs {
     pub output: PathBuf,
 }
 
-fn record(q: f64, index: usize, values: &Result<CriticalValues, String>) -> Value {
+fn record(q: f64, index: usize, values: &Result<CriticalValues, String>) -> CriticalRecord {
     match values {
-        Ok(v) => json!({
-            "index": index, "par2": q, "linear": v.linear, "nonlinear": v.nonlinear,
-            "set_by": v.source.as_ref().map(|s| s.kind.clone()),
-            "branch": v.source.as_ref().map(|s| s.branch.clone()),
-            "hopf_points": v.hopf_points, "branches": v.branches, "warnings": v.warnings,
-        }),
-        Err(e) => json!({"index": index, "par2": q, "error": e}),
+        Ok(v) => CriticalRecord::Computed {
+            index,
+            par2: q,
+            linear: v.linear,
+            nonlinear: v.nonlinear,
+            set_by: v.source.as_ref().map(|s| s.kind.clone()),
+            branch: v.source.as_ref().map(|s| s.branch.clone()),
+            hopf_points: v.hopf_points.clone(),
+            branches: v.branches,
+            warnings: v.warnings.clone(),
+        },
+        Err(e) => CriticalRecord::Failed {
+            index,
+            par2: q,
+            error: e.clone(),
+        },
     }
 }
 
@@ -81,7 +95,7 @@ fn record(q: f64, index: usize, values: &Result<CriticalValues, String>) -> Valu
 fn print_table(
     args: &CriticalArgs,
     results: &[(f64, Result<CriticalValues, String>)],
-    changes: &[Value],
+    changes: &[CriticalChange],
 ) {
     println!(
         "{:>14} {:>16} {:>16}  set by",
@@ -111,7 +125,11 @@ fn print_table(
     for c in changes {
         println!(
             "the nonlinear value changes from {} to {} between {} = {} and {}",
-            c["from"], c["to"], args.par2, c["between"][0], c["between"][1]
+            json(&c.from),
+            json(&c.to),
+            args.par2,
+            c.between[0],
+            c.between[1]
         );
     }
 }
@@ -164,25 +182,18 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         .map(|k| low2 + (high2 - low2) * k as f64 / args.steps as f64)
         .collect();
     let settings = critical_settings(&args, system, range)?;
-    let mut header = Map::new();
-    header.insert("type".into(), json!("critical"));
-    header.insert("parameters".into(), json!([args.par, args.par2]));
-    header.insert("values".into(), json!(values));
-    header.insert("range".into(), json!([range.0, range.1]));
-    header.insert("states".into(), json!(system.state_names()));
-    header.insert(
-        "fixed".into(),
+    let mut header = CurveHeader::new(
+        &problem.name,
+        command_line(),
+        "critical",
+        [args.par.clone(), args.par2.clone()],
+        system.state_names(),
         super::common::fixed_parameters(system, &problem.parameters, &[first, second]),
     );
-    let mut file = ResultFile::create(
-        &args.output,
-        "bifur.curve/1",
-        &problem.name,
-        &command_line(),
-        header,
-        "points",
-    )
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    header.values = Some(values.clone());
+    header.range = Some([range.0, range.1]);
+    let mut file = ResultFile::create(&args.output, &header, "points")
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     let threads = super::common::worker_threads(args.threads);
     let mut progress = DelayedProgress::new("critical", values.len() as f64);
     let mut results: Vec<(f64, Result<CriticalValues, String>)> = Vec::new();
@@ -234,7 +245,11 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         };
         let (a, b) = (kind(&pair[0].1), kind(&pair[1].1));
         if a != b {
-            changes.push(json!({"between": [pair[0].0, pair[1].0], "from": a, "to": b}));
+            changes.push(CriticalChange {
+                between: [pair[0].0, pair[1].0],
+                from: a,
+                to: b,
+            });
         }
     }
     file.set_trailer("changes", &changes)?;
@@ -247,7 +262,12 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
             format!("{failed} values failed (see their 'error' fields)")
         },
         failed == 0,
-        &json!({"values": results.len(), "failed": failed, "seconds": seconds, "threads": threads}),
+        &CriticalStats {
+            values: results.len(),
+            failed,
+            seconds,
+            threads,
+        },
     )?;
     print_table(&args, &results, &changes);
     println!("wrote {} ({seconds:.2} s)", args.output.display());

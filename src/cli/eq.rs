@@ -1,20 +1,19 @@
 //! `bifur eq`: continue equilibria in one parameter, with eigenvalues and the
 //! HB / LP / BP points along the branch.
 
+use super::common::{fixed_parameters, StepArgs, StepDefaults, STEPS};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::cont::equilibrium::EquilibriumProblem;
-use bifur::cont::{
-    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
-};
-use bifur::io::branch::{BranchHeader, BranchWriter};
+use bifur::cont::trace_branch;
+use bifur::io::branch::{BranchHeader, BranchKind, BranchStats, BranchWriter};
+use bifur::io::recorders::{EquilibriumRecorder, Labelled};
 use bifur::ode::integrator::{Integrator, NoObserver};
 use bifur::ode::{IntegratorParams, SystemOde};
 use bifur::system::System;
 use clap::{Args, ValueEnum};
-use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -37,15 +36,8 @@ pub struct EqArgs {
     /// Which way to go from the starting point.
     #[arg(long, value_enum, default_value_t = Direction::Both)]
     pub direction: Direction,
-    /// First arclength step.
-    #[arg(long, default_value_t = 0.01)]
-    pub ds: f64,
-    /// Largest arclength step.
-    #[arg(long = "ds-max", default_value_t = 0.1)]
-    pub ds_max: f64,
-    /// Most points per direction.
-    #[arg(long = "max-points", default_value_t = 500)]
-    pub max_points: usize,
+    #[command(flatten)]
+    pub steps: StepArgs,
     /// Output branch file (bifur.branch/1).
     #[arg(short, long, default_value = "eq.json")]
     pub output: PathBuf,
@@ -56,87 +48,6 @@ pub struct EqArgs {
     /// finds it by time integration).
     #[arg(long = "t-transient")]
     pub t_transient: Option<f64>,
-}
-
-/// Writes equilibrium points and special points to the branch file.
-struct EqRecorder<'a> {
-    writer: &'a mut BranchWriter,
-    system: &'a dyn System,
-    run: usize,
-    offset: usize,
-    skip_first: bool,
-    progress: DelayedProgress,
-    labels: Vec<(String, f64, Option<f64>)>,
-    error: Option<std::io::Error>,
-}
-
-fn spectrum_json(spectrum: &[[f64; 2]]) -> Value {
-    json!(spectrum)
-}
-
-impl ContinuationObserver for EqRecorder<'_> {
-    fn on_point(&mut self, index: usize, point: &BranchPoint) -> bool {
-        if self.skip_first && index == 0 {
-            return true;
-        }
-        let n = self.system.dimension();
-        let x = &point.y[..n];
-        let record = json!({
-            "index": self.offset + index,
-            "run": self.run,
-            "par": point.parameter(),
-            "state": x,
-            "norm": x.iter().map(|v| v * v).sum::<f64>().sqrt(),
-            "stable": point.analysis.stable,
-            "eigenvalues": spectrum_json(&point.analysis.spectrum),
-            "newton_iterations": point.newton_iterations,
-        });
-        if let Err(e) = self.writer.push_point(&record) {
-            self.error = Some(e);
-            return false;
-        }
-        let p = point.parameter();
-        let stable = point.analysis.stable;
-        self.progress.update(index as f64, || {
-            format!(
-                "{} points, par = {p:.6}, {}",
-                index + 1,
-                if stable { "stable" } else { "unstable" }
-            )
-        });
-        true
-    }
-
-    fn on_special(&mut self, special: &SpecialPoint) {
-        let n = self.system.dimension();
-        let x = &special.point.y[..n];
-        let mut record = Map::new();
-        record.insert("index".into(), json!(self.offset + special.after_index));
-        record.insert("run".into(), json!(self.run));
-        record.insert("par".into(), json!(special.point.parameter()));
-        record.insert("state".into(), json!(x));
-        record.insert(
-            "bracket".into(),
-            json!([special.bracket.0, special.bracket.1]),
-        );
-        record.insert(
-            "eigenvalues".into(),
-            spectrum_json(&special.point.analysis.spectrum),
-        );
-        let mut omega = None;
-        for (name, values) in &special.data {
-            if *name == "omega" {
-                omega = values.first().copied();
-                record.insert((*name).into(), json!(values[0]));
-            } else {
-                record.insert((*name).into(), json!(values));
-            }
-        }
-        match self.writer.push_special(special.kind.label(), record) {
-            Ok(label) => self.labels.push((label, special.point.parameter(), omega)),
-            Err(e) => self.error = Some(e),
-        }
-    }
 }
 
 /// The state after integrating `duration` [s] from `x0` at `parameters`.
@@ -155,6 +66,31 @@ fn settled_state(
         .integrate(&ode, 0.0, x0, duration, &mut NoObserver)
         .map_err(|e| anyhow!("--t-transient: {}", e.describe(system.state_names())))?;
     Ok(outcome.x)
+}
+
+/// Each special point, and the lowest Hopf point as the linear critical
+/// value.
+fn print_special_points(args: &EqArgs, labels: &[Labelled]) {
+    for l in labels {
+        match l.omega {
+            Some(w) => println!(
+                "  {}: {} = {:.10} (omega = {w:.8}, period {:.8})",
+                l.label,
+                args.par,
+                l.parameter,
+                2.0 * std::f64::consts::PI / w
+            ),
+            None => println!("  {}: {} = {:.10}", l.label, args.par, l.parameter),
+        }
+    }
+    let hopf = labels.iter().filter(|l| l.label.starts_with("HB"));
+    match hopf.min_by(|a, b| a.parameter.total_cmp(&b.parameter)) {
+        Some(l) => println!(
+            "linear critical value of {} (lowest Hopf point, {}): {:.10}",
+            args.par, l.label, l.parameter
+        ),
+        None => println!("no Hopf point in {} = {}", args.par, args.range),
+    }
 }
 
 pub fn run(args: EqArgs) -> Result<i32> {
@@ -180,31 +116,20 @@ pub fn run(args: EqArgs) -> Result<i32> {
         );
     }
     parameters[index] = p0;
-    let params = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        parameter_min: low,
-        parameter_max: high,
-        ..Default::default()
+    let defaults = || StepDefaults {
+        max_points: 500,
+        ..STEPS
     };
-    params.validate()?;
+    let params = args.steps.params(defaults(), (low, high), 1e-9, 1.0)?;
     let n = system.dimension();
-    let header = BranchHeader {
-        kind: "equilibrium",
-        problem: problem.name.clone(),
-        parameter: args.par.clone(),
-        fixed: system
-            .parameter_names()
-            .iter()
-            .zip(&parameters)
-            .filter(|(name, _)| **name != args.par)
-            .map(|(name, v)| (name.clone(), *v))
-            .collect(),
-        states: system.state_names().to_vec(),
-        command: command_line(),
-        extra: Map::new(),
-    };
+    let header = BranchHeader::new(
+        BranchKind::Equilibrium,
+        &problem.name,
+        &args.par,
+        fixed_parameters(system, &parameters, &[index]),
+        system.state_names(),
+        command_line(),
+    );
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let mut guess = match args.t_transient {
@@ -227,13 +152,20 @@ pub fn run(args: EqArgs) -> Result<i32> {
     for (run, direction) in directions.iter().enumerate() {
         let mut eq = EquilibriumProblem::new(system, parameters.clone(), index);
         let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
-        let mut recorder = EqRecorder {
+        let mut progress = DelayedProgress::new("eq", args.steps.max_points(&defaults()) as f64);
+        let mut on_progress = |index: usize, point: &bifur::cont::BranchPoint| {
+            let (p, stable) = (point.parameter(), point.analysis.stable);
+            progress.update(index as f64, || {
+                let state = if stable { "stable" } else { "unstable" };
+                format!("{} points, par = {p:.6}, {state}", index + 1)
+            });
+        };
+        let mut recorder = EquilibriumRecorder {
             writer: &mut writer,
             system,
             run,
             offset: points_written,
-            skip_first: run > 0,
-            progress: DelayedProgress::new("eq", args.max_points as f64),
+            on_progress: &mut on_progress,
             labels: Vec::new(),
             error: None,
         };
@@ -251,11 +183,11 @@ pub fn run(args: EqArgs) -> Result<i32> {
                 args.par
             )
         })?;
-        recorder.progress.finish();
         if let Some(e) = recorder.error.take() {
             return Err(e).context("writing the branch file failed");
         }
         labels.append(&mut recorder.labels);
+        progress.finish();
         points_written += summary.points - usize::from(run > 0);
         newton_iterations += summary.newton_iterations;
         failed |= summary.stop.is_failure();
@@ -265,7 +197,11 @@ pub fn run(args: EqArgs) -> Result<i32> {
             summary.stop
         ));
     }
-    let stats = json!({"points": points_written, "newton_iterations": newton_iterations});
+    let stats = BranchStats {
+        points: Some(points_written),
+        newton_iterations: Some(newton_iterations),
+        ..Default::default()
+    };
     writer.finish(&stops.join("; "), !failed, &stats)?;
     println!(
         "{points_written} equilibria written to {}",
@@ -274,29 +210,8 @@ pub fn run(args: EqArgs) -> Result<i32> {
     for stop in &stops {
         println!("  {stop}");
     }
-    let hopf: Vec<_> = labels
-        .iter()
-        .filter(|(l, _, _)| l.starts_with("HB"))
-        .collect();
-    for (label, p, omega) in &labels {
-        match omega {
-            Some(w) => println!(
-                "  {label}: {} = {p:.10} (omega = {w:.8}, period {:.8})",
-                args.par,
-                2.0 * std::f64::consts::PI / w
-            ),
-            None => println!("  {label}: {} = {p:.10}", args.par),
-        }
-    }
-    if let Some((label, p, _)) = hopf.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
-        println!(
-            "linear critical value of {} (lowest Hopf point, {label}): {p:.10}",
-            args.par
-        );
-    } else {
-        println!("no Hopf point in {} = {}", args.par, args.range);
-    }
-    let summary: Vec<&str> = labels.iter().map(|(l, _, _)| l.as_str()).collect();
+    print_special_points(&args, &labels);
+    let summary: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
     println!(
         "special points: {}",
         if summary.is_empty() {

@@ -8,10 +8,12 @@ use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
 use bifur::analysis::lyapunov_series::{largest_exponent_from_series, SeriesSettings};
+use bifur::io::analysis::{LyapunovHeader, LyapunovSettingsRecord, LyapunovStats};
+use bifur::io::formats;
 use bifur::io::results::ResultFile;
+use bifur::io::results::ResultHeader;
 use bifur::io::series::read_series;
 use clap::Args;
-use serde_json::{json, Map};
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -101,32 +103,29 @@ fn run_problem(args: &LyapunovArgs) -> Result<i32> {
     };
     let mut file = match &args.output {
         Some(path) => {
-            let mut header = Map::new();
-            header.insert(
-                "method".into(),
-                json!("variational equations, QR (Benettin 1980)"),
-            );
-            header.insert("states".into(), json!(system.state_names()));
-            header.insert(
-                "parameters".into(),
-                super::common::fixed_parameters(system, &problem.parameters, &[]),
-            );
-            header.insert(
-                "settings".into(),
-                json!({"exponents": settings.exponents, "t": settings.duration,
-                       "transient": settings.transient, "interval": settings.interval,
-                       "rtol": settings.integrator.rtol, "atol": settings.integrator.atol}),
-            );
+            let header = LyapunovHeader {
+                header: ResultHeader::new(formats::LYAPUNOV, &problem.name, command_line()),
+                method: "variational equations, QR (Benettin 1980)".into(),
+                states: Some(system.state_names().to_vec()),
+                parameters: Some(super::common::fixed_parameters(
+                    system,
+                    &problem.parameters,
+                    &[],
+                )),
+                series: None,
+                column: None,
+                settings: LyapunovSettingsRecord::Problem {
+                    exponents: settings.exponents,
+                    t: settings.duration,
+                    transient: settings.transient,
+                    interval: settings.interval,
+                    rtol: settings.integrator.rtol,
+                    atol: settings.integrator.atol,
+                },
+            };
             Some(
-                ResultFile::create(
-                    path,
-                    "bifur.lyapunov/1",
-                    &problem.name,
-                    &command_line(),
-                    header,
-                    "trace",
-                )
-                .with_context(|| format!("cannot write {}", path.display()))?,
+                ResultFile::create(path, &header, "trace")
+                    .with_context(|| format!("cannot write {}", path.display()))?,
             )
         }
         None => None,
@@ -159,7 +158,10 @@ fn run_problem(args: &LyapunovArgs) -> Result<i32> {
                 file.finish(
                     "averaging time reached",
                     true,
-                    &json!({"rows": result.trace.len()}),
+                    &LyapunovStats {
+                        rows: Some(result.trace.len()),
+                        replacements: None,
+                    },
                 )?;
             }
             for (k, l) in result.exponents.iter().enumerate() {
@@ -177,7 +179,11 @@ fn run_problem(args: &LyapunovArgs) -> Result<i32> {
             let message = e.describe(system.state_names());
             match file.as_mut() {
                 Some(file) => {
-                    file.finish(&message, false, &json!({"rows": file.len()}))?;
+                    let stats = LyapunovStats {
+                        rows: Some(file.len()),
+                        replacements: None,
+                    };
+                    file.finish(&message, false, &stats)?;
                     eprintln!("error: {message}");
                     Ok(EXIT_PARTIAL)
                 }
@@ -272,28 +278,25 @@ fn run_series(args: &LyapunovArgs, path: &std::path::Path) -> Result<i32> {
         estimate.replacements
     );
     if let Some(output) = &args.output {
-        let mut header = Map::new();
-        header.insert(
-            "method".into(),
-            json!("time-delay embedding (Wolf et al. 1985)"),
-        );
-        header.insert("series".into(), json!(path.display().to_string()));
-        header.insert("column".into(), json!(column));
-        header.insert(
-            "settings".into(),
-            json!({"dt": dt, "embedding": settings.embedding, "delay": delay as f64 * dt,
-                   "evolve": settings.evolve as f64 * dt, "scale_min": settings.scale_min,
-                   "scale_max": settings.scale_max, "theiler_window": settings.theiler_window as f64 * dt}),
-        );
-        let mut file = ResultFile::create(
-            output,
-            "bifur.lyapunov/1",
-            "",
-            &command_line(),
-            header,
-            "trace",
-        )
-        .with_context(|| format!("cannot write {}", output.display()))?;
+        let header = LyapunovHeader {
+            header: ResultHeader::new(formats::LYAPUNOV, "", command_line()),
+            method: "time-delay embedding (Wolf et al. 1985)".into(),
+            states: None,
+            parameters: None,
+            series: Some(path.display().to_string()),
+            column: Some(column.clone()),
+            settings: LyapunovSettingsRecord::Series {
+                dt,
+                embedding: settings.embedding,
+                delay: delay as f64 * dt,
+                evolve: settings.evolve as f64 * dt,
+                scale_min: settings.scale_min,
+                scale_max: settings.scale_max,
+                theiler_window: settings.theiler_window as f64 * dt,
+            },
+        };
+        let mut file = ResultFile::create(output, &header, "trace")
+            .with_context(|| format!("cannot write {}", output.display()))?;
         for (samples, value) in &estimate.trace {
             file.push(&[*samples as f64 * dt, value / dt])?;
         }
@@ -301,7 +304,10 @@ fn run_series(args: &LyapunovArgs, path: &std::path::Path) -> Result<i32> {
         file.finish(
             "series used up",
             true,
-            &json!({"replacements": estimate.replacements}),
+            &LyapunovStats {
+                rows: None,
+                replacements: Some(estimate.replacements),
+            },
         )?;
         println!("wrote {}", output.display());
     }

@@ -3,8 +3,8 @@
 //! to a `bifur.map/1` file.
 
 use super::common::{
-    fixed_parameters, non_negative, observed_states, parameter_index, positive, state_amounts,
-    IntegratorArgs,
+    disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
+    state_amounts, IntegratorArgs,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -13,10 +13,12 @@ use anyhow::{anyhow, bail, Context, Result};
 use bifur::analysis::maps::{
     equilibrium_stability, run_grid, transient_response, TransientSettings,
 };
+use bifur::io::analysis::{CellResult, MapCell, MapHeader, MapStats, TransientSettingsRecord};
+use bifur::io::formats;
 use bifur::io::results::ResultFile;
+use bifur::io::results::ResultHeader;
 use bifur::problem::Problem;
 use clap::Args;
-use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 
 /// The two-parameter grid.
@@ -121,18 +123,18 @@ impl GridArgs {
         })
     }
 
-    fn header(&self, grid: &Grid, kind: &str) -> Map<String, Value> {
+    fn header(&self, grid: &Grid, kind: &str) -> MapHeader {
         let system = grid.problem.system.as_ref();
-        let mut header = Map::new();
-        header.insert("kind".into(), json!(kind));
-        header.insert("parameters".into(), json!([self.par, self.par2]));
-        header.insert("values".into(), json!(grid.values));
-        header.insert("states".into(), json!(system.state_names()));
-        header.insert(
-            "fixed".into(),
-            fixed_parameters(system, &grid.problem.parameters, &grid.indices),
-        );
-        header
+        MapHeader {
+            header: ResultHeader::new(formats::MAP, &grid.problem.name, command_line()),
+            kind: kind.into(),
+            parameters: [self.par.clone(), self.par2.clone()],
+            values: grid.values.clone(),
+            states: system.state_names().to_vec(),
+            fixed: fixed_parameters(system, &grid.problem.parameters, &grid.indices),
+            observe: None,
+            settings: None,
+        }
     }
 }
 
@@ -140,19 +142,12 @@ impl GridArgs {
 fn write_map(
     args: &GridArgs,
     grid: &Grid,
-    header: Map<String, Value>,
+    header: MapHeader,
     label: &str,
-    cell: impl Fn(&[f64]) -> Value + Sync,
+    cell: impl Fn(&[f64]) -> CellResult + Sync,
 ) -> Result<i32> {
-    let mut file = ResultFile::create(
-        &args.output,
-        "bifur.map/1",
-        &grid.problem.name,
-        &command_line(),
-        header,
-        "points",
-    )
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let mut file = ResultFile::create(&args.output, &header, "points")
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     let total = grid.values[0].len() * grid.values[1].len();
     let mut progress = DelayedProgress::new(label, total as f64);
     let started = std::time::Instant::now();
@@ -172,16 +167,15 @@ fn write_map(
             cell(&parameters)
         },
         &mut |finished| {
-            let mut record = Map::new();
-            record.insert("i".into(), json!(finished.i));
-            record.insert("j".into(), json!(finished.j));
-            record.insert("par".into(), json!([finished.values.0, finished.values.1]));
-            if let Value::Object(fields) = finished.result {
-                if fields.contains_key("error") {
-                    failed += 1;
-                }
-                record.extend(fields);
+            if matches!(finished.result, CellResult::Failed { .. }) {
+                failed += 1;
             }
+            let record = MapCell {
+                i: finished.i,
+                j: finished.j,
+                par: [finished.values.0, finished.values.1],
+                result: finished.result,
+            };
             if let Err(e) = file.push(&record) {
                 write_error = Some(e);
                 return false;
@@ -197,9 +191,13 @@ fn write_map(
         return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
     }
     let seconds = started.elapsed().as_secs_f64();
-    let stats = json!({"cells": file.len(), "failed": failed, "seconds": seconds,
-                       "cells_per_second": file.len() as f64 / seconds,
-                       "threads": threads});
+    let stats = MapStats {
+        cells: file.len(),
+        failed,
+        seconds,
+        cells_per_second: file.len() as f64 / seconds,
+        threads,
+    };
     let complete = failed == 0;
     file.finish(
         &if complete {
@@ -241,13 +239,14 @@ pub fn run_transient(args: TransientArgs) -> Result<i32> {
         .map(|&i| names[i].clone())
         .collect();
     let mut header = args.grid.header(&grid, "transient");
-    header.insert("observe".into(), json!(observed));
-    header.insert(
-        "settings".into(),
-        json!({"disturb": settings.disturbance.iter().map(|(i, a)| json!({names[*i].clone(): a})).collect::<Vec<_>>(),
-               "t": settings.duration, "window": settings.window,
-               "rtol": settings.integrator.rtol, "atol": settings.integrator.atol}),
-    );
+    header.observe = Some(observed.clone());
+    header.settings = Some(TransientSettingsRecord {
+        disturb: disturbances(names, &settings.disturbance),
+        t: settings.duration,
+        window: settings.window,
+        rtol: settings.integrator.rtol,
+        atol: settings.integrator.atol,
+    });
     let start = &grid.problem.initial_state;
     write_map(
         &args.grid,
@@ -255,15 +254,12 @@ pub fn run_transient(args: TransientArgs) -> Result<i32> {
         header,
         "transient",
         |parameters| match transient_response(system, parameters, start, &settings) {
-            Ok(largest) => {
-                let max: Map<String, Value> = observed
-                    .iter()
-                    .zip(&largest)
-                    .map(|(n, v)| (n.clone(), json!(v)))
-                    .collect();
-                json!({"max": max})
-            }
-            Err(e) => json!({"error": e.describe(names)}),
+            Ok(largest) => CellResult::Transient {
+                max: observed.iter().cloned().zip(largest).collect(),
+            },
+            Err(e) => CellResult::Failed {
+                error: e.describe(names),
+            },
         },
     )
 }
@@ -280,9 +276,15 @@ pub fn run_eigmap(args: EigmapArgs) -> Result<i32> {
         header,
         "eigmap",
         |parameters| match equilibrium_stability(system, parameters, guess) {
-            Ok(s) => json!({"max_real": s.rightmost[0], "imag": s.rightmost[1],
-                            "stable": s.rightmost[0] < 0.0, "state": s.state}),
-            Err(e) => json!({"error": e.to_string()}),
+            Ok(s) => CellResult::Eigenvalue {
+                max_real: s.rightmost[0],
+                imag: s.rightmost[1],
+                stable: s.rightmost[0] < 0.0,
+                state: s.state,
+            },
+            Err(e) => CellResult::Failed {
+                error: e.to_string(),
+            },
         },
     )
 }

@@ -7,10 +7,12 @@ use super::progress::DelayedProgress;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::analysis::poincare::{poincare_section, Section};
+use bifur::io::analysis::{PoincareHeader, PointStats, SectionPoint, SectionRecord};
+use bifur::io::formats;
 use bifur::io::results::ResultFile;
+use bifur::io::results::ResultHeader;
 use bifur::ode::Direction;
 use clap::Args;
-use serde_json::{json, Map};
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -65,15 +67,20 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
                     value,
                     direction,
                 },
-                json!({"kind": "plane", "state": names[state], "value": value,
-                       "direction": format!("{direction:?}").to_lowercase()}),
+                SectionRecord::Plane {
+                    state: names[state].clone(),
+                    value,
+                    direction: format!("{direction:?}").to_lowercase(),
+                },
             )
         }
         (None, Some(name)) => {
             let state = state_index(system, name, "--maxima")?;
             (
                 Section::Maximum { state },
-                json!({"kind": "maximum", "state": names[state]}),
+                SectionRecord::Maximum {
+                    state: names[state].clone(),
+                },
             )
         }
         _ => bail!("give the section: --section STATE=VALUE[,up|down|either] or --maxima STATE"),
@@ -84,23 +91,15 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
     let transient = non_negative(args.transient, "--transient")?;
     let t_max = positive(args.t_max, "--t-max")?;
     let params = args.integrator.params()?;
-    let mut header = Map::new();
-    header.insert("states".into(), json!(names));
-    header.insert(
-        "parameters".into(),
-        super::common::fixed_parameters(system, &problem.parameters, &[]),
-    );
-    header.insert("section".into(), description);
-    header.insert("transient".into(), json!(transient));
-    let mut file = ResultFile::create(
-        &args.output,
-        "bifur.poincare/1",
-        &problem.name,
-        &command_line(),
-        header,
-        "points",
-    )
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let header = PoincareHeader {
+        header: ResultHeader::new(formats::POINCARE, &problem.name, command_line()),
+        states: names.to_vec(),
+        parameters: super::common::fixed_parameters(system, &problem.parameters, &[]),
+        section: description,
+        transient,
+    };
+    let mut file = ResultFile::create(&args.output, &header, "points")
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     let mut progress = DelayedProgress::new("poincare", args.points as f64);
     let mut write_error = None;
     let result = poincare_section(
@@ -113,7 +112,11 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
         t_max,
         &params,
         &mut |t, x| {
-            if let Err(e) = file.push(&json!({"t": t, "state": x})) {
+            let point = SectionPoint {
+                t,
+                state: x.to_vec(),
+            };
+            if let Err(e) = file.push(&point) {
                 write_error = Some(e);
                 return false;
             }
@@ -127,7 +130,10 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
         return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
     }
     let found = file.len();
-    let stats = json!({"points": found});
+    let stats = PointStats {
+        points: found,
+        seconds: None,
+    };
     match result {
         Ok(_) => {
             let complete = found == args.points;

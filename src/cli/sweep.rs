@@ -3,18 +3,23 @@
 //! states (`--start`) and the reverse ramp (`--both`) run in parallel.
 
 use super::common::{
-    fixed_parameters, non_negative, observed_states, parameter_index, positive, state_amounts,
-    state_index, IntegratorArgs,
+    disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
+    state_amounts, state_index, IntegratorArgs,
 };
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::analysis::sweep::{ramp_values, sweep, SweepPoint, SweepSettings};
+use bifur::field::UniqueMap;
+use bifur::io::analysis::{
+    PointStats, RampRecord, SweepHeader, SweepPointRecord, SweepSettingsRecord,
+};
+use bifur::io::formats;
 use bifur::io::results::ResultFile;
+use bifur::io::results::ResultHeader;
 use bifur::system::System;
 use clap::Args;
 use rayon::prelude::*;
-use serde_json::{json, Map, Value};
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -75,21 +80,17 @@ struct Ramp {
     start: Vec<f64>,
 }
 
-fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> Value {
-    let by_name = |lists: &[Vec<f64>]| -> Map<String, Value> {
-        names
-            .iter()
-            .zip(lists)
-            .map(|(n, v)| (n.clone(), json!(v)))
-            .collect()
+fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> SweepPointRecord {
+    let by_name = |lists: &[Vec<f64>]| -> UniqueMap<Vec<f64>> {
+        names.iter().cloned().zip(lists.iter().cloned()).collect()
     };
-    json!({
-        "ramp": ramp,
-        "par": point.parameter,
-        "maxima": by_name(&point.maxima),
-        "minima": by_name(&point.minima),
-        "state": point.final_state,
-    })
+    SweepPointRecord {
+        ramp,
+        par: point.parameter,
+        maxima: by_name(&point.maxima),
+        minima: by_name(&point.minima),
+        state: point.final_state.clone(),
+    }
 }
 
 /// The ramps of the sweep: from each start (the initial state, or each
@@ -143,47 +144,48 @@ fn ramps(args: &SweepArgs, system: &dyn System, initial_state: &[f64]) -> Result
     Ok(ramps)
 }
 
-/// The sweep file's header fields.
+/// The sweep file's header.
 fn sweep_header(
     args: &SweepArgs,
+    problem: &str,
     system: &dyn System,
     parameters: &[f64],
     index: usize,
     ramps: &[Ramp],
     settings: &SweepSettings,
-) -> Map<String, Value> {
+) -> SweepHeader {
     let names = system.state_names();
     let observed_names: Vec<String> = settings
         .observed
         .iter()
         .map(|&i| names[i].clone())
         .collect();
-    let mut header = Map::new();
-    header.insert("parameter".into(), json!(args.par));
-    header.insert("observe".into(), json!(observed_names));
-    header.insert("states".into(), json!(names));
-    header.insert(
-        "fixed".into(),
-        fixed_parameters(system, parameters, &[index]),
-    );
-    header.insert(
-        "ramps".into(),
-        json!(ramps
+    SweepHeader {
+        header: ResultHeader::new(formats::SWEEP, problem, command_line()),
+        parameter: args.par.clone(),
+        observe: observed_names,
+        states: names.to_vec(),
+        fixed: fixed_parameters(system, parameters, &[index]),
+        ramps: ramps
             .iter()
             .enumerate()
-            .map(
-                |(k, r)| json!({"ramp": k, "from": r.values[0], "to": r.values[r.values.len() - 1],
-                "step": args.step, "start": r.start})
-            )
-            .collect::<Vec<_>>()),
-    );
-    header.insert(
-        "settings".into(),
-        json!({"transient": settings.transient, "record": settings.record,
-               "disturb": settings.disturbance.iter().map(|(i, a)| json!({names[*i].clone(): a})).collect::<Vec<_>>(),
-               "method": args.integrator.method.to_string(), "rtol": args.integrator.rtol, "atol": args.integrator.atol}),
-    );
-    header
+            .map(|(k, r)| RampRecord {
+                ramp: k,
+                from: r.values[0],
+                to: r.values[r.values.len() - 1],
+                step: args.step,
+                start: r.start.clone(),
+            })
+            .collect(),
+        settings: SweepSettingsRecord {
+            transient: settings.transient,
+            record: settings.record,
+            disturb: disturbances(names, &settings.disturbance),
+            method: args.integrator.method.to_string(),
+            rtol: args.integrator.rtol,
+            atol: args.integrator.atol,
+        },
+    }
 }
 
 pub fn run(args: SweepArgs) -> Result<i32> {
@@ -210,16 +212,17 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         .iter()
         .map(|&i| names[i].clone())
         .collect();
-    let header = sweep_header(&args, system, &problem.parameters, index, &ramps, &settings);
-    let mut file = ResultFile::create(
-        &args.output,
-        "bifur.sweep/1",
+    let header = sweep_header(
+        &args,
         &problem.name,
-        &command_line(),
-        header,
-        "points",
-    )
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+        system,
+        &problem.parameters,
+        index,
+        &ramps,
+        &settings,
+    );
+    let mut file = ResultFile::create(&args.output, &header, "points")
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     let total: usize = ramps.iter().map(|r| r.values.len()).sum();
     let started = std::time::Instant::now();
     let (sender, receiver) = std::sync::mpsc::channel::<(usize, SweepPoint)>();
@@ -263,7 +266,10 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         worker.join().expect("sweep workers do not panic")
     });
     let errors: Vec<String> = failures.into_iter().flatten().collect();
-    let stats = json!({"points": file.len(), "seconds": started.elapsed().as_secs_f64()});
+    let stats = PointStats {
+        points: file.len(),
+        seconds: Some(started.elapsed().as_secs_f64()),
+    };
     let complete = errors.is_empty() && file.len() == total;
     file.finish(
         if errors.is_empty() {

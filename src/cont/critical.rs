@@ -12,8 +12,8 @@
 //!    it is reported.
 
 use super::driver::{
-    trace_branch, BranchPoint, ContError, ContinuationObserver, ContinuationParams, SpecialKind,
-    SpecialPoint, StopReason,
+    trace_branch, BranchPoint, ContError, ContinuationObserver, ContinuationParams, SpecialData,
+    SpecialKind, SpecialPoint, StopReason,
 };
 use super::equilibrium::EquilibriumProblem;
 use super::orbit_start::{start_from_hopf, start_from_switch, OrbitStart};
@@ -238,18 +238,12 @@ pub fn critical_values<S: System + ?Sized>(
     };
     for (k, special) in hopf.iter().enumerate() {
         let name = format!("HB{}", k + 1);
-        let data = |key: &str| {
-            special
-                .data
-                .iter()
-                .find(|(n, _)| *n == key)
-                .map(|(_, v)| v.clone())
-        };
-        let (Some(omega), Some(re), Some(im)) = (
-            data("omega"),
-            data("eigenvector_re"),
-            data("eigenvector_im"),
-        ) else {
+        let SpecialData::Hopf {
+            omega,
+            eigenvector_re: re,
+            eigenvector_im: im,
+        } = &special.data
+        else {
             result.warnings.push(format!("{name}: no Hopf eigenvector"));
             continue;
         };
@@ -260,9 +254,9 @@ pub fn critical_values<S: System + ?Sized>(
             system,
             h,
             &special.point.y[..n],
-            omega[0],
-            &re,
-            &im,
+            *omega,
+            re,
+            im,
             settings.amplitude,
             &settings.shooting,
         ) {
@@ -296,12 +290,7 @@ pub fn critical_values<S: System + ?Sized>(
                 continue;
             }
             let switch_name = format!("{name}/{}{count}", switch.kind.label());
-            let Some(direction) = switch
-                .data
-                .iter()
-                .find(|(n, _)| *n == "direction")
-                .map(|(_, v)| v.clone())
-            else {
+            let SpecialData::Switch { direction } = &switch.data else {
                 result
                     .warnings
                     .push(format!("{switch_name}: no switching direction"));
@@ -319,7 +308,7 @@ pub fn critical_values<S: System + ?Sized>(
                 switch.kind,
                 &y[..n],
                 period,
-                &direction,
+                direction,
                 settings.amplitude,
                 &settings.shooting,
             )

@@ -101,6 +101,62 @@ pub fn user_point_tests(marks: &[f64], parameter: f64) -> impl Iterator<Item = T
     })
 }
 
+/// Data that a located special point carries for a start from it (branch
+/// switching, a curve, a branch of orbits), by kind.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum SpecialData {
+    /// Nothing beyond the point itself.
+    #[default]
+    None,
+    /// A Hopf point: the frequency ω [rad/s] and the critical eigenvector
+    /// `re + i im` (normalised).
+    Hopf {
+        omega: f64,
+        eigenvector_re: Vec<f64>,
+        eigenvector_im: Vec<f64>,
+    },
+    /// A period doubling or branch point of cycles: the direction of the
+    /// new branch in the shooting unknowns.
+    Switch { direction: Vec<f64> },
+}
+
+impl SpecialData {
+    /// The Hopf frequency ω [rad/s], for Hopf data.
+    pub fn omega(&self) -> Option<f64> {
+        match self {
+            SpecialData::Hopf { omega, .. } => Some(*omega),
+            _ => None,
+        }
+    }
+
+    /// The branch-switching direction, for PD and BPC data.
+    pub fn direction(&self) -> Option<&[f64]> {
+        match self {
+            SpecialData::Switch { direction } => Some(direction),
+            _ => None,
+        }
+    }
+}
+
+/// What a two-parameter curve measures at a point besides its test
+/// functions, for its file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum CurveMeasures {
+    /// Nothing (one-parameter branches).
+    #[default]
+    None,
+    /// A Hopf curve: the first Lyapunov coefficient l1 (`None` where the
+    /// normal form is not defined).
+    Hopf { first_lyapunov: Option<f64> },
+    /// A curve of cycles: the fold's quadratic coefficient (where it is
+    /// defined) and the side on which the orbits exist in the first
+    /// parameter (+1 above, −1 below, 0 undecided).
+    Cycle {
+        quadratic_coefficient: Option<f64>,
+        orbit_side: f64,
+    },
+}
+
 /// What a problem reports about a converged point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointAnalysis {
@@ -116,6 +172,8 @@ pub struct PointAnalysis {
     /// False where the spectrum is too inaccurate to trust test functions;
     /// detection is suspended across such points.
     pub reliable: bool,
+    /// What a two-parameter curve measures here.
+    pub measures: CurveMeasures,
 }
 
 /// Why a continuation step or start failed.
@@ -180,9 +238,9 @@ pub trait ContinuationProblem {
     }
 
     /// Extra data to store with a located special point (the Hopf frequency
-    /// and eigenvector, a branch-switching direction), as named vectors.
-    fn special_data(&mut self, _kind: SpecialKind, _y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
-        Vec::new()
+    /// and eigenvector, a branch-switching direction).
+    fn special_data(&mut self, _kind: SpecialKind, _y: &[f64]) -> SpecialData {
+        SpecialData::None
     }
 }
 
@@ -302,8 +360,8 @@ pub struct SpecialPoint {
     pub after_index: usize,
     /// Parameter values bracketing it when location stopped.
     pub bracket: (f64, f64),
-    /// Named data from [`ContinuationProblem::special_data`].
-    pub data: Vec<(&'static str, Vec<f64>)>,
+    /// Data from [`ContinuationProblem::special_data`].
+    pub data: SpecialData,
 }
 
 /// Receives points and special points as they are found.
@@ -927,7 +985,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             point: chosen,
             after_index,
             bracket,
-            data: Vec::new(),
+            data: SpecialData::None,
         })
     }
 }

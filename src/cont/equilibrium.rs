@@ -12,7 +12,10 @@
 //!   imaginary axis (two real eigenvalues colliding off the axis also change
 //!   the parity).
 
-use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::driver::{
+    ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialData, SpecialKind,
+    TestValue,
+};
 use crate::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
 use crate::numeric::difference;
 use crate::system::{equilibrium_jacobian, System};
@@ -164,22 +167,23 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             accuracy: None,
             tests,
             reliable: true,
+            measures: CurveMeasures::None,
         })
     }
 
-    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
+    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> SpecialData {
         if kind != SpecialKind::Hopf {
-            return Vec::new();
+            return SpecialData::None;
         }
         let n = self.system.dimension();
         let p = self.parameters_at(y);
         match hopf_eigenvector(self.system, &y[..n], &p) {
-            Some((omega, re, im)) => vec![
-                ("omega", vec![omega]),
-                ("eigenvector_re", re),
-                ("eigenvector_im", im),
-            ],
-            None => Vec::new(),
+            Some((omega, re, im)) => SpecialData::Hopf {
+                omega,
+                eigenvector_re: re,
+                eigenvector_im: im,
+            },
+            None => SpecialData::None,
         }
     }
 

@@ -42,7 +42,8 @@
 //! shootings); `∂g/∂κ = 2 v_kᵀ Φ w₁` is exact.
 
 use super::driver::{
-    user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
+    user_point_tests, ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialKind,
+    TestValue,
 };
 use super::floquet::product_eigenvalues;
 use super::periodic::PeriodicOrbitProblem;
@@ -392,6 +393,14 @@ impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
         }
     }
 
+    /// What the curve file records at the last evaluated point.
+    fn measures(&self) -> CurveMeasures {
+        CurveMeasures::Cycle {
+            quadratic_coefficient: self.quadratic_coefficient(),
+            orbit_side: self.orbit_side(),
+        }
+    }
+
     /// The fold's quadratic coefficient `vᵀ F_zz(w, w)` at the last point.
     pub fn quadratic_coefficient(&self) -> Option<f64> {
         self.last
@@ -677,6 +686,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 accuracy: None,
                 tests: user_point_tests(&self.marks, q).collect(),
                 reliable: true,
+                measures: self.measures(),
             });
         }
         let last = self
@@ -698,6 +708,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             accuracy: None,
             tests,
             reliable: self.kind != CycleCurveKind::Fold || last.quadratic.is_finite(),
+            measures: self.measures(),
         })
     }
 

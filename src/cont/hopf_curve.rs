@@ -11,7 +11,8 @@
 //! GH) points, where the Hopf point turns from sub- to supercritical.
 
 use super::driver::{
-    user_point_tests, ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue,
+    user_point_tests, ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialKind,
+    TestValue,
 };
 use super::hopf_normal_form::first_lyapunov_coefficient;
 use crate::numeric::difference;
@@ -202,6 +203,7 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
             accuracy: None,
             tests,
             reliable: l1.is_some() && omega > 0.0,
+            measures: CurveMeasures::Hopf { first_lyapunov: l1 },
         })
     }
 

@@ -14,7 +14,7 @@ pub mod orbit_start;
 pub mod periodic;
 
 pub use driver::{
-    solve_at_fixed_parameter, trace_branch, BranchPoint, BranchSummary, ContError,
-    ContinuationObserver, ContinuationParams, ContinuationProblem, PointAnalysis, SpecialKind,
-    SpecialPoint, StopReason, TestValue,
+    solve_at_fixed_parameter, trace_branch, BranchEvent, BranchPoint, BranchSummary, BranchTracer,
+    ContError, ContinuationObserver, ContinuationParams, ContinuationProblem, CurveMeasures,
+    PointAnalysis, SpecialData, SpecialKind, SpecialPoint, StopReason, TestValue,
 };

@@ -20,7 +20,10 @@
 //! sensitivities `∂φ/∂p` (variational equations, or internal numerical
 //! differentiation); segments are integrated in parallel.
 
-use super::driver::{ContError, ContinuationProblem, PointAnalysis, SpecialKind, TestValue};
+use super::driver::{
+    ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialData, SpecialKind,
+    TestValue,
+};
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
 use crate::linalg::{dot, Complex};
 use crate::ode::{
@@ -454,6 +457,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             accuracy: Some(accuracy),
             tests,
             reliable: accuracy <= self.settings.trivial_multiplier_threshold,
+            measures: CurveMeasures::None,
         })
     }
 
@@ -463,21 +467,21 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         self.set_reference(&y[..self.dimension()], p);
     }
 
-    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> Vec<(&'static str, Vec<f64>)> {
+    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> SpecialData {
         if !matches!(
             kind,
             SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles
         ) {
-            return Vec::new();
+            return SpecialData::None;
         }
         let mut residual = vec![0.0; self.equations()];
         let mut jacobian = Mat::zeros(self.equations(), self.equations() + 1);
         if self.evaluate(y, &mut residual, &mut jacobian).is_err() {
-            return Vec::new();
+            return SpecialData::None;
         }
         match self.switching_direction(kind) {
-            Some(direction) => vec![("direction", direction)],
-            None => Vec::new(),
+            Some(direction) => SpecialData::Switch { direction },
+            None => SpecialData::None,
         }
     }
 

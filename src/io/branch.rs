@@ -1,4 +1,5 @@
-//! One-parameter branch files, `bifur.branch/1`, written point by point.
+//! One-parameter branch files, `bifur.branch/1`, written point by point,
+//! as typed records.
 //!
 //! ```text
 //! {"format": "bifur.branch/1", "kind": "equilibrium"|"periodic", "problem": NAME,
@@ -11,29 +12,257 @@
 //! The file is valid JSON after every point, so an interrupted run keeps its
 //! points; `special` and the closing fields are rewritten with each point.
 
+use super::formats;
 use super::stream::JsonRecordFile;
 use super::FileError;
-use serde_json::{json, Map, Value};
+use crate::cont::SpecialData;
+use crate::field::UniqueMap;
+use crate::linalg::Complex;
+use crate::ode::IntegrationStats;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
 use std::collections::HashMap;
 use std::io;
 use std::path::Path;
 
-/// The format string of branch files.
-pub const BRANCH_FORMAT: &str = "bifur.branch/1";
+/// Whether a branch holds equilibria or periodic orbits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BranchKind {
+    Equilibrium,
+    Periodic,
+}
 
 /// What a branch file records about how it was made.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct BranchHeader {
-    /// `equilibrium` or `periodic`.
-    pub kind: &'static str,
+    pub format: &'static str,
+    pub kind: BranchKind,
     pub problem: String,
     pub parameter: String,
     /// The other parameters and their values.
-    pub fixed: Vec<(String, f64)>,
+    pub fixed: UniqueMap<f64>,
     pub states: Vec<String>,
     pub command: String,
-    /// Further fields (numerical settings, where the branch started).
-    pub extra: Map<String, Value>,
+    pub version: &'static str,
+    /// The shooting settings (periodic branches).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shooting: Option<ShootingRecord>,
+    /// Where the branch started (periodic branches).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartRecord>,
+}
+
+impl BranchHeader {
+    /// A header of `kind` for `problem` continued in `parameter`, with the
+    /// other parameters' values, the state names and the command line; no
+    /// method settings.
+    pub fn new(
+        kind: BranchKind,
+        problem: &str,
+        parameter: &str,
+        fixed: UniqueMap<f64>,
+        states: &[String],
+        command: String,
+    ) -> Self {
+        Self {
+            format: formats::BRANCH,
+            kind,
+            problem: problem.to_string(),
+            parameter: parameter.to_string(),
+            fixed,
+            states: states.to_vec(),
+            command,
+            version: crate::VERSION,
+            shooting: None,
+            start: None,
+        }
+    }
+}
+
+/// How the orbits of a periodic branch were shot.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ShootingRecord {
+    pub segments: usize,
+    pub symmetric_half_period: bool,
+    /// `halfperiod`, `spatial` or `none`.
+    pub orbit_symmetry: String,
+    /// `Variational` or `InternalDifferentiation`.
+    pub monodromy: String,
+    pub rtol: f64,
+    pub atol: f64,
+    pub method: String,
+}
+
+/// Where a periodic branch started: a point of a branch file, or an orbit
+/// found by simulation.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct StartRecord {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from_simulation: Option<SimulationStart>,
+}
+
+/// The simulation a periodic branch started from.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SimulationStart {
+    /// The continuation parameter's value.
+    pub at: f64,
+    /// The transient discarded [s].
+    pub t_transient: f64,
+    /// The period found [s].
+    pub period: f64,
+}
+
+/// One equilibrium of a branch.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EquilibriumPoint {
+    pub index: usize,
+    /// Which run from the start (0 the first direction, 1 the second).
+    pub run: usize,
+    pub par: f64,
+    pub state: Vec<f64>,
+    /// Euclidean norm of the state.
+    pub norm: f64,
+    pub stable: bool,
+    pub eigenvalues: Vec<Complex>,
+    pub newton_iterations: usize,
+}
+
+/// A special point of an equilibrium branch (HB, LP, BP).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EquilibriumSpecial {
+    /// The point of the branch after which it lies.
+    pub index: usize,
+    pub run: usize,
+    pub par: f64,
+    pub state: Vec<f64>,
+    /// The parameter values bracketing it when location stopped.
+    pub bracket: [f64; 2],
+    pub eigenvalues: Vec<Complex>,
+    #[serde(flatten)]
+    pub data: SpecialFields,
+}
+
+/// One periodic orbit as branch files record it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Orbit {
+    pub par: f64,
+    /// The state at the start of the period.
+    pub state: Vec<f64>,
+    /// The period [s].
+    pub period: f64,
+    /// Largest and smallest value of each state over the period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<UniqueMap<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<UniqueMap<f64>>,
+    /// The L2 norm of the orbit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub norm: Option<f64>,
+    /// Why the profile (max, min, norm) could not be computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile_error: Option<String>,
+    pub stable: bool,
+    /// Whether the orbit is half-period symmetric (systems with a symmetry).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetric: Option<bool>,
+    /// Floquet multipliers, `[re, im]`.
+    pub multipliers: Vec<Complex>,
+    /// The half-period map's eigenvalues (symmetric orbits; their squares
+    /// are the multipliers).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_period_multipliers: Option<Vec<Complex>>,
+    /// Distance of the trivial multiplier from 1.
+    pub trivial_multiplier_error: Option<f64>,
+    /// True where the multipliers were too inaccurate for the test
+    /// functions.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub detection_suspended: bool,
+}
+
+/// One point of a periodic branch.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct OrbitPoint {
+    pub index: usize,
+    #[serde(flatten)]
+    pub orbit: Orbit,
+    pub newton_iterations: usize,
+}
+
+/// A special point of a periodic branch (LPC, PD, NS, BPC).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct OrbitSpecial {
+    pub index: usize,
+    #[serde(flatten)]
+    pub orbit: Orbit,
+    pub bracket: [f64; 2],
+    #[serde(flatten)]
+    pub data: SpecialFields,
+}
+
+/// The data a special point carries for a start from it, as file fields.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SpecialFields {
+    /// Hopf points: the frequency [rad/s] and the critical eigenvector.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eigenvector_re: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eigenvector_im: Option<Vec<f64>>,
+    /// PD and BPC points: the direction of the new branch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<Vec<f64>>,
+}
+
+impl From<&SpecialData> for SpecialFields {
+    fn from(data: &SpecialData) -> Self {
+        match data {
+            SpecialData::None => Self::default(),
+            SpecialData::Hopf {
+                omega,
+                eigenvector_re,
+                eigenvector_im,
+            } => Self {
+                omega: Some(*omega),
+                eigenvector_re: Some(eigenvector_re.clone()),
+                eigenvector_im: Some(eigenvector_im.clone()),
+                direction: None,
+            },
+            SpecialData::Switch { direction } => Self {
+                direction: Some(direction.clone()),
+                ..Self::default()
+            },
+        }
+    }
+}
+
+/// A special point with its label (`HB1`) and type (`HB`).
+#[derive(Clone, Debug, Serialize)]
+struct Labelled<'a, T> {
+    label: &'a str,
+    #[serde(rename = "type")]
+    kind: &'a str,
+    #[serde(flatten)]
+    point: &'a T,
+}
+
+/// The cost of a branch, in its closing `stats`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct BranchStats {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub newton_iterations: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integration: Option<IntegrationStats>,
+    /// Wall time [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds: Option<f64>,
 }
 
 /// Writes a branch file as points are computed.
@@ -43,26 +272,18 @@ pub struct BranchWriter {
     counts: HashMap<String, usize>,
 }
 
+/// A record as the JSON object its fields make.
+fn object<T: Serialize>(record: &T) -> io::Result<Map<String, Value>> {
+    match serde_json::to_value(record)? {
+        Value::Object(map) => Ok(map),
+        _ => Err(io::Error::other("a record must serialize to an object")),
+    }
+}
+
 impl BranchWriter {
+    /// Create the file at `path` with `header` and no points.
     pub fn create(path: &Path, header: &BranchHeader) -> io::Result<Self> {
-        let mut fields = Map::new();
-        fields.insert("format".into(), json!(BRANCH_FORMAT));
-        fields.insert("kind".into(), json!(header.kind));
-        fields.insert("problem".into(), json!(header.problem));
-        fields.insert("parameter".into(), json!(header.parameter));
-        let fixed: Map<String, Value> = header
-            .fixed
-            .iter()
-            .map(|(k, v)| (k.clone(), json!(v)))
-            .collect();
-        fields.insert("fixed".into(), Value::Object(fixed));
-        fields.insert("states".into(), json!(header.states));
-        fields.insert("command".into(), json!(header.command));
-        fields.insert("version".into(), json!(crate::VERSION));
-        for (k, v) in &header.extra {
-            fields.insert(k.clone(), v.clone());
-        }
-        let mut file = JsonRecordFile::create(path, &fields, "points")?;
+        let mut file = JsonRecordFile::create(path, &object(header)?, "points")?;
         file.set_trailer("special", &Vec::<Value>::new())?;
         file.set_trailer("complete", &false)?;
         file.flush()?;
@@ -74,37 +295,34 @@ impl BranchWriter {
     }
 
     /// Append a point record and flush.
-    pub fn push_point(&mut self, point: &Value) -> io::Result<()> {
+    pub fn push_point<T: Serialize>(&mut self, point: &T) -> io::Result<()> {
         self.file.push(point)?;
         self.file.flush()
     }
 
     /// Record a special point of type `stem` (HB, LPC, ...); returns its label
     /// (HB1, HB2, ...). Written with the next point or at the finish.
-    pub fn push_special(
-        &mut self,
-        stem: &str,
-        mut record: Map<String, Value>,
-    ) -> io::Result<String> {
+    pub fn push_special<T: Serialize>(&mut self, stem: &str, record: &T) -> io::Result<String> {
         let count = self.counts.entry(stem.to_string()).or_insert(0);
         *count += 1;
         let label = format!("{stem}{count}");
-        let mut ordered = Map::new();
-        ordered.insert("label".into(), json!(label));
-        ordered.insert("type".into(), json!(stem));
-        ordered.append(&mut record);
-        self.special.push(Value::Object(ordered));
+        let labelled = Labelled {
+            label: &label,
+            kind: stem,
+            point: record,
+        };
+        self.special.push(Value::Object(object(&labelled)?));
         self.file.set_trailer("special", &self.special)?;
         Ok(label)
     }
 
-    /// The special points so far.
-    pub fn special(&self) -> &[Value] {
-        &self.special
-    }
-
     /// Close the file with the stop reason and statistics.
-    pub fn finish(&mut self, stop_reason: &str, complete: bool, stats: &Value) -> io::Result<()> {
+    pub fn finish(
+        &mut self,
+        stop_reason: &str,
+        complete: bool,
+        stats: &BranchStats,
+    ) -> io::Result<()> {
         self.file.set_trailer("special", &self.special)?;
         self.file.set_trailer("stop_reason", &stop_reason)?;
         self.file.set_trailer("complete", &complete)?;
@@ -113,64 +331,102 @@ impl BranchWriter {
     }
 }
 
+/// A point of a branch file as a reader needs it, whichever its kind.
+#[derive(Clone, Debug, Deserialize)]
+pub struct PointRead {
+    pub par: f64,
+    #[serde(default)]
+    pub run: Option<usize>,
+    pub state: Vec<f64>,
+    #[serde(default)]
+    pub stable: Option<bool>,
+    #[serde(default)]
+    pub max: Option<UniqueMap<f64>>,
+    #[serde(default)]
+    pub min: Option<UniqueMap<f64>>,
+}
+
+/// A special point of a branch file as a start needs it.
+#[derive(Clone, Debug, Deserialize)]
+pub struct SpecialRead {
+    pub label: String,
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub par: f64,
+    pub state: Vec<f64>,
+    #[serde(default)]
+    pub period: Option<f64>,
+    #[serde(default)]
+    pub stable: Option<bool>,
+    #[serde(flatten)]
+    pub data: SpecialFields,
+}
+
+/// A branch file read back.
+#[derive(Clone, Debug, Deserialize)]
+pub struct BranchFile {
+    pub format: String,
+    pub kind: BranchKind,
+    pub problem: String,
+    pub parameter: String,
+    #[serde(default)]
+    pub fixed: UniqueMap<f64>,
+    pub states: Vec<String>,
+    #[serde(default)]
+    pub points: Vec<PointRead>,
+    #[serde(default)]
+    pub special: Vec<SpecialRead>,
+}
+
+impl BranchFile {
+    /// The special point `label`; the error lists the labels present.
+    pub fn special(&self, label: &str, path: &Path) -> Result<&SpecialRead, FileError> {
+        self.special
+            .iter()
+            .find(|s| s.label == label)
+            .ok_or_else(|| {
+                let labels: Vec<&str> = self.special.iter().map(|s| s.label.as_str()).collect();
+                FileError::new(
+                    path,
+                    format!(
+                        "no special point '{label}' (the branch has: {})",
+                        if labels.is_empty() {
+                            "none".to_string()
+                        } else {
+                            labels.join(", ")
+                        }
+                    ),
+                )
+            })
+    }
+}
+
 /// Read a branch file, checking its format.
-pub fn read_branch(path: &Path) -> Result<Value, FileError> {
+pub fn read_branch(path: &Path) -> Result<BranchFile, FileError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| FileError::new(path, format!("cannot read the file: {e}")))?;
     let value: Value = serde_json::from_str(&text)
         .map_err(|e| FileError::new(path, format!("not valid JSON: {e}")))?;
     match value.get("format").and_then(Value::as_str) {
-        Some(BRANCH_FORMAT) => Ok(value),
-        Some(other) => Err(FileError::new(
-            path,
-            format!("field 'format' is '{other}', expected '{BRANCH_FORMAT}'"),
-        )),
-        None => Err(FileError::new(
-            path,
-            "field 'format' is missing; not a branch file",
-        )),
-    }
-}
-
-/// The special point `label` of a branch; the error lists the labels present.
-pub fn find_special<'a>(
-    branch: &'a Value,
-    label: &str,
-    path: &Path,
-) -> Result<&'a Value, FileError> {
-    let special = branch
-        .get("special")
-        .and_then(Value::as_array)
-        .map(Vec::as_slice)
-        .unwrap_or(&[]);
-    special
-        .iter()
-        .find(|s| s.get("label").and_then(Value::as_str) == Some(label))
-        .ok_or_else(|| {
-            let labels: Vec<&str> = special
-                .iter()
-                .filter_map(|s| s.get("label").and_then(Value::as_str))
-                .collect();
-            FileError::new(
+        Some(formats::BRANCH) => {}
+        Some(other) => {
+            return Err(FileError::new(
                 path,
                 format!(
-                    "no special point '{label}' (the branch has: {})",
-                    if labels.is_empty() {
-                        "none".to_string()
-                    } else {
-                        labels.join(", ")
-                    }
+                    "field 'format' is '{other}', expected '{}'",
+                    formats::BRANCH
                 ),
-            )
-        })
-}
-
-/// A numeric array field of a JSON object.
-pub fn number_array(value: &Value, field: &str) -> Option<Vec<f64>> {
-    value
-        .get(field)?
-        .as_array()?
-        .iter()
-        .map(Value::as_f64)
-        .collect()
+            ))
+        }
+        None => {
+            return Err(FileError::new(
+                path,
+                "field 'format' is missing; not a branch file",
+            ))
+        }
+    }
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        FileError::new(path, format!("field '{field}': {}", e.into_inner()))
+    })
 }

@@ -7,13 +7,12 @@
 //! second_delta_* second_a_*` (NaN / null where there is none) ([m], [rad], [1/m];
 //! two-point flags 0/1). JSON adds `jumps` and `two_point` intervals.
 
+use super::formats;
 use crate::rail::geometry::{GeometryRow, GeometryTable, SideContact};
 use serde_json::json;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// The format string of geometry tables.
-pub const GEOMETRY_FORMAT: &str = "bifur.geometry/1";
 
 /// Column names, in order.
 pub const COLUMNS: [&str; 31] = [
@@ -117,7 +116,7 @@ pub fn write_geometry(path: &Path, table: &GeometryTable, command: &str) -> io::
             .map(|(a, b, s)| json!({"y_from": a, "y_to": b, "side": s}))
             .collect();
         let document = json!({
-            "format": GEOMETRY_FORMAT, "command": command, "version": crate::VERSION,
+            "format": formats::GEOMETRY, "command": command, "version": crate::VERSION,
             "columns": COLUMNS, "rows": rows, "jumps": jumps, "two_point": two,
         });
         serde_json::to_writer(&mut out, &document)?;

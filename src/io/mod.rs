@@ -6,9 +6,13 @@
 //! (see [`stream::JsonRecordFile`]), so an interrupted run keeps what it
 //! computed.
 
+pub mod analysis;
 pub mod branch;
+pub mod curve;
+pub mod formats;
 pub mod geometry;
 pub mod patch;
+pub mod recorders;
 pub mod results;
 pub mod series;
 pub mod stream;

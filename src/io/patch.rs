@@ -7,13 +7,12 @@
 //! summary, and stores the elements as `cells: [[x, t, separation|null,
 //! pressure], …]`.
 
+use super::formats;
 use crate::rail::patch::ContactPatch;
 use serde_json::json;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// The format string of contact patches.
-pub const PATCH_FORMAT: &str = "bifur.patch/1";
 
 /// What the patch was computed for.
 pub struct PatchRequest<'a> {
@@ -59,7 +58,7 @@ pub fn write_patch(path: &Path, patch: &ContactPatch, request: &PatchRequest) ->
             })
             .collect();
         let document = json!({
-            "format": PATCH_FORMAT, "command": request.command, "version": crate::VERSION,
+            "format": formats::PATCH, "command": request.command, "version": crate::VERSION,
             "y": request.y, "side": request.side, "normal_force": request.normal_force,
             "contact": {"wheel_position": c.wheel_position, "rail_position": c.rail_position,
                         "contact_angle": c.contact_angle, "rolling_radius": c.rolling_radius,

@@ -6,9 +6,30 @@
 
 use super::stream::JsonRecordFile;
 use serde::Serialize;
-use serde_json::{json, Map, Value};
+use serde_json::Value;
 use std::io;
 use std::path::Path;
+
+/// The fields every result file begins with.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct ResultHeader {
+    pub format: String,
+    pub problem: String,
+    pub command: String,
+    pub version: String,
+}
+
+impl ResultHeader {
+    /// The header of a `format` file of `problem` made by `command`.
+    pub fn new(format: &str, problem: &str, command: String) -> Self {
+        Self {
+            format: format.into(),
+            problem: problem.into(),
+            command,
+            version: crate::VERSION.into(),
+        }
+    }
+}
 
 /// A result file being written record by record.
 pub struct ResultFile {
@@ -16,24 +37,14 @@ pub struct ResultFile {
 }
 
 impl ResultFile {
-    /// Create `path` with `format`, `problem`, `command`, `version`, the
-    /// `extra` header fields, and an empty array `array_name`.
-    pub fn create(
-        path: &Path,
-        format: &str,
-        problem: &str,
-        command: &str,
-        extra: Map<String, Value>,
-        array_name: &str,
-    ) -> io::Result<Self> {
-        let mut fields = Map::new();
-        fields.insert("format".into(), json!(format));
-        fields.insert("problem".into(), json!(problem));
-        fields.insert("command".into(), json!(command));
-        fields.insert("version".into(), json!(crate::VERSION));
-        for (k, v) in extra {
-            fields.insert(k, v);
-        }
+    /// Create `path` with the fields of `header` (which begins with the
+    /// format, the problem, the command and the version) and an empty
+    /// array `array_name`.
+    pub fn create<H: Serialize>(path: &Path, header: &H, array_name: &str) -> io::Result<Self> {
+        let fields = match serde_json::to_value(header)? {
+            Value::Object(map) => map,
+            _ => return Err(io::Error::other("a header must serialize to an object")),
+        };
         let mut file = JsonRecordFile::create(path, &fields, array_name)?;
         file.set_trailer("complete", &false)?;
         file.flush()?;
@@ -62,7 +73,12 @@ impl ResultFile {
     }
 
     /// Close with the stop reason and statistics.
-    pub fn finish(&mut self, stop_reason: &str, complete: bool, stats: &Value) -> io::Result<()> {
+    pub fn finish<T: Serialize>(
+        &mut self,
+        stop_reason: &str,
+        complete: bool,
+        stats: &T,
+    ) -> io::Result<()> {
         self.file.set_trailer("stop_reason", &stop_reason)?;
         self.file.set_trailer("complete", &complete)?;
         self.file.set_trailer("stats", stats)?;

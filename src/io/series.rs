@@ -12,6 +12,7 @@
 //! Rows reach the disk at least every half second, and the file is valid JSON
 //! after every write.
 
+use super::formats;
 use super::stream::JsonRecordFile;
 use super::FileError;
 use crate::ode::IntegrationStats;
@@ -21,8 +22,6 @@ use std::io::{self, BufWriter, Write};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// The format string of time-series files.
-pub const SERIES_FORMAT: &str = "bifur.series/1";
 
 /// What a series file records about how it was made.
 #[derive(Clone, Debug)]
@@ -68,7 +67,7 @@ impl SeriesWriter {
             let mut columns = vec!["t".to_string()];
             columns.extend(header.states.iter().cloned());
             let mut fields = Map::new();
-            fields.insert("format".into(), json!(SERIES_FORMAT));
+            fields.insert("format".into(), json!(formats::SERIES));
             fields.insert("problem".into(), json!(header.problem));
             fields.insert("command".into(), json!(header.command));
             fields.insert("version".into(), json!(crate::VERSION));
@@ -162,12 +161,13 @@ pub fn read_series(path: &Path) -> Result<SeriesTable, FileError> {
     if text.trim_start().starts_with('{') {
         let value: Value = serde_json::from_str(&text)
             .map_err(|e| FileError::new(path, format!("not JSON: {e}")))?;
-        if value["format"] != SERIES_FORMAT {
+        if value["format"] != formats::SERIES {
             return Err(FileError::new(
                 path,
                 format!(
-                    "field 'format' is {}, expected \"{SERIES_FORMAT}\"",
-                    value["format"]
+                    "field 'format' is {}, expected \"{}\"",
+                    value["format"],
+                    formats::SERIES
                 ),
             ));
         }

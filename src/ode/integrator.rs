@@ -177,7 +177,7 @@ impl IntegratorParams {
 }
 
 /// What an integration cost.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct IntegrationStats {
     /// Accepted steps.
     pub steps: usize,

@@ -1,0 +1,209 @@
+//! Two-parameter curves, `bifur.curve/1`, as typed records: the curves of
+//! `bifur fold2` (HB, LPC, PD, NS, BPC points continued in two parameters)
+//! and the critical values of `bifur critical`.
+//!
+//! ```text
+//! {"format": "bifur.curve/1", "problem": NAME, "command": "...", "version": "...",
+//!  "type": "LPC"|"HB"|...|"critical", "parameters": [P, Q], "states": [...],
+//!  "fixed": {...}, ...,
+//!  "points": [{"index": i, "run": r, "par": [p, q], "state": [...], ...}],
+//!  "special": [{"label": "GH1", "type": "GH", "index": i, ...}],
+//!  "stop_reason": "...", "complete": true|false, "stats": {...}}
+//! ```
+
+use super::branch::StartRecord;
+use super::formats;
+use crate::field::UniqueMap;
+use crate::linalg::Complex;
+use serde::{Deserialize, Serialize};
+
+/// The header of a curve file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CurveHeader {
+    pub format: String,
+    pub problem: String,
+    pub command: String,
+    pub version: String,
+    /// The kind of point continued (`LPC`, `HB`, …) or `critical`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// The first and the second parameter.
+    pub parameters: [String; 2],
+    /// `critical`: the values of the second parameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<f64>>,
+    /// `critical`: the range of the first parameter searched.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<[f64; 2]>,
+    pub states: Vec<String>,
+    pub fixed: UniqueMap<f64>,
+    /// `fold2`: the branch file's point the curve started from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartRecord>,
+    /// `fold2` of cycles: how the orbits were shot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shooting: Option<CurveShooting>,
+}
+
+impl CurveHeader {
+    /// A header for a curve of `kind` in `parameters` of `problem`.
+    pub fn new(
+        problem: &str,
+        command: String,
+        kind: &str,
+        parameters: [String; 2],
+        states: &[String],
+        fixed: UniqueMap<f64>,
+    ) -> Self {
+        Self {
+            format: formats::CURVE.into(),
+            problem: problem.into(),
+            command,
+            version: crate::VERSION.into(),
+            kind: kind.into(),
+            parameters,
+            values: None,
+            range: None,
+            states: states.to_vec(),
+            fixed,
+            start: None,
+            shooting: None,
+        }
+    }
+}
+
+/// How the orbits of a curve of cycles were shot.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CurveShooting {
+    pub segments: usize,
+    pub symmetric_half_period: bool,
+    pub rtol: f64,
+    pub atol: f64,
+}
+
+/// One point of a `fold2` curve (the special points of a curve carry the
+/// same fields after their label and type).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CurvePoint {
+    pub index: usize,
+    /// Which direction from the start (0 or 1).
+    pub run: usize,
+    /// The two parameters' values.
+    pub par: [f64; 2],
+    pub state: Vec<f64>,
+    /// NS curves: κ = cos θ of the multiplier pair e^{±iθ}, and θ [rad].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<f64>,
+    /// HB curves: the Hopf frequency [rad/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// The period [s] (2π/ω on HB curves).
+    pub period: f64,
+    /// Curves of cycles: the Floquet multipliers (and, for half-period
+    /// symmetric orbits, the half-period map's eigenvalues).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multipliers: Option<Vec<Complex>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_period_multipliers: Option<Vec<Complex>>,
+    /// HB curves: the first Lyapunov coefficient and what its sign means
+    /// (`supercritical`, `subcritical`, or `not defined`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_lyapunov_coefficient: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub criticality: Option<String>,
+    /// LPC curves: the fold's quadratic coefficient, and on which side of
+    /// the fold in the first parameter the orbits exist (`above`, `below`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quadratic_coefficient: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbits_exist: Option<String>,
+    pub newton_iterations: usize,
+}
+
+/// The closing statistics of a `fold2` curve.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CurveStats {
+    pub points: usize,
+    /// Wall time [s].
+    pub seconds: f64,
+}
+
+/// One value of the second parameter in a `critical` file: both critical
+/// values and what sets the nonlinear one, or why they could not be found.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum CriticalRecord {
+    Computed {
+        index: usize,
+        par2: f64,
+        /// The lowest Hopf point.
+        linear: Option<f64>,
+        /// The lowest parameter with a stable orbit.
+        nonlinear: Option<f64>,
+        /// The kind of point that sets it (`LPC`, `HB`, …) and its branch.
+        set_by: Option<String>,
+        branch: Option<String>,
+        /// Every Hopf point found, and how many orbit branches were traced.
+        hopf_points: Vec<f64>,
+        branches: usize,
+        warnings: Vec<String>,
+    },
+    Failed {
+        index: usize,
+        par2: f64,
+        error: String,
+    },
+}
+
+/// Where the point setting the nonlinear critical value changes kind
+/// between two values of the second parameter.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CriticalChange {
+    pub between: [f64; 2],
+    pub from: Option<String>,
+    pub to: Option<String>,
+}
+
+/// The closing statistics of a `critical` file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CriticalStats {
+    pub values: usize,
+    pub failed: usize,
+    pub seconds: f64,
+    pub threads: usize,
+}
+
+/// A point of a curve file as a reader needs it (both kinds of file).
+#[derive(Clone, Debug, Deserialize)]
+pub struct CurvePointRead {
+    #[serde(default)]
+    pub run: Option<usize>,
+    #[serde(default)]
+    pub par: Option<[f64; 2]>,
+    #[serde(default)]
+    pub par2: Option<f64>,
+    #[serde(default)]
+    pub linear: Option<f64>,
+    #[serde(default)]
+    pub nonlinear: Option<f64>,
+}
+
+/// A special point of a curve file as a reader needs it.
+#[derive(Clone, Debug, Deserialize)]
+pub struct CurveSpecialRead {
+    pub label: String,
+    pub par: [f64; 2],
+}
+
+/// A curve file read back.
+#[derive(Clone, Debug, Deserialize)]
+pub struct CurveFile {
+    #[serde(flatten)]
+    pub header: CurveHeader,
+    #[serde(default)]
+    pub points: Vec<CurvePointRead>,
+    #[serde(default)]
+    pub special: Vec<CurveSpecialRead>,
+}
