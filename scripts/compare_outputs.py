@@ -13,8 +13,9 @@ import sys
 from pathlib import Path
 
 TIMING = re.compile(r"(^|_)seconds$|_per_second$")
-# The parallel tools write their grid rows in completion order.
-UNORDERED = ("sweep", "eig", "map")
+# The parallel tools (sweep, eigmap, transient, critical) write their rows
+# in completion order.
+UNORDERED = ("sweep", "eig", "map", "ws-critical")
 # Plots drawn from such files (their point order follows the rows).
 ORDER_DEPENDENT = ("fig.svg", "map.svg")
 

@@ -3,6 +3,7 @@
 //! exponents. These find attractors continuation cannot reach (chaos, tori,
 //! distant orbits) and cross-check continued branches.
 
+pub mod critical_map;
 pub mod lyapunov;
 pub mod lyapunov_series;
 pub mod maps;

@@ -117,6 +117,53 @@ pub fn sweep<S: System + ?Sized>(
 }
 
 /// The values of a ramp from `from` to `to` in steps of `step` (a
+/// One ramp of a sweep: the parameter values in order and the state it
+/// starts from.
+#[derive(Clone, Debug)]
+pub struct Ramp {
+    pub values: Vec<f64>,
+    pub start: Vec<f64>,
+}
+
+/// Every ramp swept in parallel (rayon), each point handed to `on_point`
+/// with its ramp's index on the calling thread as it is computed (in
+/// completion order). Returns per ramp where it failed, if it did.
+pub fn sweep_ramps<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    ramps: &[Ramp],
+    settings: &SweepSettings,
+    on_point: &mut dyn FnMut(usize, &SweepPoint),
+) -> Vec<Option<(f64, OdeError)>> {
+    use rayon::prelude::*;
+    let (sender, receiver) = std::sync::mpsc::channel::<(usize, SweepPoint)>();
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            ramps
+                .par_iter()
+                .enumerate()
+                .map_with(sender, |sender, (k, ramp)| {
+                    sweep(
+                        system,
+                        parameters,
+                        index,
+                        &ramp.values,
+                        &ramp.start,
+                        settings,
+                        &mut |point| sender.send((k, point.clone())).is_ok(),
+                    )
+                    .err()
+                })
+                .collect()
+        });
+        for (k, point) in receiver {
+            on_point(k, &point);
+        }
+        worker.join().expect("sweep workers do not panic")
+    })
+}
+
 /// magnitude), including both ends when `to − from` is a whole number of steps.
 pub fn ramp_values(from: f64, to: f64, step: f64) -> Vec<f64> {
     let span = to - from;

@@ -306,3 +306,16 @@ pub fn disturbances(names: &[String], amounts: &[(usize, f64)]) -> Vec<UniqueMap
         .map(|(i, a)| UniqueMap(vec![(names[*i].clone(), *a)]))
         .collect()
 }
+
+/// Index of the continuation parameter `name` of `problem`, or an error
+/// naming the problem and listing its parameters.
+pub fn problem_parameter(problem: &bifur::problem::Problem, name: &str) -> Result<usize> {
+    let system = problem.system.as_ref();
+    system.parameter_index(name).ok_or_else(|| {
+        anyhow!(
+            "--par {name}: not a parameter of '{}' (parameters: {})",
+            problem.name,
+            system.parameter_names().join(", ")
+        )
+    })
+}

@@ -3,10 +3,10 @@
 
 use super::ranges::parse_range;
 use anyhow::{anyhow, bail, Context, Result};
-use bifur::rail::creep::{creep_forces, CreepContact, CreepLaw, Creepages};
+use bifur::io::creep::{CreepSurface, SurfaceContact};
+use bifur::rail::creep::{creep_forces, creep_surface, CreepContact, CreepLaw, Creepages};
 use bifur::rail::hertz::Material;
 use clap::{Args, ValueEnum};
-use std::io::Write;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -112,55 +112,29 @@ pub fn run(args: CreepArgs) -> Result<i32> {
             .output
             .as_ref()
             .ok_or_else(|| anyhow!("surface mode writes a file: give -o FILE.json or FILE.csv"))?;
-        let limit = args.mu * args.normal_force;
         let axis = |low: f64, high: f64| -> Vec<f64> {
             (0..args.steps)
                 .map(|i| low + (high - low) * i as f64 / (args.steps - 1) as f64)
                 .collect()
         };
         let (xs, ys) = (axis(x0, x1), axis(y0, y1));
-        let mut points = Vec::with_capacity(xs.len() * ys.len());
-        for &xi_x in &xs {
-            for &xi_y in &ys {
-                let creepages = Creepages {
-                    longitudinal: xi_x,
-                    lateral: xi_y,
-                    spin: args.spin,
-                };
-                let f = creep_forces(law, &contact, &creepages, &material)
-                    .map_err(|e| anyhow!("{e}"))?;
-                points.push([xi_x, xi_y, f.longitudinal, f.lateral, f.spin_moment]);
-            }
-        }
-        let csv = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-        let mut file = std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .with_context(|| format!("cannot write {}", path.display()))?,
+        let points = creep_surface(law, &contact, &material, (&xs, &ys), args.spin)?;
+        let surface = CreepSurface::new(
+            super::command_line(),
+            format!("{:?}", args.law).to_lowercase(),
+            SurfaceContact {
+                a: args.a,
+                b: args.b,
+                normal_force: args.normal_force,
+                friction: args.mu,
+            },
+            args.spin,
+            (xs, ys),
+            points,
         );
-        if csv {
-            writeln!(file, "xi_x,xi_y,Tx,Ty,Mz,Ty_over_muN")?;
-            for [xi_x, xi_y, tx, ty, mz] in &points {
-                writeln!(
-                    file,
-                    "{xi_x:e},{xi_y:e},{tx:e},{ty:e},{mz:e},{:e}",
-                    ty / limit
-                )?;
-            }
-        } else {
-            let law_name = format!("{:?}", args.law).to_lowercase();
-            let document = serde_json::json!({
-                "format": bifur::io::formats::CREEP_SURFACE, "command": super::command_line(),
-                "version": bifur::VERSION, "law": law_name,
-                "contact": {"a": args.a, "b": args.b, "normal_force": args.normal_force, "friction": args.mu},
-                "spin": args.spin, "xi_x": xs, "xi_y": ys,
-                "columns": ["xi_x", "xi_y", "Tx", "Ty", "Mz"], "points": points,
-            });
-            serde_json::to_writer(&mut file, &document)?;
-            writeln!(file)?;
-        }
-        file.flush()?;
+        surface
+            .write(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         println!(
             "wrote {} ({}×{} points, spin {} 1/m)",
             path.display(),

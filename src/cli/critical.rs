@@ -7,9 +7,9 @@ use super::common::parameter_index;
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
-use anyhow::{anyhow, bail, Context, Result};
-use bifur::analysis::maps::run_grid;
-use bifur::cont::critical::{critical_values, CriticalSettings, CriticalValues};
+use anyhow::{bail, Context, Result};
+use bifur::analysis::critical_map::{critical_changes, critical_values_over, CriticalGrid};
+use bifur::cont::critical::{CriticalSettings, CriticalValues};
 use bifur::cont::periodic::ShootingSettings;
 use bifur::cont::ContinuationParams;
 use bifur::io::curve::{CriticalChange, CriticalRecord, CriticalStats, CurveHeader};
@@ -196,62 +196,40 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let threads = super::common::worker_threads(args.threads);
     let mut progress = DelayedProgress::new("critical", values.len() as f64);
-    let mut results: Vec<(f64, Result<CriticalValues, String>)> = Vec::new();
     let mut write_error = None;
     let started = std::time::Instant::now();
-    // A one-dimensional grid: the second axis is a single dummy value.
-    run_grid(
-        &values,
-        &[0.0],
-        threads,
-        |q, _| {
-            let mut parameters = problem.parameters.clone();
-            parameters[second] = q;
-            critical_values(
-                system,
-                &parameters,
-                first,
-                &problem.initial_state,
-                &settings,
-            )
-            .map_err(|e| e.to_string())
-        },
-        &mut |cell| {
-            let q = cell.values.0;
-            if let Err(e) = file.push(&record(q, cell.i, &cell.result)) {
-                write_error = Some(e);
-                return false;
-            }
-            results.push((q, cell.result));
-            let done = results.len();
-            progress.update(done as f64, || {
-                format!("{done}/{} values of {}", values.len(), args.par2)
-            });
-            true
-        },
-    )
-    .map_err(|e| anyhow!(e))?;
+    let mut done = 0;
+    let mut on_value = |i: usize, q: f64, result: &Result<CriticalValues, String>| {
+        if let Err(e) = file.push(&record(q, i, result)) {
+            write_error = Some(e);
+            return false;
+        }
+        done += 1;
+        progress.update(done as f64, || {
+            format!("{done}/{} values of {}", values.len(), args.par2)
+        });
+        true
+    };
+    let grid = CriticalGrid {
+        parameters: &problem.parameters,
+        first,
+        second,
+        values: &values,
+        initial_state: &problem.initial_state,
+    };
+    let results = critical_values_over(system, &grid, &settings, threads, &mut on_value)?;
     progress.finish();
     if let Some(e) = write_error {
         return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
     }
-    results.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut changes = Vec::new();
-    for pair in results.windows(2) {
-        let kind = |r: &Result<CriticalValues, String>| {
-            r.as_ref()
-                .ok()
-                .and_then(|v| v.source.as_ref().map(|s| s.kind.clone()))
-        };
-        let (a, b) = (kind(&pair[0].1), kind(&pair[1].1));
-        if a != b {
-            changes.push(CriticalChange {
-                between: [pair[0].0, pair[1].0],
-                from: a,
-                to: b,
-            });
-        }
-    }
+    let changes: Vec<CriticalChange> = critical_changes(&results)
+        .into_iter()
+        .map(|(qa, qb, from, to)| CriticalChange {
+            between: [qa, qb],
+            from,
+            to,
+        })
+        .collect();
     file.set_trailer("changes", &changes)?;
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();
     let seconds = started.elapsed().as_secs_f64();

@@ -1,15 +1,16 @@
 //! `bifur eq`: continue equilibria in one parameter, with eigenvalues and the
 //! HB / LP / BP points along the branch.
 
-use super::common::{fixed_parameters, StepArgs, StepDefaults, STEPS};
+use super::common::{fixed_parameters, problem_parameter, StepArgs, StepDefaults, STEPS};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
-use bifur::cont::equilibrium::EquilibriumProblem;
-use bifur::cont::trace_branch;
+use bifur::cont::BranchPoint;
 use bifur::io::branch::{BranchHeader, BranchKind, BranchStats, BranchWriter};
-use bifur::io::recorders::{EquilibriumRecorder, Labelled};
+use bifur::io::recorders::{
+    write_equilibrium_branch, EquilibriumRun, EquilibriumSetting, Labelled, RunError,
+};
 use bifur::ode::integrator::{Integrator, NoObserver};
 use bifur::ode::{IntegratorParams, SystemOde};
 use bifur::system::System;
@@ -91,21 +92,23 @@ fn print_special_points(args: &EqArgs, labels: &[Labelled]) {
         ),
         None => println!("no Hopf point in {} = {}", args.par, args.range),
     }
+    let list: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
+    println!(
+        "special points: {}",
+        if list.is_empty() {
+            "none".into()
+        } else {
+            list.join(" ")
+        }
+    );
 }
 
 pub fn run(args: EqArgs) -> Result<i32> {
     let problem = args.problem.load_autonomous("eq")?;
     let system = problem.system.as_ref();
-    let index = system.parameter_index(&args.par).ok_or_else(|| {
-        anyhow!(
-            "--par {}: not a parameter of '{}' (parameters: {})",
-            args.par,
-            problem.name,
-            system.parameter_names().join(", ")
-        )
-    })?;
+    let index = problem_parameter(&problem, &args.par)?;
     let (low, high) = parse_range(&args.range, "--range")?;
-    let mut parameters = problem.parameters.clone();
+    let parameters = problem.parameters.clone();
     let p0 = parameters[index];
     if p0 < low || p0 > high {
         bail!(
@@ -115,13 +118,11 @@ pub fn run(args: EqArgs) -> Result<i32> {
             args.par
         );
     }
-    parameters[index] = p0;
-    let defaults = || StepDefaults {
+    let defaults = StepDefaults {
         max_points: 500,
         ..STEPS
     };
-    let params = args.steps.params(defaults(), (low, high), 1e-9, 1.0)?;
-    let n = system.dimension();
+    let params = args.steps.params(defaults, (low, high), 1e-9, 1.0)?;
     let header = BranchHeader::new(
         BranchKind::Equilibrium,
         &problem.name,
@@ -137,66 +138,43 @@ pub fn run(args: EqArgs) -> Result<i32> {
         Some(t) => settled_state(system, &parameters, &problem.initial_state, t)?,
     };
     guess.push(p0);
-    let mut constraint = vec![0.0; n + 1];
-    constraint[n] = 1.0;
-    let directions: Vec<f64> = match args.direction {
-        Direction::Up => vec![1.0],
-        Direction::Down => vec![-1.0],
-        Direction::Both => vec![-1.0, 1.0],
+    let directions: &[f64] = match args.direction {
+        Direction::Up => &[1.0],
+        Direction::Down => &[-1.0],
+        Direction::Both => &[-1.0, 1.0],
     };
-    let mut labels = Vec::new();
-    let mut points_written = 0;
-    let mut stops = Vec::new();
-    let mut failed = false;
-    let mut newton_iterations = 0;
-    for (run, direction) in directions.iter().enumerate() {
-        let mut eq = EquilibriumProblem::new(system, parameters.clone(), index);
-        let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
-        let mut progress = DelayedProgress::new("eq", args.steps.max_points(&defaults()) as f64);
-        let mut on_progress = |index: usize, point: &bifur::cont::BranchPoint| {
-            let (p, stable) = (point.parameter(), point.analysis.stable);
-            progress.update(index as f64, || {
-                let state = if stable { "stable" } else { "unstable" };
-                format!("{} points, par = {p:.6}, {state}", index + 1)
-            });
-        };
-        let mut recorder = EquilibriumRecorder {
-            writer: &mut writer,
-            system,
-            run,
-            offset: points_written,
-            on_progress: &mut on_progress,
-            labels: Vec::new(),
-            error: None,
-        };
-        let summary = trace_branch(
-            &mut eq,
-            &guess,
-            &constraint,
-            &orientation,
-            &params,
-            &mut recorder,
-        )
-        .map_err(|e| {
-            anyhow!(
-                "no equilibrium near the initial state at {} = {p0}: {e}",
-                args.par
-            )
-        })?;
-        if let Some(e) = recorder.error.take() {
-            return Err(e).context("writing the branch file failed");
-        }
-        labels.append(&mut recorder.labels);
-        progress.finish();
-        points_written += summary.points - usize::from(run > 0);
-        newton_iterations += summary.newton_iterations;
-        failed |= summary.stop.is_failure();
-        stops.push(format!(
-            "{}: {}",
-            if *direction > 0.0 { "up" } else { "down" },
-            summary.stop
-        ));
-    }
+    let mut progress = DelayedProgress::new("eq", params.max_points as f64);
+    let mut on_progress = |index: usize, point: &BranchPoint| {
+        progress.branch_point("points", index, point);
+    };
+    let setting = EquilibriumSetting {
+        system,
+        parameters: &parameters,
+        index,
+    };
+    let run = write_equilibrium_branch(
+        &setting,
+        &guess,
+        directions,
+        &params,
+        &mut writer,
+        &mut on_progress,
+    )
+    .map_err(|e| match e {
+        RunError::Continuation(e) => anyhow!(
+            "no equilibrium near the initial state at {} = {p0}: {e}",
+            args.par
+        ),
+        write => write.into(),
+    })?;
+    progress.finish();
+    let EquilibriumRun {
+        labels,
+        points: points_written,
+        newton_iterations,
+        stops,
+        failed,
+    } = run;
     let stats = BranchStats {
         points: Some(points_written),
         newton_iterations: Some(newton_iterations),
@@ -211,14 +189,5 @@ pub fn run(args: EqArgs) -> Result<i32> {
         println!("  {stop}");
     }
     print_special_points(&args, &labels);
-    let summary: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
-    println!(
-        "special points: {}",
-        if summary.is_empty() {
-            "none".into()
-        } else {
-            summary.join(" ")
-        }
-    );
     Ok(if failed { EXIT_PARTIAL } else { 0 })
 }

@@ -137,6 +137,22 @@ struct CurveLayout {
 }
 
 impl CurveLayout {
+    fn new(n: usize, segments: usize, symmetric: bool, kind: SpecialKind) -> Self {
+        // NS curves have κ between P and Q.
+        let p_from_end = if kind == SpecialKind::NeimarkSacker {
+            3
+        } else {
+            2
+        };
+        Self {
+            n,
+            segments,
+            symmetric,
+            kind,
+            p_from_end,
+        }
+    }
+
     /// The first parameter at `point`.
     fn first(&self, point: &BranchPoint) -> f64 {
         point.y[point.y.len() - self.p_from_end]
@@ -436,19 +452,9 @@ fn curve_file(
     Ok(file)
 }
 
-pub fn run(args: Fold2Args) -> Result<i32> {
-    let mut problem = args.problem.load_autonomous("fold2")?;
-    let branch = load_branch_start(&mut problem, &args.problem, &args.from, &args.point)?;
-    if branch.parameter != args.par {
-        bail!(
-            "--par {}: {} was continued in '{}'; give --par {}",
-            args.par,
-            args.from.display(),
-            branch.parameter,
-            branch.parameter
-        );
-    }
-    let special = branch.special(&args.point, &args.from)?;
+/// The two parameters' indices and the second one's range, checked
+/// against the start.
+fn parameters(args: &Fold2Args, problem: &Problem) -> Result<(usize, usize, (f64, f64))> {
     let system: &dyn System = problem.system.as_ref();
     let first = parameter_index(system, &args.par, "--par")?;
     let second = parameter_index(system, &args.par2, "--par2")?;
@@ -467,6 +473,24 @@ pub fn run(args: Fold2Args) -> Result<i32> {
             args.range2
         );
     }
+    Ok((first, second, range2))
+}
+
+pub fn run(args: Fold2Args) -> Result<i32> {
+    let mut problem = args.problem.load_autonomous("fold2")?;
+    let branch = load_branch_start(&mut problem, &args.problem, &args.from, &args.point)?;
+    if branch.parameter != args.par {
+        bail!(
+            "--par {}: {} was continued in '{}'; give --par {}",
+            args.par,
+            args.from.display(),
+            branch.parameter,
+            branch.parameter
+        );
+    }
+    let special = branch.special(&args.point, &args.from)?;
+    let system: &dyn System = problem.system.as_ref();
+    let (first, second, range2) = parameters(&args, &problem)?;
     let n = system.dimension();
     let kind = special_kind(special, n, &args.from, &args.point)?;
     let mut settings = ShootingSettings::for_system(system);
@@ -486,18 +510,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         .steps
         .params(FOLD2_STEPS, range2, args.tolerances.newton_tol, 1.0)?;
     let mut file = curve_file(&args, &problem, &start, symmetric)?;
-    let p_from_end = if kind == SpecialKind::NeimarkSacker {
-        3
-    } else {
-        2
-    };
-    let layout = CurveLayout {
-        n,
-        segments: settings.segments,
-        symmetric,
-        kind,
-        p_from_end,
-    };
+    let layout = CurveLayout::new(n, settings.segments, symmetric, kind);
     let mut writer = CurveWriter {
         file: &mut file,
         layout,

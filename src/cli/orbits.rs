@@ -3,8 +3,8 @@
 //! a periodic branch, or from an orbit found by simulation.
 
 use super::common::{
-    fixed_parameters, load_branch_start, needed, parameter_index, special_kind, ShootingTolerances,
-    StepArgs, STEPS,
+    fixed_parameters, load_branch_start, needed, problem_parameter, special_kind,
+    ShootingTolerances, StepArgs, STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -16,12 +16,11 @@ use bifur::cont::orbit_start::{
     OrbitStart,
 };
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
-use bifur::cont::{trace_branch, BranchSummary, SpecialKind};
+use bifur::cont::{BranchPoint, BranchSummary, SpecialKind};
 use bifur::io::branch::{
-    BranchHeader, BranchKind, BranchStats, BranchWriter, ShootingRecord, SimulationStart,
-    StartRecord,
+    BranchHeader, BranchKind, BranchWriter, ShootingRecord, SimulationStart, StartRecord,
 };
-use bifur::io::recorders::{Labelled, OrbitLayout, OrbitRecorder};
+use bifur::io::recorders::{write_periodic_branch, Labelled, OrbitLayout, OrbitRun, RunError};
 use bifur::ode::{IntegratorParams, MonodromyMethod};
 use bifur::problem::Problem;
 use clap::{Args, ValueEnum};
@@ -350,6 +349,29 @@ fn print_report(
     );
 }
 
+/// The branch file with its header.
+fn branch_file(
+    args: &ContinueArgs,
+    problem: &Problem,
+    index: usize,
+    shooting: ShootingRecord,
+    start: StartRecord,
+) -> Result<BranchWriter> {
+    let system = problem.system.as_ref();
+    let mut header = BranchHeader::new(
+        BranchKind::Periodic,
+        &problem.name,
+        &args.par,
+        fixed_parameters(system, &problem.parameters, &[index]),
+        system.state_names(),
+        command_line(),
+    );
+    header.shooting = Some(shooting);
+    header.start = Some(start);
+    BranchWriter::create(&args.output, &header)
+        .with_context(|| format!("cannot write {}", args.output.display()))
+}
+
 pub fn run(args: ContinueArgs) -> Result<i32> {
     let mut problem = args.problem.load_autonomous("continue")?;
     let range = parse_range(&args.range, "--range")?;
@@ -357,14 +379,7 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         bail!("--amplitude {} must be positive", args.amplitude);
     }
     let settings = args.shooting_settings(&problem)?;
-    let index = parameter_index(problem.system.as_ref(), &args.par, "--par").map_err(|_| {
-        anyhow!(
-            "--par {}: not a parameter of '{}' (parameters: {})",
-            args.par,
-            problem.name,
-            problem.system.parameter_names().join(", ")
-        )
-    })?;
+    let index = problem_parameter(&problem, &args.par)?;
     let params = args
         .steps
         .params(STEPS, range, args.tolerances.newton_tol, args.state_weight)?;
@@ -382,18 +397,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         .point
         .clone()
         .unwrap_or_else(|| "the start".into());
-    let mut header = BranchHeader::new(
-        BranchKind::Periodic,
-        &problem.name,
-        &args.par,
-        fixed_parameters(system, &problem.parameters, &[index]),
-        system.state_names(),
-        command_line(),
-    );
-    header.shooting = Some(args.shooting_record(&settings, start.symmetry));
-    header.start = Some(start_record);
-    let mut writer = BranchWriter::create(&args.output, &header)
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let shooting = args.shooting_record(&settings, start.symmetry);
+    let mut writer = branch_file(&args, &problem, index, shooting, start_record)?;
     let mut parameters = problem.parameters.clone();
     parameters[index] = p_start;
     let mut orbits = PeriodicOrbitProblem::new(
@@ -405,15 +410,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         &start.reference,
     );
     let mut progress = DelayedProgress::new("continue", args.steps.max_points(&STEPS) as f64);
-    let mut on_progress = |index: usize, point: &bifur::cont::BranchPoint| {
-        let (p, stable) = (point.parameter(), point.analysis.stable);
-        progress.update(index as f64, || {
-            format!(
-                "{} orbits, par = {p:.6}, {}",
-                index + 1,
-                if stable { "stable" } else { "unstable" }
-            )
-        });
+    let mut on_progress = |index: usize, point: &BranchPoint| {
+        progress.branch_point("orbits", index, point);
     };
     let layout = OrbitLayout {
         system,
@@ -427,52 +425,26 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
             ..Default::default()
         },
     };
-    let mut recorder = OrbitRecorder {
-        writer: &mut writer,
-        layout,
-        on_progress: &mut on_progress,
-        labels: Vec::new(),
-        stability: Vec::new(),
-        error: None,
-    };
-    let started = std::time::Instant::now();
-    let outcome = trace_branch(
+    let run = write_periodic_branch(
         &mut orbits,
-        &start.guess,
-        &start.constraint,
-        &start.orientation,
+        &start,
         &params,
-        &mut recorder,
-    );
-    let (labels, stability, error) = (recorder.labels, recorder.stability, recorder.error);
+        layout,
+        &mut writer,
+        &mut on_progress,
+    )
+    .map_err(|e| match e {
+        RunError::Continuation(e) => anyhow!(
+            "the first orbit did not converge: {e} (try a smaller --amplitude or another start)"
+        ),
+        write => write.into(),
+    })?;
     progress.finish();
-    if let Some(e) = error {
-        bail!("writing the branch file failed: {e}");
-    }
-    let mut stats = BranchStats {
-        integration: Some(orbits.stats),
-        seconds: Some(started.elapsed().as_secs_f64()),
-        ..Default::default()
-    };
-    let summary = match outcome {
-        Ok(summary) => summary,
-        Err(error) => {
-            writer.finish(
-                &format!("the first orbit did not converge: {error}"),
-                false,
-                &stats,
-            )?;
-            bail!("the first orbit did not converge: {error} (try a smaller --amplitude or another start)");
-        }
-    };
-    stats.points = Some(summary.points);
-    stats.newton_iterations = Some(summary.newton_iterations);
-    stats.seconds = Some(started.elapsed().as_secs_f64());
-    writer.finish(
-        &summary.stop.to_string(),
-        !summary.stop.is_failure(),
-        &stats,
-    )?;
+    let OrbitRun {
+        summary,
+        labels,
+        stability,
+    } = run;
     print_report(
         &args,
         &summary,

@@ -12,6 +12,7 @@ use bifur::io::formats;
 use bifur::io::results::ResultFile;
 use bifur::io::results::ResultHeader;
 use bifur::ode::Direction;
+use bifur::system::System;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -43,11 +44,10 @@ pub struct PoincareArgs {
     pub output: PathBuf,
 }
 
-pub fn run(args: PoincareArgs) -> Result<i32> {
-    let problem = args.problem.load()?;
-    let system = problem.system.as_ref();
+/// The section `--section` or `--maxima` names, and its record.
+fn section(args: &PoincareArgs, system: &dyn System) -> Result<(Section, SectionRecord)> {
     let names = system.state_names();
-    let (section, description) = match (&args.section, &args.maxima) {
+    Ok(match (&args.section, &args.maxima) {
         (Some(text), None) => {
             let (plane, direction) = match text.split_once(',') {
                 Some((plane, direction)) => (plane, direction.trim()),
@@ -84,7 +84,14 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
             )
         }
         _ => bail!("give the section: --section STATE=VALUE[,up|down|either] or --maxima STATE"),
-    };
+    })
+}
+
+pub fn run(args: PoincareArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    let system = problem.system.as_ref();
+    let names = system.state_names();
+    let (section, description) = section(&args, system)?;
     if args.points == 0 {
         bail!("--points 0: ask for at least one point");
     }
@@ -129,13 +136,24 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
     if let Some(e) = write_error {
         return Err(e).with_context(|| format!("writing {} failed", args.output.display()));
     }
+    finish(&args, result.map(|_| ()), &mut file, names, t_max)
+}
+
+/// Close the file and say how the section ended; the exit code.
+fn finish(
+    args: &PoincareArgs,
+    result: Result<(), bifur::ode::OdeError>,
+    file: &mut ResultFile,
+    names: &[String],
+    t_max: f64,
+) -> Result<i32> {
     let found = file.len();
     let stats = PointStats {
         points: found,
         seconds: None,
     };
     match result {
-        Ok(_) => {
+        Ok(()) => {
             let complete = found == args.points;
             let reason = if complete {
                 "all points found".to_string()

@@ -56,3 +56,15 @@ impl DelayedProgress {
         }
     }
 }
+
+impl DelayedProgress {
+    /// Report point `index` of a branch of `what` (orbits, points): its
+    /// parameter and stability.
+    pub fn branch_point(&mut self, what: &str, index: usize, point: &bifur::cont::BranchPoint) {
+        let (p, stable) = (point.parameter(), point.analysis.stable);
+        self.update(index as f64, || {
+            let state = if stable { "stable" } else { "unstable" };
+            format!("{} {what}, par = {p:.6}, {state}", index + 1)
+        });
+    }
+}

@@ -6,6 +6,7 @@ use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::io::series::{SeriesHeader, SeriesWriter};
 use bifur::ode::{Control, Integrator, Step, StepObserver, SystemOde};
+use bifur::problem::Problem;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -117,6 +118,103 @@ impl StepObserver for Recorder<'_> {
     }
 }
 
+/// The columns `--columns` asks for, among the states and outputs `all`.
+fn chosen_columns(args: &SimulateArgs, problem: &Problem, all: &[String]) -> Result<Vec<usize>> {
+    Ok(match &args.columns {
+        None => (0..all.len()).collect(),
+        Some(chosen) => chosen
+            .iter()
+            .map(|name| {
+                all.iter().position(|c| c == name.trim()).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--columns: '{name}' is not a state or output of {} (e.g. {})",
+                        problem.name,
+                        all.iter().take(4).cloned().collect::<Vec<_>>().join(", ")
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+    })
+}
+
+/// The series file (`-o`), with its first row written.
+fn series_writer(
+    args: &SimulateArgs,
+    problem: &Problem,
+    column_names: Vec<String>,
+    row: &mut RowBuilder,
+) -> Result<Option<SeriesWriter>> {
+    let system = problem.system.as_ref();
+    Ok(match &args.output {
+        Some(path) => {
+            let header = SeriesHeader {
+                problem: problem.name.clone(),
+                command: command_line(),
+                states: column_names,
+                parameters: system
+                    .parameter_names()
+                    .iter()
+                    .cloned()
+                    .zip(problem.parameters.iter().copied())
+                    .collect(),
+                method: args.integrator.method.to_string(),
+                rtol: args.integrator.rtol,
+                atol: args.integrator.atol,
+            };
+            let mut writer = SeriesWriter::create(path, &header)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            writer.write_row(args.t_start, row.of(args.t_start, &problem.initial_state))?;
+            Some(writer)
+        }
+        None => None,
+    })
+}
+
+/// Close the file and say how the integration ended; the exit code.
+fn report(
+    args: &SimulateArgs,
+    result: Result<bifur::ode::Outcome, bifur::ode::OdeError>,
+    writer: Option<&mut SeriesWriter>,
+    names: &[String],
+) -> Result<i32> {
+    match result {
+        Ok(outcome) => {
+            if let Some(writer) = writer {
+                writer.finish(&outcome.stats, true, None)?;
+            }
+            println!(
+                "t = {} reached in {} steps ({} rejected, {} RHS evaluations)",
+                outcome.t,
+                outcome.stats.steps,
+                outcome.stats.rejected_steps,
+                outcome.stats.rhs_evaluations
+            );
+            for (name, value) in names.iter().zip(&outcome.x) {
+                println!("  {name} = {value:.12e}");
+            }
+            if let Some(path) = &args.output {
+                println!("wrote {}", path.display());
+            }
+            Ok(0)
+        }
+        Err(error) => {
+            let message = error.describe(names);
+            match writer {
+                Some(writer) => {
+                    writer.finish(&Default::default(), false, Some(&message))?;
+                    eprintln!("error: {message}");
+                    eprintln!(
+                        "the series up to the failure is in {}",
+                        args.output.as_ref().expect("writer has a path").display()
+                    );
+                    Ok(EXIT_PARTIAL)
+                }
+                None => bail!("{message}"),
+            }
+        }
+    }
+}
+
 pub fn run(args: SimulateArgs) -> Result<i32> {
     let problem = args.problem.load()?;
     if !args.t_end.is_finite() || args.t_end == args.t_start {
@@ -141,21 +239,7 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         .chain(&system.output_names())
         .cloned()
         .collect();
-    let columns: Vec<usize> = match &args.columns {
-        None => (0..all.len()).collect(),
-        Some(chosen) => chosen
-            .iter()
-            .map(|name| {
-                all.iter().position(|c| c == name.trim()).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--columns: '{name}' is not a state or output of {} (e.g. {})",
-                        problem.name,
-                        all.iter().take(4).cloned().collect::<Vec<_>>().join(", ")
-                    )
-                })
-            })
-            .collect::<Result<_>>()?,
-    };
+    let columns = chosen_columns(&args, &problem, &all)?;
     let column_names: Vec<String> = columns.iter().map(|&k| all[k].clone()).collect();
     let mut row = RowBuilder {
         system,
@@ -164,29 +248,7 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         columns,
         written: Vec::new(),
     };
-    let mut writer = match &args.output {
-        Some(path) => {
-            let header = SeriesHeader {
-                problem: problem.name.clone(),
-                command: command_line(),
-                states: column_names,
-                parameters: system
-                    .parameter_names()
-                    .iter()
-                    .cloned()
-                    .zip(problem.parameters.iter().copied())
-                    .collect(),
-                method: args.integrator.method.to_string(),
-                rtol: args.integrator.rtol,
-                atol: args.integrator.atol,
-            };
-            let mut writer = SeriesWriter::create(path, &header)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            writer.write_row(args.t_start, row.of(args.t_start, &problem.initial_state))?;
-            Some(writer)
-        }
-        None => None,
-    };
+    let mut writer = series_writer(&args, &problem, column_names, &mut row)?;
     let ode = SystemOde::new(system, &problem.parameters);
     let mut recorder = Recorder {
         writer: writer.as_mut(),
@@ -214,40 +276,5 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
     if let Some(e) = recorder.io_error.take() {
         return Err(e).context("writing the series failed");
     }
-    match result {
-        Ok(outcome) => {
-            if let Some(writer) = writer.as_mut() {
-                writer.finish(&outcome.stats, true, None)?;
-            }
-            println!(
-                "t = {} reached in {} steps ({} rejected, {} RHS evaluations)",
-                outcome.t,
-                outcome.stats.steps,
-                outcome.stats.rejected_steps,
-                outcome.stats.rhs_evaluations
-            );
-            for (name, value) in names.iter().zip(&outcome.x) {
-                println!("  {name} = {value:.12e}");
-            }
-            if let Some(path) = &args.output {
-                println!("wrote {}", path.display());
-            }
-            Ok(0)
-        }
-        Err(error) => {
-            let message = error.describe(&names);
-            match writer.as_mut() {
-                Some(writer) => {
-                    writer.finish(&Default::default(), false, Some(&message))?;
-                    eprintln!("error: {message}");
-                    eprintln!(
-                        "the series up to the failure is in {}",
-                        args.output.as_ref().expect("writer has a path").display()
-                    );
-                    Ok(EXIT_PARTIAL)
-                }
-                None => bail!("{message}"),
-            }
-        }
-    }
+    report(&args, result, writer.as_mut(), &names)
 }

@@ -9,7 +9,7 @@ use super::common::{
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
-use bifur::analysis::sweep::{ramp_values, sweep, SweepPoint, SweepSettings};
+use bifur::analysis::sweep::{ramp_values, sweep_ramps, Ramp, SweepPoint, SweepSettings};
 use bifur::field::UniqueMap;
 use bifur::io::analysis::{
     PointStats, RampRecord, SweepHeader, SweepPointRecord, SweepSettingsRecord,
@@ -19,7 +19,6 @@ use bifur::io::results::ResultFile;
 use bifur::io::results::ResultHeader;
 use bifur::system::System;
 use clap::Args;
-use rayon::prelude::*;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -74,12 +73,7 @@ pub struct SweepArgs {
     pub output: PathBuf,
 }
 
-/// One ramp: its direction and starting state.
-struct Ramp {
-    values: Vec<f64>,
-    start: Vec<f64>,
-}
-
+/// The file's record of one point of ramp `ramp`.
 fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> SweepPointRecord {
     let by_name = |lists: &[Vec<f64>]| -> UniqueMap<Vec<f64>> {
         names.iter().cloned().zip(lists.iter().cloned()).collect()
@@ -188,23 +182,28 @@ fn sweep_header(
     }
 }
 
-pub fn run(args: SweepArgs) -> Result<i32> {
-    let problem = args.problem.load()?;
-    let system = problem.system.as_ref();
-    let index = parameter_index(system, &args.par, "--par")?;
+/// The sweep's settings from the options, checked.
+fn sweep_settings(args: &SweepArgs, system: &dyn System) -> Result<SweepSettings> {
     for (value, option) in [(args.from, "--from"), (args.to, "--to")] {
         if !value.is_finite() {
             bail!("{option} {value}: must be a finite number");
         }
     }
     positive(args.step, "--step")?;
-    let settings = SweepSettings {
+    Ok(SweepSettings {
         transient: non_negative(args.transient, "--transient")?,
         record: positive(args.record, "--record")?,
         observed: observed_states(system, &args.observe, "--observe")?,
         disturbance: state_amounts(system, &args.disturb, "--disturb")?,
         integrator: args.integrator.params()?,
-    };
+    })
+}
+
+pub fn run(args: SweepArgs) -> Result<i32> {
+    let problem = args.problem.load()?;
+    let system = problem.system.as_ref();
+    let index = parameter_index(system, &args.par, "--par")?;
+    let settings = sweep_settings(&args, system)?;
     let ramps = ramps(&args, system, &problem.initial_state)?;
     let names = system.state_names();
     let observed_names: Vec<String> = settings
@@ -225,46 +224,36 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let total: usize = ramps.iter().map(|r| r.values.len()).sum();
     let started = std::time::Instant::now();
-    let (sender, receiver) = std::sync::mpsc::channel::<(usize, SweepPoint)>();
-    let failures: Vec<Option<String>> = std::thread::scope(|scope| {
-        let worker = scope.spawn(|| {
-            ramps
-                .par_iter()
-                .enumerate()
-                .map_with(sender, |sender, (k, ramp)| {
-                    sweep(
-                        system,
-                        &problem.parameters,
-                        index,
-                        &ramp.values,
-                        &ramp.start,
-                        &settings,
-                        &mut |point| sender.send((k, point.clone())).is_ok(),
-                    )
-                    .err()
-                    .map(|(p, e)| format!("ramp {k} at {} = {p}: {}", args.par, e.describe(names)))
-                })
-                .collect()
+    let mut progress = DelayedProgress::new("sweep", total as f64);
+    let mut write_error = None;
+    let mut on_point = |k: usize, point: &SweepPoint| {
+        if write_error.is_none() {
+            write_error = file.push(&point_record(k, point, &observed_names)).err();
+        }
+        let done = file.len();
+        progress.update(done as f64, || {
+            format!("{done}/{total}, {} = {:.6}", args.par, point.parameter)
         });
-        let mut progress = DelayedProgress::new("sweep", total as f64);
-        let mut write_error = None;
-        for (k, point) in receiver {
-            if write_error.is_none() {
-                if let Err(e) = file.push(&point_record(k, &point, &observed_names)) {
-                    write_error = Some(e);
-                }
-            }
-            let done = file.len();
-            progress.update(done as f64, || {
-                format!("{done}/{total}, {} = {:.6}", args.par, point.parameter)
-            });
-        }
-        progress.finish();
-        if let Some(e) = write_error {
-            eprintln!("error: writing {} failed: {e}", args.output.display());
-        }
-        worker.join().expect("sweep workers do not panic")
-    });
+    };
+    let failures = sweep_ramps(
+        system,
+        &problem.parameters,
+        index,
+        &ramps,
+        &settings,
+        &mut on_point,
+    );
+    progress.finish();
+    if let Some(e) = write_error {
+        eprintln!("error: writing {} failed: {e}", args.output.display());
+    }
+    let failures: Vec<Option<String>> = failures
+        .into_iter()
+        .enumerate()
+        .map(|(k, f)| {
+            f.map(|(p, e)| format!("ramp {k} at {} = {p}: {}", args.par, e.describe(names)))
+        })
+        .collect();
     let errors: Vec<String> = failures.into_iter().flatten().collect();
     let stats = PointStats {
         points: file.len(),

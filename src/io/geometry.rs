@@ -13,7 +13,6 @@ use serde_json::json;
 use std::io::{self, Write};
 use std::path::Path;
 
-
 /// Column names, in order.
 pub const COLUMNS: [&str; 31] = [
     "y",

@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod branch;
+pub mod creep;
 pub mod curve;
 pub mod formats;
 pub mod geometry;

@@ -13,7 +13,6 @@ use serde_json::json;
 use std::io::{self, Write};
 use std::path::Path;
 
-
 /// What the patch was computed for.
 pub struct PatchRequest<'a> {
     /// Lateral wheelset displacement [m] as given (for the named wheel).

@@ -217,3 +217,161 @@ impl ContinuationObserver for OrbitRecorder<'_> {
         }
     }
 }
+
+/// Why a traced branch could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The first point did not converge (or a point could not be
+    /// analysed).
+    #[error("{0}")]
+    Continuation(#[from] crate::cont::ContError),
+    /// The file could not be written.
+    #[error("writing the branch file failed: {0}")]
+    Write(#[from] std::io::Error),
+}
+
+/// How an equilibrium branch run ended.
+#[derive(Clone, Debug, Default)]
+pub struct EquilibriumRun {
+    /// The special points written.
+    pub labels: Vec<Labelled>,
+    /// Points written.
+    pub points: usize,
+    pub newton_iterations: usize,
+    /// How each direction ended, `up: …` or `down: …`.
+    pub stops: Vec<String>,
+    /// True when a direction ended by failure.
+    pub failed: bool,
+}
+
+/// What an equilibrium branch is traced in: the system, its parameters
+/// and the index of the continued one.
+pub struct EquilibriumSetting<'a> {
+    pub system: &'a dyn System,
+    pub parameters: &'a [f64],
+    pub index: usize,
+}
+
+/// The equilibria from `guess` (states and parameter), traced in each of
+/// `directions` (+1 up, −1 down) and written to `writer`; the start is
+/// written once. `on_progress` sees every point.
+pub fn write_equilibrium_branch(
+    setting: &EquilibriumSetting,
+    guess: &[f64],
+    directions: &[f64],
+    params: &crate::cont::ContinuationParams,
+    writer: &mut BranchWriter,
+    on_progress: &mut dyn FnMut(usize, &BranchPoint),
+) -> Result<EquilibriumRun, RunError> {
+    let system = setting.system;
+    let n = system.dimension();
+    let mut constraint = vec![0.0; n + 1];
+    constraint[n] = 1.0;
+    let mut outcome = EquilibriumRun::default();
+    for (run, direction) in directions.iter().enumerate() {
+        let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
+        let mut recorder = EquilibriumRecorder {
+            writer: &mut *writer,
+            system,
+            run,
+            offset: outcome.points,
+            on_progress: &mut *on_progress,
+            labels: Vec::new(),
+            error: None,
+        };
+        let mut problem = crate::cont::equilibrium::EquilibriumProblem::new(
+            system,
+            setting.parameters.to_vec(),
+            setting.index,
+        );
+        let summary = crate::cont::trace_branch(
+            &mut problem,
+            guess,
+            &constraint,
+            &orientation,
+            params,
+            &mut recorder,
+        )?;
+        if let Some(e) = recorder.error.take() {
+            return Err(e.into());
+        }
+        outcome.labels.append(&mut recorder.labels);
+        outcome.points += summary.points - usize::from(run > 0);
+        outcome.newton_iterations += summary.newton_iterations;
+        outcome.failed |= summary.stop.is_failure();
+        let way = if *direction > 0.0 { "up" } else { "down" };
+        outcome.stops.push(format!("{way}: {}", summary.stop));
+    }
+    Ok(outcome)
+}
+
+/// How a periodic branch run ended.
+#[derive(Clone, Debug)]
+pub struct OrbitRun {
+    pub summary: crate::cont::BranchSummary,
+    /// The special points written.
+    pub labels: Vec<Labelled>,
+    /// `(parameter, stable)` of every orbit.
+    pub stability: Vec<(f64, bool)>,
+}
+
+/// The periodic orbits of `problem` from `start`, traced and written to
+/// `writer` point by point, the file closed with the stop reason and the
+/// cost (also when the first orbit fails to converge: the error then says
+/// so and the file records it).
+pub fn write_periodic_branch<S: System + ?Sized>(
+    problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
+    start: &crate::cont::orbit_start::OrbitStart,
+    params: &crate::cont::ContinuationParams,
+    layout: OrbitLayout,
+    writer: &mut BranchWriter,
+    on_progress: &mut dyn FnMut(usize, &BranchPoint),
+) -> Result<OrbitRun, RunError> {
+    let mut recorder = OrbitRecorder {
+        writer: &mut *writer,
+        layout,
+        on_progress,
+        labels: Vec::new(),
+        stability: Vec::new(),
+        error: None,
+    };
+    let started = std::time::Instant::now();
+    let outcome = crate::cont::trace_branch(
+        problem,
+        &start.guess,
+        &start.constraint,
+        &start.orientation,
+        params,
+        &mut recorder,
+    );
+    let (labels, stability, error) = (recorder.labels, recorder.stability, recorder.error);
+    if let Some(e) = error {
+        return Err(e.into());
+    }
+    let mut stats = super::branch::BranchStats {
+        integration: Some(problem.stats),
+        seconds: Some(started.elapsed().as_secs_f64()),
+        ..Default::default()
+    };
+    let summary = match outcome {
+        Ok(summary) => summary,
+        Err(error) => {
+            let reason = format!("the first orbit did not converge: {error}");
+            writer.finish(&reason, false, &stats)?;
+            return Err(error.into());
+        }
+    };
+    stats.points = Some(summary.points);
+    stats.newton_iterations = Some(summary.newton_iterations);
+    stats.seconds = Some(started.elapsed().as_secs_f64());
+    writer.finish(
+        &summary.stop.to_string(),
+        !summary.stop.is_failure(),
+        &stats,
+    )?;
+    Ok(OrbitRun {
+        summary,
+        labels,
+        stability,
+    })
+}

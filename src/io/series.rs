@@ -22,7 +22,6 @@ use std::io::{self, BufWriter, Write};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-
 /// What a series file records about how it was made.
 #[derive(Clone, Debug)]
 pub struct SeriesHeader {

@@ -138,6 +138,31 @@ pub enum CreepError {
     BadInput(String),
 }
 
+/// The creep forces of `contact` over the grid `xi_x` × `xi_y` of
+/// longitudinal and lateral creepage at `spin` [1/m]: `[ξx, ξy, Tx, Ty, Mz]`
+/// per point, ξy varying fastest.
+pub fn creep_surface(
+    law: CreepLaw,
+    contact: &CreepContact,
+    material: &Material,
+    (xi_x, xi_y): (&[f64], &[f64]),
+    spin: f64,
+) -> Result<Vec<[f64; 5]>, CreepError> {
+    let mut points = Vec::with_capacity(xi_x.len() * xi_y.len());
+    for &x in xi_x {
+        for &y in xi_y {
+            let creepages = Creepages {
+                longitudinal: x,
+                lateral: y,
+                spin,
+            };
+            let f = creep_forces(law, contact, &creepages, material)?;
+            points.push([x, y, f.longitudinal, f.lateral, f.spin_moment]);
+        }
+    }
+    Ok(points)
+}
+
 /// Creep forces by `law`.
 pub fn creep_forces(
     law: CreepLaw,

@@ -1,0 +1,89 @@
+//! Critical values over a range of a second parameter, in parallel: the
+//! linear and nonlinear critical values of [`crate::cont::critical`] at
+//! each value, and where the kind of point setting the nonlinear one
+//! changes.
+
+use super::maps::{run_grid, MapError};
+use crate::cont::critical::{critical_values, CriticalSettings, CriticalValues};
+use crate::system::System;
+
+/// Where the critical values are sought: the parameters, the first
+/// (searched, as in [`critical_values`]) and the second (stepped through
+/// `values`), and the initial state of the equilibria's search.
+pub struct CriticalGrid<'a> {
+    pub parameters: &'a [f64],
+    pub first: usize,
+    pub second: usize,
+    pub values: &'a [f64],
+    pub initial_state: &'a [f64],
+}
+
+/// The critical values at one value of the second parameter, or why they
+/// could not be found.
+pub type CriticalResult = Result<CriticalValues, String>;
+
+/// The critical values at each value of the second parameter, with the
+/// value.
+pub type CriticalResults = Vec<(f64, CriticalResult)>;
+
+/// The critical values at each of the grid's values of the second
+/// parameter, computed in parallel on `threads` threads. `on_value(i, q,
+/// result)` sees each on the calling thread as it finishes (in completion
+/// order) and may stop the rest by returning false. Returns every result
+/// computed, sorted by `q`.
+pub fn critical_values_over<S: System + ?Sized + Sync>(
+    system: &S,
+    grid: &CriticalGrid,
+    settings: &CriticalSettings,
+    threads: usize,
+    on_value: &mut dyn FnMut(usize, f64, &CriticalResult) -> bool,
+) -> Result<CriticalResults, MapError> {
+    let CriticalGrid {
+        parameters,
+        first,
+        second,
+        values,
+        initial_state,
+    } = *grid;
+    let mut results = Vec::new();
+    // A one-dimensional grid: the second axis is a single dummy value.
+    run_grid(
+        values,
+        &[0.0],
+        threads,
+        |q, _| {
+            let mut at = parameters.to_vec();
+            at[second] = q;
+            critical_values(system, &at, first, initial_state, settings).map_err(|e| e.to_string())
+        },
+        &mut |cell| {
+            let go_on = on_value(cell.i, cell.values.0, &cell.result);
+            results.push((cell.values.0, cell.result));
+            go_on
+        },
+    )?;
+    results.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(results)
+}
+
+/// A change of the kind of point setting the nonlinear critical value
+/// between neighbouring values `q_a`, `q_b` of the second parameter:
+/// `(q_a, q_b, kind at q_a, kind at q_b)`.
+pub type CriticalChangeAt = (f64, f64, Option<String>, Option<String>);
+
+/// Where the kind of point setting the nonlinear critical value changes
+/// between neighbouring values of the second parameter.
+pub fn critical_changes(results: &CriticalResults) -> Vec<CriticalChangeAt> {
+    let kind = |r: &Result<CriticalValues, String>| {
+        r.as_ref()
+            .ok()
+            .and_then(|v| v.source.as_ref().map(|s| s.kind.clone()))
+    };
+    results
+        .windows(2)
+        .filter_map(|pair| {
+            let (a, b) = (kind(&pair[0].1), kind(&pair[1].1));
+            (a != b).then_some((pair[0].0, pair[1].0, a, b))
+        })
+        .collect()
+}
