@@ -7,7 +7,7 @@
 
 use bifur::analysis::maps::{run_grid, transient_response, TransientSettings};
 use bifur::analysis::sweep::{ramp_values, sweep, SweepSettings};
-use bifur::cont::orbit_start::start_from_orbit;
+use bifur::cont::orbit_start::{start_from_orbit, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
@@ -85,10 +85,12 @@ fn main() {
     let shooting = ShootingSettings::for_system(system);
     let start = start_from_orbit(
         system,
-        &parameters,
-        0,
-        &x0,
-        2.0 * std::f64::consts::PI,
+        &KnownOrbit {
+            parameters: &parameters,
+            index: 0,
+            state: &x0,
+            period: 2.0 * std::f64::consts::PI,
+        },
         OrbitSymmetry::None,
         -1.0,
         &shooting,

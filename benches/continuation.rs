@@ -2,7 +2,7 @@
 //! Prints a table; figures go to docs/performance.md.
 
 use bifur::cont::equilibrium::EquilibriumProblem;
-use bifur::cont::orbit_start::{start_from_hopf, start_from_orbit};
+use bifur::cont::orbit_start::{start_from_hopf, start_from_orbit, HopfPoint, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
@@ -67,11 +67,13 @@ fn main() {
         let settings = ShootingSettings::for_system(system);
         let orbit = start_from_hopf(
             system,
-            0.0,
-            &[0.0, 0.0],
-            1.0,
-            &[1.0, 0.0],
-            &[0.0, -1.0],
+            &HopfPoint {
+                parameter: 0.0,
+                state: &[0.0, 0.0],
+                omega: 1.0,
+                re: &[1.0, 0.0],
+                im: &[0.0, -1.0],
+            },
             1e-3,
             &settings,
         )
@@ -122,10 +124,12 @@ fn main() {
             let parameters = chain.parameters.clone();
             let start = start_from_orbit(
                 system,
-                &parameters,
-                0,
-                &x0,
-                2.0 * std::f64::consts::PI,
+                &KnownOrbit {
+                    parameters: &parameters,
+                    index: 0,
+                    state: &x0,
+                    period: 2.0 * std::f64::consts::PI,
+                },
                 OrbitSymmetry::None,
                 1.0,
                 &settings,

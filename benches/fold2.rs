@@ -8,7 +8,7 @@
 //!    down to the fold at each fixed β).
 
 use bifur::cont::fold_curve::{CycleCurve, CycleCurveKind};
-use bifur::cont::orbit_start::start_from_orbit;
+use bifur::cont::orbit_start::{start_from_orbit, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
@@ -52,10 +52,12 @@ fn slow_way<'s>(
 ) -> (PeriodicOrbitProblem<'s, dyn System + 's>, Vec<f64>, usize) {
     let start = start_from_orbit(
         system,
-        parameters,
-        0,
-        x0,
-        2.0 * std::f64::consts::PI,
+        &KnownOrbit {
+            parameters,
+            index: 0,
+            state: x0,
+            period: 2.0 * std::f64::consts::PI,
+        },
         symmetry,
         -1.0,
         settings,

@@ -1,7 +1,7 @@
 //! Brute-force tools against known exponents, orbits and hysteresis.
 
 use bifur::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
-use bifur::analysis::poincare::{poincare_section, Section};
+use bifur::analysis::poincare::{poincare_section, Section, SectionLimits};
 use bifur::analysis::sweep::{ramp_values, sweep, SweepSettings};
 use bifur::models::load_problem;
 use bifur::ode::{Direction, IntegratorParams};
@@ -148,9 +148,11 @@ fn poincare_points_of_the_hopf_cycle() {
         &[0.5],
         &x0,
         plane,
-        5,
-        0.0,
-        100.0,
+        SectionLimits {
+            count: 5,
+            transient: 0.0,
+            max_time: 100.0,
+        },
         &params,
         &mut |t, x| {
             points.push((t, x.to_vec()));
@@ -174,9 +176,11 @@ fn poincare_points_of_the_hopf_cycle() {
         &[0.5],
         &x0,
         Section::Maximum { state: 0 },
-        3,
-        1.0,
-        100.0,
+        SectionLimits {
+            count: 3,
+            transient: 1.0,
+            max_time: 100.0,
+        },
         &params,
         &mut |t, x| {
             maxima.push((t, x.to_vec()));

@@ -1,7 +1,9 @@
 //! Periodic orbits by shooting against normal forms with known orbits, folds
 //! and multipliers.
 
-use bifur::cont::orbit_start::{start_from_hopf, start_from_orbit, start_from_switch, OrbitStart};
+use bifur::cont::orbit_start::{
+    start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit, OrbitStart,
+};
 use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
@@ -78,11 +80,13 @@ fn hopf_normal_form_orbits_from_the_hopf_point() {
     // re = (1, 0), im = (0, −1) after scaling.
     let start = start_from_hopf(
         problem.system.as_ref(),
-        0.0,
-        &[0.0, 0.0],
-        1.0,
-        &[1.0, 0.0],
-        &[0.0, -1.0],
+        &HopfPoint {
+            parameter: 0.0,
+            state: &[0.0, 0.0],
+            omega: 1.0,
+            re: &[1.0, 0.0],
+            im: &[0.0, -1.0],
+        },
         1e-3,
         &settings,
     )
@@ -144,10 +148,12 @@ fn hopf_normal_form_at_fixed_parameter_values() {
         let x0 = [1.02 * mu.sqrt(), 0.0];
         let start = start_from_orbit(
             problem.system.as_ref(),
-            &parameters,
-            0,
-            &x0,
-            6.2,
+            &KnownOrbit {
+                parameters: &parameters,
+                index: 0,
+                state: &x0,
+                period: 6.2,
+            },
             OrbitSymmetry::None,
             1.0,
             &settings,
@@ -197,11 +203,13 @@ fn bautin_branch_folds_at_minus_beta_squared_over_four() {
     let settings = ShootingSettings::for_system(problem.system.as_ref());
     let start = start_from_hopf(
         problem.system.as_ref(),
-        0.0,
-        &[0.0, 0.0],
-        1.0,
-        &[1.0, 0.0],
-        &[0.0, -1.0],
+        &HopfPoint {
+            parameter: 0.0,
+            state: &[0.0, 0.0],
+            omega: 1.0,
+            re: &[1.0, 0.0],
+            im: &[0.0, -1.0],
+        },
         1e-3,
         &settings,
     )
@@ -254,10 +262,12 @@ fn bautin_branch_folds_at_minus_beta_squared_over_four() {
         let settings = ShootingSettings::for_system(problem.system.as_ref());
         let start = start_from_orbit(
             problem.system.as_ref(),
-            &parameters,
-            0,
-            &[rho.sqrt() * 1.001, 0.0],
-            2.0 * PI,
+            &KnownOrbit {
+                parameters: &parameters,
+                index: 0,
+                state: &[rho.sqrt() * 1.001, 0.0],
+                period: 2.0 * PI,
+            },
             OrbitSymmetry::None,
             1.0,
             &settings,
@@ -302,11 +312,13 @@ fn one_and_eight_segments_give_the_same_branch() {
         settings.segments = segments;
         let start = start_from_hopf(
             problem.system.as_ref(),
-            0.0,
-            &[0.0, 0.0],
-            1.0,
-            &[1.0, 0.0],
-            &[0.0, -1.0],
+            &HopfPoint {
+                parameter: 0.0,
+                state: &[0.0, 0.0],
+                omega: 1.0,
+                re: &[1.0, 0.0],
+                im: &[0.0, -1.0],
+            },
             1e-3,
             &settings,
         )
@@ -350,7 +362,19 @@ fn lorenz_hopf_orbits_are_unstable_and_exist_below_the_hopf_point() {
     let (omega, re, im) =
         bifur::cont::equilibrium::hopf_eigenvector(system, &x_h, &parameters).unwrap();
     let settings = ShootingSettings::for_system(system);
-    let start = start_from_hopf(system, r, &x_h, omega, &re, &im, 1e-3, &settings).unwrap();
+    let start = start_from_hopf(
+        system,
+        &HopfPoint {
+            parameter: r,
+            state: &x_h,
+            omega,
+            re: &re,
+            im: &im,
+        },
+        1e-3,
+        &settings,
+    )
+    .unwrap();
     let params = ContinuationParams {
         parameter_min: 20.0,
         parameter_max: 30.0,
@@ -394,10 +418,12 @@ fn switching_at_a_located_special_point() {
         );
         let start = start_from_orbit(
             system,
-            &parameters,
-            0,
-            &[1.0, 0.0, 0.0],
-            2.0 * PI,
+            &KnownOrbit {
+                parameters: &parameters,
+                index: 0,
+                state: &[1.0, 0.0, 0.0],
+                period: 2.0 * PI,
+            },
             symmetry,
             1.0,
             &settings,
@@ -442,11 +468,13 @@ fn switching_at_a_located_special_point() {
         at[0] = point.parameter();
         let switch = start_from_switch(
             system,
-            &at,
-            0,
+            &KnownOrbit {
+                parameters: &at,
+                index: 0,
+                state: &point.y[..n],
+                period,
+            },
             kind,
-            &point.y[..n],
-            period,
             &direction,
             1e-2,
             &settings,
@@ -495,10 +523,12 @@ fn neimark_sacker_of_the_torus_problem() {
     let settings = ShootingSettings::for_system(system);
     let start = start_from_orbit(
         system,
-        &problem.parameters,
-        0,
-        &[1.0, 0.0, 0.0],
-        2.0 * PI,
+        &KnownOrbit {
+            parameters: &problem.parameters,
+            index: 0,
+            state: &[1.0, 0.0, 0.0],
+            period: 2.0 * PI,
+        },
         OrbitSymmetry::None,
         1.0,
         &settings,
@@ -567,10 +597,12 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
     assert_eq!(symmetry, OrbitSymmetry::Spatial);
     let start = start_from_orbit(
         system,
-        &problem.parameters,
-        0,
-        &[1.0, 0.0, 0.0],
-        2.0 * PI,
+        &KnownOrbit {
+            parameters: &problem.parameters,
+            index: 0,
+            state: &[1.0, 0.0, 0.0],
+            period: 2.0 * PI,
+        },
         symmetry,
         1.0,
         &settings,
@@ -611,11 +643,13 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
     at[0] = point.parameter();
     let switch = start_from_switch(
         system,
-        &at,
-        0,
+        &KnownOrbit {
+            parameters: &at,
+            index: 0,
+            state: &point.y[..3],
+            period: point.y[3],
+        },
         SpecialKind::BranchPointOfCycles,
-        &point.y[..3],
-        point.y[3],
         &direction,
         1e-2,
         &settings,

@@ -63,21 +63,32 @@ impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Collector<'_, G> {
     }
 }
 
-/// Up to `count` section points after discarding `transient`, integrating
-/// for at most `max_time`; each point `(t, x)` goes to `on_point` as it is
-/// found (return false to stop). Returns the number of points found.
-#[allow(clippy::too_many_arguments)]
+/// How many section points to find and in what time: `count` points after
+/// discarding `transient` [s], integrating for at most `max_time` [s].
+#[derive(Clone, Copy, Debug)]
+pub struct SectionLimits {
+    pub count: usize,
+    pub transient: f64,
+    pub max_time: f64,
+}
+
+/// The section points within `limits`; each point `(t, x)` goes to
+/// `on_point` as it is found (return false to stop). Returns the number of
+/// points found.
 pub fn poincare_section<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
     x0: &[f64],
     section: Section,
-    count: usize,
-    transient: f64,
-    max_time: f64,
+    limits: SectionLimits,
     params: &IntegratorParams,
     on_point: &mut dyn FnMut(f64, &[f64]) -> bool,
 ) -> Result<usize, OdeError> {
+    let SectionLimits {
+        count,
+        transient,
+        max_time,
+    } = limits;
     let n = system.dimension();
     let ode = SystemOde::new(system, parameters);
     let mut integrator = Integrator::new(params.clone(), n)?;

@@ -12,7 +12,7 @@ use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::cont::fold_curve::{CycleCurve, CycleCurveKind};
 use bifur::cont::hopf_curve::HopfCurveProblem;
-use bifur::cont::orbit_start::{classify_symmetry, start_from_orbit};
+use bifur::cont::orbit_start::{classify_symmetry, start_from_orbit, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     BranchEvent, BranchPoint, BranchTracer, ContError, ContinuationProblem, CurveMeasures,
@@ -376,7 +376,7 @@ fn curve_problem<'a>(
         | SpecialKind::NeimarkSacker => {
             let period = needed(&special.period, "period", path, label)?;
             let symmetry = classify_symmetry(system, &parameters, state, period, &settings.integrator);
-            let start = start_from_orbit(system, &parameters, first, state, period, symmetry, 1.0, settings)?;
+            let start = start_from_orbit(system, &KnownOrbit { parameters: &parameters, index: first, state, period }, symmetry, 1.0, settings)?;
             let inner = PeriodicOrbitProblem::new(
                 system,
                 parameters,

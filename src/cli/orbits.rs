@@ -13,7 +13,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use bifur::cont::critical::lowest_stable_parameter;
 use bifur::cont::orbit_start::{
     classify_symmetry, orbit_from_simulation, start_from_hopf, start_from_orbit, start_from_switch,
-    OrbitStart,
+    HopfPoint, KnownOrbit, OrbitStart,
 };
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{BranchPoint, BranchSummary, SpecialKind};
@@ -204,21 +204,25 @@ fn start_from_file(
     Ok(match kind {
         SpecialKind::Hopf => start_from_hopf(
             system,
-            problem.parameters[index],
-            state,
-            needed(&data.omega, "omega", path, label)?,
-            &needed(&data.eigenvector_re, "eigenvector_re", path, label)?,
-            &needed(&data.eigenvector_im, "eigenvector_im", path, label)?,
+            &HopfPoint {
+                parameter: problem.parameters[index],
+                state,
+                omega: needed(&data.omega, "omega", path, label)?,
+                re: &needed(&data.eigenvector_re, "eigenvector_re", path, label)?,
+                im: &needed(&data.eigenvector_im, "eigenvector_im", path, label)?,
+            },
             args.amplitude,
             settings,
         )?,
         SpecialKind::PeriodDoubling | SpecialKind::BranchPointOfCycles => start_from_switch(
             system,
-            &problem.parameters,
-            index,
+            &KnownOrbit {
+                parameters: &problem.parameters,
+                index,
+                state,
+                period: needed(&special.period, "period", path, label)?,
+            },
             kind,
-            state,
-            needed(&special.period, "period", path, label)?,
             &needed(&data.direction, "direction", path, label)?,
             args.amplitude,
             settings,
@@ -236,10 +240,12 @@ fn start_from_file(
                 classify_symmetry(system, parameters, state, period, &settings.integrator);
             start_from_orbit(
                 system,
-                parameters,
-                index,
-                state,
-                period,
+                &KnownOrbit {
+                    parameters,
+                    index,
+                    state,
+                    period,
+                },
                 symmetry,
                 args.direction(),
                 settings,
@@ -293,10 +299,12 @@ fn start_from_simulated(
     );
     let start = start_from_orbit(
         system,
-        parameters,
-        index,
-        &x0,
-        period,
+        &KnownOrbit {
+            parameters,
+            index,
+            state: &x0,
+            period,
+        },
         symmetry,
         args.direction(),
         settings,

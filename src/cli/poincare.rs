@@ -6,7 +6,7 @@ use super::common::{non_negative, positive, state_index, IntegratorArgs};
 use super::progress::DelayedProgress;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
-use bifur::analysis::poincare::{poincare_section, Section};
+use bifur::analysis::poincare::{poincare_section, Section, SectionLimits};
 use bifur::io::analysis::{PoincareHeader, PointStats, SectionPoint, SectionRecord};
 use bifur::io::formats;
 use bifur::io::results::ResultFile;
@@ -114,9 +114,11 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
         &problem.parameters,
         &problem.initial_state,
         section,
-        args.points,
-        transient,
-        t_max,
+        SectionLimits {
+            count: args.points,
+            transient,
+            max_time: t_max,
+        },
         &params,
         &mut |t, x| {
             let point = SectionPoint {

@@ -16,7 +16,7 @@ use super::driver::{
     SpecialKind, SpecialPoint, StopReason,
 };
 use super::equilibrium::EquilibriumProblem;
-use super::orbit_start::{start_from_hopf, start_from_switch, OrbitStart};
+use super::orbit_start::{start_from_hopf, start_from_switch, HopfPoint, KnownOrbit, OrbitStart};
 use super::periodic::{PeriodicOrbitProblem, ShootingSettings};
 use crate::system::System;
 
@@ -252,11 +252,13 @@ pub fn critical_values<S: System + ?Sized>(
         at[index] = h;
         let start = match start_from_hopf(
             system,
-            h,
-            &special.point.y[..n],
-            *omega,
-            re,
-            im,
+            &HopfPoint {
+                parameter: h,
+                state: &special.point.y[..n],
+                omega: *omega,
+                re,
+                im,
+            },
             settings.amplitude,
             &settings.shooting,
         ) {
@@ -303,11 +305,13 @@ pub fn critical_values<S: System + ?Sized>(
             at[index] = switch.point.parameter();
             let started = start_from_switch(
                 system,
-                &at,
-                index,
+                &KnownOrbit {
+                    parameters: &at,
+                    index,
+                    state: &y[..n],
+                    period,
+                },
                 switch.kind,
-                &y[..n],
-                period,
                 direction,
                 settings.amplitude,
                 &settings.shooting,

@@ -40,21 +40,44 @@ fn unknowns(segments: &[f64], period: f64, parameter: f64) -> Vec<f64> {
     y
 }
 
+/// A Hopf point: the parameter value, the equilibrium, the frequency
+/// [rad/s] and the critical eigenvector `re + i·im`.
+#[derive(Clone, Copy, Debug)]
+pub struct HopfPoint<'a> {
+    pub parameter: f64,
+    pub state: &'a [f64],
+    pub omega: f64,
+    pub re: &'a [f64],
+    pub im: &'a [f64],
+}
+
+/// A known periodic orbit: the parameters (the continued one at `index`),
+/// a state on the orbit and the period [s].
+#[derive(Clone, Copy, Debug)]
+pub struct KnownOrbit<'a> {
+    pub parameters: &'a [f64],
+    pub index: usize,
+    pub state: &'a [f64],
+    pub period: f64,
+}
+
 /// The small orbit born at a Hopf point `x_h` with frequency `omega` and
 /// critical eigenvector `re + i·im` (|re| = 1): `x(t) = x_h + ε (re cos ωt −
 /// im sin ωt)`, started with its amplitude along `re` fixed to `amplitude`.
 /// The branch then runs the way the orbits grow.
-#[allow(clippy::too_many_arguments)]
 pub fn start_from_hopf<S: System + ?Sized>(
     system: &S,
-    parameter: f64,
-    x_h: &[f64],
-    omega: f64,
-    re: &[f64],
-    im: &[f64],
+    hopf: &HopfPoint,
     amplitude: f64,
     settings: &ShootingSettings,
 ) -> Result<OrbitStart, ContError> {
+    let HopfPoint {
+        parameter,
+        state: x_h,
+        omega,
+        re,
+        im,
+    } = *hopf;
     let n = system.dimension();
     if omega.is_nan() || omega <= 0.0 || re.len() != n || im.len() != n || x_h.len() != n {
         return Err(ContError::Evaluation(
@@ -123,17 +146,19 @@ pub fn classify_symmetry<S: System + ?Sized>(
 /// A known orbit through `x0` with period `period` at fixed parameter; the
 /// branch runs in the direction `direction` (+1 up, −1 down) of the
 /// parameter.
-#[allow(clippy::too_many_arguments)]
 pub fn start_from_orbit<S: System + ?Sized>(
     system: &S,
-    parameters: &[f64],
-    index: usize,
-    x0: &[f64],
-    period: f64,
+    orbit: &KnownOrbit,
     symmetry: OrbitSymmetry,
     direction: f64,
     settings: &ShootingSettings,
 ) -> Result<OrbitStart, ContError> {
+    let KnownOrbit {
+        parameters,
+        index,
+        state: x0,
+        period,
+    } = *orbit;
     let m = settings.segments;
     let fraction = if symmetry == OrbitSymmetry::HalfPeriod {
         0.5 / m as f64
@@ -166,18 +191,20 @@ pub fn start_from_orbit<S: System + ?Sized>(
 /// The new branch at a PD point (period 2T, displaced along the eigenvector
 /// of the multiplier −1) or a BPC point (period T, displaced along the
 /// eigenvector that breaks the symmetry), from the orbit `(x0, period)`.
-#[allow(clippy::too_many_arguments)]
 pub fn start_from_switch<S: System + ?Sized>(
     system: &S,
-    parameters: &[f64],
-    index: usize,
+    orbit: &KnownOrbit,
     kind: SpecialKind,
-    x0: &[f64],
-    period: f64,
     direction: &[f64],
     amplitude: f64,
     settings: &ShootingSettings,
 ) -> Result<OrbitStart, ContError> {
+    let KnownOrbit {
+        parameters,
+        index,
+        state: x0,
+        period,
+    } = *orbit;
     let n = system.dimension();
     let new_period = match kind {
         SpecialKind::PeriodDoubling => 2.0 * period,

@@ -27,7 +27,7 @@ use super::driver::{
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
 use crate::linalg::{dot, Complex};
 use crate::ode::{
-    flow_with_sensitivities, interior_extremum, Control, IntegrationStats, Integrator,
+    flow_with_sensitivities, interior_extremum, Control, FlowSpan, IntegrationStats, Integrator,
     IntegratorParams, MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
 };
 use crate::system::{Symmetry, System};
@@ -305,13 +305,16 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let flows: Vec<_> = (0..m)
             .into_par_iter()
             .map(|i| {
+                let span = FlowSpan {
+                    t0: 0.0,
+                    x0: &y[i * n..(i + 1) * n],
+                    duration,
+                };
                 flow_with_sensitivities(
                     system,
                     &parameters,
                     Some(self.index),
-                    0.0,
-                    &y[i * n..(i + 1) * n],
-                    duration,
+                    &span,
                     &settings.integrator,
                     settings.monodromy,
                 )

@@ -14,7 +14,9 @@ pub use integrator::{
     Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Outcome,
     Step, StepControl, StepObserver,
 };
-pub use monodromy::{flow_with_monodromy, flow_with_sensitivities, Flow, MonodromyMethod};
+pub use monodromy::{
+    flow_with_monodromy, flow_with_sensitivities, Flow, FlowSpan, MonodromyMethod,
+};
 
 use crate::system::System;
 

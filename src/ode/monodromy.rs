@@ -132,7 +132,17 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
     params: &IntegratorParams,
     method: MonodromyMethod,
 ) -> Result<Flow, OdeError> {
-    flow_with_sensitivities(system, parameters, None, t0, x0, duration, params, method)
+    let span = FlowSpan { t0, x0, duration };
+    flow_with_sensitivities(system, parameters, None, &span, params, method)
+}
+
+/// Where a flow starts and how long it runs: from `x0` at time `t0` [s]
+/// for `duration` [s].
+#[derive(Clone, Copy, Debug)]
+pub struct FlowSpan<'a> {
+    pub t0: f64,
+    pub x0: &'a [f64],
+    pub duration: f64,
 }
 
 /// Parameter vectors `p ± h e_k` by the step rule of
@@ -148,17 +158,15 @@ fn perturbed_parameters(parameters: &[f64], k: usize) -> (Vec<f64>, Vec<f64>, f6
 
 /// `φ(t0 + duration, x0)`, its derivative with respect to `x0` and, when
 /// `parameter` names one, its derivative with respect to that parameter.
-#[allow(clippy::too_many_arguments)]
 pub fn flow_with_sensitivities<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
     parameter: Option<usize>,
-    t0: f64,
-    x0: &[f64],
-    duration: f64,
+    span: &FlowSpan,
     params: &IntegratorParams,
     method: MonodromyMethod,
 ) -> Result<Flow, OdeError> {
+    let FlowSpan { t0, x0, duration } = *span;
     let n = system.dimension();
     let perturbed = parameter.map(|k| perturbed_parameters(parameters, k));
     match method {

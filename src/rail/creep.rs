@@ -181,16 +181,14 @@ pub fn creep_forces(
                     "FASTSIM needs at least one strip and one element".into(),
                 ));
             }
+            let grid = FastsimGrid { strips, elements };
+            let coefficients = [c11, c22, c23];
             Ok(fastsim(
-                contact.a,
-                contact.b,
-                contact.normal_force,
-                contact.friction,
-                [c11, c22, c23],
+                contact,
+                coefficients,
                 material.shear_modulus(),
                 creepages,
-                strips,
-                elements,
+                grid,
             ))
         }
     }
@@ -360,18 +358,25 @@ fn polach(
 /// pressure of the simplified theory. Tractions are taken at element centres
 /// (exact for the linear growth of the adhesion zone); the pressure is
 /// normalised on the grid so that full sliding gives exactly `μN`.
-#[allow(clippy::too_many_arguments)]
+/// FASTSIM's grid: strips across the ellipse, elements along each.
+#[derive(Clone, Copy, Debug)]
+struct FastsimGrid {
+    strips: usize,
+    elements: usize,
+}
+
+/// Kalker's FASTSIM on `contact` with Kalker's coefficients `[C11, C22,
+/// C23]`, shear modulus `g` [Pa] and the grid.
 fn fastsim(
-    a: f64,
-    b: f64,
-    normal_force: f64,
-    friction: f64,
+    contact: &CreepContact,
     [c11, c22, c23]: [f64; 3],
     g: f64,
     creepages: &Creepages,
-    strips: usize,
-    elements: usize,
+    grid: FastsimGrid,
 ) -> CreepForces {
+    let (a, b, normal_force, friction) =
+        (contact.a, contact.b, contact.normal_force, contact.friction);
+    let FastsimGrid { strips, elements } = grid;
     let l1 = 8.0 * a / (3.0 * g * c11);
     let l2 = 8.0 * a / (3.0 * g * c22);
     let l3 = std::f64::consts::PI * a * (a / b).sqrt() / (4.0 * g * c23);

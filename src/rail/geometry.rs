@@ -307,19 +307,10 @@ impl<'a> Pair<'a> {
         }
     }
 
-    /// The contact data at wheel coordinate `s` (wheelset at `(y, φ)`,
-    /// lowered to `z`), with its vertical `gap` [m] (0 for the main contact).
-    #[allow(clippy::too_many_arguments)]
-    fn contact_at(
-        &self,
-        s: f64,
-        y: f64,
-        roll: f64,
-        side: f64,
-        z: f64,
-        gap: f64,
-        two_point: bool,
-    ) -> SideContact {
+    /// The contact data at wheel coordinate `s` of the wheelset at `pose`,
+    /// with its vertical `gap` [m] (0 for the main contact).
+    fn contact_at(&self, s: f64, pose: &Pose, gap: f64, two_point: bool) -> SideContact {
+        let Pose { y, roll, side, z } = *pose;
         let (rho, rho1, _) = self.wheel.evaluate(s);
         let (wy, wz) = self.wheel_point(s, y, roll, side);
         let rail_s = self.rail_at(side * wy).unwrap_or(f64::NAN);
@@ -352,16 +343,13 @@ impl<'a> Pair<'a> {
     /// The main contact and, where another local minimum of the gap lies
     /// more than 2 mm away and within `two_point_gap`, the second contact
     /// (thesis §3.2.2: the two patches are treated independently).
-    #[allow(clippy::too_many_arguments)]
     fn contact(
         &self,
         gaps: &SideGaps,
-        y: f64,
-        roll: f64,
-        side: f64,
-        z: f64,
+        pose: &Pose,
         two_point_gap: f64,
     ) -> (SideContact, Option<SideContact>) {
+        let Pose { y, roll, side, .. } = *pose;
         let s = gaps.best_s;
         let mut second: Option<(f64, f64)> = None;
         for w in gaps.samples.windows(3) {
@@ -380,10 +368,21 @@ impl<'a> Pair<'a> {
                 }
             }
         }
-        let main = self.contact_at(s, y, roll, side, z, 0.0, second.is_some());
-        let other = second.map(|(t, g)| self.contact_at(t, y, roll, side, z, g, true));
+        let main = self.contact_at(s, pose, 0.0, second.is_some());
+        let other = second.map(|(t, g)| self.contact_at(t, pose, g, true));
         (main, other)
     }
+}
+
+/// Where a wheelset is for one side's contact search: lateral
+/// displacement `y` [m], roll [rad], the side (+1 right, −1 left, mirrored
+/// in Y) and the height `z` [m] it is lowered to.
+#[derive(Clone, Copy, Debug)]
+struct Pose {
+    y: f64,
+    roll: f64,
+    side: f64,
+    z: f64,
 }
 
 /// Lateral offset of the rail profile origin for a placement.
@@ -464,8 +463,14 @@ fn solve_row(
     let (_, r, l) = mismatch(b)?;
     // Lower the wheelset until it touches: z = −min gap (right = left now).
     let z = -r.best_gap;
-    let (right_main, right_second) = right.contact(&r, y, b, 1.0, z, params.two_point_gap);
-    let (left_main, left_second) = left.contact(&l, y, b, -1.0, z, params.two_point_gap);
+    let pose = |side: f64| Pose {
+        y,
+        roll: b,
+        side,
+        z,
+    };
+    let (right_main, right_second) = right.contact(&r, &pose(1.0), params.two_point_gap);
+    let (left_main, left_second) = left.contact(&l, &pose(-1.0), params.two_point_gap);
     Some(GeometryRow {
         y,
         roll: b,
