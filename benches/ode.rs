@@ -68,10 +68,10 @@ impl System for LinearChain {
             dx[i] = v;
         }
     }
-    fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], jac: &mut [f64]) {
+    fn jacobian(&self, _t: f64, _x: &[f64], _p: &[f64], mut jac: faer::MatMut<'_, f64>) {
         for i in 0..self.n {
             for j in 0..self.n {
-                jac[i * self.n + j] = self.entry(i, j);
+                jac[(i, j)] = self.entry(i, j);
             }
         }
     }

@@ -26,16 +26,19 @@ fn main() {
         let x: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
         let mut dx = vec![0.0; n];
         let count = 2_000_000;
+        // The parameters bound once, as integrations and Newton steps do.
+        let bound = system.bind(&p);
         let begin = Instant::now();
         for _ in 0..count {
-            system.rhs(0.0, std::hint::black_box(&x), &p, &mut dx);
+            bound.rhs(0.0, std::hint::black_box(&x), &mut dx);
         }
         let rhs = begin.elapsed().as_secs_f64() / count as f64;
         let mut jac = vec![0.0; n * n];
         let count = 200_000;
         let begin = Instant::now();
         for _ in 0..count {
-            system.jacobian(0.0, std::hint::black_box(&x), &p, &mut jac);
+            let rows = faer::MatMut::from_row_major_slice_mut(&mut jac, n, n);
+            bound.jacobian(0.0, std::hint::black_box(&x), rows);
         }
         let jacobian = begin.elapsed().as_secs_f64() / count as f64;
         let begin = Instant::now();
@@ -45,7 +48,7 @@ fn main() {
                 0.0,
                 std::hint::black_box(&x),
                 &p,
-                &mut jac,
+                faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
             );
         }
         let whole = begin.elapsed().as_secs_f64() / (count / 4) as f64;

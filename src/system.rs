@@ -6,6 +6,7 @@
 //! [`System`].
 
 use crate::numeric::difference;
+use faer::MatMut;
 
 /// A Z2 symmetry given as a signed permutation of the states:
 /// `(S x)[i] = sign[i] * x[target[i]]`, with `f(S x) = S f(x)` for every `x`.
@@ -68,14 +69,27 @@ pub trait System: Sync {
     /// Right-hand side: `dx = f(t, x; p)`.
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], dx: &mut [f64]);
 
-    /// Jacobian `J[i][j] = ∂f_i/∂x_j`, stored row-major in `jac` (length `n*n`).
+    /// Jacobian `J[(i, j)] = ∂f_i/∂x_j` into the `n × n` matrix `jac`
+    /// (the caller chooses its storage; every entry is written).
     ///
     /// The default uses scaled central differences,
     /// `h_j = ε^(1/3) max(|x_j|, s_j)` with `s_j` the state's typical size
     /// ([`System::typical_size`]), whose truncation and rounding errors
     /// balance at about `ε^(2/3) ≈ 4e-11` relative.
-    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: MatMut<'_, f64>) {
         central_difference_jacobian(self, t, x, p, jac);
+    }
+
+    /// The system at the fixed parameters `p`, for the many evaluations of
+    /// an integration or a Newton step: what depends on the parameters
+    /// alone (a vehicle's numbers from their expressions, the constant part
+    /// of its Jacobian) is computed once here, not on every call. The
+    /// default binds `p` to [`System::rhs`] and [`System::jacobian`].
+    fn bind(&self, p: &[f64]) -> Box<dyn BoundSystem + '_> {
+        Box::new(PlainBound {
+            system: self,
+            parameters: p.to_vec(),
+        })
     }
 
     /// True when [`System::jacobian`] is exact (analytic or symbolic), not a
@@ -133,22 +147,51 @@ pub trait System: Sync {
     }
 }
 
-/// Jacobian of `system` by scaled central differences (row-major, `n*n`),
-/// step `ε^(1/3) max(|x_j|, typical size of j)`.
+/// A [`System`] with its parameters bound ([`System::bind`]).
+pub trait BoundSystem: Sync {
+    /// The parameters bound.
+    fn parameters(&self) -> &[f64];
+    /// `dx = f(t, x; p)`.
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// `J = ∂f/∂x` at `(t, x; p)` into the `n × n` matrix `jac`.
+    fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>);
+}
+
+/// The default binding: the parameters kept beside the system.
+struct PlainBound<'a, S: System + ?Sized> {
+    system: &'a S,
+    parameters: Vec<f64>,
+}
+
+impl<S: System + ?Sized> BoundSystem for PlainBound<'_, S> {
+    fn parameters(&self) -> &[f64] {
+        &self.parameters
+    }
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.system.rhs(t, x, &self.parameters, dx);
+    }
+    fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>) {
+        self.system.jacobian(t, x, &self.parameters, jac);
+    }
+}
+
+/// Jacobian of `system` by scaled central differences into the `n × n`
+/// matrix `jac`, step `ε^(1/3) max(|x_j|, typical size of j)`.
 pub fn central_difference_jacobian<S: System + ?Sized>(
     system: &S,
     t: f64,
     x: &[f64],
     p: &[f64],
-    jac: &mut [f64],
+    mut jac: MatMut<'_, f64>,
 ) {
     let n = system.dimension();
+    let bound = system.bind(p);
     let mut columns = ColumnDifference::new(x, n);
     for j in 0..n {
         let h = columns.step(system, j);
-        columns.difference(system, t, p, j, h);
+        columns.difference(bound.as_ref(), t, j, h);
         for i in 0..n {
-            jac[i * n + j] = columns.column[i];
+            jac[(i, j)] = columns.column[i];
         }
     }
 }
@@ -164,7 +207,7 @@ pub fn equilibrium_jacobian<S: System + ?Sized>(
     t: f64,
     x: &[f64],
     p: &[f64],
-    jac: &mut [f64],
+    jac: MatMut<'_, f64>,
 ) {
     if system.has_exact_jacobian() {
         system.jacobian(t, x, p, jac);
@@ -185,18 +228,19 @@ pub fn extrapolated_difference_jacobian<S: System + ?Sized>(
     t: f64,
     x: &[f64],
     p: &[f64],
-    jac: &mut [f64],
+    mut jac: MatMut<'_, f64>,
 ) {
     let n = system.dimension();
+    let bound = system.bind(p);
     let mut columns = ColumnDifference::new(x, n);
     let mut coarse = vec![0.0; n];
     for j in 0..n {
         let h = columns.step(system, j);
-        columns.difference(system, t, p, j, h);
+        columns.difference(bound.as_ref(), t, j, h);
         coarse.copy_from_slice(&columns.column);
-        columns.difference(system, t, p, j, 0.5 * h);
+        columns.difference(bound.as_ref(), t, j, 0.5 * h);
         for i in 0..n {
-            jac[i * n + j] = 2.0 * columns.column[i] - coarse[i];
+            jac[(i, j)] = 2.0 * columns.column[i] - coarse[i];
         }
     }
 }
@@ -229,7 +273,7 @@ impl ColumnDifference {
     }
 
     /// `∂f/∂x_j` by a central difference with step `h` into `column`.
-    fn difference<S: System + ?Sized>(&mut self, system: &S, t: f64, p: &[f64], j: usize, h: f64) {
+    fn difference(&mut self, system: &dyn BoundSystem, t: f64, j: usize, h: f64) {
         let x = self.x[j];
         let shifted = &mut self.shifted;
         difference::central_with_step(
@@ -240,7 +284,7 @@ impl ColumnDifference {
             &mut self.column,
             |v, out| {
                 shifted[j] = v;
-                system.rhs(t, shifted, p, out);
+                system.rhs(t, shifted, out);
             },
         );
         self.shifted[j] = x;

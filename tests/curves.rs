@@ -35,7 +35,12 @@ fn equilibrium(problem: &Problem, p: &[f64], mut x: Vec<f64>, tolerance: f64) ->
             return x;
         }
         let mut jac = vec![0.0; n * n];
-        system.jacobian(0.0, &x, p, &mut jac);
+        system.jacobian(
+            0.0,
+            &x,
+            p,
+            faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
+        );
         let a = Mat::from_fn(n, n, |i, j| jac[i * n + j]);
         let step = solve(&a, &f).expect("regular Jacobian");
         // Damped: no displacement or rotation moves more than 5 mm (mrad)

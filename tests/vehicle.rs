@@ -22,7 +22,12 @@ fn jacobian_at_rest(problem: &Problem, parameters: &[f64]) -> Mat<f64> {
     let system = problem.system.as_ref();
     let n = system.dimension();
     let mut jac = vec![0.0; n * n];
-    system.jacobian(0.0, &vec![0.0; n], parameters, &mut jac);
+    system.jacobian(
+        0.0,
+        &vec![0.0; n],
+        parameters,
+        faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
+    );
     Mat::from_fn(n, n, |i, j| jac[i * n + j])
 }
 
@@ -1509,7 +1514,12 @@ fn the_vehicle_jacobian_equals_extrapolated_differences_of_the_whole_right_hand_
                 })
                 .collect();
             let (mut own, mut whole) = (vec![0.0; n * n], vec![0.0; n * n]);
-            system.jacobian(0.0, &x, &problem.parameters, &mut own);
+            system.jacobian(
+                0.0,
+                &x,
+                &problem.parameters,
+                faer::MatMut::from_row_major_slice_mut(&mut own, n, n),
+            );
             // Richardson's extrapolation of central differences with steps
             // of 1e-4 and 5e-5 of the typical size (1e-7 m, rad, m/s): the
             // default ε^(1/3) step leaves rounding noise of 1e-8..1e-7 of
@@ -1623,7 +1633,12 @@ fn the_readme_main_job_finds_both_critical_speeds_of_the_kerf_half_car() {
         let (mut f, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
         for _ in 0..20 {
             system.rhs(0.0, &x, &p, &mut f);
-            system.jacobian(0.0, &x, &p, &mut jac);
+            system.jacobian(
+                0.0,
+                &x,
+                &p,
+                faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
+            );
             let a = Mat::from_fn(n, n, |i, j| jac[i * n + j]);
             let step = bifur::linalg::solve(&a, &f).unwrap();
             x.iter_mut().zip(&step).for_each(|(xi, di)| *xi -= di);
@@ -1631,7 +1646,12 @@ fn the_readme_main_job_finds_both_critical_speeds_of_the_kerf_half_car() {
                 break;
             }
         }
-        system.jacobian(0.0, &x, &p, &mut jac);
+        system.jacobian(
+            0.0,
+            &x,
+            &p,
+            faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
+        );
         largest_real_part(&Mat::from_fn(n, n, |i, j| jac[i * n + j]))
     };
     let (mut low, mut high) = (90.0, 100.0);

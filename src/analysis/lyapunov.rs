@@ -64,12 +64,7 @@ pub fn lyapunov_exponents<S: System + ?Sized>(
     let ode = crate::ode::SystemOde::new(system, parameters);
     let mut plain = Integrator::new(settings.integrator.clone(), n)?;
     let settled = plain.integrate(&ode, 0.0, x0, settings.transient, &mut NoObserver)?;
-    let tangent = Variational {
-        system,
-        parameters,
-        columns: k,
-        perturbed: None,
-    };
+    let tangent = Variational::new(system, parameters, k, None);
     let mut controlled = settings.integrator.clone();
     controlled.controlled_components = Some(n);
     let mut integrator = Integrator::new(controlled, n + n * k)?;

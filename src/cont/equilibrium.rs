@@ -28,7 +28,6 @@ pub struct EquilibriumProblem<'a, S: System + ?Sized> {
     pub parameters: Vec<f64>,
     /// Index of the continued parameter.
     pub index: usize,
-    jac: Vec<f64>,
     f_plus: Vec<f64>,
     f_minus: Vec<f64>,
 }
@@ -40,7 +39,6 @@ impl<'a, S: System + ?Sized> EquilibriumProblem<'a, S> {
             system,
             parameters,
             index,
-            jac: vec![0.0; n * n],
             f_plus: vec![0.0; n],
             f_minus: vec![0.0; n],
         }
@@ -76,12 +74,13 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
         let x = &y[..n];
         let mut p = self.parameters_at(y);
         self.system.rhs(0.0, x, &p, residual);
-        equilibrium_jacobian(self.system, 0.0, x, &p, &mut self.jac);
-        for i in 0..n {
-            for j in 0..n {
-                jacobian[(i, j)] = self.jac[i * n + j];
-            }
-        }
+        equilibrium_jacobian(
+            self.system,
+            0.0,
+            x,
+            &p,
+            jacobian.as_mut().submatrix_mut(0, 0, n, n),
+        );
         // ∂f/∂p by the central difference of the step rule (truncation
         // and rounding balance at about 1e-11 relative).
         let p0 = p[self.index];
@@ -208,9 +207,9 @@ pub fn hopf_eigenvector<S: System + ?Sized>(
     p: &[f64],
 ) -> Option<(f64, Vec<f64>, Vec<f64>)> {
     let n = system.dimension();
-    let mut jac = vec![0.0; n * n];
-    equilibrium_jacobian(system, 0.0, x, p, &mut jac);
-    let pairs = eigenpairs(&Mat::from_fn(n, n, |i, j| jac[i * n + j]))?;
+    let mut jac = Mat::zeros(n, n);
+    equilibrium_jacobian(system, 0.0, x, p, jac.as_mut());
+    let pairs = eigenpairs(&jac)?;
     let (value, re, im) = pairs
         .into_iter()
         .filter(|(z, _, _)| is_complex(*z) && z[1] > 0.0)

@@ -18,6 +18,7 @@ use super::hopf_normal_form::first_lyapunov_coefficient;
 use crate::numeric::difference;
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
+use faer::MatMut;
 
 /// The Hopf curve of `system` in parameters `first` (P) and `second` (Q).
 /// Unknowns `y = (x, a, b, ω, P, Q)`: `3n + 3` components, Q last.
@@ -99,7 +100,8 @@ impl<'a, S: System + ?Sized> HopfCurveProblem<'a, S> {
         let p = self.parameters_at(y);
         self.system.rhs(0.0, x, &p, &mut out[..n]);
         let mut jac = vec![0.0; n * n];
-        equilibrium_jacobian(self.system, 0.0, x, &p, &mut jac);
+        let rows = MatMut::from_row_major_slice_mut(&mut jac, n, n);
+        equilibrium_jacobian(self.system, 0.0, x, &p, rows);
         for i in 0..n {
             let (mut ja, mut jb) = (0.0, 0.0);
             for j in 0..n {
@@ -139,7 +141,8 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
         // differences of the residual (it holds f and J, which are exact).
         let p = self.parameters_at(y);
         let mut jac = vec![0.0; n * n];
-        equilibrium_jacobian(self.system, 0.0, &y[..n], &p, &mut jac);
+        let rows = MatMut::from_row_major_slice_mut(&mut jac, n, n);
+        equilibrium_jacobian(self.system, 0.0, &y[..n], &p, rows);
         for i in 0..m {
             for j in 0..=m {
                 jacobian[(i, j)] = 0.0;

@@ -17,6 +17,7 @@
 use crate::linalg::{eigenpairs, solve};
 use crate::system::{equilibrium_jacobian, System};
 use faer::Mat;
+use faer::MatMut;
 
 type ComplexVector = (Vec<f64>, Vec<f64>);
 
@@ -38,8 +39,8 @@ impl<S: System + ?Sized> Derivatives<'_, S> {
             .map(|(x, d)| x + h * d)
             .collect();
         let mut jac = vec![0.0; self.n * self.n];
-        self.system
-            .jacobian(0.0, &shifted, self.parameters, &mut jac);
+        let rows = MatMut::from_row_major_slice_mut(&mut jac, self.n, self.n);
+        self.system.jacobian(0.0, &shifted, self.parameters, rows);
         jac
     }
 
@@ -170,9 +171,8 @@ fn lyapunov_with_steps<S: System + ?Sized>(
         n,
         widening,
     };
-    let mut jac = vec![0.0; n * n];
-    equilibrium_jacobian(system, 0.0, x, parameters, &mut jac);
-    let a = Mat::from_fn(n, n, |i, j| jac[i * n + j]);
+    let mut a = Mat::zeros(n, n);
+    equilibrium_jacobian(system, 0.0, x, parameters, a.as_mut());
     let omega = omega.abs();
     let (mut qr, mut qi) = eigenvector_near(&a, (0.0, omega))?;
     let length = (qr.iter().chain(&qi).map(|v| v * v).sum::<f64>()).sqrt();

@@ -18,7 +18,7 @@ pub use monodromy::{
     flow_with_monodromy, flow_with_sensitivities, Flow, FlowSpan, MonodromyMethod,
 };
 
-use crate::system::System;
+use crate::system::{BoundSystem, System};
 
 /// A first-order ODE `dx/dt = g(t, x)` as the integrators see it (parameters
 /// already bound).
@@ -29,23 +29,28 @@ pub trait OdeFunction: Sync {
     fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]);
 }
 
-/// A [`System`] with its parameter vector bound, as an [`OdeFunction`].
-pub struct SystemOde<'a, S: System + ?Sized> {
-    pub system: &'a S,
-    pub parameters: &'a [f64],
+/// A [`System`] with its parameter vector bound ([`System::bind`]), as an
+/// [`OdeFunction`].
+pub struct SystemOde<'a> {
+    system: Box<dyn BoundSystem + 'a>,
+    dimension: usize,
 }
 
-impl<'a, S: System + ?Sized> SystemOde<'a, S> {
-    pub fn new(system: &'a S, parameters: &'a [f64]) -> Self {
-        Self { system, parameters }
+impl<'a> SystemOde<'a> {
+    /// `system` at `parameters`.
+    pub fn new<S: System + ?Sized>(system: &'a S, parameters: &[f64]) -> Self {
+        Self {
+            system: system.bind(parameters),
+            dimension: system.dimension(),
+        }
     }
 }
 
-impl<S: System + ?Sized> OdeFunction for SystemOde<'_, S> {
+impl OdeFunction for SystemOde<'_> {
     fn dimension(&self) -> usize {
-        self.system.dimension()
+        self.dimension
     }
     fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.system.rhs(t, x, self.parameters, dx);
+        self.system.rhs(t, x, dx);
     }
 }

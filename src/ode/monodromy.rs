@@ -17,7 +17,7 @@ use super::integrator::{
 };
 use super::{OdeFunction, SystemOde};
 use crate::numeric::difference;
-use crate::system::System;
+use crate::system::{BoundSystem, System};
 use rayon::prelude::*;
 use std::cell::RefCell;
 
@@ -48,33 +48,67 @@ thread_local! {
 /// `x' = f(x)`, `Φ' = J Φ` for an `n × m` matrix Φ (m = n for a
 /// monodromy matrix, m = k tangent vectors for Lyapunov exponents), and
 /// optionally `φ_p' = J φ_p + ∂f/∂p`, with `z = [x, Φ row-major, φ_p]`.
-pub(crate) struct Variational<'a, S: System + ?Sized> {
-    pub system: &'a S,
-    pub parameters: &'a [f64],
+pub(crate) struct Variational<'a> {
+    /// The system at its parameters.
+    pub system: Box<dyn BoundSystem + 'a>,
+    /// States `n`.
+    pub n: usize,
     /// Columns `m` of Φ.
     pub columns: usize,
-    /// Parameter vectors `p ± h e_k` and `2h`, for `∂f/∂p` by central differences.
-    pub perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
+    /// The system at `p ± h e_k` and the distance `2h` between them, for
+    /// `∂f/∂p` by central differences.
+    pub perturbed: Option<PerturbedSystems<'a>>,
 }
 
-impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
+/// The system bound at two parameter vectors `p ± h e_k` `width` apart.
+pub(crate) struct PerturbedSystems<'a> {
+    pub plus: Box<dyn BoundSystem + 'a>,
+    pub minus: Box<dyn BoundSystem + 'a>,
+    pub width: f64,
+}
+
+impl<'a> Variational<'a> {
+    /// The variational equations of `system` at `parameters` for `columns`
+    /// tangent vectors, with the parameter sensitivity of `perturbed`
+    /// (`p ± h e_k` and their distance) if given.
+    pub fn new<S: System + ?Sized>(
+        system: &'a S,
+        parameters: &[f64],
+        columns: usize,
+        perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
+    ) -> Self {
+        Self {
+            system: system.bind(parameters),
+            n: system.dimension(),
+            columns,
+            perturbed: perturbed.map(|(plus, minus, width)| PerturbedSystems {
+                plus: system.bind(&plus),
+                minus: system.bind(&minus),
+                width,
+            }),
+        }
+    }
+}
+
+impl OdeFunction for Variational<'_> {
     fn dimension(&self) -> usize {
-        let n = self.system.dimension();
+        let n = self.n;
         n + n * self.columns + if self.perturbed.is_some() { n } else { 0 }
     }
 
     fn eval(&self, t: f64, z: &[f64], dz: &mut [f64]) {
-        let n = self.system.dimension();
+        let n = self.n;
         let m = self.columns;
         let (x, rest) = z.split_at(n);
         let (phi, phi_p) = rest.split_at(n * m);
         let (dx, drest) = dz.split_at_mut(n);
         let (dphi, dphi_p) = drest.split_at_mut(n * m);
-        self.system.rhs(t, x, self.parameters, dx);
+        self.system.rhs(t, x, dx);
         JACOBIAN.with(|cell| {
             let mut jac = cell.borrow_mut();
             jac.resize(n * n, 0.0);
-            self.system.jacobian(t, x, self.parameters, &mut jac);
+            let rows = faer::MatMut::from_row_major_slice_mut(&mut jac[..], n, n);
+            self.system.jacobian(t, x, rows);
             // dΦ = J Φ (row-major n × m): row by row over the non-zeros of J
             // when J is sparse (railway models), by faer's blocked product
             // when it is dense.
@@ -105,11 +139,11 @@ impl<S: System + ?Sized> OdeFunction for Variational<'_, S> {
                     faer::Par::Seq,
                 );
             }
-            if let Some((plus, minus, width)) = &self.perturbed {
+            if let Some(PerturbedSystems { plus, minus, width }) = &self.perturbed {
                 // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds f(p+h), then the result.
                 let mut f_minus = vec![0.0; n];
-                self.system.rhs(t, x, plus, dphi_p);
-                self.system.rhs(t, x, minus, &mut f_minus);
+                plus.rhs(t, x, dphi_p);
+                minus.rhs(t, x, &mut f_minus);
                 for i in 0..n {
                     let mut v = (dphi_p[i] - f_minus[i]) / width;
                     for k in 0..n {
@@ -177,12 +211,7 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
             for i in 0..n {
                 z0[n + i * n + i] = 1.0;
             }
-            let ode = Variational {
-                system,
-                parameters,
-                columns: n,
-                perturbed,
-            };
+            let ode = Variational::new(system, parameters, n, perturbed);
             // A finite-difference Jacobian carries rounding noise into the
             // sensitivities, so they are held to a looser tolerance than the
             // state — but held: a stiff mode the state does not excite (an

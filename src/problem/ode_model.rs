@@ -6,6 +6,7 @@ use super::FieldError;
 use crate::expr::parse::{parse, Ast, Function};
 use crate::expr::{compile_model, signed_name, CompiledModel, RESERVED_NAMES};
 use crate::system::{central_difference_jacobian, Symmetry, System};
+use faer::MatMut;
 
 /// A system whose right-hand side was compiled from text.
 #[derive(Clone, Debug)]
@@ -52,13 +53,12 @@ impl System for ExpressionSystem {
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], dx: &mut [f64]) {
         self.model.rhs.evaluate(t, x, p, dx);
     }
-    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        let n = self.states.len();
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], mut jac: MatMut<'_, f64>) {
         jac.fill(0.0);
         let entries = &self.model.jacobian_entries;
         self.model.jacobian.evaluate_with(t, x, p, |regs, outputs| {
             for (&(i, j), &r) in entries.iter().zip(outputs) {
-                jac[i * n + j] = regs[r as usize];
+                jac[(i, j)] = regs[r as usize];
             }
         });
     }
@@ -287,8 +287,14 @@ pub fn jacobian_discrepancy<S: System + ?Sized>(system: &S, t: f64, x: &[f64], p
     let n = system.dimension();
     let mut exact = vec![0.0; n * n];
     let mut differences = vec![0.0; n * n];
-    system.jacobian(t, x, p, &mut exact);
-    central_difference_jacobian(system, t, x, p, &mut differences);
+    system.jacobian(t, x, p, MatMut::from_row_major_slice_mut(&mut exact, n, n));
+    central_difference_jacobian(
+        system,
+        t,
+        x,
+        p,
+        MatMut::from_row_major_slice_mut(&mut differences, n, n),
+    );
     exact
         .iter()
         .zip(&differences)

@@ -29,7 +29,8 @@ use crate::expr::tape::Tape;
 use crate::numeric::difference;
 use crate::rail::beam_track::RailLoad;
 use crate::rail::irregularity::Irregularities;
-use crate::system::{central_difference_jacobian, Symmetry, System};
+use crate::system::{central_difference_jacobian, BoundSystem, Symmetry, System};
+use faer::MatMut;
 
 /// The data files a vehicle description names, read before assembly (by
 /// `crate::models`, which knows where files are). A read error is kept and
@@ -150,8 +151,6 @@ pub(crate) struct Link {
 
 /// A railway vehicle assembled from its description.
 pub struct RailwayVehicle {
-    /// Unique per assembled vehicle (keys the per-thread value cache).
-    id: usize,
     state_names: Vec<String>,
     parameter_names: Vec<String>,
     defaults: Vec<f64>,
@@ -412,26 +411,11 @@ impl RailwayVehicle {
         }
     }
 
-    /// Every number of the description at parameters `p`, into `values`.
-    /// Continuation and integration call the right-hand side many times at
-    /// the same parameters, so the last evaluation is kept per thread.
-    fn with_values<R>(&self, p: &[f64], body: impl FnOnce(&[f64]) -> R) -> R {
-        thread_local! {
-            static LAST: std::cell::RefCell<(usize, Vec<f64>, Vec<f64>)> =
-                const { std::cell::RefCell::new((0, Vec::new(), Vec::new())) };
-        }
-        LAST.with(|cell| {
-            let mut last = cell.borrow_mut();
-            let owner = self.id;
-            if last.0 != owner || last.1.as_slice() != p || last.2.len() != self.quantity_count {
-                last.0 = owner;
-                last.1 = p.to_vec();
-                last.2.resize(self.quantity_count, 0.0);
-                let values = &mut last.2;
-                self.quantities.evaluate(0.0, &[], p, values);
-            }
-            body(&last.2)
-        })
+    /// Every number of the description at parameters `p`.
+    fn values_at(&self, p: &[f64]) -> Vec<f64> {
+        let mut values = vec![0.0; self.quantity_count];
+        self.quantities.evaluate(0.0, &[], p, &mut values);
+        values
     }
 
     /// The suspension forces, eqs. 2.6 and 2.8 (appendix A, linearised);
@@ -544,8 +528,10 @@ impl System for RailwayVehicle {
         self.defaults.clone()
     }
 
+    /// Evaluates the description's numbers at `p` on every call: bind the
+    /// parameters ([`System::bind`]) for repeated evaluations.
     fn rhs(&self, t: f64, x: &[f64], p: &[f64], dx: &mut [f64]) {
-        self.with_values(p, |values| self.rhs_with(t, x, values, dx));
+        self.rhs_with(t, x, &self.values_at(p), dx);
     }
 
     /// The suspension, the curve loads and the links are affine in the
@@ -559,12 +545,19 @@ impl System for RailwayVehicle {
     /// (central, step `ε^(1/3) max(|x_j|, 1e-3)`); on a track layout (the
     /// frames depend on time) and on the beam track (the wheels move along
     /// the rails) the whole right-hand side is differenced.
-    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: &mut [f64]) {
-        if self.on_layout() || self.beam.is_some() {
-            central_difference_jacobian(self, t, x, p, jac);
-            return;
-        }
-        self.with_values(p, |values| self.structured_jacobian(t, x, values, jac));
+    fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: MatMut<'_, f64>) {
+        self.bind(p).jacobian(t, x, jac);
+    }
+
+    /// The description's numbers at `p`, and (when first needed) the affine
+    /// part of the Jacobian, computed once for all evaluations.
+    fn bind(&self, p: &[f64]) -> Box<dyn BoundSystem + '_> {
+        Box::new(BoundVehicle {
+            vehicle: self,
+            parameters: p.to_vec(),
+            values: self.values_at(p),
+            affine: std::sync::OnceLock::new(),
+        })
     }
 
     fn is_autonomous(&self) -> bool {
@@ -590,21 +583,20 @@ impl System for RailwayVehicle {
 
     fn outputs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
         let Some(beam) = &self.beam else { return };
-        self.with_values(p, |values| {
-            let directions = beam.directions();
-            let per_wheelset = 2 * directions.len();
-            let wheelsets = self.bodies.iter().filter(|b| b.is_wheelset);
-            for (k, body) in wheelsets.enumerate() {
-                let along = beam.position(values[self.speed], t, body.x);
-                for (direction, track, first) in &directions {
-                    let states = &x[*first..*first + track.track.dimension()];
-                    for side in 0..2 {
-                        out[per_wheelset * k + 2 * direction + side] =
-                            along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
-                    }
+        let speed = self.values_at(p)[self.speed];
+        let directions = beam.directions();
+        let per_wheelset = 2 * directions.len();
+        let wheelsets = self.bodies.iter().filter(|b| b.is_wheelset);
+        for (k, body) in wheelsets.enumerate() {
+            let along = beam.position(speed, t, body.x);
+            for (direction, track, first) in &directions {
+                let states = &x[*first..*first + track.track.dimension()];
+                for side in 0..2 {
+                    out[per_wheelset * k + 2 * direction + side] =
+                        along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
                 }
             }
-        });
+        }
     }
 
     /// Exact (to rounding) when the contact is differentiated by forward
@@ -871,10 +863,6 @@ impl RailwayVehicle {
 thread_local! {
     /// The right-hand side's work arrays, reused between calls.
     static MOTION: std::cell::RefCell<Motion> = const { std::cell::RefCell::new(Motion::new()) };
-    /// The affine part of the last Jacobian: vehicle id, the quantities'
-    /// values and the n × n matrix (row-major).
-    static AFFINE: std::cell::RefCell<(usize, Vec<f64>, Vec<f64>)> =
-        const { std::cell::RefCell::new((0, Vec::new(), Vec::new())) };
 }
 
 impl Motion {
@@ -898,32 +886,45 @@ impl RailwayVehicle {
         self.accelerations(values, Some(x), &mut motion.force, dx);
     }
 
-    /// The Jacobian of a vehicle off track layouts: the affine part (cached
-    /// per parameter vector) plus the contact forces' derivatives over the
-    /// states they depend on. See [`System::jacobian`].
-    fn structured_jacobian(&self, t: f64, x: &[f64], values: &[f64], jac: &mut [f64]) {
+    /// The affine part of the Jacobian (suspension, links, curve loads) at
+    /// the numbers `values`: n × n, row-major, from n + 1 evaluations without
+    /// the contact.
+    fn affine_jacobian(&self, values: &[f64]) -> Vec<f64> {
         let n = self.dimension();
         let mut motion = Motion::new();
-        AFFINE.with(|cell| {
-            let mut cache = cell.borrow_mut();
-            if cache.0 != self.id || cache.1.as_slice() != values || cache.2.len() != n * n {
-                let mut matrix = vec![0.0; n * n];
-                let mut state = vec![0.0; n];
-                let (mut base, mut column) = (vec![0.0; n], vec![0.0; n]);
-                self.affine_rates(values, &state, &mut motion, &mut base);
-                for j in 0..n {
-                    // Exactly affine, so a unit step is exact to rounding.
-                    state[j] = 1.0;
-                    self.affine_rates(values, &state, &mut motion, &mut column);
-                    state[j] = 0.0;
-                    for i in 0..n {
-                        matrix[i * n + j] = column[i] - base[i];
-                    }
-                }
-                *cache = (self.id, values.to_vec(), matrix);
+        let mut matrix = vec![0.0; n * n];
+        let mut state = vec![0.0; n];
+        let (mut base, mut column) = (vec![0.0; n], vec![0.0; n]);
+        self.affine_rates(values, &state, &mut motion, &mut base);
+        for j in 0..n {
+            // Exactly affine, so a unit step is exact to rounding.
+            state[j] = 1.0;
+            self.affine_rates(values, &state, &mut motion, &mut column);
+            state[j] = 0.0;
+            for i in 0..n {
+                matrix[i * n + j] = column[i] - base[i];
             }
-            jac.copy_from_slice(&cache.2);
-        });
+        }
+        matrix
+    }
+
+    /// The Jacobian of a vehicle off track layouts: the affine part plus
+    /// the contact forces' derivatives over the states they depend on. See
+    /// [`System::jacobian`].
+    fn structured_jacobian(
+        &self,
+        t: f64,
+        x: &[f64],
+        values: &[f64],
+        affine: &[f64],
+        mut jac: MatMut<'_, f64>,
+    ) {
+        let n = self.dimension();
+        for i in 0..n {
+            for j in 0..n {
+                jac[(i, j)] = affine[i * n + j];
+            }
+        }
         let frames = self.frames(values, t);
         let mut column = vec![0.0; n];
         for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
@@ -931,7 +932,7 @@ impl RailwayVehicle {
             let Some(columns) =
                 self.contact_force_derivatives(t, x, values, b, frames.as_deref(), &states)
             else {
-                jac.iter_mut().for_each(|v| *v = f64::NAN);
+                jac.fill(f64::NAN);
                 return;
             };
             // Forces to rates: the accelerations are linear in the forces.
@@ -939,7 +940,7 @@ impl RailwayVehicle {
                 column.fill(0.0);
                 self.accelerations(values, None, &mut force, &mut column);
                 for i in 0..n {
-                    jac[i * n + j] += column[i];
+                    jac[(i, j)] += column[i];
                 }
             }
         }
@@ -1067,11 +1068,37 @@ pub fn state_unit(name: &str) -> Option<&'static str> {
     })
 }
 
-/// Source of [`RailwayVehicle`] ids (0 is never used).
-pub(crate) fn next_vehicle_id() -> usize {
-    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(1);
-    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-}
-
 /// Typical size of vehicle states [m, rad, m/s, rad/s].
 const TYPICAL_STATE_SIZE: f64 = 1e-3;
+
+/// A vehicle at fixed parameters ([`System::bind`]): the description's
+/// numbers evaluated once, the affine part of the Jacobian when it is
+/// first needed.
+struct BoundVehicle<'a> {
+    vehicle: &'a RailwayVehicle,
+    parameters: Vec<f64>,
+    values: Vec<f64>,
+    affine: std::sync::OnceLock<Vec<f64>>,
+}
+
+impl BoundSystem for BoundVehicle<'_> {
+    fn parameters(&self) -> &[f64] {
+        &self.parameters
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.vehicle.rhs_with(t, x, &self.values, dx);
+    }
+
+    fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>) {
+        let vehicle = self.vehicle;
+        if vehicle.on_layout() || vehicle.beam.is_some() {
+            central_difference_jacobian(vehicle, t, x, &self.parameters, jac);
+            return;
+        }
+        let affine = self
+            .affine
+            .get_or_init(|| vehicle.affine_jacobian(&self.values));
+        vehicle.structured_jacobian(t, x, &self.values, affine, jac);
+    }
+}

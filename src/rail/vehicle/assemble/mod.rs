@@ -222,7 +222,6 @@ pub fn build_vehicle(
         })
         .collect();
     Ok(RailwayVehicle {
-        id: super::next_vehicle_id(),
         state_names,
         parameter_names,
         defaults,
