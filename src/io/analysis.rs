@@ -225,3 +225,37 @@ pub struct MapStats {
     pub cells_per_second: f64,
     pub threads: usize,
 }
+
+/// A sweep file read back.
+#[derive(Clone, Debug, Deserialize)]
+pub struct SweepFile {
+    #[serde(flatten)]
+    pub header: SweepHeader,
+    #[serde(default)]
+    pub points: Vec<SweepPointRecord>,
+}
+
+/// A Poincaré section file read back.
+#[derive(Clone, Debug, Deserialize)]
+pub struct PoincareFile {
+    #[serde(flatten)]
+    pub header: PoincareHeader,
+    #[serde(default)]
+    pub points: Vec<SectionPoint>,
+}
+
+/// A map file read back.
+#[derive(Clone, Debug, Deserialize)]
+pub struct MapFile {
+    #[serde(flatten)]
+    pub header: MapHeader,
+    #[serde(default)]
+    pub points: Vec<MapCell>,
+}
+
+/// A Lyapunov file read back: its trace of `[t, λ1, λ2, …]` rows.
+#[derive(Clone, Debug, Deserialize)]
+pub struct LyapunovFile {
+    #[serde(default)]
+    pub trace: Vec<Vec<f64>>,
+}

@@ -358,6 +358,9 @@ pub struct SpecialRead {
     pub period: Option<f64>,
     #[serde(default)]
     pub stable: Option<bool>,
+    /// Periodic branches: each state's largest value over the orbit.
+    #[serde(default)]
+    pub max: Option<UniqueMap<f64>>,
     #[serde(flatten)]
     pub data: SpecialFields,
 }
@@ -425,8 +428,5 @@ pub fn read_branch(path: &Path) -> Result<BranchFile, FileError> {
             ))
         }
     }
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let field = e.path().to_string();
-        FileError::new(path, format!("field '{field}': {}", e.into_inner()))
-    })
+    super::from_json(path, value)
 }

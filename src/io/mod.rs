@@ -53,3 +53,15 @@ impl FileError {
         }
     }
 }
+
+/// The record of type `T` in the JSON `value` read from `path`; the error
+/// names the file and the field.
+pub fn from_json<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    value: serde_json::Value,
+) -> Result<T, FileError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let field = e.path().to_string();
+        FileError::new(path, format!("field '{field}': {}", e.into_inner()))
+    })
+}

@@ -9,9 +9,72 @@
 
 use super::formats;
 use crate::rail::patch::ContactPatch;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
 use std::path::Path;
+
+/// A patch file, `bifur.patch/1`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PatchFile {
+    pub format: String,
+    pub command: String,
+    pub version: String,
+    /// Lateral wheelset displacement [m].
+    pub y: f64,
+    /// `right` or `left`.
+    pub side: String,
+    /// Normal force [N].
+    pub normal_force: f64,
+    pub contact: PatchContact,
+    /// Hertz's ellipse at the contact point, where the curvatures give one.
+    pub hertz: Option<HertzRecord>,
+    pub grid: PatchGrid,
+    pub solution: PatchSolution,
+    /// `(x, t, separation, pressure)` per element [m, m, m or null, Pa].
+    pub cells: Vec<(f64, f64, Option<f64>, f64)>,
+}
+
+/// The rigid contact point the patch is centred on.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PatchContact {
+    pub wheel_position: f64,
+    pub rail_position: f64,
+    pub contact_angle: f64,
+    pub rolling_radius: f64,
+    pub wheel_curvature: f64,
+    pub rail_curvature: f64,
+}
+
+/// Hertz's solution at the same point and load.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct HertzRecord {
+    pub a: f64,
+    pub b: f64,
+    pub peak_pressure: f64,
+    pub approach: f64,
+    pub area: f64,
+}
+
+/// The grid over the contact plane: x longitudinal, t lateral [m].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PatchGrid {
+    pub x0: f64,
+    pub x1: f64,
+    pub nx: usize,
+    pub t0: f64,
+    pub t1: f64,
+    pub nt: usize,
+}
+
+/// The non-Hertzian solution's summary.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PatchSolution {
+    pub area: f64,
+    pub peak_pressure: f64,
+    pub approach: f64,
+    pub lateral_extent: [f64; 2],
+    pub longitudinal_half_length: f64,
+}
 
 /// What the patch was computed for.
 pub struct PatchRequest<'a> {
@@ -45,31 +108,46 @@ pub fn write_patch(path: &Path, patch: &ContactPatch, request: &PatchRequest) ->
         }
     } else {
         let c = &patch.contact;
-        let hertz = patch.hertz.as_ref().map(|h| {
-            json!({"a": h.a, "b": h.b, "peak_pressure": h.peak_pressure, "approach": h.approach,
-                   "area": std::f64::consts::PI * h.a * h.b})
-        });
         let s = &patch.solution;
-        let cells: Vec<_> = (0..grid.len())
-            .map(|k| {
-                let (x, t, h, p) = cell(k);
-                json!([x, t, h, p])
-            })
-            .collect();
-        let document = json!({
-            "format": formats::PATCH, "command": request.command, "version": crate::VERSION,
-            "y": request.y, "side": request.side, "normal_force": request.normal_force,
-            "contact": {"wheel_position": c.wheel_position, "rail_position": c.rail_position,
-                        "contact_angle": c.contact_angle, "rolling_radius": c.rolling_radius,
-                        "wheel_curvature": c.wheel_curvature, "rail_curvature": c.rail_curvature},
-            "hertz": hertz,
-            "grid": {"x0": grid.x0, "x1": grid.x1, "nx": grid.nx,
-                     "t0": grid.y0, "t1": grid.y1, "nt": grid.ny},
-            "solution": {"area": s.contact_area, "peak_pressure": s.peak_pressure,
-                         "approach": s.approach, "lateral_extent": [patch.lateral_extent.0, patch.lateral_extent.1],
-                         "longitudinal_half_length": patch.longitudinal_half_length},
-            "cells": cells,
-        });
+        let document = PatchFile {
+            format: formats::PATCH.into(),
+            command: request.command.into(),
+            version: crate::VERSION.into(),
+            y: request.y,
+            side: request.side.into(),
+            normal_force: request.normal_force,
+            contact: PatchContact {
+                wheel_position: c.wheel_position,
+                rail_position: c.rail_position,
+                contact_angle: c.contact_angle,
+                rolling_radius: c.rolling_radius,
+                wheel_curvature: c.wheel_curvature,
+                rail_curvature: c.rail_curvature,
+            },
+            hertz: patch.hertz.as_ref().map(|h| HertzRecord {
+                a: h.a,
+                b: h.b,
+                peak_pressure: h.peak_pressure,
+                approach: h.approach,
+                area: std::f64::consts::PI * h.a * h.b,
+            }),
+            grid: PatchGrid {
+                x0: grid.x0,
+                x1: grid.x1,
+                nx: grid.nx,
+                t0: grid.y0,
+                t1: grid.y1,
+                nt: grid.ny,
+            },
+            solution: PatchSolution {
+                area: s.contact_area,
+                peak_pressure: s.peak_pressure,
+                approach: s.approach,
+                lateral_extent: [patch.lateral_extent.0, patch.lateral_extent.1],
+                longitudinal_half_length: patch.longitudinal_half_length,
+            },
+            cells: (0..grid.len()).map(cell).collect(),
+        };
         serde_json::to_writer(&mut out, &document)?;
         writeln!(out)?;
     }

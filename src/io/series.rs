@@ -137,6 +137,15 @@ impl SeriesWriter {
     }
 }
 
+/// A `bifur.series/1` file's columns and rows, as a plot reads them.
+#[derive(Clone, Debug, serde::Deserialize)]
+pub struct SeriesFile {
+    pub columns: Vec<String>,
+    /// Rows; a value that was not finite is written (and read) as null.
+    #[serde(default)]
+    pub rows: Vec<Vec<Option<f64>>>,
+}
+
 /// A time series read back: column names and rows.
 #[derive(Clone, Debug)]
 pub struct SeriesTable {

@@ -2,7 +2,13 @@
 //! plain layers (lines, dot clouds, labelled markers, heat-map cells) in
 //! the file's own coordinates, so files of different kinds overlay.
 
-use crate::io::FileError;
+use crate::io::analysis::{CellResult, LyapunovFile, MapFile, PoincareFile, SweepFile};
+use crate::io::branch::{BranchFile, BranchKind};
+use crate::io::creep::CreepSurface;
+use crate::io::curve::CurveFile;
+use crate::io::patch::PatchFile;
+use crate::io::series::SeriesFile;
+use crate::io::{formats, from_json, FileError};
 use serde_json::Value;
 use std::path::Path;
 
@@ -52,21 +58,6 @@ fn err(path: &Path, message: impl std::fmt::Display) -> FileError {
     FileError::new(path, message)
 }
 
-fn names(value: &Value) -> Vec<String> {
-    value
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
-fn number(value: &Value) -> Option<f64> {
-    value.as_f64()
-}
-
 fn pick(
     path: &Path,
     wanted: &Option<String>,
@@ -100,15 +91,15 @@ pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLay
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let mut out = match format.as_str() {
-        "bifur.branch/1" => branch(path, &value, axes, series)?,
-        "bifur.curve/1" => curve(path, &value, series)?,
-        "bifur.sweep/1" => sweep(path, &value, axes, series)?,
-        "bifur.poincare/1" => poincare(path, &value, axes, series)?,
-        "bifur.map/1" => map(path, &value, axes)?,
-        "bifur.patch/1" => patch(path, &value)?,
-        "bifur.creep-surface/1" => creep_surface(path, &value)?,
-        "bifur.series/1" => series_file(path, &value, axes, series)?,
-        "bifur.lyapunov/1" => lyapunov(&value, series),
+        formats::BRANCH => branch(path, &from_json(path, value)?, axes, series)?,
+        formats::CURVE => curve(&from_json(path, value)?, series),
+        formats::SWEEP => sweep(path, &from_json(path, value)?, axes, series)?,
+        formats::POINCARE => poincare(path, &from_json(path, value)?, axes, series)?,
+        formats::MAP => map(path, &from_json(path, value)?, axes)?,
+        formats::PATCH => patch(path, &from_json(path, value)?)?,
+        formats::CREEP_SURFACE => creep_surface(path, &from_json(path, value)?)?,
+        formats::SERIES => series_file(path, &from_json(path, value)?, axes, series)?,
+        formats::LYAPUNOV => lyapunov(&from_json(path, value)?, series),
         "" => return Err(err(path, "no 'format' field: not a bifur result file")),
         other => return Err(err(path, format!("format '{other}' cannot be plotted"))),
     };
@@ -121,26 +112,31 @@ pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLay
 /// Branch: parameter against the maximum of a state over the orbit
 /// (periodic) or the state (equilibrium); stable solid, unstable dashed;
 /// special points labelled.
-fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
-    let states = names(&value["states"]);
-    let k = pick(path, &axes.y, &states, "states", 0)?;
+fn branch(
+    path: &Path,
+    file: &BranchFile,
+    axes: &Axes,
+    series: usize,
+) -> Result<FileLayers, FileError> {
+    let states = &file.states;
+    let k = pick(path, &axes.y, states, "states", 0)?;
     let state_name = &states[k];
-    let periodic = value["kind"] == "periodic";
-    let y_of = |point: &Value| -> Option<f64> {
+    let periodic = file.kind == BranchKind::Periodic;
+    let y_of = |state: &[f64], max: &Option<crate::field::UniqueMap<f64>>| -> Option<f64> {
         if periodic {
-            number(&point["max"][state_name])
+            max.as_ref()?.get(state_name).copied()
         } else {
-            number(&point["state"][k])
+            state.get(k).copied()
         }
     };
     let mut layers = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut current_key: Option<(bool, u64)> = None;
-    for point in value["points"].as_array().cloned().unwrap_or_default() {
-        let (Some(x), Some(y)) = (number(&point["par"]), y_of(&point)) else {
+    let mut current_key: Option<(bool, usize)> = None;
+    for point in &file.points {
+        let Some(y) = y_of(&point.state, &point.max) else {
             continue;
         };
-        let key = (point["stable"] == true, point["run"].as_u64().unwrap_or(0));
+        let key = (point.stable == Some(true), point.run.unwrap_or(0));
         if let Some(old) = current_key.filter(|old| *old != key) {
             let previous = current.last().copied();
             layers.push(Layer::Line {
@@ -153,7 +149,7 @@ fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<File
                 current.extend(previous);
             }
         }
-        current.push((x, y));
+        current.push((point.par, y));
         current_key = Some(key);
     }
     if let Some((stable, _)) = current_key {
@@ -163,20 +159,20 @@ fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<File
             series,
         });
     }
-    for special in value["special"].as_array().cloned().unwrap_or_default() {
-        let label = special["label"].as_str().unwrap_or("?").to_string();
-        if let (Some(x), Some(y)) = (number(&special["par"]), y_of(&special)) {
-            layers.push(Layer::Marker { x, y, label });
+    for special in &file.special {
+        if let Some(y) = y_of(&special.state, &special.max) {
+            let label = special.label.clone();
+            layers.push(Layer::Marker {
+                x: special.par,
+                y,
+                label,
+            });
         }
     }
-    let parameter = value["parameter"]
-        .as_str()
-        .unwrap_or("parameter")
-        .to_string();
     Ok(FileLayers {
         layers,
         legend: String::new(),
-        x_label: parameter,
+        x_label: file.parameter.clone(),
         y_label: if periodic {
             format!("max {state_name}")
         } else {
@@ -190,35 +186,26 @@ fn branch(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<File
 /// design parameter, so a curve overlays the `critical` file of the same
 /// pair, which draws both critical values against the second parameter
 /// (linear dashed, nonlinear solid).
-fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, FileError> {
-    let parameters = names(&value["parameters"]);
-    if parameters.len() != 2 {
-        return Err(err(path, "field 'parameters' must name two parameters"));
-    }
-    if value["type"] == "critical" {
-        let mut rows: Vec<&Value> = value["points"]
-            .as_array()
-            .map(|a| a.iter().collect())
-            .unwrap_or_default();
-        rows.sort_by(|a, b| {
-            number(&a["par2"])
-                .unwrap_or(0.0)
-                .total_cmp(&number(&b["par2"]).unwrap_or(0.0))
-        });
-        let line = |field: &str| -> Vec<(f64, f64)> {
-            rows.iter()
-                .filter_map(|p| Some((number(&p["par2"])?, number(&p[field])?)))
-                .collect()
-        };
-        return Ok(FileLayers {
+fn curve(file: &CurveFile, series: usize) -> FileLayers {
+    let parameters = &file.header.parameters;
+    if file.header.kind == "critical" {
+        let mut rows: Vec<_> = file.points.iter().filter(|p| p.par2.is_some()).collect();
+        rows.sort_by(|a, b| a.par2.unwrap_or(0.0).total_cmp(&b.par2.unwrap_or(0.0)));
+        let line =
+            |field: fn(&crate::io::curve::CurvePointRead) -> Option<f64>| -> Vec<(f64, f64)> {
+                rows.iter()
+                    .filter_map(|p| Some((p.par2?, field(p)?)))
+                    .collect()
+            };
+        return FileLayers {
             layers: vec![
                 Layer::Line {
-                    points: line("nonlinear"),
+                    points: line(|p| p.nonlinear),
                     dashed: false,
                     series,
                 },
                 Layer::Line {
-                    points: line("linear"),
+                    points: line(|p| p.linear),
                     dashed: true,
                     series,
                 },
@@ -226,16 +213,14 @@ fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, FileEr
             legend: "critical values (linear dashed)".into(),
             x_label: parameters[1].clone(),
             y_label: format!("critical {}", parameters[0]),
-        });
+        };
     }
     // One line per run: both directions leave the start point, so the
     // first run is drawn reversed and the second continues from its end.
     let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
-    for p in value["points"].as_array().cloned().unwrap_or_default() {
-        let (Some(q), Some(v)) = (number(&p["par"][1]), number(&p["par"][0])) else {
-            continue;
-        };
-        let run = p["run"].as_u64().unwrap_or(0) as usize;
+    for p in &file.points {
+        let Some([v, q]) = p.par else { continue };
+        let run = p.run.unwrap_or(0);
         if runs.len() <= run {
             runs.resize(run + 1, Vec::new());
         }
@@ -253,47 +238,39 @@ fn curve(path: &Path, value: &Value, series: usize) -> Result<FileLayers, FileEr
         dashed: false,
         series,
     }];
-    for special in value["special"].as_array().cloned().unwrap_or_default() {
-        if let (Some(x), Some(y)) = (number(&special["par"][1]), number(&special["par"][0])) {
-            let label = special["label"].as_str().unwrap_or("?").to_string();
-            layers.push(Layer::Marker { x, y, label });
-        }
+    for special in &file.special {
+        let [y, x] = special.par;
+        let label = special.label.clone();
+        layers.push(Layer::Marker { x, y, label });
     }
-    Ok(FileLayers {
+    FileLayers {
         layers,
-        legend: format!("{} curve", value["type"].as_str().unwrap_or("")),
+        legend: format!("{} curve", file.header.kind),
         x_label: parameters[1].clone(),
         y_label: parameters[0].clone(),
-    })
+    }
 }
 
 /// Sweep: every recorded maximum against the parameter, as dots.
-fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
-    let observed = names(&value["observe"]);
-    let k = pick(path, &axes.y, &observed, "observed states", 0)?;
+fn sweep(
+    path: &Path,
+    file: &SweepFile,
+    axes: &Axes,
+    series: usize,
+) -> Result<FileLayers, FileError> {
+    let observed = &file.header.observe;
+    let k = pick(path, &axes.y, observed, "observed states", 0)?;
     let state = &observed[k];
     let mut points = Vec::new();
-    for point in value["points"].as_array().cloned().unwrap_or_default() {
-        let Some(p) = number(&point["par"]) else {
-            continue;
-        };
-        for m in point["maxima"][state]
-            .as_array()
-            .cloned()
-            .unwrap_or_default()
-        {
-            if let Some(m) = m.as_f64() {
-                points.push((p, m));
-            }
+    for point in &file.points {
+        for &m in point.maxima.get(state).into_iter().flatten() {
+            points.push((point.par, m));
         }
     }
     Ok(FileLayers {
         layers: vec![Layer::Dots { points, series }],
         legend: String::new(),
-        x_label: value["parameter"]
-            .as_str()
-            .unwrap_or("parameter")
-            .to_string(),
+        x_label: file.header.parameter.clone(),
         y_label: format!("max {state}"),
     })
 }
@@ -301,31 +278,32 @@ fn sweep(path: &Path, value: &Value, axes: &Axes, series: usize) -> Result<FileL
 /// Poincaré section: two states of the section points.
 fn poincare(
     path: &Path,
-    value: &Value,
+    file: &PoincareFile,
     axes: &Axes,
     series: usize,
 ) -> Result<FileLayers, FileError> {
-    let states = names(&value["states"]);
-    let section_state = value["section"]["state"].as_str().unwrap_or("");
+    use crate::io::analysis::SectionRecord;
+    let states = &file.header.states;
+    let section_state = match &file.header.section {
+        SectionRecord::Plane { state, .. } | SectionRecord::Maximum { state } => state.as_str(),
+    };
     let others: Vec<usize> = (0..states.len())
         .filter(|&i| states[i] != section_state)
         .collect();
     let default_x = others.first().copied().unwrap_or(0);
     let default_y = others.get(1).copied().unwrap_or(default_x);
     let ix = match &axes.x {
-        Some(_) => pick(path, &axes.x, &states, "states", 0)?,
+        Some(_) => pick(path, &axes.x, states, "states", 0)?,
         None => default_x,
     };
     let iy = match &axes.y {
-        Some(_) => pick(path, &axes.y, &states, "states", 0)?,
+        Some(_) => pick(path, &axes.y, states, "states", 0)?,
         None => default_y,
     };
-    let points = value["points"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default()
+    let points = file
+        .points
         .iter()
-        .filter_map(|p| Some((number(&p["state"][ix])?, number(&p["state"][iy])?)))
+        .filter_map(|p| Some((*p.state.get(ix)?, *p.state.get(iy)?)))
         .collect();
     Ok(FileLayers {
         layers: vec![Layer::Dots { points, series }],
@@ -345,90 +323,74 @@ fn spacing(v: &[f64]) -> f64 {
 }
 
 /// Grid map: one coloured cell per grid point.
-fn map(path: &Path, value: &Value, axes: &Axes) -> Result<FileLayers, FileError> {
-    let parameters = names(&value["parameters"]);
-    let grid: Vec<Vec<f64>> = value["values"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|v| {
-                    v.as_array()
-                        .map(|l| l.iter().filter_map(number).collect())
-                        .unwrap_or_default()
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    if parameters.len() != 2 || grid.len() != 2 {
-        return Err(err(
-            path,
-            "fields 'parameters' and 'values' must hold two axes",
-        ));
-    }
-    let transient = value["kind"] == "transient";
-    type Field = Box<dyn Fn(&Value) -> Option<f64>>;
-    let (field, legend): (Field, String) = if transient {
-        let observed = names(&value["observe"]);
+fn map(path: &Path, file: &MapFile, axes: &Axes) -> Result<FileLayers, FileError> {
+    let header = &file.header;
+    let (state, legend) = if header.kind == "transient" {
+        let observed = header.observe.clone().unwrap_or_default();
         let k = pick(path, &axes.y, &observed, "observed states", 0)?;
         let state = observed[k].clone();
         let legend = format!("max |{state}|");
-        (Box::new(move |p: &Value| number(&p["max"][&state])), legend)
+        (Some(state), legend)
     } else {
-        (
-            Box::new(|p: &Value| number(&p["max_real"])),
-            "max Re λ".to_string(),
-        )
+        (None, "max Re λ".to_string())
     };
-    let cells = value["points"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default()
+    let value = |result: &CellResult| -> Option<f64> {
+        match (result, &state) {
+            (CellResult::Transient { max }, Some(state)) => max.get(state).copied(),
+            (CellResult::Eigenvalue { max_real, .. }, None) => Some(*max_real),
+            _ => None,
+        }
+    };
+    let cells = file
+        .points
         .iter()
-        .filter_map(|p| Some((number(&p["par"][0])?, number(&p["par"][1])?, field(p)?)))
+        .filter_map(|c| Some((c.par[0], c.par[1], value(&c.result)?)))
         .collect();
     Ok(FileLayers {
         layers: vec![Layer::Cells {
             cells,
-            half_width: (spacing(&grid[0]) / 2.0, spacing(&grid[1]) / 2.0),
+            half_width: (
+                spacing(&header.values[0]) / 2.0,
+                spacing(&header.values[1]) / 2.0,
+            ),
             legend: legend.clone(),
         }],
         legend,
-        x_label: parameters[0].clone(),
-        y_label: parameters[1].clone(),
+        x_label: header.parameters[0].clone(),
+        y_label: header.parameters[1].clone(),
     })
 }
 
 /// Contact patch: the loaded elements coloured by pressure over the
 /// contact plane (lateral t across, longitudinal x up), and Hertz's
 /// ellipse dashed (thesis fig. 5.9).
-fn patch(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
-    let grid = &value["grid"];
-    let field =
-        |key: &str| number(&grid[key]).ok_or_else(|| err(path, format!("grid.{key} is missing")));
-    let (x0, x1, t0, t1) = (field("x0")?, field("x1")?, field("t0")?, field("t1")?);
-    let (nx, nt) = (field("nx")?, field("nt")?);
-    if !(nx >= 1.0 && nt >= 1.0) {
+fn patch(path: &Path, file: &PatchFile) -> Result<FileLayers, FileError> {
+    let grid = &file.grid;
+    if grid.nx == 0 || grid.nt == 0 {
         return Err(err(path, "grid.nx and grid.nt must be positive"));
     }
-    let all: Vec<(f64, f64, f64)> = value["cells"]
-        .as_array()
-        .ok_or_else(|| err(path, "no 'cells'"))?
+    let (nx, nt) = (grid.nx as f64, grid.nt as f64);
+    let all: Vec<(f64, f64, f64)> = file
+        .cells
         .iter()
-        .filter_map(|c| Some((number(&c[1])?, number(&c[0])?, number(&c[3])? * 1e-6)))
+        .map(|&(x, t, _, pressure)| (t, x, pressure * 1e-6))
         .collect();
     // The loaded elements, as the solver counts them (above 1e-6 of the peak).
     let peak = all.iter().map(|c| c.2).fold(0.0, f64::max);
     let cells = all.into_iter().filter(|c| c.2 > 1e-6 * peak).collect();
     let mut layers = vec![Layer::Cells {
         cells,
-        half_width: ((t1 - t0) / (2.0 * nt), (x1 - x0) / (2.0 * nx)),
+        half_width: (
+            (grid.t1 - grid.t0) / (2.0 * nt),
+            (grid.x1 - grid.x0) / (2.0 * nx),
+        ),
         legend: "pressure [MPa]".into(),
     }];
-    if let (Some(a), Some(b)) = (number(&value["hertz"]["a"]), number(&value["hertz"]["b"])) {
+    if let Some(hertz) = &file.hertz {
         let points = (0..=120)
             .map(|k| {
                 let angle = 2.0 * std::f64::consts::PI * k as f64 / 120.0;
-                (b * angle.cos(), a * angle.sin())
+                (hertz.b * angle.cos(), hertz.a * angle.sin())
             })
             .collect();
         layers.push(Layer::Line {
@@ -447,41 +409,31 @@ fn patch(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
 
 /// Creep-force surface: Ty/μN coloured over (ξx, ξy), as thesis figs.
 /// 3.13/3.14 show it in relief.
-fn creep_surface(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
-    let axis = |key: &str| -> Result<Vec<f64>, FileError> {
-        let values: Vec<f64> = value[key]
-            .as_array()
-            .map(|a| a.iter().filter_map(number).collect())
-            .unwrap_or_default();
+fn creep_surface(path: &Path, surface: &CreepSurface) -> Result<FileLayers, FileError> {
+    for (key, values) in [("xi_x", &surface.xi_x), ("xi_y", &surface.xi_y)] {
         if values.len() < 2 {
             return Err(err(path, format!("'{key}' needs at least two values")));
         }
-        Ok(values)
-    };
-    let (xs, ys) = (axis("xi_x")?, axis("xi_y")?);
-    let contact = &value["contact"];
-    let limit = number(&contact["normal_force"]).unwrap_or(f64::NAN)
-        * number(&contact["friction"]).unwrap_or(f64::NAN);
+    }
+    let limit = surface.contact.normal_force * surface.contact.friction;
     if limit.is_nan() || limit <= 0.0 {
         return Err(err(
             path,
             "contact.normal_force × contact.friction must be positive",
         ));
     }
-    let cells = value["points"]
-        .as_array()
-        .ok_or_else(|| err(path, "no 'points'"))?
+    let cells = surface
+        .points
         .iter()
-        .filter_map(|p| Some((number(&p[0])?, number(&p[1])?, number(&p[3])? / limit)))
+        .map(|p| (p[0], p[1], p[3] / limit))
         .collect();
-    let law = value["law"].as_str().unwrap_or("");
     Ok(FileLayers {
         layers: vec![Layer::Cells {
             cells,
-            half_width: (spacing(&xs) / 2.0, spacing(&ys) / 2.0),
+            half_width: (spacing(&surface.xi_x) / 2.0, spacing(&surface.xi_y) / 2.0),
             legend: "Ty / μN".into(),
         }],
-        legend: format!("{law}, spin {} 1/m", number(&value["spin"]).unwrap_or(0.0)),
+        legend: format!("{}, spin {} 1/m", surface.law, surface.spin),
         x_label: "longitudinal creepage ξx".into(),
         y_label: "lateral creepage ξy".into(),
     })
@@ -490,22 +442,20 @@ fn creep_surface(path: &Path, value: &Value) -> Result<FileLayers, FileError> {
 /// Time series: a state against time, or against another state (`--x`).
 fn series_file(
     path: &Path,
-    value: &Value,
+    file: &SeriesFile,
     axes: &Axes,
     series: usize,
 ) -> Result<FileLayers, FileError> {
-    let columns = names(&value["columns"]);
+    let columns = &file.columns;
     let ix = match &axes.x {
-        Some(_) => pick(path, &axes.x, &columns, "columns", 0)?,
+        Some(_) => pick(path, &axes.x, columns, "columns", 0)?,
         None => 0,
     };
-    let iy = pick(path, &axes.y, &columns, "columns", 1)?;
-    let points = value["rows"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default()
+    let iy = pick(path, &axes.y, columns, "columns", 1)?;
+    let points = file
+        .rows
         .iter()
-        .filter_map(|r| Some((number(&r[ix])?, number(&r[iy])?)))
+        .filter_map(|r| Some(((*r.get(ix)?)?, (*r.get(iy)?)?)))
         .collect();
     Ok(FileLayers {
         layers: vec![Layer::Line {
@@ -520,21 +470,9 @@ fn series_file(
 }
 
 /// Lyapunov trace: each exponent's running estimate against time.
-fn lyapunov(value: &Value, series: usize) -> FileLayers {
-    let rows: Vec<Vec<f64>> = value["trace"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .map(|r| r.iter().filter_map(number).collect())
-                .unwrap_or_default()
-        })
-        .collect();
-    let count = rows
-        .first()
-        .map_or(0, |r: &Vec<f64>| r.len().saturating_sub(1));
+fn lyapunov(file: &LyapunovFile, series: usize) -> FileLayers {
+    let rows = &file.trace;
+    let count = rows.first().map_or(0, |r| r.len().saturating_sub(1));
     let layers = (0..count)
         .map(|k| Layer::Line {
             points: rows
