@@ -30,23 +30,30 @@ pub trait Scalar:
     fn constant(value: f64) -> Self;
     /// The value without its derivatives.
     fn value(self) -> f64;
+    /// Square root.
     fn sqrt(self) -> Self;
+    /// Cube root.
     fn cbrt(self) -> Self;
     /// `self^exponent` for a constant exponent (self > 0).
     fn powf(self, exponent: f64) -> Self;
+    /// Sine and cosine together.
     fn sin_cos(self) -> (Self, Self);
+    /// Exponential.
     fn exp(self) -> Self;
     /// `ln(1 + self)`.
     fn ln_1p(self) -> Self;
     /// `√(self² + other²)`; its derivative at (0, 0) is taken as 0.
     fn hypot(self, other: Self) -> Self;
+    /// Absolute value (derivative of sign(x) at x ≠ 0).
     fn abs(self) -> Self;
     /// Clamped by value; the derivative is zero where the bound acts.
     fn clamp(self, low: f64, high: f64) -> Self;
 
+    /// Sine.
     fn sin(self) -> Self {
         self.sin_cos().0
     }
+    /// Cosine.
     fn cos(self) -> Self {
         self.sin_cos().1
     }
@@ -95,7 +102,9 @@ pub const DIRECTIONS: usize = 16;
 /// A value and its derivatives along [`DIRECTIONS`] directions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dual {
+    /// The value.
     pub value: f64,
+    /// Derivatives along each seeded direction.
     pub derivatives: [f64; DIRECTIONS],
 }
 

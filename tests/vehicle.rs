@@ -1929,3 +1929,49 @@ fn the_kerf_half_car_on_stiff_vertical_and_lateral_beam_rails_runs_as_on_rigid_r
         "{text}"
     );
 }
+
+/// The exact Jacobian is filled through `jac`'s contiguous rows, columns or
+/// elements, whichever its layout allows; the three paths must give the same
+/// matrix to the last bit (the same sums in the same order).
+#[test]
+fn the_vehicle_jacobian_does_not_depend_on_the_matrix_layout() {
+    for name in ["kerf-half-car-track", "bogie-conical"] {
+        let problem = load(name);
+        let system = problem.system.as_ref();
+        let n = system.dimension();
+        let mut parameters = problem.parameters.clone();
+        parameters[system.parameter_index("V").unwrap()] = 50.0;
+        let x: Vec<f64> = (0..n).map(|i| 1e-4 * (i as f64 + 1.0)).collect();
+        let mut rows = vec![0.0; n * n];
+        system.jacobian(
+            0.0,
+            &x,
+            &parameters,
+            faer::MatMut::from_row_major_slice_mut(&mut rows, n, n),
+        );
+        let mut columns = Mat::<f64>::zeros(n, n);
+        system.jacobian(0.0, &x, &parameters, columns.as_mut());
+        // Rows reversed (row stride -1): neither layout is contiguous.
+        let mut reversed = Mat::<f64>::zeros(n, n);
+        system.jacobian(0.0, &x, &parameters, reversed.as_mut().reverse_rows_mut());
+        let mut nonzero = 0;
+        for i in 0..n {
+            for j in 0..n {
+                let value = rows[i * n + j];
+                assert!(value.is_finite(), "{name}: J[{i}][{j}] = {value}");
+                nonzero += usize::from(value != 0.0);
+                assert_eq!(
+                    columns[(i, j)].to_bits(),
+                    value.to_bits(),
+                    "{name} column-major ({i}, {j})"
+                );
+                assert_eq!(
+                    reversed[(n - 1 - i, j)].to_bits(),
+                    value.to_bits(),
+                    "{name} strided ({i}, {j})"
+                );
+            }
+        }
+        assert!(nonzero > 2 * n, "{name}: only {nonzero} non-zero entries");
+    }
+}

@@ -11,10 +11,15 @@ use crate::system::System;
 /// (searched, as in [`critical_values`]) and the second (stepped through
 /// `values`), and the initial state of the equilibria's search.
 pub struct CriticalGrid<'a> {
+    /// All parameter values of the problem; the two varied ones are overwritten.
     pub parameters: &'a [f64],
+    /// Index of the first (continued) parameter.
     pub first: usize,
+    /// Index of the second parameter, stepped over `values`.
     pub second: usize,
+    /// Values of the second parameter (in its unit).
     pub values: &'a [f64],
+    /// State the equilibrium search starts from (state units).
     pub initial_state: &'a [f64],
 }
 

@@ -19,13 +19,16 @@ pub struct LyapunovSettings {
     pub transient: f64,
     /// Time between re-orthonormalisations. Default 1.0.
     pub interval: f64,
+    /// Integration settings for the reference trajectory and its tangent flow.
     pub integrator: IntegratorParams,
 }
 
 /// Result: the exponents and their convergence trace `[t, λ1, ..., λk]`.
 #[derive(Clone, Debug)]
 pub struct LyapunovResult {
+    /// The exponent estimates [1/s], largest first.
     pub exponents: Vec<f64>,
+    /// Running estimates after each renormalisation: time [s] then the exponents [1/s].
     pub trace: Vec<Vec<f64>>,
 }
 

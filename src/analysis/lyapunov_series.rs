@@ -54,6 +54,7 @@ impl SeriesSettings {
 pub struct SeriesExponent {
     /// Largest exponent [1/sample]; divide by the sampling interval for 1/s.
     pub exponent: f64,
+    /// Divergence curve: (steps evolved, mean log separation).
     pub trace: Vec<(usize, f64)>,
     /// Number of neighbour replacements.
     pub replacements: usize,
@@ -62,14 +63,27 @@ pub struct SeriesExponent {
 /// Why an estimate cannot be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SeriesError {
+    /// The series is too short.
     #[error("the embedding needs at least {needed} samples, the series has {found}")]
-    TooShort { needed: usize, found: usize },
+    TooShort {
+        /// Samples needed.
+        needed: usize,
+        /// Samples found.
+        found: usize,
+    },
+    /// An inconsistent setting, with what is wrong.
     #[error("{0}")]
     Settings(String),
+    /// A reference sample has no neighbour within `scale_max`.
     #[error(
         "no neighbour within {scale_max} of the point at sample {sample} (raise the maximum scale)"
     )]
-    NoNeighbour { sample: usize, scale_max: f64 },
+    NoNeighbour {
+        /// The sample's index.
+        sample: usize,
+        /// The largest separation searched (series unit).
+        scale_max: f64,
+    },
 }
 
 struct Embedding<'a> {

@@ -25,6 +25,7 @@ pub struct TransientSettings {
     pub window: f64,
     /// Observed states.
     pub observed: Vec<usize>,
+    /// Integration settings of each transient run.
     pub integrator: IntegratorParams,
 }
 
@@ -99,19 +100,29 @@ pub fn transient_response<S: System + ?Sized>(
 /// Why a grid cell or the grid could not be computed.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum MapError {
+    /// The problem has no parameters to map over.
     #[error("the problem has no parameters")]
     NoParameters,
+    /// The equilibrium search failed.
     #[error("no equilibrium near the initial state: {0}")]
     NoEquilibrium(ContError),
+    /// The eigenvalue solver did not converge.
     #[error("the eigenvalue solver failed")]
     Eigenvalues,
+    /// The worker threads could not be started.
     #[error("cannot start {threads} threads: {message}")]
-    Threads { threads: usize, message: String },
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// The system's message.
+        message: String,
+    },
 }
 
 /// The equilibrium at one grid cell and its rightmost eigenvalue.
 #[derive(Clone, Debug)]
 pub struct EquilibriumStability {
+    /// The equilibrium state (state units).
     pub state: Vec<f64>,
     /// `[re, im]` of the eigenvalue with the largest real part [1/s, rad/s].
     pub rightmost: [f64; 2],
@@ -153,9 +164,13 @@ pub fn equilibrium_stability<S: System + ?Sized>(
 
 /// One finished grid cell: indices into the two value lists and the result.
 pub struct GridCell<T> {
+    /// Row index of the cell (first parameter).
     pub i: usize,
+    /// Column index of the cell (second parameter).
     pub j: usize,
+    /// The two parameter values of the cell.
     pub values: (f64, f64),
+    /// What the cell's computation gave.
     pub result: T,
 }
 

@@ -14,12 +14,18 @@ use crate::system::System;
 pub enum Section {
     /// `x[state] = value`, crossed in `direction`.
     Plane {
+        /// Index of the state whose value defines the plane.
         state: usize,
+        /// The plane's value of that state (state units).
         value: f64,
+        /// Which crossings count.
         direction: Direction,
     },
     /// Each local maximum of `x[state]`.
-    Maximum { state: usize },
+    Maximum {
+        /// Index of the state.
+        state: usize,
+    },
 }
 
 struct Collector<'a, G: Fn(f64, &[f64]) -> f64> {
@@ -67,8 +73,11 @@ impl<G: Fn(f64, &[f64]) -> f64> StepObserver for Collector<'_, G> {
 /// discarding `transient` [s], integrating for at most `max_time` [s].
 #[derive(Clone, Copy, Debug)]
 pub struct SectionLimits {
+    /// Number of section points to collect.
     pub count: usize,
+    /// Time integrated before collecting starts [s].
     pub transient: f64,
+    /// Stop collecting after this much time [s].
     pub max_time: f64,
 }
 

@@ -22,12 +22,14 @@ pub struct SweepSettings {
     /// the small disturbance that keeps a ramp from sitting on an unstable
     /// equilibrium forever. Default none.
     pub disturbance: Vec<(usize, f64)>,
+    /// Integration settings of each run.
     pub integrator: IntegratorParams,
 }
 
 /// The record at one parameter value.
 #[derive(Clone, Debug)]
 pub struct SweepPoint {
+    /// The parameter value of the run.
     pub parameter: f64,
     /// Local maxima of each observed state, in time order.
     pub maxima: Vec<Vec<f64>>,
@@ -121,7 +123,9 @@ pub fn sweep<S: System + ?Sized>(
 /// starts from.
 #[derive(Clone, Debug)]
 pub struct Ramp {
+    /// The parameter values, in the order they are visited.
     pub values: Vec<f64>,
+    /// The state the first run starts from (state units).
     pub start: Vec<f64>,
 }
 

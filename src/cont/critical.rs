@@ -27,6 +27,7 @@ pub struct CriticalSettings {
     pub range: (f64, f64),
     /// Continuation settings of every branch (the range is set from `range`).
     pub continuation: ContinuationParams,
+    /// Shooting settings of the periodic-orbit branches.
     pub shooting: ShootingSettings,
     /// Amplitude of the first orbit off a Hopf, PD or BPC point [state units].
     pub amplitude: f64,
@@ -49,6 +50,7 @@ pub struct CriticalValues {
     pub linear: Option<f64>,
     /// Lowest parameter with a stable periodic orbit (None: none found).
     pub nonlinear: Option<f64>,
+    /// Where the nonlinear critical value comes from (a fold of cycles or the Hopf point).
     pub source: Option<CriticalSource>,
     /// Every Hopf point found, ascending.
     pub hopf_points: Vec<f64>,

@@ -88,7 +88,9 @@ impl fmt::Display for SpecialKind {
 /// signals a special point of `kind`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TestValue {
+    /// Which special point a sign change of `value` signals.
     pub kind: SpecialKind,
+    /// The test function's value (a sign change brackets the special point).
     pub value: f64,
 }
 
@@ -111,13 +113,19 @@ pub enum SpecialData {
     /// A Hopf point: the frequency ω [rad/s] and the critical eigenvector
     /// `re + i im` (normalised).
     Hopf {
+        /// The Hopf frequency [rad/s].
         omega: f64,
+        /// Real part of the critical eigenvector.
         eigenvector_re: Vec<f64>,
+        /// Imaginary part of the critical eigenvector.
         eigenvector_im: Vec<f64>,
     },
     /// A period doubling or branch point of cycles: the direction of the
     /// new branch in the shooting unknowns.
-    Switch { direction: Vec<f64> },
+    Switch {
+        /// The direction of the other branch in the problem's unknowns.
+        direction: Vec<f64>,
+    },
 }
 
 impl SpecialData {
@@ -147,12 +155,17 @@ pub enum CurveMeasures {
     None,
     /// A Hopf curve: the first Lyapunov coefficient l1 (`None` where the
     /// normal form is not defined).
-    Hopf { first_lyapunov: Option<f64> },
+    Hopf {
+        /// The first Lyapunov coefficient l1 (`None` where the normal form is not defined).
+        first_lyapunov: Option<f64>,
+    },
     /// A curve of cycles: the fold's quadratic coefficient (where it is
     /// defined) and the side on which the orbits exist in the first
     /// parameter (+1 above, −1 below, 0 undecided).
     Cycle {
+        /// The fold's quadratic coefficient, where defined.
         quadratic_coefficient: Option<f64>,
+        /// Side of the orbits in the first parameter: +1 above, -1 below, 0 undecided.
         orbit_side: f64,
     },
 }
@@ -179,16 +192,26 @@ pub struct PointAnalysis {
 /// Why a continuation step or start failed.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum ContError {
+    /// Newton's method did not converge.
     #[error("Newton's method did not converge at parameter {parameter} (residual {residual:e} after {iterations} iterations)")]
     NewtonFailed {
+        /// The parameter value where it was tried.
         parameter: f64,
+        /// The last residual norm.
         residual: f64,
+        /// Iterations done.
         iterations: usize,
     },
+    /// The Jacobian is singular.
     #[error("the Newton matrix is singular at parameter {parameter}")]
-    Singular { parameter: f64 },
+    Singular {
+        /// The parameter value where it is.
+        parameter: f64,
+    },
+    /// The problem could not be evaluated (an integration failed, say).
     #[error("{0}")]
     Evaluation(String),
+    /// An inconsistent setting, with what is wrong.
     #[error("invalid continuation settings: {0}")]
     InvalidParams(String),
 }
@@ -257,6 +280,7 @@ pub struct ContinuationParams {
     pub max_points: usize,
     /// Parameter range; the branch stops where it leaves it. Default: unbounded.
     pub parameter_min: f64,
+    /// Stop when the parameter exceeds this value.
     pub parameter_max: f64,
     /// Newton stops when `‖Δy‖∞ ≤ tol·(1 + ‖y‖∞)`. Default: 1e-9.
     pub newton_tolerance: f64,
@@ -338,9 +362,13 @@ impl ContinuationParams {
 /// A converged point on the branch.
 #[derive(Clone, Debug)]
 pub struct BranchPoint {
+    /// The unknowns: the problem's state followed by the parameter.
     pub y: Vec<f64>,
+    /// The unit tangent of the branch at this point.
     pub tangent: Vec<f64>,
+    /// Stability, test functions and measures at the point.
     pub analysis: PointAnalysis,
+    /// Newton iterations the corrector took.
     pub newton_iterations: usize,
 }
 
@@ -354,7 +382,9 @@ impl BranchPoint {
 /// A located special point.
 #[derive(Clone, Debug)]
 pub struct SpecialPoint {
+    /// Which bifurcation was found.
     pub kind: SpecialKind,
+    /// The located point.
     pub point: BranchPoint,
     /// Index of the branch point after which it lies.
     pub after_index: usize,
@@ -376,11 +406,19 @@ pub trait ContinuationObserver {
 #[derive(Clone, Debug, PartialEq)]
 pub enum StopReason {
     /// The branch reached the end of the parameter range.
-    LeftRange { parameter: f64 },
+    LeftRange {
+        /// The parameter value where it did.
+        parameter: f64,
+    },
     /// The point budget was used.
     MaxPoints,
     /// Steps shrank below `ds_min` after repeated failures.
-    StepTooSmall { parameter: f64, cause: String },
+    StepTooSmall {
+        /// The parameter value where it did.
+        parameter: f64,
+        /// Why the last step failed.
+        cause: String,
+    },
     /// The observer asked to stop.
     Stopped,
 }
@@ -404,9 +442,13 @@ impl fmt::Display for StopReason {
 /// How a run ended, and its cost.
 #[derive(Clone, Debug)]
 pub struct BranchSummary {
+    /// Regular points computed.
     pub points: usize,
+    /// Special points located.
     pub special_points: usize,
+    /// Why the branch stopped.
     pub stop: StopReason,
+    /// Newton iterations over the whole branch.
     pub newton_iterations: usize,
 }
 
@@ -649,7 +691,12 @@ impl StepControl {
 #[derive(Clone, Debug)]
 pub enum BranchEvent {
     /// A converged point and its index on the branch.
-    Point { index: usize, point: BranchPoint },
+    Point {
+        /// Number of the point from 0.
+        index: usize,
+        /// The point.
+        point: BranchPoint,
+    },
     /// A located special point (reported before the point that follows it).
     Special(SpecialPoint),
 }

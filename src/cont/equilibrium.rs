@@ -23,6 +23,7 @@ use faer::Mat;
 
 /// `f(x; p) = 0` with `p` = parameter `index` of `parameters`.
 pub struct EquilibriumProblem<'a, S: System + ?Sized> {
+    /// The system whose equilibria are followed.
     pub system: &'a S,
     /// All parameter values; the continued one is overwritten from `y`.
     pub parameters: Vec<f64>,
@@ -33,6 +34,7 @@ pub struct EquilibriumProblem<'a, S: System + ?Sized> {
 }
 
 impl<'a, S: System + ?Sized> EquilibriumProblem<'a, S> {
+    /// Equilibria of `system` with parameters `parameters`, continued in parameter `index`.
     pub fn new(system: &'a S, parameters: Vec<f64>, index: usize) -> Self {
         let n = system.dimension();
         Self {

@@ -69,7 +69,9 @@ pub enum CycleCurveKind {
 /// A curve of cycle bifurcations in parameters P (the inner problem's) and
 /// Q. Unknowns `y = (z, P, Q)`, Q last.
 pub struct CycleCurve<'a, S: System + ?Sized> {
+    /// The periodic-orbit problem extended by the second parameter.
     pub inner: PeriodicOrbitProblem<'a, S>,
+    /// Which bifurcation of cycles the curve follows.
     pub kind: CycleCurveKind,
     /// Index of Q in the parameter vector.
     pub second: usize,

@@ -23,9 +23,13 @@ use faer::MatMut;
 /// The Hopf curve of `system` in parameters `first` (P) and `second` (Q).
 /// Unknowns `y = (x, a, b, ω, P, Q)`: `3n + 3` components, Q last.
 pub struct HopfCurveProblem<'a, S: System + ?Sized> {
+    /// The system whose Hopf points are followed.
     pub system: &'a S,
+    /// All parameter values; the two continued ones are unknowns.
     pub parameters: Vec<f64>,
+    /// Index of the first continued parameter.
     pub first: usize,
+    /// Index of the second continued parameter.
     pub second: usize,
     reference_re: Vec<f64>,
     reference_im: Vec<f64>,

@@ -44,10 +44,15 @@ fn unknowns(segments: &[f64], period: f64, parameter: f64) -> Vec<f64> {
 /// [rad/s] and the critical eigenvector `re + i·im`.
 #[derive(Clone, Copy, Debug)]
 pub struct HopfPoint<'a> {
+    /// Parameter value at the Hopf point.
     pub parameter: f64,
+    /// Equilibrium state at the Hopf point (state units).
     pub state: &'a [f64],
+    /// Hopf frequency [rad/s].
     pub omega: f64,
+    /// Real part of the critical eigenvector.
     pub re: &'a [f64],
+    /// Imaginary part of the critical eigenvector.
     pub im: &'a [f64],
 }
 
@@ -55,9 +60,13 @@ pub struct HopfPoint<'a> {
 /// a state on the orbit and the period [s].
 #[derive(Clone, Copy, Debug)]
 pub struct KnownOrbit<'a> {
+    /// All parameter values at the orbit.
     pub parameters: &'a [f64],
+    /// Index of the continued parameter.
     pub index: usize,
+    /// A point on the orbit (state units).
     pub state: &'a [f64],
+    /// The orbit's period [s].
     pub period: f64,
 }
 

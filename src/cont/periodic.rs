@@ -83,10 +83,15 @@ impl ShootingSettings {
 
 /// Periodic orbits of `system` in parameter `index`.
 pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
+    /// The system whose periodic orbits are followed.
     pub system: &'a S,
+    /// All parameter values; the continued one is an unknown.
     pub parameters: Vec<f64>,
+    /// Index of the continued parameter.
     pub index: usize,
+    /// Segments, tolerances and monodromy method.
     pub settings: ShootingSettings,
+    /// Whether orbits are solved over the half period of a Z2 symmetry.
     pub orbit_symmetry: OrbitSymmetry,
     symmetry: Option<Symmetry>,
     reference: Vec<f64>,

@@ -16,8 +16,11 @@ pub type NodeId = u32;
 /// What a graph input refers to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Input {
+    /// The time t [s].
     Time,
+    /// A state, by index.
     State(u32),
+    /// A parameter, by index.
     Parameter(u32),
 }
 
@@ -26,9 +29,13 @@ pub enum Input {
 pub enum Node {
     /// A constant, stored as its bit pattern so nodes can be hashed.
     Constant(u64),
+    /// A time, state or parameter input.
     Input(Input),
+    /// Negation.
     Neg(NodeId),
+    /// A function of one argument.
     Unary(Function, NodeId),
+    /// An operator of two arguments.
     Binary(BinaryOp, NodeId, NodeId),
     /// `a^k` for a small integer `k`, computed by `powi`.
     PowInt(NodeId, i32),
@@ -42,6 +49,7 @@ pub struct Graph {
 }
 
 impl Graph {
+    /// An empty graph.
     pub fn new() -> Self {
         Self::default()
     }
@@ -79,16 +87,19 @@ impl Graph {
         }
     }
 
+    /// The node of a constant (shared between equal constants).
     pub fn constant(&mut self, value: f64) -> NodeId {
         // Normalise -0.0 to 0.0 so both intern to the same node.
         let value = if value == 0.0 { 0.0 } else { value };
         self.intern(Node::Constant(value.to_bits()))
     }
 
+    /// The node of an input.
     pub fn input(&mut self, input: Input) -> NodeId {
         self.intern(Node::Input(input))
     }
 
+    /// The node of -a.
     pub fn neg(&mut self, a: NodeId) -> NodeId {
         if let Some(v) = self.constant_value(a) {
             return self.constant(-v);
@@ -99,6 +110,7 @@ impl Graph {
         self.intern(Node::Neg(a))
     }
 
+    /// The node of function(a).
     pub fn unary(&mut self, function: Function, a: NodeId) -> NodeId {
         if let Some(v) = self.constant_value(a) {
             return self.constant(function.apply(v));
@@ -106,6 +118,7 @@ impl Graph {
         self.intern(Node::Unary(function, a))
     }
 
+    /// The node of a^k for an integer k (as products).
     pub fn pow_int(&mut self, a: NodeId, k: i32) -> NodeId {
         match k {
             0 => self.constant(1.0),
@@ -119,15 +132,19 @@ impl Graph {
         }
     }
 
+    /// The node of a + b.
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryOp::Add, a, b)
     }
+    /// The node of a - b.
     pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryOp::Sub, a, b)
     }
+    /// The node of a b.
     pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryOp::Mul, a, b)
     }
+    /// The node of a / b.
     pub fn div(&mut self, a: NodeId, b: NodeId) -> NodeId {
         self.binary(BinaryOp::Div, a, b)
     }

@@ -28,7 +28,9 @@ pub const RESERVED_NAMES: [&str; 2] = ["t", "pi"];
 #[derive(Clone, Debug, PartialEq, Error)]
 #[error("{field}: {message}")]
 pub struct ModelError {
+    /// The field of the problem file the error is in.
     pub field: String,
+    /// What is wrong.
     pub message: String,
 }
 
@@ -43,6 +45,7 @@ pub struct CompiledModel {
     pub jacobian_entries: Vec<(usize, usize)>,
     /// Compiled definitions, evaluable for output (`definition_names[k]`).
     pub definitions: Tape,
+    /// Names of the definitions, in evaluation order.
     pub definition_names: Vec<String>,
 }
 

@@ -18,17 +18,29 @@ use thiserror::Error;
 /// A function of one argument.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Function {
+    /// `sqrt`.
     Sqrt,
+    /// `exp`.
     Exp,
+    /// `ln`, the natural logarithm.
     Ln,
+    /// `sin`.
     Sin,
+    /// `cos`.
     Cos,
+    /// `tan`.
     Tan,
+    /// `tanh`.
     Tanh,
+    /// `sinh`.
     Sinh,
+    /// `cosh`.
     Cosh,
+    /// `atan`.
     Atan,
+    /// `abs`.
     Abs,
+    /// `sign` (-1, 0 or 1).
     Sign,
 }
 
@@ -85,12 +97,19 @@ pub fn sign(a: f64) -> f64 {
 /// A binary operation or two-argument function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BinaryOp {
+    /// `+`.
     Add,
+    /// `-`.
     Sub,
+    /// `*`.
     Mul,
+    /// `/`.
     Div,
+    /// `^`.
     Pow,
+    /// `min(a, b)`.
     Min,
+    /// `max(a, b)`.
     Max,
 }
 
@@ -98,10 +117,20 @@ pub enum BinaryOp {
 /// in the source text, kept for error messages.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ast {
+    /// A number literal.
     Number(f64),
-    Name { name: String, column: usize },
+    /// A name.
+    Name {
+        /// The name.
+        name: String,
+        /// The column it starts at (from 1).
+        column: usize,
+    },
+    /// Negation.
     Neg(Box<Ast>),
+    /// A function call.
     Unary(Function, Box<Ast>),
+    /// A binary operation.
     Binary(BinaryOp, Box<Ast>, Box<Ast>),
 }
 
@@ -130,7 +159,9 @@ impl Ast {
 #[derive(Clone, Debug, PartialEq, Error)]
 #[error("column {column}: {message}")]
 pub struct ParseError {
+    /// Column of the error (from 1).
     pub column: usize,
+    /// What is wrong.
     pub message: String,
 }
 

@@ -10,24 +10,33 @@ use serde::{Deserialize, Serialize};
 /// The header of a sweep file.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepHeader {
+    /// Format, problem, command and version.
     #[serde(flatten)]
     pub header: ResultHeader,
     /// The parameter ramped.
     pub parameter: String,
     /// The states whose extrema are recorded.
     pub observe: Vec<String>,
+    /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// The other parameters' values.
     pub fixed: UniqueMap<f64>,
+    /// The ramps run, in order.
     pub ramps: Vec<RampRecord>,
+    /// Integration settings.
     pub settings: SweepSettingsRecord,
 }
 
 /// One ramp of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RampRecord {
+    /// Number of the ramp (from 0).
     pub ramp: usize,
+    /// First parameter value (parameter unit).
     pub from: f64,
+    /// Last parameter value (parameter unit).
     pub to: f64,
+    /// Step between values (parameter unit, signed).
     pub step: f64,
     /// The state the ramp starts from.
     pub start: Vec<f64>,
@@ -42,8 +51,11 @@ pub struct SweepSettingsRecord {
     pub record: f64,
     /// Disturbances added at each value, one `{state: amount}` each.
     pub disturb: Vec<UniqueMap<f64>>,
+    /// Integration method name.
     pub method: String,
+    /// Relative integration tolerance.
     pub rtol: f64,
+    /// Absolute integration tolerance (state units).
     pub atol: f64,
 }
 
@@ -51,16 +63,22 @@ pub struct SweepSettingsRecord {
 /// the final state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepPointRecord {
+    /// The ramp this value belongs to.
     pub ramp: usize,
+    /// The parameter value.
     pub par: f64,
+    /// Local maxima of each observed state over the record window.
     pub maxima: UniqueMap<Vec<f64>>,
+    /// Local minima of each observed state over the record window.
     pub minima: UniqueMap<Vec<f64>>,
+    /// The state at the end of the record window (start of the next value).
     pub state: Vec<f64>,
 }
 
 /// The closing statistics of sweeps and sections.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct PointStats {
+    /// Points written.
     pub points: usize,
     /// Wall time [s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -70,10 +88,14 @@ pub struct PointStats {
 /// The header of a Poincaré section file.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PoincareHeader {
+    /// Format, problem, command and version.
     #[serde(flatten)]
     pub header: ResultHeader,
+    /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// The parameter values.
     pub parameters: UniqueMap<f64>,
+    /// The section.
     pub section: SectionRecord,
     /// Time discarded before the first point [s].
     pub transient: f64,
@@ -84,13 +106,18 @@ pub struct PoincareHeader {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum SectionRecord {
+    /// Crossings of the plane `state = value`.
     Plane {
+        /// The state defining the plane.
         state: String,
+        /// The plane's value (state unit).
         value: f64,
         /// `rising`, `falling` or `either`.
         direction: String,
     },
+    /// Local maxima of a state.
     Maximum {
+        /// The state whose maxima are taken.
         state: String,
     },
 }
@@ -100,6 +127,7 @@ pub enum SectionRecord {
 pub struct SectionPoint {
     /// Time [s].
     pub t: f64,
+    /// The full state at the point.
     pub state: Vec<f64>,
 }
 
@@ -107,17 +135,24 @@ pub struct SectionPoint {
 /// parameters) or of a measured series (its file and column).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LyapunovHeader {
+    /// Format, problem, command and version.
     #[serde(flatten)]
     pub header: ResultHeader,
+    /// `variational` (from a problem) or `series` (from a measured series).
     pub method: String,
+    /// The problem's state names.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub states: Option<Vec<String>>,
+    /// The problem's parameter values.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parameters: Option<UniqueMap<f64>>,
+    /// The series file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub series: Option<String>,
+    /// The series column analysed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub column: Option<String>,
+    /// The estimate's settings.
     pub settings: LyapunovSettingsRecord,
 }
 
@@ -127,23 +162,34 @@ pub struct LyapunovHeader {
 pub enum LyapunovSettingsRecord {
     /// Of a problem: variational equations and QR.
     Problem {
+        /// Number of exponents estimated.
         exponents: usize,
         /// Averaging time [s].
         t: f64,
+        /// Time discarded first [s].
         transient: f64,
         /// Time between orthonormalisations [s].
         interval: f64,
+        /// Relative integration tolerance.
         rtol: f64,
+        /// Absolute integration tolerance.
         atol: f64,
     },
     /// Of a series: time-delay embedding (times in seconds).
     Series {
+        /// Sampling interval of the series [s].
         dt: f64,
+        /// Embedding dimension.
         embedding: usize,
+        /// Embedding delay [s].
         delay: f64,
+        /// Evolution time between replacements [s].
         evolve: f64,
+        /// Smallest neighbour separation accepted (series unit).
         scale_min: f64,
+        /// Largest neighbour separation accepted (series unit).
         scale_max: f64,
+        /// Neighbours closer in time than this are excluded [s].
         theiler_window: f64,
     },
 }
@@ -151,8 +197,10 @@ pub enum LyapunovSettingsRecord {
 /// The closing statistics of a Lyapunov file.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct LyapunovStats {
+    /// Trace rows written.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rows: Option<usize>,
+    /// Series method: neighbour replacements made.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub replacements: Option<usize>,
 }
@@ -160,18 +208,23 @@ pub struct LyapunovStats {
 /// The header of a map over two parameters.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MapHeader {
+    /// Format, problem, command and version.
     #[serde(flatten)]
     pub header: ResultHeader,
     /// `transient` or `eigenvalues`.
     pub kind: String,
+    /// The two parameters, rows then columns.
     pub parameters: [String; 2],
     /// The grid's values of each parameter.
     pub values: [Vec<f64>; 2],
+    /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// The other parameters' values.
     pub fixed: UniqueMap<f64>,
     /// `transient`: the observed states and the disturbance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub observe: Option<Vec<String>>,
+    /// `transient`: how each cell is disturbed and integrated.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<TransientSettingsRecord>,
 }
@@ -179,21 +232,28 @@ pub struct MapHeader {
 /// How a transient map disturbs and integrates each cell.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TransientSettingsRecord {
+    /// Disturbances tried in each cell, one `{state: amount}` each.
     pub disturb: Vec<UniqueMap<f64>>,
     /// Integration time [s].
     pub t: f64,
     /// The final window whose largest displacement is recorded [s].
     pub window: f64,
+    /// Relative integration tolerance.
     pub rtol: f64,
+    /// Absolute integration tolerance.
     pub atol: f64,
 }
 
 /// One cell of a map.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MapCell {
+    /// Index into the first parameter's values.
     pub i: usize,
+    /// Index into the second parameter's values.
     pub j: usize,
+    /// The two parameter values.
     pub par: [f64; 2],
+    /// What the cell found.
     #[serde(flatten)]
     pub result: CellResult,
 }
@@ -204,33 +264,49 @@ pub struct MapCell {
 pub enum CellResult {
     /// `eigenvalues`: the rightmost eigenvalue of the equilibrium.
     Eigenvalue {
+        /// Real part of the rightmost eigenvalue [1/s].
         max_real: f64,
+        /// Its imaginary part [rad/s].
         imag: f64,
+        /// Whether every eigenvalue has a negative real part.
         stable: bool,
+        /// The equilibrium state.
         state: Vec<f64>,
     },
     /// `transient`: the largest displacement of each observed state.
-    Transient { max: UniqueMap<f64> },
+    Transient {
+        /// Largest displacement in the final window, per observed state (state units).
+        max: UniqueMap<f64>,
+    },
     /// Why the cell could not be computed.
-    Failed { error: String },
+    Failed {
+        /// The error message.
+        error: String,
+    },
 }
 
 /// The closing statistics of a map.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MapStats {
+    /// Cells computed.
     pub cells: usize,
+    /// Cells that failed.
     pub failed: usize,
     /// Wall time [s].
     pub seconds: f64,
+    /// Throughput [cells/s].
     pub cells_per_second: f64,
+    /// Worker threads used.
     pub threads: usize,
 }
 
 /// A sweep file read back.
 #[derive(Clone, Debug, Deserialize)]
 pub struct SweepFile {
+    /// The header.
     #[serde(flatten)]
     pub header: SweepHeader,
+    /// The points written (all of them, also from an interrupted run).
     #[serde(default)]
     pub points: Vec<SweepPointRecord>,
 }
@@ -238,8 +314,10 @@ pub struct SweepFile {
 /// A Poincaré section file read back.
 #[derive(Clone, Debug, Deserialize)]
 pub struct PoincareFile {
+    /// The header.
     #[serde(flatten)]
     pub header: PoincareHeader,
+    /// The points written.
     #[serde(default)]
     pub points: Vec<SectionPoint>,
 }
@@ -247,8 +325,10 @@ pub struct PoincareFile {
 /// A map file read back.
 #[derive(Clone, Debug, Deserialize)]
 pub struct MapFile {
+    /// The header.
     #[serde(flatten)]
     pub header: MapHeader,
+    /// The cells written.
     #[serde(default)]
     pub points: Vec<MapCell>,
 }
@@ -256,6 +336,7 @@ pub struct MapFile {
 /// A Lyapunov file read back: its trace of `[t, λ1, λ2, …]` rows.
 #[derive(Clone, Debug, Deserialize)]
 pub struct LyapunovFile {
+    /// Rows `[t, λ1, λ2, …]`: time [s] and running estimates [1/s].
     #[serde(default)]
     pub trace: Vec<Vec<f64>>,
 }

@@ -29,21 +29,30 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BranchKind {
+    /// A branch of equilibria.
     Equilibrium,
+    /// A branch of periodic orbits.
     Periodic,
 }
 
 /// What a branch file records about how it was made.
 #[derive(Clone, Debug, Serialize)]
 pub struct BranchHeader {
+    /// The format name and version (`bifur.branch/1`).
     pub format: &'static str,
+    /// Equilibria or periodic orbits.
     pub kind: BranchKind,
+    /// The problem's name.
     pub problem: String,
+    /// The continuation parameter.
     pub parameter: String,
     /// The other parameters and their values.
     pub fixed: UniqueMap<f64>,
+    /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// The command line that wrote the file.
     pub command: String,
+    /// The bifur version that wrote the file.
     pub version: &'static str,
     /// The shooting settings (periodic branches).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -83,14 +92,19 @@ impl BranchHeader {
 /// How the orbits of a periodic branch were shot.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ShootingRecord {
+    /// Shooting segments per orbit.
     pub segments: usize,
+    /// Whether orbits are solved over half the period.
     pub symmetric_half_period: bool,
     /// `halfperiod`, `spatial` or `none`.
     pub orbit_symmetry: String,
     /// `Variational` or `InternalDifferentiation`.
     pub monodromy: String,
+    /// Relative integration tolerance.
     pub rtol: f64,
+    /// Absolute integration tolerance.
     pub atol: f64,
+    /// Integration method name.
     pub method: String,
 }
 
@@ -98,10 +112,13 @@ pub struct ShootingRecord {
 /// found by simulation.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct StartRecord {
+    /// The branch file started from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub from: Option<String>,
+    /// The label of the special point started from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub point: Option<String>,
+    /// The simulation started from, when not a branch file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub from_simulation: Option<SimulationStart>,
 }
@@ -120,15 +137,21 @@ pub struct SimulationStart {
 /// One equilibrium of a branch.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EquilibriumPoint {
+    /// Number of the point along its run.
     pub index: usize,
     /// Which run from the start (0 the first direction, 1 the second).
     pub run: usize,
+    /// The parameter value.
     pub par: f64,
+    /// The equilibrium state.
     pub state: Vec<f64>,
     /// Euclidean norm of the state.
     pub norm: f64,
+    /// Whether every eigenvalue has a negative real part.
     pub stable: bool,
+    /// The eigenvalues of the Jacobian [1/s].
     pub eigenvalues: Vec<Complex>,
+    /// Newton iterations the corrector took.
     pub newton_iterations: usize,
 }
 
@@ -137,12 +160,17 @@ pub struct EquilibriumPoint {
 pub struct EquilibriumSpecial {
     /// The point of the branch after which it lies.
     pub index: usize,
+    /// Which direction from the start (0 or 1).
     pub run: usize,
+    /// The parameter value.
     pub par: f64,
+    /// The equilibrium state.
     pub state: Vec<f64>,
     /// The parameter values bracketing it when location stopped.
     pub bracket: [f64; 2],
+    /// The eigenvalues of the Jacobian [1/s].
     pub eigenvalues: Vec<Complex>,
+    /// What the point carries for a start from it.
     #[serde(flatten)]
     pub data: SpecialFields,
 }
@@ -150,6 +178,7 @@ pub struct EquilibriumSpecial {
 /// One periodic orbit as branch files record it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Orbit {
+    /// The parameter value.
     pub par: f64,
     /// The state at the start of the period.
     pub state: Vec<f64>,
@@ -158,6 +187,7 @@ pub struct Orbit {
     /// Largest and smallest value of each state over the period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max: Option<UniqueMap<f64>>,
+    /// Smallest value of each state over the period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min: Option<UniqueMap<f64>>,
     /// The L2 norm of the orbit.
@@ -166,6 +196,7 @@ pub struct Orbit {
     /// Why the profile (max, min, norm) could not be computed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub profile_error: Option<String>,
+    /// Whether every Floquet multiplier but the trivial one is inside the unit circle.
     pub stable: bool,
     /// Whether the orbit is half-period symmetric (systems with a symmetry).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -187,19 +218,26 @@ pub struct Orbit {
 /// One point of a periodic branch.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct OrbitPoint {
+    /// Number of the point along its run.
     pub index: usize,
+    /// The orbit.
     #[serde(flatten)]
     pub orbit: Orbit,
+    /// Newton iterations the corrector took.
     pub newton_iterations: usize,
 }
 
 /// A special point of a periodic branch (LPC, PD, NS, BPC).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct OrbitSpecial {
+    /// Number of the regular point before it.
     pub index: usize,
+    /// The located orbit.
     #[serde(flatten)]
     pub orbit: Orbit,
+    /// The parameter values of the two points that bracketed it.
     pub bracket: [f64; 2],
+    /// What the point carries for a start from it.
     #[serde(flatten)]
     pub data: SpecialFields,
 }
@@ -210,8 +248,10 @@ pub struct SpecialFields {
     /// Hopf points: the frequency [rad/s] and the critical eigenvector.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<f64>,
+    /// Hopf points: real part of the critical eigenvector.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eigenvector_re: Option<Vec<f64>>,
+    /// Hopf points: imaginary part of the critical eigenvector.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eigenvector_im: Option<Vec<f64>>,
     /// PD and BPC points: the direction of the new branch.
@@ -254,10 +294,13 @@ struct Labelled<'a, T> {
 /// The cost of a branch, in its closing `stats`.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct BranchStats {
+    /// Regular points written.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<usize>,
+    /// Newton iterations over the branch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub newton_iterations: Option<usize>,
+    /// Integration cost (periodic branches).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integration: Option<IntegrationStats>,
     /// Wall time [s].
@@ -334,14 +377,20 @@ impl BranchWriter {
 /// A point of a branch file as a reader needs it, whichever its kind.
 #[derive(Clone, Debug, Deserialize)]
 pub struct PointRead {
+    /// The parameter value.
     pub par: f64,
+    /// Which direction from the start (0 or 1).
     #[serde(default)]
     pub run: Option<usize>,
+    /// The state (the orbit's start point on periodic branches).
     pub state: Vec<f64>,
+    /// The stability, where written.
     #[serde(default)]
     pub stable: Option<bool>,
+    /// Periodic branches: largest value of each state.
     #[serde(default)]
     pub max: Option<UniqueMap<f64>>,
+    /// Periodic branches: smallest value of each state.
     #[serde(default)]
     pub min: Option<UniqueMap<f64>>,
 }
@@ -349,18 +398,25 @@ pub struct PointRead {
 /// A special point of a branch file as a start needs it.
 #[derive(Clone, Debug, Deserialize)]
 pub struct SpecialRead {
+    /// The label (`HB1`).
     pub label: String,
+    /// The type (`HB`, `LP`, `PD`, ...).
     #[serde(rename = "type")]
     pub kind: String,
+    /// The parameter value.
     pub par: f64,
+    /// The state.
     pub state: Vec<f64>,
+    /// Periodic branches: the period [s].
     #[serde(default)]
     pub period: Option<f64>,
+    /// The stability, where written.
     #[serde(default)]
     pub stable: Option<bool>,
     /// Periodic branches: each state's largest value over the orbit.
     #[serde(default)]
     pub max: Option<UniqueMap<f64>>,
+    /// What the point carries for a start from it.
     #[serde(flatten)]
     pub data: SpecialFields,
 }
@@ -368,15 +424,23 @@ pub struct SpecialRead {
 /// A branch file read back.
 #[derive(Clone, Debug, Deserialize)]
 pub struct BranchFile {
+    /// The format name and version.
     pub format: String,
+    /// Equilibria or periodic orbits.
     pub kind: BranchKind,
+    /// The problem's name.
     pub problem: String,
+    /// The continuation parameter.
     pub parameter: String,
+    /// The other parameters' values.
     #[serde(default)]
     pub fixed: UniqueMap<f64>,
+    /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// The regular points.
     #[serde(default)]
     pub points: Vec<PointRead>,
+    /// The special points.
     #[serde(default)]
     pub special: Vec<SpecialRead>,
 }

@@ -12,26 +12,34 @@ use std::path::Path;
 pub struct SurfaceContact {
     /// Semi-axes [m].
     pub a: f64,
+    /// Semi-axes a (rolling direction) and b (lateral) [m].
     pub b: f64,
     /// Normal force [N].
     pub normal_force: f64,
+    /// Coefficient of friction [-].
     pub friction: f64,
 }
 
 /// A creep-force surface.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CreepSurface {
+    /// The format name and version (`bifur.creep/1`).
     pub format: String,
+    /// The command line that wrote the file.
     pub command: String,
+    /// The bifur version that wrote the file.
     pub version: String,
     /// The creep law's name (`she`, `fastsim`, …).
     pub law: String,
+    /// The contact the surface was computed for.
     pub contact: SurfaceContact,
     /// Spin creepage [1/m].
     pub spin: f64,
     /// The grid's longitudinal and lateral creepages [-].
     pub xi_x: Vec<f64>,
+    /// Lateral creepages of the grid [-].
     pub xi_y: Vec<f64>,
+    /// Column names of `points`.
     pub columns: Vec<String>,
     /// `[ξx, ξy, Tx, Ty, Mz]` per grid point [-, -, N, N, N m].
     pub points: Vec<[f64; 5]>,

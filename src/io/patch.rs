@@ -16,8 +16,11 @@ use std::path::Path;
 /// A patch file, `bifur.patch/1`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PatchFile {
+    /// The format name and version (`bifur.patch/1`).
     pub format: String,
+    /// The command line that wrote the file.
     pub command: String,
+    /// The bifur version that wrote the file.
     pub version: String,
     /// Lateral wheelset displacement [m].
     pub y: f64,
@@ -25,10 +28,13 @@ pub struct PatchFile {
     pub side: String,
     /// Normal force [N].
     pub normal_force: f64,
+    /// The rigid contact point.
     pub contact: PatchContact,
     /// Hertz's ellipse at the contact point, where the curvatures give one.
     pub hertz: Option<HertzRecord>,
+    /// The grid over the contact plane.
     pub grid: PatchGrid,
+    /// The solution's summary.
     pub solution: PatchSolution,
     /// `(x, t, separation, pressure)` per element [m, m, m or null, Pa].
     pub cells: Vec<(f64, f64, Option<f64>, f64)>,
@@ -37,42 +43,64 @@ pub struct PatchFile {
 /// The rigid contact point the patch is centred on.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PatchContact {
+    /// Lateral position of the contact point on the wheel profile [m].
     pub wheel_position: f64,
+    /// Lateral position of the contact point on the rail profile [m].
     pub rail_position: f64,
+    /// Contact angle [rad].
     pub contact_angle: f64,
+    /// Rolling radius [m].
     pub rolling_radius: f64,
+    /// Lateral curvature of the wheel profile [1/m].
     pub wheel_curvature: f64,
+    /// Lateral curvature of the rail profile [1/m].
     pub rail_curvature: f64,
 }
 
 /// Hertz's solution at the same point and load.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct HertzRecord {
+    /// Longitudinal semi-axis [m].
     pub a: f64,
+    /// Lateral semi-axis [m].
     pub b: f64,
+    /// Peak pressure [Pa].
     pub peak_pressure: f64,
+    /// Approach of the bodies [m].
     pub approach: f64,
+    /// Contact area [m²].
     pub area: f64,
 }
 
 /// The grid over the contact plane: x longitudinal, t lateral [m].
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PatchGrid {
+    /// First longitudinal grid line [m].
     pub x0: f64,
+    /// Last longitudinal grid line [m].
     pub x1: f64,
+    /// Longitudinal elements.
     pub nx: usize,
+    /// First lateral grid line [m].
     pub t0: f64,
+    /// Last lateral grid line [m].
     pub t1: f64,
+    /// Lateral elements.
     pub nt: usize,
 }
 
 /// The non-Hertzian solution's summary.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PatchSolution {
+    /// Contact area [m²].
     pub area: f64,
+    /// Peak pressure [Pa].
     pub peak_pressure: f64,
+    /// Approach of the bodies [m].
     pub approach: f64,
+    /// Lateral extent of the patch, from and to [m].
     pub lateral_extent: [f64; 2],
+    /// Longitudinal half-length of the patch [m].
     pub longitudinal_half_length: f64,
 }
 
@@ -84,6 +112,7 @@ pub struct PatchRequest<'a> {
     pub side: &'a str,
     /// Normal force [N].
     pub normal_force: f64,
+    /// The command line, for the file.
     pub command: &'a str,
 }
 

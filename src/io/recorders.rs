@@ -18,8 +18,11 @@ use crate::system::System;
 /// value and stability.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Labelled {
+    /// The label (`HB1`).
     pub label: String,
+    /// The parameter value.
     pub parameter: f64,
+    /// The stability of the point.
     pub stable: bool,
     /// The point's index on the branch (the point after which it lies).
     pub index: usize,
@@ -30,11 +33,15 @@ pub struct Labelled {
 /// Writes an equilibrium branch: one run of the driver (`run` counts the
 /// directions traced from the same start; the second skips its start).
 pub struct EquilibriumRecorder<'a> {
+    /// The file written.
     pub writer: &'a mut BranchWriter,
+    /// The system (for state names and stability).
     pub system: &'a dyn System,
+    /// Which direction from the start (0 or 1).
     pub run: usize,
     /// Points written by earlier runs.
     pub offset: usize,
+    /// Called after each point is written.
     pub on_progress: &'a mut dyn FnMut(usize, &BranchPoint),
     /// The special points written.
     pub labels: Vec<Labelled>,
@@ -94,6 +101,7 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
 /// How a periodic branch's orbits are laid out and profiled, for its
 /// records.
 pub struct OrbitLayout<'a> {
+    /// The system (for state names and the orbit's profile).
     pub system: &'a dyn System,
     /// The parameter values (the continuation parameter's is replaced by
     /// each point's).
@@ -102,6 +110,7 @@ pub struct OrbitLayout<'a> {
     pub index: usize,
     /// Shooting segments (the period follows the segments' states).
     pub segments: usize,
+    /// Whether orbits are solved over half the period.
     pub symmetry: OrbitSymmetry,
     /// The integrator of each orbit's profile (max, min, norm).
     pub profile: IntegratorParams,
@@ -170,8 +179,11 @@ impl OrbitLayout<'_> {
 /// Writes a periodic branch, and keeps each orbit's stability for the
 /// branch's nonlinear critical value.
 pub struct OrbitRecorder<'a> {
+    /// The file written.
     pub writer: &'a mut BranchWriter,
+    /// How the driver's unknowns map to orbits.
     pub layout: OrbitLayout<'a>,
+    /// Called after each point is written.
     pub on_progress: &'a mut dyn FnMut(usize, &BranchPoint),
     /// The special points written.
     pub labels: Vec<Labelled>,
@@ -237,6 +249,7 @@ pub struct EquilibriumRun {
     pub labels: Vec<Labelled>,
     /// Points written.
     pub points: usize,
+    /// Newton iterations over the branch.
     pub newton_iterations: usize,
     /// How each direction ended, `up: …` or `down: …`.
     pub stops: Vec<String>,
@@ -247,8 +260,11 @@ pub struct EquilibriumRun {
 /// What an equilibrium branch is traced in: the system, its parameters
 /// and the index of the continued one.
 pub struct EquilibriumSetting<'a> {
+    /// The system.
     pub system: &'a dyn System,
+    /// All parameter values.
     pub parameters: &'a [f64],
+    /// Index of the continued parameter.
     pub index: usize,
 }
 
@@ -308,6 +324,7 @@ pub fn write_equilibrium_branch(
 /// How a periodic branch run ended.
 #[derive(Clone, Debug)]
 pub struct OrbitRun {
+    /// How the driver ended.
     pub summary: crate::cont::BranchSummary,
     /// The special points written.
     pub labels: Vec<Labelled>,

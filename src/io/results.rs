@@ -13,9 +13,13 @@ use std::path::Path;
 /// The fields every result file begins with.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct ResultHeader {
+    /// The format name and version.
     pub format: String,
+    /// The problem's name.
     pub problem: String,
+    /// The command line that wrote the file.
     pub command: String,
+    /// The bifur version that wrote the file.
     pub version: String,
 }
 

@@ -25,12 +25,19 @@ use std::time::{Duration, Instant};
 /// What a series file records about how it was made.
 #[derive(Clone, Debug)]
 pub struct SeriesHeader {
+    /// The problem's name.
     pub problem: String,
+    /// The command line that wrote the file.
     pub command: String,
+    /// Names of the states, in column order after time.
     pub states: Vec<String>,
+    /// The parameter values.
     pub parameters: Vec<(String, f64)>,
+    /// Integration method name.
     pub method: String,
+    /// Relative integration tolerance.
     pub rtol: f64,
+    /// Absolute integration tolerance.
     pub atol: f64,
 }
 
@@ -140,6 +147,7 @@ impl SeriesWriter {
 /// A `bifur.series/1` file's columns and rows, as a plot reads them.
 #[derive(Clone, Debug, serde::Deserialize)]
 pub struct SeriesFile {
+    /// Column names (`t` first).
     pub columns: Vec<String>,
     /// Rows; a value that was not finite is written (and read) as null.
     #[serde(default)]
@@ -149,7 +157,9 @@ pub struct SeriesFile {
 /// A time series read back: column names and rows.
 #[derive(Clone, Debug)]
 pub struct SeriesTable {
+    /// Column names (`t` first).
     pub columns: Vec<String>,
+    /// Rows of values, one per sample.
     pub rows: Vec<Vec<f64>>,
 }
 

@@ -111,6 +111,7 @@ pub fn brent(
 pub struct NewtonStop {
     /// Stop when the step is at most `absolute + relative |x|`.
     pub absolute: f64,
+    /// Relative part of the step tolerance [-].
     pub relative: f64,
     /// At most this many steps.
     pub max_iterations: usize,
@@ -159,11 +160,15 @@ pub fn newton(
 /// iterate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SecantSettings {
+    /// Largest step allowed (x unit).
     pub max_step: f64,
+    /// Stop when `|f|` is at most this (f unit).
     pub f_tolerance: f64,
+    /// Stop when the step is at most this (x unit).
     pub x_tolerance: f64,
     /// The secant is flat when `|f(b) − f(a)|` is below this.
     pub flat: f64,
+    /// At most this many iterations.
     pub max_iterations: usize,
 }
 
@@ -196,7 +201,9 @@ pub fn secant(
 /// Which end of an [`Illinois`] bracket a new point replaced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BracketEnd {
+    /// The lower end `s_lo`.
     Low,
+    /// The upper end `s_hi`.
     High,
 }
 
@@ -210,7 +217,9 @@ pub enum BracketEnd {
 /// convergence superlinear where plain regula falsi stalls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Illinois {
+    /// Lower end of the bracket.
     pub s_lo: f64,
+    /// Upper end of the bracket.
     pub s_hi: f64,
     v_lo: f64,
     v_hi: f64,

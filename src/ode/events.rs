@@ -23,7 +23,9 @@ pub enum Direction {
 /// A located event.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EventHit {
+    /// Time of the crossing [s].
     pub t: f64,
+    /// State at the crossing.
     pub x: Vec<f64>,
 }
 
@@ -36,6 +38,7 @@ pub struct EventLocator<G: Fn(f64, &[f64]) -> f64> {
 }
 
 impl<G: Fn(f64, &[f64]) -> f64> EventLocator<G> {
+    /// Watch for zeros of `g(t, x)` crossed in `direction`.
     pub fn new(g: G, direction: Direction) -> Self {
         Self {
             g,

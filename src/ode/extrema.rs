@@ -8,8 +8,11 @@ use crate::util::golden_section_minimum;
 /// A local extremum of one component.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extremum {
+    /// Time of the extremum [s].
     pub t: f64,
+    /// Value at the extremum (state unit).
     pub value: f64,
+    /// True for a maximum, false for a minimum.
     pub maximum: bool,
 }
 

@@ -200,20 +200,35 @@ impl IntegrationStats {
 /// caller can name the states in its message.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum OdeError {
+    /// The step size fell below what the time's precision resolves.
     #[error("step size underflow at t = {time}: step {step:e} is too small to make progress")]
     StepSizeTooSmall {
+        /// Time reached [s].
         time: f64,
+        /// The rejected step [s].
         step: f64,
+        /// The state at that time.
         state: Vec<f64>,
     },
+    /// The state became NaN or infinite.
     #[error("the state became non-finite (NaN or infinite) after t = {time}")]
-    NonFinite { time: f64, state: Vec<f64> },
+    NonFinite {
+        /// Time of the last good state [s].
+        time: f64,
+        /// The last good state.
+        state: Vec<f64>,
+    },
+    /// The allowed number of steps was used up.
     #[error("step budget exhausted: {steps} steps taken, stopped at t = {time}")]
     StepBudgetExhausted {
+        /// Time reached [s].
         time: f64,
+        /// Steps taken.
         steps: usize,
+        /// The state at that time.
         state: Vec<f64>,
     },
+    /// An inconsistent setting, with what is wrong.
     #[error("invalid integrator settings: {0}")]
     InvalidParams(String),
 }
@@ -239,7 +254,9 @@ impl OdeError {
 /// An observer's answer after each accepted step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Control {
+    /// Go on integrating.
     Continue,
+    /// Stop after this step.
     Stop,
 }
 
@@ -254,12 +271,17 @@ struct DenseStep {
 
 /// One accepted step, as observers see it.
 pub struct Step<'a> {
+    /// Time at the start of the step [s].
     pub t_old: f64,
+    /// Time at the end of the step [s].
     pub t_new: f64,
+    /// State at the start of the step.
     pub x_old: &'a [f64],
+    /// State at the end of the step.
     pub x_new: &'a [f64],
     /// `f(t_old, x_old)` and `f(t_new, x_new)`.
     pub f_old: &'a [f64],
+    /// `f(t_new, x_new)`.
     pub f_new: &'a [f64],
     method: Method,
     dense: &'a DenseStep,
@@ -348,6 +370,7 @@ pub struct Outcome {
     pub x: Vec<f64>,
     /// True when an observer stopped the run before `t_end`.
     pub stopped_early: bool,
+    /// Steps, rejections and function evaluations.
     pub stats: IntegrationStats,
 }
 

@@ -24,7 +24,9 @@ use std::cell::RefCell;
 /// How the derivative of the flow is computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MonodromyMethod {
+    /// Integrate the variational equations beside the flow.
     Variational,
+    /// Differentiate the integrator's own steps (internal differentiation).
     InternalDifferentiation,
 }
 
@@ -174,8 +176,11 @@ pub fn flow_with_monodromy<S: System + ?Sized>(
 /// for `duration` [s].
 #[derive(Clone, Copy, Debug)]
 pub struct FlowSpan<'a> {
+    /// Start time [s].
     pub t0: f64,
+    /// Start state.
     pub x0: &'a [f64],
+    /// Duration [s].
     pub duration: f64,
 }
 

@@ -17,21 +17,36 @@ use std::path::Path;
 pub enum Layer {
     /// A polyline; `dashed` for unstable parts of a branch.
     Line {
+        /// The polyline's points.
         points: Vec<(f64, f64)>,
+        /// Drawn dashed (unstable parts).
         dashed: bool,
+        /// Index of the colour series (one per file).
         series: usize,
     },
     /// A cloud of dots (sweep maxima, Poincaré points).
     Dots {
+        /// The dots.
         points: Vec<(f64, f64)>,
+        /// Index of the colour series (one per file).
         series: usize,
     },
     /// A labelled special point.
-    Marker { x: f64, y: f64, label: String },
+    Marker {
+        /// Its x value.
+        x: f64,
+        /// Its y value.
+        y: f64,
+        /// Its label (`HB1`).
+        label: String,
+    },
     /// Heat-map cells: centre, half widths, value.
     Cells {
+        /// Cell centres and values `(x, y, value)`.
         cells: Vec<(f64, f64, f64)>,
+        /// Half widths of a cell in x and y.
         half_width: (f64, f64),
+        /// Name of the colour scale.
         legend: String,
     },
 }
@@ -39,10 +54,13 @@ pub enum Layer {
 /// Everything drawn from one file.
 #[derive(Clone, Debug, Default)]
 pub struct FileLayers {
+    /// Everything drawn.
     pub layers: Vec<Layer>,
     /// Legend entry for the file's colour.
     pub legend: String,
+    /// Default label of the x axis.
     pub x_label: String,
+    /// Default label of the y axis.
     pub y_label: String,
 }
 
@@ -50,7 +68,9 @@ pub struct FileLayers {
 /// each format (documented in docs/cli.md).
 #[derive(Clone, Debug, Default)]
 pub struct Axes {
+    /// Quantity on the x axis.
     pub x: Option<String>,
+    /// Quantity on the y axis.
     pub y: Option<String>,
 }
 

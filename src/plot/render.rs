@@ -26,8 +26,11 @@ fn register_font() {
 pub struct FigureStyle {
     /// Pixels (PNG) or SVG user units.
     pub size: (u32, u32),
+    /// Title over the figure.
     pub title: Option<String>,
+    /// Label of the x axis (else the files' default).
     pub x_label: Option<String>,
+    /// Label of the y axis (else the files' default).
     pub y_label: Option<String>,
 }
 

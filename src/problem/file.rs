@@ -14,13 +14,17 @@ pub const PROBLEM_FORMAT: &str = "bifur.problem/1";
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProblemFile<M> {
+    /// The format name and version (`bifur.problem/1`).
     pub format: String,
+    /// The problem's name.
     pub name: String,
+    /// What the problem is, in a sentence or two.
     #[serde(default)]
     pub description: Option<String>,
     /// Where the model and its numbers come from (papers, codes).
     #[serde(default)]
     pub source: Option<String>,
+    /// The model: ODEs as text or a railway vehicle.
     pub model: M,
     /// Parameter names and default values.
     #[serde(default)]
@@ -37,8 +41,11 @@ pub struct ProblemFile<M> {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OdeModelSpec {
+    /// State names, in order.
     pub states: Vec<String>,
+    /// Each state's equation `dx/dt = ...`, as text.
     pub equations: UniqueMap<String>,
+    /// Named intermediate expressions the equations may use.
     #[serde(default)]
     pub definitions: UniqueMap<String>,
     /// Each state mapped to a state or its negative (`"x": "-x"`); states not
@@ -51,9 +58,13 @@ pub struct OdeModelSpec {
 /// the line and column when known, and the message.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReadError {
+    /// The field path (`parameters.mu`), when known.
     pub field: Option<String>,
+    /// The line (from 1), when known.
     pub line: Option<usize>,
+    /// The column (from 1), when known.
     pub column: Option<usize>,
+    /// What is wrong.
     pub message: String,
 }
 

@@ -26,16 +26,23 @@ pub enum OverrideError {
     /// The name is not a parameter (state) of the problem.
     #[error("'{name}' is not a {what} of problem '{problem}' ({what}s: {known})")]
     Unknown {
+        /// `parameter` or `state`.
         what: &'static str,
+        /// The name given.
         name: String,
+        /// The problem's name.
         problem: String,
+        /// The names it has, listed.
         known: String,
     },
     /// The value is not finite.
     #[error("{what} '{name}' must be finite, not {value}")]
     NotFinite {
+        /// `parameter` or `state`.
         what: &'static str,
+        /// The name given.
         name: String,
+        /// The value given.
         value: f64,
     },
 }
@@ -43,10 +50,15 @@ pub enum OverrideError {
 /// Why a problem could not be loaded.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub struct ProblemError {
+    /// The problem file.
     pub file: PathBuf,
+    /// The field path, when known.
     pub field: Option<String>,
+    /// The line (from 1), when known.
     pub line: Option<usize>,
+    /// The column (from 1), when known.
     pub column: Option<usize>,
+    /// What is wrong.
     pub message: String,
 }
 
@@ -102,10 +114,15 @@ impl fmt::Display for ProblemError {
 /// A loaded problem: the system, the parameter values in use and the initial
 /// state.
 pub struct Problem {
+    /// The problem's name.
     pub name: String,
+    /// The file it was loaded from.
     pub file: PathBuf,
+    /// What the problem is.
     pub description: Option<String>,
+    /// Where the model and its numbers come from.
     pub source: Option<String>,
+    /// The system of ODEs.
     pub system: Box<dyn System + Send + Sync>,
     /// Current parameter values (file defaults, then any overrides).
     pub parameters: Vec<f64>,

@@ -27,6 +27,7 @@ impl ExpressionSystem {
         out
     }
 
+    /// Names of the definitions, in evaluation order.
     pub fn definition_names(&self) -> &[String] {
         &self.model.definition_names
     }

@@ -30,19 +30,24 @@ pub struct BeamTrack {
     pub sleeper_spacing: f64,
     /// Pad between a rail and a sleeper: stiffness [N/m] and damping [N s/m].
     pub pad_stiffness: f64,
+    /// Pad damping [N s/m].
     pub pad_damping: f64,
     /// Mass of one sleeper [kg].
     pub sleeper_mass: f64,
     /// Ballast under one sleeper: stiffness [N/m] and damping [N s/m].
     pub ballast_stiffness: f64,
+    /// Ballast damping [N s/m].
     pub ballast_damping: f64,
 }
 
 /// A point force on one rail: `side` 0 right, 1 left; at `x` [m]; `force` [N].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RailLoad {
+    /// 0 for the right rail, 1 for the left.
     pub side: usize,
+    /// Position along the track [m].
     pub x: f64,
+    /// Vertical force [N].
     pub force: f64,
 }
 
@@ -143,6 +148,7 @@ impl BeamTrack {
 /// A checked [`BeamTrack`] with its mode shapes at the sleepers.
 #[derive(Clone, Debug)]
 pub struct PreparedBeamTrack {
+    /// The checked track.
     pub track: BeamTrack,
     /// `p_n(x_i)`, sleeper by sleeper.
     shapes: Vec<f64>,

@@ -52,13 +52,23 @@ pub enum ConicityError {
         .low * 1e3,
         .high * 1e3
     )]
-    OutOfRange { amplitude: f64, low: f64, high: f64 },
+    OutOfRange {
+        /// The amplitude asked for [m].
+        amplitude: f64,
+        /// Lowest y of the data [m].
+        low: f64,
+        /// Highest y of the data [m].
+        high: f64,
+    },
     /// Δr gives no restoring motion at this amplitude (e.g. Δr ≤ 0 for y > 0).
     #[error(
         "no kinematic oscillation of amplitude {:.2} mm: Δr does not restore the wheelset",
         .amplitude * 1e3
     )]
-    NoOscillation { amplitude: f64 },
+    NoOscillation {
+        /// The amplitude asked for [m].
+        amplitude: f64,
+    },
 }
 
 /// Gauss–Legendre nodes and weights on [−1, 1], 32 points (Golub–Welsch).

@@ -18,7 +18,12 @@ pub enum CreepLaw {
     /// Linear theory saturated by the Johnson–Vermeulen cubic (SHE).
     ShenHedrickElkins,
     /// Kalker's simplified theory on a grid over the ellipse.
-    Fastsim { strips: usize, elements: usize },
+    Fastsim {
+        /// Strips across the ellipse.
+        strips: usize,
+        /// Elements along each strip.
+        elements: usize,
+    },
     /// Polach's closed form (Polach 1999), spin included.
     Polach,
 }
@@ -132,7 +137,10 @@ pub fn kalker_coefficients<S: Scalar>(a_over_b: S) -> Option<[S; 4]> {
 pub enum CreepError {
     /// The semi-axis ratio lies outside Kalker's table.
     #[error("semi-axis ratio a/b = {a_over_b:.4} lies outside Kalker's table (0.1 to 10)")]
-    RatioOutOfTable { a_over_b: f64 },
+    RatioOutOfTable {
+        /// The ratio a/b [-].
+        a_over_b: f64,
+    },
     /// A non-positive or non-finite input.
     #[error("{0}")]
     BadInput(String),

@@ -58,12 +58,23 @@ pub struct TrackLayout {
 /// Why sections do not make a layout.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum LayoutError {
+    /// The layout has no sections.
     #[error("a layout needs at least one section")]
     Empty,
+    /// A section's length is not positive.
     #[error("section {section}: length {length} m must be positive")]
-    Length { section: usize, length: f64 },
+    Length {
+        /// The section's index.
+        section: usize,
+        /// Its length [m].
+        length: f64,
+    },
+    /// A section's curvature or cant is not finite.
     #[error("section {section}: curvature and cant must be finite")]
-    NotFinite { section: usize },
+    NotFinite {
+        /// The section's index.
+        section: usize,
+    },
 }
 
 impl TrackLayout {

@@ -26,7 +26,12 @@ use thiserror::Error;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RailPlacement {
     /// Gauge [m] between the gauge faces, measured `depth` [m] below the top.
-    Gauge { gauge: f64, depth: f64 },
+    Gauge {
+        /// Gauge [m].
+        gauge: f64,
+        /// Depth below the rail top where the gauge is measured [m].
+        depth: f64,
+    },
     /// The rail profile origin at `Y = ±position` [m] (analytic tests).
     Position(f64),
 }
@@ -36,6 +41,7 @@ pub enum RailPlacement {
 /// datum 70 mm from the flange back, r0 = 460 mm) on rails inclined 1:40.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackSetup {
+    /// Where the rails are.
     pub rails: RailPlacement,
     /// Rail inclination angle β [rad] (atan(1/40) for 1:40; 0 for a profile
     /// already canted).
@@ -142,10 +148,13 @@ pub struct GeometryRow {
     pub roll: f64,
     /// Vertical position of the wheelset centre relative to y = 0 [m].
     pub z: f64,
+    /// Contact on the right wheel.
     pub right: SideContact,
+    /// Contact on the left wheel.
     pub left: SideContact,
     /// Second contacts in two-point zones (independent patches).
     pub right_second: Option<SideContact>,
+    /// Second contact on the left wheel, in two-point zones.
     pub left_second: Option<SideContact>,
 }
 
@@ -157,6 +166,7 @@ pub struct GeometryError(pub String);
 /// A computed table with its flagged intervals.
 #[derive(Clone, Debug)]
 pub struct GeometryTable {
+    /// Rows by increasing lateral displacement.
     pub rows: Vec<GeometryRow>,
     /// `(y_before, y_after, side)` where the contact point jumps on the wheel.
     pub jumps: Vec<(f64, f64, &'static str)>,

@@ -86,6 +86,7 @@ pub struct HertzContact {
     pub approach: f64,
     /// Hertz coefficients `m` (of the longitudinal axis) and `n` (lateral).
     pub m: f64,
+    /// Hertz coefficient n (of the lateral axis) [-].
     pub n: f64,
 }
 

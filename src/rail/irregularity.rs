@@ -29,18 +29,38 @@ pub struct Deviation {
 /// Why samples do not make irregularities.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum IrregularityError {
+    /// Fewer than two samples.
     #[error("an irregularity needs at least 2 samples")]
     TooFewSamples,
+    /// A position is not finite.
     #[error("x is not finite in every row")]
     PositionNotFinite,
+    /// Positions do not increase.
     #[error("x must increase: row {row} has x = {x} after {previous}")]
-    NotIncreasing { row: usize, x: f64, previous: f64 },
+    NotIncreasing {
+        /// The row (from 1).
+        row: usize,
+        /// Its position [m].
+        x: f64,
+        /// The previous row's position [m].
+        previous: f64,
+    },
+    /// A value is not finite.
     #[error("{column} is not finite in row {row}")]
-    NotFinite { column: &'static str, row: usize },
+    NotFinite {
+        /// The column.
+        column: &'static str,
+        /// The row (from 1).
+        row: usize,
+    },
+    /// A value is implausibly large.
     #[error("{column} = {value} m in row {row}: deviations are metres, and this is over 10 cm (millimetres?)")]
     TooLarge {
+        /// The column.
         column: &'static str,
+        /// The value [m].
         value: f64,
+        /// The row (from 1).
         row: usize,
     },
 }

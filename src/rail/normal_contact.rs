@@ -24,11 +24,17 @@ use thiserror::Error;
 /// (x longitudinal, y lateral).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactGrid {
+    /// First longitudinal grid line [m].
     pub x0: f64,
+    /// Last longitudinal grid line [m].
     pub x1: f64,
+    /// Longitudinal elements.
     pub nx: usize,
+    /// First lateral grid line [m].
     pub y0: f64,
+    /// Last lateral grid line [m].
     pub y1: f64,
+    /// Lateral elements.
     pub ny: usize,
     /// The separation is even in x about x = 0 (a rolling wheel's is): the
     /// grid must then be too (`x0 = −x1`), and the QP is solved for one

@@ -30,6 +30,7 @@ pub struct ContactPatch {
     /// Undeformed separation per element [m] (`+∞`: left out, too far to
     /// touch).
     pub separation: Vec<f64>,
+    /// The pressures and their summary.
     pub solution: NormalContactSolution,
     /// Lateral extent `(t_min, t_max)` of the loaded elements [m].
     pub lateral_extent: (f64, f64),

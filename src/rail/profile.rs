@@ -16,7 +16,9 @@ use thiserror::Error;
 /// Whether a profile is a wheel or a rail.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ProfileKind {
+    /// A wheel profile.
     Wheel,
+    /// A rail profile.
     Rail,
 }
 
@@ -57,6 +59,7 @@ pub struct ProfileError(pub String);
 /// smoothing, near) the points, natural at the ends.
 #[derive(Clone, Debug)]
 pub struct Profile {
+    /// Wheel or rail.
     pub kind: ProfileKind,
     /// Knots `s_i` [m], strictly increasing.
     s: Vec<f64>,

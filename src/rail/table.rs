@@ -16,7 +16,9 @@ use thiserror::Error;
 /// The interpolant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interpolation {
+    /// Linear between rows.
     Linear,
+    /// A natural cubic spline through the rows.
     CubicSpline,
     /// Monotone piecewise cubic Hermite (Fritsch–Carlson slopes).
     Monotone,
@@ -25,7 +27,9 @@ pub enum Interpolation {
 /// Which wheel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
+    /// The right wheel and rail.
     Right,
+    /// The left wheel and rail.
     Left,
 }
 
@@ -41,9 +45,11 @@ pub struct SideGeometry<T = f64> {
     pub lateral_distance: T,
     /// Wheel and rail profile curvatures at the contact [1/m].
     pub wheel_curvature: T,
+    /// Rail profile curvature at the contact [1/m].
     pub rail_curvature: T,
     /// Wheelset roll [rad] and centre height [m] at this coordinate.
     pub roll: T,
+    /// Wheelset centre height [m].
     pub height: T,
 }
 
@@ -60,6 +66,7 @@ pub struct OutOfTable {
     pub y: f64,
     /// The table's range [m].
     pub low: f64,
+    /// Upper end of the range [m].
     pub high: f64,
 }
 
@@ -97,8 +104,13 @@ fn side_columns(row: &GeometryRow, side: Side) -> [f64; COLUMNS] {
 /// Why a geometry table cannot be interpolated.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum TableError {
+    /// Fewer than three rows.
     #[error("a geometry table needs at least 3 rows")]
-    TooFewRows { rows: usize },
+    TooFewRows {
+        /// Rows given.
+        rows: usize,
+    },
+    /// The lateral displacements do not increase.
     #[error("the geometry table's y must increase")]
     NotIncreasing,
 }

@@ -49,15 +49,20 @@ pub struct VehicleFiles {
 /// A degree of freedom of a body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dof {
+    /// Lateral displacement y [m].
     Lateral,
+    /// Vertical displacement z [m].
     Vertical,
+    /// Roll angle φ [rad].
     Roll,
+    /// Yaw angle ψ [rad].
     Yaw,
     /// Spin perturbation ϑ of a wheelset (eq. 2.1): first order.
     Spin,
 }
 
 impl Dof {
+    /// The name in problem files (`y`, `z`, `phi`, `psi`, `theta`).
     pub fn name(self) -> &'static str {
         match self {
             Dof::Lateral => "y",
@@ -68,6 +73,7 @@ impl Dof {
         }
     }
 
+    /// The degree of freedom with that name.
     pub fn from_name(name: &str) -> Option<Dof> {
         Some(match name {
             "y" => Dof::Lateral,
@@ -920,13 +926,10 @@ impl RailwayVehicle {
         mut jac: MatMut<'_, f64>,
     ) {
         let n = self.dimension();
-        for i in 0..n {
-            for j in 0..n {
-                jac[(i, j)] = affine[i * n + j];
-            }
-        }
         let frames = self.frames(values, t);
-        let mut column = vec![0.0; n];
+        // The contact's columns of rates, `n` per differentiated state.
+        let mut contact_states = Vec::new();
+        let mut contact_rates = Vec::new();
         for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
             let states = self.contact_states(b);
             let Some(columns) =
@@ -937,10 +940,41 @@ impl RailwayVehicle {
             };
             // Forces to rates: the accelerations are linear in the forces.
             for (&j, mut force) in states.iter().zip(columns) {
-                column.fill(0.0);
-                self.accelerations(values, None, &mut force, &mut column);
+                let start = contact_rates.len();
+                contact_rates.resize(start + n, 0.0);
+                self.accelerations(values, None, &mut force, &mut contact_rates[start..]);
+                contact_states.push(j);
+            }
+        }
+        let contact = || contact_states.iter().zip(contact_rates.chunks_exact(n));
+        // Filled through slices of `jac`'s contiguous rows or columns:
+        // element indexing costs a third of the whole Jacobian at n = 29.
+        if let Some(mut rows) = jac.as_mut().try_as_row_major_mut() {
+            for i in 0..n {
+                let row = rows.as_mut().row_mut(i).as_slice_mut();
+                row.copy_from_slice(&affine[i * n..(i + 1) * n]);
+                for (&j, rates) in contact() {
+                    row[j] += rates[i];
+                }
+            }
+        } else if let Some(mut columns) = jac.as_mut().try_as_col_major_mut() {
+            for j in 0..n {
+                let column = columns.as_mut().col_mut(j).as_slice_mut();
+                for (i, value) in column.iter_mut().enumerate() {
+                    *value = affine[i * n + j];
+                }
+            }
+            for (&j, rates) in contact() {
+                let column = columns.as_mut().col_mut(j).as_slice_mut();
+                for (value, rate) in column.iter_mut().zip(rates) {
+                    *value += rate;
+                }
+            }
+        } else {
+            jac.copy_from(faer::MatRef::from_row_major_slice(affine, n, n));
+            for (&j, rates) in contact() {
                 for i in 0..n {
-                    jac[(i, j)] += column[i];
+                    jac[(i, j)] += rates[i];
                 }
             }
         }

@@ -12,7 +12,9 @@ use thiserror::Error;
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(untagged)]
 pub enum Quantity {
+    /// A number.
     Number(f64),
+    /// An expression of the problem's parameters.
     Expression(String),
 }
 
@@ -22,10 +24,14 @@ pub enum Quantity {
 pub struct RailwaySpec {
     /// Forward speed V [m/s].
     pub speed: Quantity,
+    /// The rigid bodies.
     pub bodies: Vec<BodySpec>,
+    /// The springs, dampers and links between bodies.
     #[serde(default)]
     pub suspension: Vec<ElementSpec>,
+    /// The wheel/rail contact.
     pub contact: ContactSpec,
+    /// The track under the wheels.
     #[serde(default)]
     pub track: TrackSpec,
     /// Track irregularities felt at x = start + V t; absent: a perfect track.
@@ -47,15 +53,19 @@ pub struct RailwaySpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CurveSpec {
+    /// Curve radius [m], positive for a right-hand curve.
     #[serde(default)]
     pub radius: Option<Quantity>,
+    /// Cant [m], positive with the left rail raised.
     #[serde(default)]
     pub cant: Option<Quantity>,
+    /// A layout, section by section.
     #[serde(default)]
     pub sections: Option<Vec<SectionSpec>>,
     /// Where the vehicle's reference point (x = 0) is on the layout at t = 0 [m].
     #[serde(default)]
     pub start: Option<f64>,
+    /// Distance between the contact points that turns cant into an angle [m].
     #[serde(default)]
     pub cant_base: Option<f64>,
 }
@@ -67,11 +77,15 @@ pub struct CurveSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SectionSpec {
+    /// Length [m].
     pub length: f64,
+    /// Radius [m] (absent: straight).
     #[serde(default)]
     pub radius: Option<f64>,
+    /// Cant [m] (absent: none).
     #[serde(default)]
     pub cant: Option<f64>,
+    /// A transition between its neighbours.
     #[serde(default)]
     pub transition: bool,
 }
@@ -83,7 +97,9 @@ pub struct SectionSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IrregularitySpec {
+    /// The file, relative to the problem file.
     pub file: String,
+    /// Position of the vehicle at t = 0 [m].
     #[serde(default)]
     pub start: Option<f64>,
 }
@@ -92,8 +108,11 @@ pub struct IrregularitySpec {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum BodyKind {
+    /// A wheelset (rolls on the rails).
     Wheelset,
+    /// A bogie frame.
     Frame,
+    /// A car body.
     CarBody,
 }
 
@@ -101,7 +120,9 @@ pub enum BodyKind {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
+    /// Unique name, used by suspension elements.
     pub name: String,
+    /// What the body is.
     pub kind: BodyKind,
     /// Mass [kg].
     pub mass: Quantity,
@@ -138,7 +159,9 @@ pub struct BodySpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
+    /// The host body.
     pub to: String,
+    /// The link point on the host, from its centre of gravity [m].
     #[serde(default)]
     pub at: [f64; 3],
 }
@@ -147,10 +170,13 @@ pub struct LinkSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InertiaSpec {
+    /// Roll inertia Ix [kg m²].
     #[serde(default)]
     pub x: Option<Quantity>,
+    /// Pitch inertia Iy [kg m²].
     #[serde(default)]
     pub y: Option<Quantity>,
+    /// Yaw inertia Iz [kg m²].
     #[serde(default)]
     pub z: Option<Quantity>,
 }
@@ -159,10 +185,13 @@ pub struct InertiaSpec {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DirectionalSpec {
+    /// Longitudinal (x) value.
     #[serde(default)]
     pub x: Option<Quantity>,
+    /// Lateral (y) value.
     #[serde(default)]
     pub y: Option<Quantity>,
+    /// Vertical (z) value.
     #[serde(default)]
     pub z: Option<Quantity>,
 }
@@ -172,7 +201,9 @@ pub struct DirectionalSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ElementSpec {
+    /// Unique name.
     pub name: String,
+    /// The two bodies (or a body and `"track"`).
     pub between: [String; 2],
     /// Attachment point on the first body, from its centre of gravity
     /// [m] (x forward, y to the right, z down).
@@ -381,6 +412,7 @@ pub struct NormalSpec {
     pub stiffness: Option<Quantity>,
 }
 
+/// Conical wheels on knife-edge rails with Kalker's linear creep (`"kind": "conical"`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConicalSpec {
@@ -403,6 +435,7 @@ pub struct ConicalSpec {
     pub flange: Option<FlangeSpec>,
 }
 
+/// Saturation of the creep forces at μN.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SaturationSpec {
@@ -412,6 +445,7 @@ pub struct SaturationSpec {
     pub wheel_load: Quantity,
 }
 
+/// Flange contact as a dead-band spring.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlangeSpec {
@@ -511,11 +545,14 @@ pub struct VerticalBeamSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpringDamperSpec {
+    /// Stiffness [N/m].
     pub stiffness: f64,
+    /// Damping [N s/m].
     #[serde(default)]
     pub damping: f64,
 }
 
+/// A mass under each wheelset on springs and dampers to the ground (`"kind": "moving"`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MovingTrackSpec {
