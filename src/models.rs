@@ -41,7 +41,8 @@ impl<'de> Deserialize<'de> for ModelSpec {
 
 /// Read and check a problem file.
 pub fn load_problem(path: &Path) -> Result<Problem, ProblemError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ProblemError::unreadable(path, &e))?;
+    let text = crate::io::input::read_text(path, crate::io::input::DESCRIPTION_LIMIT)
+        .map_err(|e| ProblemError::unreadable(path, &e))?;
     problem_from_text(&text, path)
 }
 
@@ -104,7 +105,7 @@ fn read_profile(
 ) -> Result<Profile, FieldError> {
     let field = format!("model.contact.{key}");
     let path = base.join(name);
-    let text = std::fs::read_to_string(&path)
+    let text = crate::io::input::read_text(&path, crate::io::input::DATA_LIMIT)
         .map_err(|e| FieldError::new(&field, format!("{}: {e}", path.display())))?;
     Profile::from_text(&text, kind, &ProfileOptions::default())
         .map_err(|e| FieldError::new(&field, format!("{}: {e}", path.display())))

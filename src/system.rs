@@ -106,6 +106,22 @@ pub trait System: Sync {
         1.0
     }
 
+    /// Why the parameter values `p` lie outside the model's domain (a
+    /// speed it divides by, a mass that must be positive), or `Ok`. Runs
+    /// check it at every value they use: `--set`, each cell of a map and
+    /// each step of a continuation, which stops at the boundary. Default:
+    /// every value finite.
+    fn check_parameters(&self, p: &[f64]) -> Result<(), String> {
+        match p.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(format!(
+                "parameter '{}' = {} is not finite",
+                self.parameter_names()[i],
+                p[i]
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// The SI unit of state `i`, where the system fixes it (a vehicle's
     /// displacements are in m, its angles in rad); default none, the
     /// problem file may give units instead.

@@ -1,5 +1,20 @@
 //! Small helpers shared across modules.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Ask long runs to stop after the point (step, cell) they are computing,
+/// keeping what they computed; the CLI calls it on SIGINT and SIGTERM.
+pub fn request_interrupt() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// True once [`request_interrupt`] was called.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
 /// A tiny deterministic pseudo-random generator (SplitMix64, Steele et al.
 /// 2014) for reproducible test points; not for statistics.
 pub struct SplitMix64(u64);

@@ -73,7 +73,7 @@ fn bad_input_exits_2_with_a_message() {
     let cases: [(&[&str], &str); 8] = [
         (
             &["simulate", "no-such-problem", "--t-end", "1"],
-            "cannot read the file",
+            "no problem file 'no-such-problem': looked for no-such-problem, problems/no-such-problem.json",
         ),
         (
             &["simulate", &problem, "--t-end", "1", "--set", "rho=2"],

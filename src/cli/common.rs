@@ -16,13 +16,13 @@ pub struct IntegratorArgs {
     #[arg(long, default_value = "dop853")]
     pub method: Method,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-8)]
     pub rtol: f64,
     /// Absolute tolerance (state units).
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-10)]
     pub atol: f64,
     /// Largest step [s].
-    #[arg(long = "max-step")]
+    #[arg(value_parser = finite_number, long = "max-step")]
     pub max_step: Option<f64>,
     /// Most integration steps per integration.
     #[arg(long = "max-steps", default_value_t = 10_000_000)]
@@ -160,16 +160,24 @@ pub fn special_kind(
 /// command's documentation gives it).
 #[derive(Args, Clone, Debug)]
 pub struct StepArgs {
-    /// First arclength step [default 0.01].
-    #[arg(long)]
+    /// First arclength step [default 0.01 or 1/400 of the range, whichever
+    /// is larger].
+    #[arg(value_parser = finite_number, long)]
     pub ds: Option<f64>,
-    /// Largest arclength step [default 0.1; fold2: 0.05].
-    #[arg(long = "ds-max")]
+    /// Largest arclength step [default 0.1 (fold2: 0.05) or 1/40 of the
+    /// range, whichever is larger].
+    #[arg(value_parser = finite_number, long = "ds-max")]
     pub ds_max: Option<f64>,
     /// Most points on the branch, per direction [default 300; eq: 500].
     #[arg(long = "max-points")]
     pub max_points: Option<usize>,
 }
+
+/// Default first step as a fraction of the parameter range's width.
+pub const FIRST_STEP_FRACTION: f64 = 1.0 / 400.0;
+
+/// Default largest step as a fraction of the parameter range's width.
+pub const LARGEST_STEP_FRACTION: f64 = 1.0 / 40.0;
 
 /// A command's defaults for [`StepArgs`].
 pub struct StepDefaults {
@@ -195,9 +203,21 @@ impl StepArgs {
         newton_tolerance: f64,
         state_weight: f64,
     ) -> Result<ContinuationParams> {
+        // Steps scale with the range, so that a parameter in N/m or km/h
+        // needs no --ds: at least 1/400 (first step) and 1/40 (largest) of it.
+        let width = (range.1 - range.0).abs();
+        let scaled = |least: f64, fraction: f64| {
+            if width.is_finite() {
+                least.max(width * fraction)
+            } else {
+                least
+            }
+        };
         let params = ContinuationParams {
-            ds: self.ds.unwrap_or(defaults.ds),
-            ds_max: self.ds_max.unwrap_or(defaults.ds_max),
+            ds: self.ds.unwrap_or(scaled(defaults.ds, FIRST_STEP_FRACTION)),
+            ds_max: self
+                .ds_max
+                .unwrap_or(scaled(defaults.ds_max, LARGEST_STEP_FRACTION)),
             max_points: self.max_points.unwrap_or(defaults.max_points),
             parameter_min: range.0,
             parameter_max: range.1,
@@ -220,23 +240,23 @@ impl StepArgs {
 #[derive(Args, Clone, Debug)]
 pub struct ShootingTolerances {
     /// Relative tolerance of the shooting integrations.
-    #[arg(long, default_value_t = 1e-11)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-11)]
     pub rtol: f64,
     /// Absolute tolerance of the shooting integrations.
-    #[arg(long, default_value_t = 1e-13)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-13)]
     pub atol: f64,
     /// Tolerance of the variational equations' sensitivities when the
     /// Jacobian is a finite-difference one (default 1e-4; vehicles with
     /// second contact patches or a track layout): tighter gives a
     /// more accurate monodromy matrix, at more steps on stiff models.
     /// Exact Jacobians hold the sensitivities to rtol/atol.
-    #[arg(long = "sensitivity-tol")]
+    #[arg(value_parser = finite_number, long = "sensitivity-tol")]
     pub sensitivity_tol: Option<f64>,
     /// Newton's tolerance on each corrected point: it stops when the
     /// update is below tol·(1 + the largest unknown). Raise it (e.g. 1e-8)
     /// when the shooting map of a stiff model is accurate only to about its
     /// integration tolerance and Newton stagnates just above 1e-9.
-    #[arg(long = "newton-tol", default_value_t = 1e-9)]
+    #[arg(value_parser = finite_number, long = "newton-tol", default_value_t = 1e-9)]
     pub newton_tol: f64,
 }
 
@@ -318,4 +338,29 @@ pub fn problem_parameter(problem: &bifur::problem::Problem, name: &str) -> Resul
             system.parameter_names().join(", ")
         )
     })
+}
+
+/// Print the labels of the special points found, or `none`.
+pub fn print_special_points(labels: &[bifur::io::recorders::Labelled]) {
+    let list: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
+    let list = if list.is_empty() {
+        "none".to_string()
+    } else {
+        list.join(" ")
+    };
+    println!("special points: {list}");
+}
+
+/// Every number option: a finite number, or clap's error naming the
+/// option (NaN and infinities would flow silently into a run).
+pub fn finite_number(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}' is not a number"))?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("{text} is not a finite number"))
+    }
 }

@@ -1,6 +1,7 @@
 //! `bifur creep`: creep forces of one contact, or a surface over
 //! (ξx, ξy) as in thesis figs. 3.13/3.14.
 
+use super::common::finite_number;
 use super::ranges::parse_range;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::io::creep::{CreepSurface, SurfaceContact};
@@ -24,25 +25,25 @@ pub enum Law {
 #[derive(Args, Debug)]
 pub struct CreepArgs {
     /// Longitudinal semi-axis a [m].
-    #[arg(long)]
+    #[arg(value_parser = finite_number, long)]
     pub a: f64,
     /// Lateral semi-axis b [m].
-    #[arg(long)]
+    #[arg(value_parser = finite_number, long)]
     pub b: f64,
     /// Normal force N [N].
-    #[arg(long = "N")]
+    #[arg(value_parser = finite_number, long = "N")]
     pub normal_force: f64,
     /// Coefficient of friction μ.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.3)]
     pub mu: f64,
     /// Longitudinal creepage ξx [-].
-    #[arg(long = "xi-x", default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long = "xi-x", default_value_t = 0.0, allow_hyphen_values = true)]
     pub xi_x: f64,
     /// Lateral creepage ξy [-].
-    #[arg(long = "xi-y", default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long = "xi-y", default_value_t = 0.0, allow_hyphen_values = true)]
     pub xi_y: f64,
     /// Spin creepage ξsp [1/m].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub spin: f64,
     /// Creep law.
     #[arg(long, value_enum, default_value_t = Law::She)]
@@ -51,10 +52,10 @@ pub struct CreepArgs {
     #[arg(long, default_value_t = 20)]
     pub grid: usize,
     /// Young's modulus [Pa].
-    #[arg(long, default_value_t = 2.1e11)]
+    #[arg(value_parser = finite_number, long, default_value_t = 2.1e11)]
     pub young: f64,
     /// Poisson's ratio (Kalker's coefficients are tabulated for 0.25).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.25)]
     pub poisson: f64,
     /// Surface mode: range of ξx, MIN:MAX.
     #[arg(

@@ -3,6 +3,7 @@
 //! second parameter run in parallel; a `bifur.curve/1` file of type
 //! `critical`, written as the values finish.
 
+use super::common::finite_number;
 use super::common::parameter_index;
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -47,19 +48,19 @@ pub struct CriticalArgs {
     #[arg(long = "max-points", default_value_t = 300)]
     pub max_points: usize,
     /// First arclength step.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.01)]
     pub ds: f64,
     /// Largest arclength step.
-    #[arg(long = "ds-max", default_value_t = 0.1)]
+    #[arg(value_parser = finite_number, long = "ds-max", default_value_t = 0.1)]
     pub ds_max: f64,
     /// Amplitude of the first orbit off a Hopf, PD or BPC point.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-3)]
     pub amplitude: f64,
     /// Relative tolerance of the shooting integrations.
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-10)]
     pub rtol: f64,
     /// Absolute tolerance of the shooting integrations.
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-12)]
     pub atol: f64,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]

@@ -1,7 +1,10 @@
 //! `bifur eq`: continue equilibria in one parameter, with eigenvalues and the
 //! HB / LP / BP points along the branch.
 
-use super::common::{fixed_parameters, problem_parameter, StepArgs, StepDefaults, STEPS};
+use super::common::finite_number;
+use super::common::{
+    fixed_parameters, print_special_points, problem_parameter, StepArgs, StepDefaults, STEPS,
+};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -47,7 +50,7 @@ pub struct EqArgs {
     /// the quasi-static position of a vehicle in a curve lies centimetres
     /// from rest, too far for Newton's method from there (thesis §4.1
     /// finds it by time integration).
-    #[arg(long = "t-transient")]
+    #[arg(value_parser = finite_number, long = "t-transient")]
     pub t_transient: Option<f64>,
 }
 
@@ -71,7 +74,7 @@ fn settled_state(
 
 /// Each special point, and the lowest Hopf point as the linear critical
 /// value.
-fn print_special_points(args: &EqArgs, labels: &[Labelled]) {
+fn print_critical_values(args: &EqArgs, labels: &[Labelled]) {
     for l in labels {
         match l.omega {
             Some(w) => println!(
@@ -92,15 +95,7 @@ fn print_special_points(args: &EqArgs, labels: &[Labelled]) {
         ),
         None => println!("no Hopf point in {} = {}", args.par, args.range),
     }
-    let list: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
-    println!(
-        "special points: {}",
-        if list.is_empty() {
-            "none".into()
-        } else {
-            list.join(" ")
-        }
-    );
+    print_special_points(labels);
 }
 
 pub fn run(args: EqArgs) -> Result<i32> {
@@ -188,6 +183,6 @@ pub fn run(args: EqArgs) -> Result<i32> {
     for stop in &stops {
         println!("  {stop}");
     }
-    print_special_points(&args, &labels);
+    print_critical_values(&args, &labels);
     Ok(if failed { EXIT_PARTIAL } else { 0 })
 }

@@ -1,5 +1,6 @@
 //! `bifur geometry`: the wheel/rail contact geometry table from profiles.
 
+use super::common::finite_number;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::io::geometry::write_geometry;
 use bifur::rail::geometry::{
@@ -7,7 +8,7 @@ use bifur::rail::geometry::{
 };
 use bifur::rail::profile::{Profile, ProfileKind, ProfileOptions};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Profiles and track set-up (lengths in mm as engineers write them).
 #[derive(Args, Debug, Clone)]
@@ -23,22 +24,22 @@ pub struct TrackArgs {
     #[arg(long, default_value = "1/40")]
     pub inclination: String,
     /// Track gauge [mm].
-    #[arg(long, default_value_t = 1435.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1435.0)]
     pub gauge: f64,
     /// Depth below the rail top at which the gauge is measured [mm].
-    #[arg(long = "gauge-depth", default_value_t = 14.0)]
+    #[arg(value_parser = finite_number, long = "gauge-depth", default_value_t = 14.0)]
     pub gauge_depth: f64,
     /// Flange-back spacing [mm].
-    #[arg(long = "flange-back", default_value_t = 1360.0)]
+    #[arg(value_parser = finite_number, long = "flange-back", default_value_t = 1360.0)]
     pub flange_back: f64,
     /// Wheel profile datum from the flange back [mm].
-    #[arg(long, default_value_t = 70.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 70.0)]
     pub datum: f64,
     /// Nominal rolling radius [mm].
-    #[arg(long, default_value_t = 460.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 460.0)]
     pub radius: f64,
     /// Spline smoothing value [m³] for both profiles (0 interpolates).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.0)]
     pub smoothing: f64,
     /// Mirror the wheel file's y (flange at positive y in a plain file).
     #[arg(long = "wheel-mirror")]
@@ -60,13 +61,13 @@ pub struct SetupArgs {
     #[command(flatten)]
     pub track: TrackArgs,
     /// Largest lateral displacement [mm].
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 10.0)]
     pub range: f64,
     /// Step of the lateral displacement [mm].
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.05)]
     pub step: f64,
     /// Second contacts within this gap are flagged as two-point contact [mm].
-    #[arg(long = "two-point-gap", default_value_t = 0.1)]
+    #[arg(value_parser = finite_number, long = "two-point-gap", default_value_t = 0.1)]
     pub two_point_gap: f64,
 }
 
@@ -89,13 +90,13 @@ fn inclination(text: &str) -> Result<f64> {
 }
 
 fn load(
-    path: &PathBuf,
+    path: &Path,
     kind: ProfileKind,
     mirror: bool,
     z_up: bool,
     smoothing: f64,
 ) -> Result<Profile> {
-    let text = std::fs::read_to_string(path)
+    let text = bifur::io::input::read_text(path, bifur::io::input::DESCRIPTION_LIMIT)
         .with_context(|| format!("{}: cannot read the file", path.display()))?;
     let options = ProfileOptions {
         mirror_y: mirror,

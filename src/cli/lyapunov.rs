@@ -2,6 +2,7 @@
 //! convergence trace written as it goes) or the largest exponent of a
 //! measured series by time-delay embedding (Wolf et al. 1985).
 
+use super::common::finite_number;
 use super::common::{non_negative, positive, IntegratorArgs};
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -31,13 +32,13 @@ pub struct LyapunovArgs {
     #[arg(long, default_value_t = 1)]
     pub exponents: usize,
     /// Averaging time after the transient [s].
-    #[arg(long = "t", default_value_t = 1000.0)]
+    #[arg(value_parser = finite_number, long = "t", default_value_t = 1000.0)]
     pub duration: f64,
     /// Time discarded first [s].
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 100.0)]
     pub transient: f64,
     /// Time between re-orthonormalisations [s].
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1.0)]
     pub interval: f64,
     #[command(flatten)]
     pub integrator: IntegratorArgs,
@@ -49,23 +50,23 @@ pub struct LyapunovArgs {
     #[arg(long, requires = "series")]
     pub column: Option<String>,
     /// Sampling interval [s] (default: from the t/time column).
-    #[arg(long, requires = "series")]
+    #[arg(value_parser = finite_number, long, requires = "series")]
     pub dt: Option<f64>,
     /// Embedding dimension for --series.
     #[arg(long, default_value_t = 3)]
     pub embedding: usize,
     /// Embedding delay [s] for --series (rounded to whole samples).
-    #[arg(long)]
+    #[arg(value_parser = finite_number, long)]
     pub delay: Option<f64>,
     /// Evolution time between renormalisations [s] for --series (default: the delay).
-    #[arg(long)]
+    #[arg(value_parser = finite_number, long)]
     pub evolve: Option<f64>,
     /// Largest separation kept before replacing the neighbour, as a fraction
     /// of the series' range, for --series.
-    #[arg(long = "scale-max", default_value_t = 0.1)]
+    #[arg(value_parser = finite_number, long = "scale-max", default_value_t = 0.1)]
     pub scale_max: f64,
     /// Separations below this fraction of the range count as noise, for --series.
-    #[arg(long = "scale-min", default_value_t = 1e-3)]
+    #[arg(value_parser = finite_number, long = "scale-min", default_value_t = 1e-3)]
     pub scale_min: f64,
     /// Output file (bifur.lyapunov/1). Without it the exponents are printed only.
     #[arg(short, long)]

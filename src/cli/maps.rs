@@ -2,6 +2,7 @@
 //! figs. 8.7–8.8 and 8.11–8.14), cells in parallel, written as they finish
 //! to a `bifur.map/1` file.
 
+use super::common::finite_number;
 use super::common::{
     disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
     state_amounts, IntegratorArgs,
@@ -65,11 +66,11 @@ pub struct TransientArgs {
     )]
     pub disturb: Vec<String>,
     /// Time after the disturbance at which the motion is examined [s].
-    #[arg(long = "t", default_value_t = 3.0)]
+    #[arg(value_parser = finite_number, long = "t", default_value_t = 3.0)]
     pub duration: f64,
     /// Length of the examined window after it [s]: the map shows the largest
     /// |state| over [t, t + window].
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1.0)]
     pub window: f64,
     /// Observed states (comma-separated or repeated; default the first state).
     #[arg(long, value_delimiter = ',')]

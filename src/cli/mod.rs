@@ -97,7 +97,7 @@ pub struct ProblemArgs {
 impl ProblemArgs {
     /// Load the problem and apply the overrides.
     pub fn load(&self) -> Result<Problem> {
-        let path = resolve_problem_path(&self.problem);
+        let path = resolve_problem_path(&self.problem)?;
         let mut problem = load_problem(&path)?;
         for assignment in &self.set {
             let (name, value) = parse_assignment(assignment, "--set")?;
@@ -145,8 +145,29 @@ pub fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
+/// On the first SIGINT or SIGTERM, ask the run to finish the point it is
+/// computing, write its file (`stop_reason: "interrupted"`) and exit 3; on
+/// a second, exit at once with 130 (the partial file keeps what was
+/// written).
+fn handle_interrupts() {
+    let result = ctrlc::set_handler(|| {
+        if bifur::util::interrupted() {
+            eprintln!("\ninterrupted again: stopping now");
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the current point (again to stop at once)");
+        bifur::util::request_interrupt();
+    });
+    if let Err(error) = result {
+        eprintln!(
+            "warning: interrupts cannot be caught ({error}); an interrupt loses the run's file"
+        );
+    }
+}
+
 /// Run the CLI and return the exit code.
 pub fn run() -> i32 {
+    handle_interrupts();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -2,9 +2,10 @@
 //! from a PD/BPC point of an orbit branch (branch switching), from any point of
 //! a periodic branch, or from an orbit found by simulation.
 
+use super::common::finite_number;
 use super::common::{
-    fixed_parameters, load_branch_start, needed, problem_parameter, special_kind,
-    ShootingTolerances, StepArgs, STEPS,
+    fixed_parameters, load_branch_start, needed, print_special_points, problem_parameter,
+    special_kind, ShootingTolerances, StepArgs, STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -70,7 +71,7 @@ pub struct ContinueArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub at: Option<String>,
     /// Transient discarded before measuring the period [s].
-    #[arg(long = "t-transient", default_value_t = 200.0)]
+    #[arg(value_parser = finite_number, long = "t-transient", default_value_t = 200.0)]
     pub t_transient: f64,
     /// Which way in the parameter to go from a simulated or already periodic
     /// start (branches from HB, PD, BPC go the way the new orbits grow).
@@ -87,7 +88,7 @@ pub struct ContinueArgs {
     pub monodromy: Option<Monodromy>,
     /// Amplitude of the first orbit when leaving an HB, PD or BPC point, in
     /// state units.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(value_parser = finite_number, long, default_value_t = 1e-3)]
     pub amplitude: f64,
     #[command(flatten)]
     pub steps: StepArgs,
@@ -98,7 +99,7 @@ pub struct ContinueArgs {
     /// metres against speeds in m/s: `1e6` counts them in millimetres, so
     /// folds of cycles are rounded with steps of useful size instead of
     /// sharp corners that the step must shrink to pass.
-    #[arg(long = "state-weight", default_value_t = 1.0)]
+    #[arg(value_parser = finite_number, long = "state-weight", default_value_t = 1.0)]
     pub state_weight: f64,
     /// Output branch file (bifur.branch/1).
     #[arg(short, long, default_value = "po.json")]
@@ -340,21 +341,45 @@ fn print_report(
         .map(|l| (l.parameter, l.label.clone(), l.index))
         .collect();
     match lowest_stable_parameter(stability, &special, start) {
+        Some((value, by)) if critical_value_reached(value, &by, stability, start, &summary.stop) => {
+            println!(
+                "nonlinear critical value of {} on this branch (lowest {} with a stable orbit): {value:.10} ({by})",
+                args.par, args.par
+            )
+        }
         Some((value, by)) => println!(
-            "nonlinear critical value of {} on this branch (lowest {} with a stable orbit): {value:.10} ({by})",
-            args.par, args.par
+            "nonlinear critical value of {} not determined: the lowest stable orbit so far is at {} = {value:.10} ({by}), but the branch {} before it reached a fold of cycles",
+            args.par, args.par, summary.stop
         ),
         None => println!("no stable orbit on this branch"),
     }
-    let list: Vec<&str> = labels.iter().map(|l| l.label.as_str()).collect();
-    println!(
-        "special points: {}",
-        if list.is_empty() {
-            "none".into()
-        } else {
-            list.join(" ")
-        }
-    );
+    print_special_points(labels);
+}
+
+/// True when the lowest stable parameter `by` sets is the branch's: a fold
+/// of cycles (LPC), the start (a Hopf point with stable orbits growing
+/// above it), or the lower end of the range reached with stable orbits. A
+/// regular orbit the branch stopped at, by failure or by its point budget,
+/// says nothing about what lies below it.
+fn critical_value_reached(
+    value: f64,
+    by: &str,
+    stability: &[(f64, bool)],
+    start: (f64, &str),
+    stop: &bifur::cont::StopReason,
+) -> bool {
+    if by.starts_with("LPC") {
+        return true;
+    }
+    if by == start.1 {
+        // The orbits after the start must exist above it and be stable.
+        return stability
+            .get(1..3)
+            .is_some_and(|next| next.iter().all(|&(p, stable)| stable && p > start.0));
+    }
+    // Left the range where the lowest stable orbit is: at its lower end.
+    matches!(stop, bifur::cont::StopReason::LeftRange { parameter }
+        if (value - parameter).abs() <= 1e-9 * parameter.abs().max(1.0))
 }
 
 /// The branch file with its header.

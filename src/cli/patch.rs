@@ -1,6 +1,7 @@
 //! `bifur patch`: the non-Hertzian contact patch of one wheel at one
 //! lateral wheelset displacement, from the profiles, beside Hertz's ellipse.
 
+use super::common::finite_number;
 use super::geometry::TrackArgs;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::io::patch::{write_patch, PatchRequest};
@@ -20,10 +21,10 @@ pub struct PatchArgs {
     #[command(flatten)]
     pub track: TrackArgs,
     /// Lateral wheelset displacement [mm] (positive towards the right rail).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, allow_hyphen_values = true)]
     pub y: f64,
     /// Normal force on the wheel [N].
-    #[arg(long = "N")]
+    #[arg(value_parser = finite_number, long = "N")]
     pub normal_force: f64,
     /// Which wheel (the left at y is the right at −y, mirrored).
     #[arg(long, value_enum, default_value_t = Wheel::Right)]

@@ -2,6 +2,7 @@
 //! or every maximum of a state), written as they are found to a
 //! `bifur.poincare/1` file.
 
+use super::common::finite_number;
 use super::common::{non_negative, positive, state_index, IntegratorArgs};
 use super::progress::DelayedProgress;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
@@ -32,10 +33,10 @@ pub struct PoincareArgs {
     #[arg(long, default_value_t = 1000)]
     pub points: usize,
     /// Time discarded before the first point [s].
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 100.0)]
     pub transient: f64,
     /// Longest integration after the transient [s].
-    #[arg(long = "t-max", default_value_t = 1e6)]
+    #[arg(value_parser = finite_number, long = "t-max", default_value_t = 1e6)]
     pub t_max: f64,
     #[command(flatten)]
     pub integrator: IntegratorArgs,

@@ -1,7 +1,9 @@
 //! `bifur profile`: read, orient and smooth one profile and report its
 //! curvature along the profile.
 
+use super::common::finite_number;
 use anyhow::{anyhow, Context, Result};
+use bifur::io::partial::PartialFile;
 use bifur::rail::profile::{Profile, ProfileKind, ProfileOptions};
 use clap::{Args, ValueEnum};
 use std::io::Write;
@@ -27,10 +29,10 @@ pub struct ProfileArgs {
     #[arg(long = "z-up")]
     pub z_up: bool,
     /// Spline smoothing value [m³] (0 interpolates).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.0)]
     pub smoothing: f64,
     /// Output spacing along the profile [mm].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(value_parser = finite_number, long, default_value_t = 0.1)]
     pub step: f64,
     /// Output CSV: s, z, slope, curvature (SI, canonical orientation).
     #[arg(short, long)]
@@ -38,7 +40,7 @@ pub struct ProfileArgs {
 }
 
 pub fn run(args: ProfileArgs) -> Result<i32> {
-    let text = std::fs::read_to_string(&args.file)
+    let text = bifur::io::input::read_text(&args.file, bifur::io::input::DESCRIPTION_LIMIT)
         .with_context(|| format!("{}: cannot read the file", args.file.display()))?;
     let kind = if args.kind == Kind::Wheel {
         ProfileKind::Wheel
@@ -82,12 +84,14 @@ pub fn run(args: ProfileArgs) -> Result<i32> {
         1e3 / k_min.abs().max(k_max.abs())
     );
     if let Some(path) = &args.output {
-        let mut file = std::fs::File::create(path)
+        let mut file = PartialFile::create(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
         writeln!(file, "s,z,slope,curvature")?;
         for (s, z, slope, k) in samples {
             writeln!(file, "{s:e},{z:e},{slope:e},{k:e}")?;
         }
+        file.commit()
+            .with_context(|| format!("cannot write {}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(0)

@@ -1,5 +1,6 @@
 //! `bifur simulate`: integrate a problem in time and write the series.
 
+use super::common::finite_number;
 use super::common::IntegratorArgs;
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -15,16 +16,16 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// End time [s].
-    #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long = "t-end", value_name = "T", allow_hyphen_values = true)]
     pub t_end: f64,
     /// Start time [s].
-    #[arg(long = "t-start", default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long = "t-start", default_value_t = 0.0, allow_hyphen_values = true)]
     pub t_start: f64,
     #[command(flatten)]
     pub integrator: IntegratorArgs,
     /// Output interval [s]: rows at t_start + k·dt from the dense output.
     /// Without it, one row per accepted step.
-    #[arg(long)]
+    #[arg(value_parser = finite_number, long)]
     pub dt: Option<f64>,
     /// Columns to write, comma-separated states or outputs (default all; a
     /// beam track has over a thousand modal states).
@@ -114,6 +115,9 @@ impl StepObserver for Recorder<'_> {
             self.progress
                 .update((t - t0).abs(), || format!("t = {t:.4}"));
         }
+        if bifur::util::interrupted() {
+            return Control::Stop;
+        }
         Control::Continue
     }
 }
@@ -178,6 +182,16 @@ fn report(
     names: &[String],
 ) -> Result<i32> {
     match result {
+        Ok(outcome) if outcome.stopped_early && bifur::util::interrupted() => {
+            if let Some(writer) = writer {
+                writer.finish(&outcome.stats, false, Some("interrupted"))?;
+            }
+            eprintln!("interrupted at t = {}", outcome.t);
+            if let Some(path) = &args.output {
+                println!("wrote {} (up to the interrupt)", path.display());
+            }
+            Ok(EXIT_PARTIAL)
+        }
         Ok(outcome) => {
             if let Some(writer) = writer {
                 writer.finish(&outcome.stats, true, None)?;

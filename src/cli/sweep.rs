@@ -2,6 +2,7 @@
 //! diagram), written as it goes to a `bifur.sweep/1` file. Several starting
 //! states (`--start`) and the reverse ramp (`--both`) run in parallel.
 
+use super::common::finite_number;
 use super::common::{
     disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
     state_amounts, state_index, IntegratorArgs,
@@ -29,19 +30,19 @@ pub struct SweepArgs {
     #[arg(long)]
     pub par: String,
     /// First parameter value of the ramp.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, allow_hyphen_values = true)]
     pub from: f64,
     /// Last parameter value of the ramp.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, allow_hyphen_values = true)]
     pub to: f64,
     /// Parameter step (a magnitude; the ramp runs from --from to --to).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, allow_hyphen_values = true)]
     pub step: f64,
     /// Time discarded at each parameter value [s].
-    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub transient: f64,
     /// Time recorded after the transient [s].
-    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
+    #[arg(value_parser = finite_number, long, default_value_t = 20.0, allow_hyphen_values = true)]
     pub record: f64,
     /// Observed states (repeatable or comma-separated; default the first state).
     #[arg(long, value_delimiter = ',')]

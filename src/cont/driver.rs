@@ -244,6 +244,13 @@ pub trait ContinuationProblem {
     /// condition's reference to it).
     fn accept(&mut self, _y: &[f64]) {}
 
+    /// Why the parameters of `y` lie outside the model's domain (see
+    /// [`crate::system::System::check_parameters`]), or `Ok`: the branch
+    /// stops at the boundary instead of stepping across it.
+    fn admissible(&self, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+
     /// How many trailing unknowns of `y` are parameters (1; two-parameter
     /// curves, whose first parameter is an unknown too, say 2). On such
     /// curves Newton's method accepts a point whose residual is within
@@ -421,6 +428,17 @@ pub enum StopReason {
     },
     /// The observer asked to stop.
     Stopped,
+    /// The next step would leave the model's domain (a speed through zero,
+    /// say): the branch ends at its last point inside.
+    LeftDomain {
+        /// The parameter value of the last point.
+        parameter: f64,
+        /// What the model refuses beyond it.
+        reason: String,
+    },
+    /// The process was asked to stop (SIGINT, SIGTERM; see
+    /// [`crate::util::interrupted`]); the last point is complete.
+    Interrupted,
 }
 
 impl fmt::Display for StopReason {
@@ -435,6 +453,11 @@ impl fmt::Display for StopReason {
                 "the step size fell below its minimum at parameter {parameter}: {cause}"
             ),
             StopReason::Stopped => write!(f, "stopped by request"),
+            StopReason::LeftDomain { parameter, reason } => write!(
+                f,
+                "stopped at parameter {parameter}, the boundary of the model's domain: beyond it {reason}"
+            ),
+            StopReason::Interrupted => write!(f, "interrupted"),
         }
     }
 }
@@ -453,9 +476,13 @@ pub struct BranchSummary {
 }
 
 impl StopReason {
-    /// True when the branch ended by failure rather than by design.
+    /// True when the branch ended before its end by design: by failure,
+    /// or interrupted (the result is incomplete).
     pub fn is_failure(&self) -> bool {
-        matches!(self, StopReason::StepTooSmall { .. })
+        matches!(
+            self,
+            StopReason::StepTooSmall { .. } | StopReason::Interrupted
+        )
     }
 }
 
@@ -805,6 +832,25 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     }
 
     /// Predict by `ds` along the previous tangent and correct.
+    /// Shrink the step until its prediction lies inside the model's
+    /// domain; the reason when even the smallest step leaves it.
+    fn step_inside_domain(&mut self) -> Result<(), String> {
+        loop {
+            let predicted: Vec<f64> = self
+                .previous
+                .y
+                .iter()
+                .zip(&self.previous.tangent)
+                .map(|(y, t)| y + self.step.ds * t)
+                .collect();
+            match self.problem.admissible(&predicted) {
+                Ok(()) => return Ok(()),
+                Err(reason) if self.step.ds <= self.params.ds_min => return Err(reason),
+                Err(_) => self.step.ds = (self.step.ds / 2.0).max(self.params.ds_min),
+            }
+        }
+    }
+
     fn attempt(&mut self, ds: f64) -> Result<(Corrected, Vec<f64>), ContError> {
         let n = self.problem.equations();
         let previous = &self.previous;
@@ -871,6 +917,17 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             self.end(StopReason::MaxPoints);
             return Ok(());
         }
+        if crate::util::interrupted() {
+            self.end(StopReason::Interrupted);
+            return Ok(());
+        }
+        if let Err(reason) = self.step_inside_domain() {
+            self.end(StopReason::LeftDomain {
+                parameter: self.previous.parameter(),
+                reason,
+            });
+            return Ok(());
+        }
         // Predict and correct, shrinking the step on failure.
         let (mut corrected, mut new_tangent) = match self.attempt(self.step.ds) {
             Ok(result) => result,
@@ -884,6 +941,13 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 return Ok(());
             }
         };
+        if let Err(reason) = self.problem.admissible(&corrected.y) {
+            self.end(StopReason::LeftDomain {
+                parameter: self.previous.parameter(),
+                reason,
+            });
+            return Ok(());
+        }
         let n = self.problem.equations();
         let last = !self.in_range(corrected.y[n]);
         if last {

@@ -66,6 +66,10 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
         self.system.dimension()
     }
 
+    fn admissible(&self, y: &[f64]) -> Result<(), String> {
+        self.system.check_parameters(&self.parameters_at(y))
+    }
+
     fn evaluate(
         &mut self,
         y: &[f64],

@@ -559,6 +559,14 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             }
     }
 
+    /// `y` is the fold's `(z, P)`, κ on NS curves, then Q.
+    fn admissible(&self, y: &[f64]) -> Result<(), String> {
+        let mut p = self.inner.parameters.clone();
+        p[self.inner.index] = y[self.inner.equations()];
+        p[self.second] = y[y.len() - 1];
+        self.inner.system.check_parameters(&p)
+    }
+
     fn evaluate(
         &mut self,
         y: &[f64],

@@ -126,6 +126,10 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
         3 * self.system.dimension() + 2
     }
 
+    fn admissible(&self, y: &[f64]) -> Result<(), String> {
+        self.system.check_parameters(&self.parameters_at(y))
+    }
+
     fn evaluate(
         &mut self,
         y: &[f64],

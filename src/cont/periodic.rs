@@ -290,6 +290,10 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         self.settings.segments * self.dimension() + 1
     }
 
+    fn admissible(&self, y: &[f64]) -> Result<(), String> {
+        self.system.check_parameters(&self.parameters_at(y))
+    }
+
     fn evaluate(
         &mut self,
         y: &[f64],

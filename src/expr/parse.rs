@@ -263,10 +263,25 @@ fn tokenize(text: &str) -> Result<Vec<(Token, usize)>, ParseError> {
     Ok(tokens)
 }
 
+/// The deepest expression tree accepted: the passes after parsing (names,
+/// graph building, dropping the tree) recurse once per level, and 1000
+/// levels stay far inside a 2 MiB thread stack. A sum of n terms is n
+/// levels deep.
+pub const MAX_DEPTH: usize = 1000;
+
+/// The deepest nesting of parentheses, calls and signs accepted (the
+/// parser recurses about five frames per level).
+pub const MAX_NESTING: usize = 200;
+
 struct Parser {
     tokens: Vec<(Token, usize)>,
     position: usize,
+    /// Current nesting of the recursive descent.
+    nesting: usize,
 }
+
+/// A subtree and its depth (a leaf has depth 1).
+type Tree = (Ast, usize);
 
 impl Parser {
     fn peek(&self) -> &Token {
@@ -292,42 +307,73 @@ impl Parser {
         })
     }
 
-    fn sum(&mut self) -> Result<Ast, ParseError> {
-        let mut left = self.product()?;
+    /// A node over `children`, refused when the tree gets too deep.
+    fn node(&self, ast: Ast, children: &[usize]) -> Result<Tree, ParseError> {
+        let depth = 1 + children.iter().copied().max().unwrap_or(0);
+        if depth > MAX_DEPTH {
+            return self.error(format!(
+                "the expression is more than {MAX_DEPTH} operations deep (a sum of more than \
+                 {MAX_DEPTH} terms, say); split it into definitions"
+            ));
+        }
+        Ok((ast, depth))
+    }
+
+    fn sum(&mut self) -> Result<Tree, ParseError> {
+        let (mut left, mut depth) = self.product()?;
         loop {
             let op = match self.peek() {
                 Token::Plus => BinaryOp::Add,
                 Token::Minus => BinaryOp::Sub,
-                _ => return Ok(left),
+                _ => return Ok((left, depth)),
             };
             self.advance();
-            let right = self.product()?;
-            left = Ast::Binary(op, Box::new(left), Box::new(right));
+            let (right, right_depth) = self.product()?;
+            (left, depth) = self.node(
+                Ast::Binary(op, Box::new(left), Box::new(right)),
+                &[depth, right_depth],
+            )?;
         }
     }
 
-    fn product(&mut self) -> Result<Ast, ParseError> {
-        let mut left = self.unary()?;
+    fn product(&mut self) -> Result<Tree, ParseError> {
+        let (mut left, mut depth) = self.unary()?;
         loop {
             let op = match self.peek() {
                 Token::Star => BinaryOp::Mul,
                 Token::Slash => BinaryOp::Div,
-                _ => return Ok(left),
+                _ => return Ok((left, depth)),
             };
             self.advance();
-            let right = self.unary()?;
-            left = Ast::Binary(op, Box::new(left), Box::new(right));
+            let (right, right_depth) = self.unary()?;
+            (left, depth) = self.node(
+                Ast::Binary(op, Box::new(left), Box::new(right)),
+                &[depth, right_depth],
+            )?;
         }
     }
 
-    fn unary(&mut self) -> Result<Ast, ParseError> {
+    /// Every nested subexpression passes here: the recursion is bounded.
+    fn unary(&mut self) -> Result<Tree, ParseError> {
+        if self.nesting >= MAX_NESTING {
+            return self.error(format!(
+                "the expression nests parentheses, calls or signs more than {MAX_NESTING} deep"
+            ));
+        }
+        self.nesting += 1;
+        let tree = self.signed();
+        self.nesting -= 1;
+        tree
+    }
+
+    fn signed(&mut self) -> Result<Tree, ParseError> {
         match self.peek() {
             Token::Minus => {
                 self.advance();
-                Ok(match self.unary()? {
-                    Ast::Number(v) => Ast::Number(-v),
-                    other => Ast::Neg(Box::new(other)),
-                })
+                match self.unary()? {
+                    (Ast::Number(v), depth) => Ok((Ast::Number(-v), depth)),
+                    (other, depth) => self.node(Ast::Neg(Box::new(other)), &[depth]),
+                }
             }
             Token::Plus => {
                 self.advance();
@@ -337,18 +383,17 @@ impl Parser {
         }
     }
 
-    fn power(&mut self) -> Result<Ast, ParseError> {
-        let base = self.primary()?;
+    fn power(&mut self) -> Result<Tree, ParseError> {
+        let (base, base_depth) = self.primary()?;
         if *self.peek() == Token::Caret {
             self.advance();
-            let exponent = self.unary()?;
-            return Ok(Ast::Binary(
-                BinaryOp::Pow,
-                Box::new(base),
-                Box::new(exponent),
-            ));
+            let (exponent, exponent_depth) = self.unary()?;
+            return self.node(
+                Ast::Binary(BinaryOp::Pow, Box::new(base), Box::new(exponent)),
+                &[base_depth, exponent_depth],
+            );
         }
-        Ok(base)
+        Ok((base, base_depth))
     }
 
     fn expect_right_paren(&mut self, opened_at: usize) -> Result<(), ParseError> {
@@ -363,10 +408,10 @@ impl Parser {
         }
     }
 
-    fn primary(&mut self) -> Result<Ast, ParseError> {
+    fn primary(&mut self) -> Result<Tree, ParseError> {
         let (token, column) = self.advance();
         match token {
-            Token::Number(v) => Ok(Ast::Number(v)),
+            Token::Number(v) => Ok((Ast::Number(v), 1)),
             Token::LeftParen => {
                 let inner = self.sum()?;
                 self.expect_right_paren(column)?;
@@ -375,9 +420,9 @@ impl Parser {
             Token::Name(name) => {
                 if *self.peek() != Token::LeftParen {
                     if name == "pi" {
-                        return Ok(Ast::Number(std::f64::consts::PI));
+                        return Ok((Ast::Number(std::f64::consts::PI), 1));
                     }
-                    return Ok(Ast::Name { name, column });
+                    return Ok((Ast::Name { name, column }, 1));
                 }
                 let open = self.column();
                 self.advance();
@@ -387,7 +432,9 @@ impl Parser {
                     args.push(self.sum()?);
                 }
                 self.expect_right_paren(open)?;
-                self.call(&name, column, args)
+                let depths: Vec<usize> = args.iter().map(|(_, depth)| *depth).collect();
+                let call = self.call(&name, column, args.into_iter().map(|(a, _)| a).collect())?;
+                self.node(call, &depths)
             }
             other => Err(ParseError {
                 column,
@@ -438,11 +485,12 @@ pub fn parse(text: &str) -> Result<Ast, ParseError> {
     let mut parser = Parser {
         tokens,
         position: 0,
+        nesting: 0,
     };
     if *parser.peek() == Token::End {
         return parser.error("the expression is empty".into());
     }
-    let ast = parser.sum()?;
+    let (ast, _) = parser.sum()?;
     if *parser.peek() != Token::End {
         return parser.error(format!(
             "unexpected {} after a complete expression",
@@ -525,5 +573,31 @@ mod tests {
         let ast = parse("ws1.y * k_y").unwrap();
         let names: Vec<_> = ast.names().into_iter().map(|(n, _)| n).collect();
         assert_eq!(names, vec!["ws1.y", "k_y"]);
+    }
+
+    #[test]
+    fn deep_and_long_expressions_are_refused_not_overflowed() {
+        // Each runs on a test thread (2 MiB stack): an unbounded recursion
+        // would abort the whole test binary.
+        let parentheses = format!("{}x{}", "(".repeat(5000), ")".repeat(5000));
+        let calls = format!("{}x{}", "sin(".repeat(3000), ")".repeat(3000));
+        let signs = format!("{}x", "-".repeat(100_000));
+        let sum = vec!["x"; 50_000].join(" + ");
+        let powers = vec!["x"; 5000].join("^");
+        for (text, expected) in [
+            (&parentheses, "more than 200 deep"),
+            (&calls, "more than 200 deep"),
+            (&signs, "more than 200 deep"),
+            (&sum, "more than 1000 operations deep"),
+            (&powers, "more than 200 deep"),
+        ] {
+            let error = parse(text).unwrap_err();
+            assert!(error.message.contains(expected), "{}", error.message);
+        }
+        // Just inside the limits: accepted, and evaluated right.
+        let sum = vec!["1"; 1000].join(" + ");
+        assert_eq!(eval(&parse(&sum).unwrap()), 1000.0);
+        let nested = format!("{}2{}", "(".repeat(150), ")".repeat(150));
+        assert_eq!(eval(&parse(&nested).unwrap()), 2.0);
     }
 }

@@ -359,7 +359,8 @@ impl BranchWriter {
         Ok(label)
     }
 
-    /// Close the file with the stop reason and statistics.
+    /// Close the file with the stop reason and statistics, and move it onto
+    /// its target.
     pub fn finish(
         &mut self,
         stop_reason: &str,
@@ -370,7 +371,7 @@ impl BranchWriter {
         self.file.set_trailer("stop_reason", &stop_reason)?;
         self.file.set_trailer("complete", &complete)?;
         self.file.set_trailer("stats", stats)?;
-        self.file.flush()
+        self.file.commit()
     }
 }
 
@@ -470,7 +471,7 @@ impl BranchFile {
 
 /// Read a branch file, checking its format.
 pub fn read_branch(path: &Path) -> Result<BranchFile, FileError> {
-    let text = std::fs::read_to_string(path)
+    let text = super::input::read_text(path, super::input::DATA_LIMIT)
         .map_err(|e| FileError::new(path, format!("cannot read the file: {e}")))?;
     let value: Value = serde_json::from_str(&text)
         .map_err(|e| FileError::new(path, format!("not valid JSON: {e}")))?;

@@ -3,6 +3,7 @@
 //! spin, as `bifur creep` computes them and `bifur plot` draws them.
 
 use super::formats;
+use super::partial::PartialFile;
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
 use std::path::Path;
@@ -74,7 +75,7 @@ impl CreepSurface {
     /// Write the surface to `path`: CSV (with Ty/μN) for `.csv`, the JSON
     /// document otherwise.
     pub fn write(&self, path: &Path) -> io::Result<()> {
-        let mut file = io::BufWriter::new(std::fs::File::create(path)?);
+        let mut file = PartialFile::create(path)?;
         let csv = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
@@ -92,6 +93,6 @@ impl CreepSurface {
             serde_json::to_writer(&mut file, self)?;
             writeln!(file)?;
         }
-        file.flush()
+        file.commit()
     }
 }

@@ -8,6 +8,7 @@
 //! two-point flags 0/1). JSON adds `jumps` and `two_point` intervals.
 
 use super::formats;
+use super::partial::PartialFile;
 use crate::rail::geometry::{GeometryRow, GeometryTable, SideContact};
 use serde_json::json;
 use std::io::{self, Write};
@@ -92,7 +93,7 @@ fn values(row: &GeometryRow) -> [f64; 31] {
 
 /// Write `table` to `path` (CSV when it ends in `.csv`).
 pub fn write_geometry(path: &Path, table: &GeometryTable, command: &str) -> io::Result<()> {
-    let mut out = io::BufWriter::new(std::fs::File::create(path)?);
+    let mut out = PartialFile::create(path)?;
     if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
@@ -121,5 +122,5 @@ pub fn write_geometry(path: &Path, table: &GeometryTable, command: &str) -> io::
         serde_json::to_writer(&mut out, &document)?;
         writeln!(out)?;
     }
-    out.flush()
+    out.commit()
 }

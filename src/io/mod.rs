@@ -12,6 +12,8 @@ pub mod creep;
 pub mod curve;
 pub mod formats;
 pub mod geometry;
+pub mod input;
+pub mod partial;
 pub mod patch;
 pub mod recorders;
 pub mod results;

@@ -8,6 +8,7 @@
 //! pressure], …]`.
 
 use super::formats;
+use super::partial::PartialFile;
 use crate::rail::patch::ContactPatch;
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
@@ -118,7 +119,7 @@ pub struct PatchRequest<'a> {
 
 /// Write `patch` to `path` (CSV when it ends in `.csv`).
 pub fn write_patch(path: &Path, patch: &ContactPatch, request: &PatchRequest) -> io::Result<()> {
-    let mut out = io::BufWriter::new(std::fs::File::create(path)?);
+    let mut out = PartialFile::create(path)?;
     let grid = &patch.grid;
     let cell = |k: usize| {
         let (x, t) = grid.centre(k);
@@ -180,5 +181,5 @@ pub fn write_patch(path: &Path, patch: &ContactPatch, request: &PatchRequest) ->
         serde_json::to_writer(&mut out, &document)?;
         writeln!(out)?;
     }
-    out.flush()
+    out.commit()
 }

@@ -85,16 +85,38 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
             eigenvalues: special.point.analysis.spectrum.clone(),
             data: SpecialFields::from(&special.data),
         };
-        match self.writer.push_special(special.kind.label(), &record) {
-            Ok(label) => self.labels.push(Labelled {
-                label,
-                parameter: special.point.parameter(),
-                stable: special.point.analysis.stable,
-                index: record.index,
-                omega: record.data.omega,
-            }),
-            Err(e) => self.error = Some(e),
-        }
+        let (index, omega) = (record.index, record.data.omega);
+        record_special(
+            self.writer,
+            &mut self.labels,
+            &mut self.error,
+            special,
+            &record,
+            index,
+            omega,
+        );
+    }
+}
+
+/// Write `record` of `special` and keep its label (or the write error).
+fn record_special<T: serde::Serialize>(
+    writer: &mut BranchWriter,
+    labels: &mut Vec<Labelled>,
+    error: &mut Option<std::io::Error>,
+    special: &SpecialPoint,
+    record: &T,
+    index: usize,
+    omega: Option<f64>,
+) {
+    match writer.push_special(special.kind.label(), record) {
+        Ok(label) => labels.push(Labelled {
+            label,
+            parameter: special.point.parameter(),
+            stable: special.point.analysis.stable,
+            index,
+            omega,
+        }),
+        Err(e) => *error = Some(e),
     }
 }
 
@@ -217,16 +239,16 @@ impl ContinuationObserver for OrbitRecorder<'_> {
             bracket: [special.bracket.0, special.bracket.1],
             data: SpecialFields::from(&special.data),
         };
-        match self.writer.push_special(special.kind.label(), &record) {
-            Ok(label) => self.labels.push(Labelled {
-                label,
-                parameter: special.point.parameter(),
-                stable: special.point.analysis.stable,
-                index: special.after_index,
-                omega: None,
-            }),
-            Err(e) => self.error = Some(e),
-        }
+        let index = special.after_index;
+        record_special(
+            self.writer,
+            &mut self.labels,
+            &mut self.error,
+            special,
+            &record,
+            index,
+            None,
+        );
     }
 }
 
@@ -334,8 +356,8 @@ pub struct OrbitRun {
 
 /// The periodic orbits of `problem` from `start`, traced and written to
 /// `writer` point by point, the file closed with the stop reason and the
-/// cost (also when the first orbit fails to converge: the error then says
-/// so and the file records it).
+/// cost. When the first orbit fails to converge the error says so and the
+/// file is left uncommitted (an existing output keeps its content).
 pub fn write_periodic_branch<S: System + ?Sized>(
     problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
     start: &crate::cont::orbit_start::OrbitStart,
@@ -370,14 +392,9 @@ pub fn write_periodic_branch<S: System + ?Sized>(
         seconds: Some(started.elapsed().as_secs_f64()),
         ..Default::default()
     };
-    let summary = match outcome {
-        Ok(summary) => summary,
-        Err(error) => {
-            let reason = format!("the first orbit did not converge: {error}");
-            writer.finish(&reason, false, &stats)?;
-            return Err(error.into());
-        }
-    };
+    // A first orbit that did not converge leaves the file uncommitted, so
+    // an existing output keeps its content.
+    let summary = outcome?;
     stats.points = Some(summary.points);
     stats.newton_iterations = Some(summary.newton_iterations);
     stats.seconds = Some(started.elapsed().as_secs_f64());

@@ -76,7 +76,8 @@ impl ResultFile {
         self.file.set_trailer(key, value)
     }
 
-    /// Close with the stop reason and statistics.
+    /// Close with the stop reason and statistics, and move the file onto
+    /// its target.
     pub fn finish<T: Serialize>(
         &mut self,
         stop_reason: &str,
@@ -86,6 +87,6 @@ impl ResultFile {
         self.file.set_trailer("stop_reason", &stop_reason)?;
         self.file.set_trailer("complete", &complete)?;
         self.file.set_trailer("stats", stats)?;
-        self.file.flush()
+        self.file.commit()
     }
 }

@@ -13,13 +13,14 @@
 //! after every write.
 
 use super::formats;
+use super::partial::{commit, partial_path};
 use super::stream::JsonRecordFile;
 use super::FileError;
 use crate::ode::IntegrationStats;
 use serde_json::{json, Map, Value};
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// What a series file records about how it was made.
@@ -43,7 +44,16 @@ pub struct SeriesHeader {
 
 enum Target {
     Json(JsonRecordFile),
-    Csv(BufWriter<File>),
+    Csv(CsvRows),
+}
+
+/// A CSV series: rows queued as text and written whole, so a killed run
+/// leaves only complete rows in the partial file.
+struct CsvRows {
+    file: File,
+    partial: PathBuf,
+    target: PathBuf,
+    queued: String,
 }
 
 /// Writes rows of a time series as they are computed.
@@ -61,9 +71,16 @@ impl SeriesWriter {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
         let target = if is_csv {
-            let mut out = BufWriter::new(File::create(path)?);
-            writeln!(out, "t,{}", header.states.join(","))?;
-            Target::Csv(out)
+            super::input::refuse_input(path)?;
+            let partial = partial_path(path);
+            let mut file = File::create(&partial)?;
+            writeln!(file, "t,{}", header.states.join(","))?;
+            Target::Csv(CsvRows {
+                file,
+                partial,
+                target: path.to_path_buf(),
+                queued: String::new(),
+            })
         } else {
             let parameters: Map<String, Value> = header
                 .parameters
@@ -102,12 +119,13 @@ impl SeriesWriter {
                 row.extend_from_slice(x);
                 file.push(&row)?;
             }
-            Target::Csv(out) => {
-                write!(out, "{t:e}")?;
+            Target::Csv(rows) => {
+                use std::fmt::Write as _;
+                let _ = write!(rows.queued, "{t:e}");
                 for v in x {
-                    write!(out, ",{v:e}")?;
+                    let _ = write!(rows.queued, ",{v:e}");
                 }
-                writeln!(out)?;
+                rows.queued.push('\n');
             }
         }
         if self.last_flush.elapsed() >= FLUSH_INTERVAL {
@@ -121,12 +139,16 @@ impl SeriesWriter {
         self.last_flush = Instant::now();
         match &mut self.target {
             Target::Json(file) => file.flush(),
-            Target::Csv(out) => out.flush(),
+            Target::Csv(rows) => {
+                rows.file.write_all(rows.queued.as_bytes())?;
+                rows.queued.clear();
+                rows.file.flush()
+            }
         }
     }
 
     /// Record the cost and whether the run reached its end (with the reason
-    /// when it did not), and flush.
+    /// when it did not), flush, and move the file onto its target.
     pub fn finish(
         &mut self,
         stats: &IntegrationStats,
@@ -140,7 +162,11 @@ impl SeriesWriter {
                 file.set_trailer("stop_reason", &reason)?;
             }
         }
-        self.flush()
+        self.flush()?;
+        match &mut self.target {
+            Target::Json(file) => file.commit(),
+            Target::Csv(rows) => commit(&rows.partial, &rows.target),
+        }
     }
 }
 
@@ -175,7 +201,8 @@ impl SeriesTable {
 /// header row names the columns, else they are `c1, c2, ...`) or a
 /// `bifur.series/1` JSON file. Errors name the file, the line and the fault.
 pub fn read_series(path: &Path) -> Result<SeriesTable, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FileError::new(path, e))?;
+    let text = super::input::read_text(path, super::input::DATA_LIMIT)
+        .map_err(|e| FileError::new(path, e))?;
     if text.trim_start().starts_with('{') {
         let value: Value = serde_json::from_str(&text)
             .map_err(|e| FileError::new(path, format!("not JSON: {e}")))?;

@@ -4,6 +4,11 @@
 //! Each flush seeks back to the end of the last record and rewrites only the
 //! new records and the (small) trailer, so the file is complete JSON after
 //! every flush and the cost per record is independent of the file size.
+//!
+//! The file is written as its partial file (`NAME.partial.json`, see
+//! [`crate::io::partial`]) and moved onto its target by
+//! [`JsonRecordFile::commit`]; a run that fails before leaves the target
+//! untouched and what it wrote in the partial file.
 
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -11,10 +16,16 @@ use std::fs::File;
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use crate::io::partial::{commit, partial_path};
+
 /// A result file being written record by record.
 pub struct JsonRecordFile {
     file: File,
+    /// The target, written when the run commits.
     path: PathBuf,
+    /// Where the records go until then.
+    partial: PathBuf,
+    committed: bool,
     /// Byte offset just past the last record written to disk.
     records_end: u64,
     records_on_disk: usize,
@@ -23,9 +34,12 @@ pub struct JsonRecordFile {
 }
 
 impl JsonRecordFile {
-    /// Create `path` with the given header fields and an empty array `array_name`.
+    /// Start the file for `path` (as its partial file) with the given
+    /// header fields and an empty array `array_name`.
     pub fn create(path: &Path, header: &Map<String, Value>, array_name: &str) -> io::Result<Self> {
-        let mut file = File::create(path)?;
+        crate::io::input::refuse_input(path)?;
+        let partial = partial_path(path);
+        let mut file = File::create(&partial)?;
         let mut text = String::from("{\n");
         for (key, value) in header {
             text.push_str(&format!(
@@ -40,6 +54,8 @@ impl JsonRecordFile {
         let mut writer = Self {
             file,
             path: path.to_path_buf(),
+            partial,
+            committed: false,
             records_end,
             records_on_disk: 0,
             pending: Vec::new(),
@@ -49,9 +65,25 @@ impl JsonRecordFile {
         Ok(writer)
     }
 
-    /// The file's path.
+    /// The file's path (its target).
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Where the file is written until it is committed.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Flush and move the file onto its target (once; later calls only
+    /// flush, and later records still reach the file).
+    pub fn commit(&mut self) -> io::Result<()> {
+        self.flush()?;
+        if !self.committed {
+            commit(&self.partial, &self.path)?;
+            self.committed = true;
+        }
+        Ok(())
     }
 
     /// Queue one record (written at the next [`JsonRecordFile::flush`]).
@@ -109,5 +141,14 @@ impl JsonRecordFile {
         let end = self.file.stream_position()?;
         self.file.set_len(end)?;
         self.file.flush()
+    }
+}
+
+impl Drop for JsonRecordFile {
+    /// An uncommitted file without records holds nothing worth keeping.
+    fn drop(&mut self) {
+        if !self.committed && self.records_on_disk == 0 && self.pending.is_empty() {
+            let _ = std::fs::remove_file(&self.partial);
+        }
     }
 }

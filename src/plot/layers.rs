@@ -102,7 +102,8 @@ fn pick(
 
 /// Read `path` and turn it into layers; `series` is the file's colour index.
 pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLayers, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| err(path, e))?;
+    let text = crate::io::input::read_text(path, crate::io::input::DATA_LIMIT)
+        .map_err(|e| err(path, e))?;
     let value: Value =
         serde_json::from_str(&text).map_err(|e| err(path, format!("not JSON: {e}")))?;
     let format = value["format"].as_str().unwrap_or("").to_string();

@@ -2,6 +2,7 @@
 //! with a bundled font so no system font library is needed.
 
 use super::layers::{FileLayers, Layer};
+use crate::io::partial::{commit, partial_path};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -132,8 +133,8 @@ fn value_range(files: &[FileLayers]) -> Option<(f64, f64, String)> {
     Some((range.0, range.1, legend))
 }
 
-fn failed<E: std::fmt::Debug>(e: E) -> PlotError {
-    PlotError::Drawing(format!("{e:?}"))
+fn failed<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError::Drawing(e.to_string())
 }
 
 /// Why a figure could not be drawn.
@@ -151,6 +152,9 @@ pub enum PlotError {
     /// The drawing backend failed.
     #[error("drawing failed: {0}")]
     Drawing(String),
+    /// The figure could not be written where asked.
+    #[error("{0}")]
+    Output(String),
 }
 
 /// Draw every file's layers on `chart`; returns how many legend entries
@@ -353,17 +357,28 @@ pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Resul
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    match extension.as_str() {
+    // Drawn into the partial file and moved onto `output` when complete:
+    // a failed plot leaves an existing figure as it was.
+    crate::io::input::refuse_input(output).map_err(|e| PlotError::Output(e.to_string()))?;
+    let partial = partial_path(output);
+    let drawn = match extension.as_str() {
         "svg" => draw(
-            SVGBackend::new(output, style.size).into_drawing_area(),
+            SVGBackend::new(&partial, style.size).into_drawing_area(),
             files,
             style,
         ),
         "png" => draw(
-            BitMapBackend::new(output, style.size).into_drawing_area(),
+            BitMapBackend::new(&partial, style.size).into_drawing_area(),
             files,
             style,
         ),
-        _ => Err(PlotError::Extension(output.to_path_buf())),
+        _ => return Err(PlotError::Extension(output.to_path_buf())),
+    };
+    match drawn {
+        Ok(()) => commit(&partial, output).map_err(|e| PlotError::Output(e.to_string())),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(e)
+        }
     }
 }

@@ -35,6 +35,16 @@ pub enum OverrideError {
         /// The names it has, listed.
         known: String,
     },
+    /// The value puts the model outside its domain.
+    #[error("parameter '{name}' = {value} is outside the model's domain: {reason}")]
+    OutsideDomain {
+        /// The name given.
+        name: String,
+        /// The value given.
+        value: f64,
+        /// What the model refuses.
+        reason: String,
+    },
     /// The value is not finite.
     #[error("{what} '{name}' must be finite, not {value}")]
     NotFinite {
@@ -220,7 +230,15 @@ impl Problem {
         let names = self.system.parameter_names();
         match names.iter().position(|n| n == name) {
             Some(i) if value.is_finite() => {
-                self.parameters[i] = value;
+                let previous = std::mem::replace(&mut self.parameters[i], value);
+                if let Err(reason) = self.system.check_parameters(&self.parameters) {
+                    self.parameters[i] = previous;
+                    return Err(OverrideError::OutsideDomain {
+                        name: name.to_string(),
+                        value,
+                        reason,
+                    });
+                }
                 Ok(())
             }
             Some(_) => Err(OverrideError::NotFinite {
@@ -271,17 +289,61 @@ impl Problem {
     }
 }
 
+/// The environment variable naming more directories of problem files
+/// (separated like `PATH`).
+pub const PROBLEMS_VARIABLE: &str = "BIFUR_PROBLEMS";
+
+/// A problem name that no search place holds.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("no problem file '{name}': looked for {}", .searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))]
+pub struct ProblemNotFound {
+    /// The name or path given.
+    pub name: String,
+    /// Every file looked for, in order.
+    pub searched: Vec<PathBuf>,
+}
+
+/// Where a bundled problem name is looked for, in order: `./problems`, each
+/// directory of `BIFUR_PROBLEMS`, and the `problems/` of the source tree
+/// bifur was built from (so `bifur simulate lorenz` works from any
+/// directory on the machine that built it).
+pub fn problem_directories() -> Vec<PathBuf> {
+    let mut directories = vec![PathBuf::from("problems")];
+    if let Some(paths) = std::env::var_os(PROBLEMS_VARIABLE) {
+        directories.extend(std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()));
+    }
+    directories.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems"));
+    directories
+}
+
 /// Find a problem: `name_or_path` as a path if it exists, else
-/// `problems/NAME.json` (so `bifur simulate lorenz` works from the project
-/// root).
-pub fn resolve_problem_path(name_or_path: &str) -> PathBuf {
+/// `NAME.json` in each of [`problem_directories`]. The error lists every
+/// place looked in.
+pub fn resolve_problem_path(name_or_path: &str) -> Result<PathBuf, ProblemNotFound> {
     let direct = PathBuf::from(name_or_path);
-    if direct.exists() {
-        return direct;
+    // Anything that exists and is not a directory is read (and a device or
+    // pipe stopped by the size limit of the reader).
+    if direct.exists() && !direct.is_dir() {
+        return Ok(direct);
     }
-    let bundled = Path::new("problems").join(format!("{name_or_path}.json"));
-    if bundled.exists() {
-        return bundled;
+    let mut searched = vec![direct.clone()];
+    // A name, not a path: look in the problem directories.
+    if direct.components().count() == 1 {
+        let file = if direct.extension().is_some_and(|e| e == "json") {
+            direct.clone()
+        } else {
+            PathBuf::from(format!("{name_or_path}.json"))
+        };
+        for directory in problem_directories() {
+            let candidate = directory.join(&file);
+            if candidate.is_file() {
+                return Ok(candidate);
+            }
+            searched.push(candidate);
+        }
     }
-    direct
+    Err(ProblemNotFound {
+        name: name_or_path.to_string(),
+        searched,
+    })
 }

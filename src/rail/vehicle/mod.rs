@@ -623,6 +623,64 @@ impl System for RailwayVehicle {
         state_unit(&self.state_names[i])
     }
 
+    /// The speed must be positive (the creepages divide by it, eq. 3.14),
+    /// masses and the moments of inertia in use positive, and the
+    /// suspension's stiffnesses and dampings not negative.
+    fn check_parameters(&self, p: &[f64]) -> Result<(), String> {
+        if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "parameter '{}' = {} is not finite",
+                self.parameter_names[i], p[i]
+            ));
+        }
+        let values = self.values_at(p);
+        let speed = values[self.speed];
+        if speed.is_nan() || speed <= 0.0 {
+            return Err(format!(
+                "the speed V = {speed} m/s is not positive (the creepages divide by it)"
+            ));
+        }
+        for body in self.bodies.iter().filter(|b| !b.is_track) {
+            let mass = values[body.mass];
+            if mass.is_nan() || mass <= 0.0 {
+                return Err(format!(
+                    "body '{}' has mass {mass} kg, not positive",
+                    body.name
+                ));
+            }
+            for (axis, inertia) in ["x", "y", "z"].iter().zip(body.inertia) {
+                if let Some(q) = inertia.filter(|&q| values[q].is_nan() || values[q] <= 0.0) {
+                    return Err(format!(
+                        "body '{}' has moment of inertia I{axis} = {} kg m², not positive",
+                        body.name, values[q]
+                    ));
+                }
+            }
+        }
+        for element in &self.elements {
+            let coefficients = element
+                .stiffness
+                .iter()
+                .map(|q| ("stiffness", *q))
+                .chain(element.damping.iter().map(|q| ("damping", *q)))
+                .chain(
+                    element
+                        .series
+                        .iter()
+                        .map(|s| ("series stiffness", s.map(|s| s.0))),
+                );
+            for (what, q) in coefficients {
+                if let Some(q) = q.filter(|&q| values[q] < 0.0) {
+                    return Err(format!(
+                        "element '{}' has {what} {}, negative",
+                        element.name, values[q]
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Displacements of a vehicle are millimetres, rotations milliradians:
     /// finite-difference steps scale with 1e-3 (the creep saturation has a
     /// kink at zero force, so a step that is a large part of the motion

@@ -1,0 +1,305 @@
+//! Issue 16: no lost or destroyed file, inputs bounded and never
+//! overwritten, bundled problems found from any directory.
+
+mod common;
+
+use common::{bifur, bundled};
+use std::path::Path;
+
+fn stderr(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A problem with no equilibrium (dx/dt = 1 + x²): `eq` fails at its
+/// first point, after its output was opened.
+fn write_equilibrium_free_problem(dir: &Path) {
+    std::fs::write(
+        dir.join("no-equilibrium.json"),
+        r#"{"format": "bifur.problem/1", "name": "no-equilibrium",
+            "model": {"kind": "ode", "states": ["x"], "equations": {"x": "1 + x^2 + 0*a"}},
+            "parameters": {"a": 0.0}, "initial_state": {"x": 0.0}}"#,
+    )
+    .unwrap();
+}
+
+#[test]
+fn a_failed_run_leaves_the_existing_output_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    write_equilibrium_free_problem(dir.path());
+    let good = "{\"a good branch\": true}\n";
+    std::fs::write(dir.path().join("eq.json"), good).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq",
+            "no-equilibrium.json",
+            "--par",
+            "a",
+            "--range",
+            "0:1",
+            "-o",
+            "eq.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("eq.json")).unwrap(),
+        good
+    );
+    // Nothing was computed, so no partial file is left either.
+    assert!(!dir.path().join("eq.partial.json").exists());
+
+    // A figure from a file with nothing to draw keeps the old figure.
+    std::fs::write(dir.path().join("fig.svg"), "<svg>old</svg>").unwrap();
+    let out = bifur(dir.path(), &["plot", "eq.json", "-o", "fig.svg"]);
+    assert_ne!(out.status.code(), Some(0));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("fig.svg")).unwrap(),
+        "<svg>old</svg>"
+    );
+    assert!(!dir.path().join("fig.partial.svg").exists());
+}
+
+#[test]
+fn a_successful_run_replaces_the_output_and_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("x.csv"), "old\n").unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "simulate",
+            &bundled("lorenz"),
+            "--t-end",
+            "1",
+            "-o",
+            "x.csv",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(dir.path().join("x.csv")).unwrap();
+    assert!(text.starts_with("t,x,y,z\n"), "{text}");
+    assert!(!dir.path().join("x.partial.csv").exists());
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = dir.path().join("lorenz.json");
+    std::fs::copy(bundled("lorenz"), &problem).unwrap();
+    let before = std::fs::read(&problem).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "simulate",
+            "lorenz.json",
+            "--t-end",
+            "1",
+            "-o",
+            "./lorenz.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("it is an input of this run"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(&problem).unwrap(), before);
+
+    // The --from branch file of a continuation.
+    std::fs::copy(bundled("bautin"), dir.path().join("bautin.json")).unwrap();
+    let eq = [
+        "eq",
+        "bautin.json",
+        "--par",
+        "mu",
+        "--range",
+        "-0.5:0.5",
+        "-o",
+        "eq.json",
+    ];
+    assert!(bifur(dir.path(), &eq).status.success());
+    let branch = std::fs::read(dir.path().join("eq.json")).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            "bautin.json",
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "-o",
+            "eq.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("it is an input of this run"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(dir.path().join("eq.json")).unwrap(), branch);
+}
+
+#[test]
+fn an_endless_input_ends_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bifur(dir.path(), &["info", "/dev/zero"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("larger than bifur reads"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn bundled_problems_resolve_from_any_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bifur(dir.path(), &["info", "lorenz"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // BIFUR_PROBLEMS is searched before the source tree.
+    let mine = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(bundled("lorenz"))
+        .unwrap()
+        .replace("\"name\": \"lorenz\"", "\"name\": \"my-lorenz\"");
+    std::fs::write(mine.path().join("lorenz.json"), text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args(["info", "lorenz"])
+        .current_dir(dir.path())
+        .env("BIFUR_PROBLEMS", mine.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("problem my-lorenz"), "{stdout}");
+    // A name found nowhere lists every place looked in.
+    let out = bifur(dir.path(), &["info", "no-such"]);
+    let message = stderr(&out);
+    assert!(
+        message.contains("problems/no-such.json") && message.contains("/problems/no-such.json,")
+            || message.matches("no-such.json").count() >= 2,
+        "{message}"
+    );
+}
+
+/// Start a long CSV simulation in `dir` and wait until rows reached the
+/// partial file.
+#[cfg(unix)]
+fn long_simulation(dir: &Path) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .args([
+            "simulate",
+            &bundled("lorenz"),
+            "--t-end",
+            "2000",
+            "--dt",
+            "1e-3",
+            "-o",
+            "x.csv",
+        ])
+        .current_dir(dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = dir.join("x.partial.csv");
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 100_000 {
+        assert!(start.elapsed().as_secs() < 60, "no rows written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
+#[cfg(unix)]
+#[test]
+fn a_killed_simulation_leaves_the_old_output_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("x.csv"), "old\n").unwrap();
+    let mut child = long_simulation(dir.path());
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("x.csv")).unwrap(),
+        "old\n"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_finishes_the_file_with_whole_rows_and_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let child = long_simulation(dir.path());
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
+    assert!(!dir.path().join("x.partial.csv").exists());
+    let text = std::fs::read_to_string(dir.path().join("x.csv")).unwrap();
+    assert!(text.ends_with('\n'));
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert!(rows.len() > 1000, "{} rows", rows.len());
+    for line in &rows {
+        assert_eq!(line.split(',').count(), 4, "cut-off row: {line:?}");
+    }
+    let last_t: f64 = rows
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(last_t < 2000.0);
+}
+
+#[test]
+fn an_interrupted_branch_is_written_with_its_reason() {
+    // The driver checks the flag before each step: set it in-process and
+    // trace a branch through the library.
+    let problem = bifur::load_problem(Path::new(&bundled("bautin"))).unwrap();
+    let system = problem.system.as_ref();
+    let index = system.parameter_index("mu").unwrap();
+    let mut eq = bifur::EquilibriumProblem::new(system, problem.parameters.clone(), index);
+    let n = system.dimension();
+    let mut guess = problem.initial_state.clone();
+    guess.push(-0.5);
+    let mut constraint = vec![0.0; n + 1];
+    constraint[n] = 1.0;
+    let params = bifur::ContinuationParams::default();
+    struct Count(usize);
+    impl bifur::cont::ContinuationObserver for Count {
+        fn on_point(&mut self, _: usize, _: &bifur::BranchPoint) -> bool {
+            self.0 += 1;
+            if self.0 == 3 {
+                bifur::util::request_interrupt();
+            }
+            true
+        }
+        fn on_special(&mut self, _: &bifur::cont::SpecialPoint) {}
+    }
+    let mut count = Count(0);
+    let summary = bifur::cont::trace_branch(
+        &mut eq,
+        &guess,
+        &constraint,
+        &constraint,
+        &params,
+        &mut count,
+    )
+    .unwrap();
+    assert_eq!(summary.stop, bifur::cont::StopReason::Interrupted);
+    assert_eq!(summary.points, 3);
+    assert!(summary.stop.is_failure());
+    assert_eq!(summary.stop.to_string(), "interrupted");
+}
