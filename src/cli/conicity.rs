@@ -1,6 +1,8 @@
 //! `bifur conicity`: equivalent conicity tanγe against amplitude (EN 15302).
 
+use super::common::finite_number;
 use anyhow::{anyhow, bail, Context, Result};
+use bifur::io::partial::PartialFile;
 use bifur::rail::conicity::{ConicityError, ConicityMethod, DeltaR};
 use clap::{Args, ValueEnum};
 use std::io::Write;
@@ -26,13 +28,13 @@ pub struct ConicityArgs {
     #[arg(long, value_enum, default_value_t = Method::Integration)]
     pub method: Method,
     /// Smallest amplitude [mm].
-    #[arg(long = "amplitude-min", default_value_t = 1.0)]
+    #[arg(value_parser = finite_number, long = "amplitude-min", default_value_t = 1.0)]
     pub amplitude_min: f64,
     /// Largest amplitude [mm].
-    #[arg(long = "amplitude-max", default_value_t = 7.0)]
+    #[arg(value_parser = finite_number, long = "amplitude-max", default_value_t = 7.0)]
     pub amplitude_max: f64,
     /// Amplitude step [mm].
-    #[arg(long = "amplitude-step", default_value_t = 0.1)]
+    #[arg(value_parser = finite_number, long = "amplitude-step", default_value_t = 0.1)]
     pub amplitude_step: f64,
     /// Output CSV with the columns amplitude_mm,tan_gamma_e.
     #[arg(short, long)]
@@ -47,7 +49,7 @@ pub fn run(args: ConicityArgs) -> Result<i32> {
     ) {
         (Some(_), true) => bail!("give either --delta-r FILE or --wheel/--rail, not both"),
         (Some(path), false) => {
-            let text = std::fs::read_to_string(path)
+            let text = bifur::io::input::read_text(path, bifur::io::input::DESCRIPTION_LIMIT)
                 .with_context(|| format!("{}: cannot read the file", path.display()))?;
             let delta_r =
                 DeltaR::from_text_mm(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
@@ -83,35 +85,42 @@ pub fn run(args: ConicityArgs) -> Result<i32> {
     let count = ((args.amplitude_max - args.amplitude_min) / args.amplitude_step + 1e-9).floor()
         as usize
         + 1;
-    let mut rows = Vec::new();
-    let mut refused = Vec::new();
+    // Every amplitude that can be computed is; the others get no value
+    // (an empty field in the file) and their reason on stderr.
+    let mut rows: Vec<(f64, Option<f64>)> = Vec::new();
     for k in 0..count {
         let amplitude_mm = args.amplitude_min + k as f64 * args.amplitude_step;
         match delta_r.equivalent_conicity(amplitude_mm * 1e-3, method) {
-            Ok(value) => rows.push((amplitude_mm, value)),
-            Err(error @ ConicityError::OutOfRange { .. }) => {
-                refused.push((amplitude_mm, error.to_string()))
+            Ok(value) => rows.push((amplitude_mm, Some(value))),
+            Err(error @ ConicityError::BadData(_)) => bail!("{source}: {error}"),
+            Err(error) => {
+                eprintln!("{source}: not computed: {error}");
+                rows.push((amplitude_mm, None));
             }
-            Err(error) => bail!("{source}: {error}"),
         }
+    }
+    if rows.iter().all(|(_, v)| v.is_none()) {
+        bail!("{source}: no amplitude could be computed (reasons above)");
     }
     println!("amplitude_mm  tan_gamma_e");
     for (a, v) in &rows {
-        println!("{a:12.2}  {v:.4}");
-    }
-    if let Some((first, message)) = refused.first() {
-        eprintln!(
-            "not computed for {} amplitude(s) from {first:.2} mm on: {message} (no extrapolation)",
-            refused.len()
-        );
+        match v {
+            Some(v) => println!("{a:12.2}  {v:.4}"),
+            None => println!("{a:12.2}  -"),
+        }
     }
     if let Some(path) = &args.output {
-        let mut file = std::fs::File::create(path)
+        let mut file = PartialFile::create(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
         writeln!(file, "amplitude_mm,tan_gamma_e")?;
         for (a, v) in &rows {
-            writeln!(file, "{a:.4},{v:.6}")?;
+            match v {
+                Some(v) => writeln!(file, "{a:.4},{v:.6}")?,
+                None => writeln!(file, "{a:.4},")?,
+            }
         }
+        file.commit()
+            .with_context(|| format!("cannot write {}", path.display()))?;
         println!("wrote {}", path.display());
     }
     Ok(0)

@@ -60,6 +60,22 @@ pub enum ConicityError {
         /// Highest y of the data [m].
         high: f64,
     },
+    /// The swing of this amplitude is centred off y = 0 (an asymmetric Δr),
+    /// and its centre plus or minus the amplitude leaves the data.
+    #[error(
+        "amplitude {:.2} mm: the oscillation's centre is shifted (asymmetric Δr) so far that the swing needs Δr beyond the data range [{:.2}, {:.2}] mm",
+        .amplitude * 1e3,
+        .low * 1e3,
+        .high * 1e3
+    )]
+    CentreOutOfRange {
+        /// The amplitude asked for [m].
+        amplitude: f64,
+        /// Lowest y of the data [m].
+        low: f64,
+        /// Highest y of the data [m].
+        high: f64,
+    },
     /// Δr gives no restoring motion at this amplitude (e.g. Δr ≤ 0 for y > 0).
     #[error(
         "no kinematic oscillation of amplitude {:.2} mm: Δr does not restore the wheelset",
@@ -242,8 +258,26 @@ impl DeltaR {
                 let mut c = 0.0;
                 if balance(0.0).abs() > 1e-15 * amplitude {
                     let (lo, hi) = (a + amplitude, b - amplitude);
-                    if lo >= hi || balance(lo) * balance(hi) > 0.0 {
-                        return Err(ConicityError::NoOscillation { amplitude });
+                    if lo >= hi {
+                        return Err(ConicityError::OutOfRange {
+                            amplitude,
+                            low: a,
+                            high: b,
+                        });
+                    }
+                    // A restoring Δr makes the balance grow with the centre:
+                    // when it does but keeps one sign over the centres the
+                    // data allow, the swing's centre lies beyond the data.
+                    if balance(lo) * balance(hi) > 0.0 {
+                        return Err(if balance(hi) > balance(lo) {
+                            ConicityError::CentreOutOfRange {
+                                amplitude,
+                                low: a,
+                                high: b,
+                            }
+                        } else {
+                            ConicityError::NoOscillation { amplitude }
+                        });
                     }
                     // The balance keeps the sign it has at `lo` below the centre.
                     let sign = balance(lo).signum() * f64::from(balance(lo) != 0.0);
