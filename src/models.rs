@@ -56,7 +56,9 @@ pub fn problem_from_text(text: &str, path: &Path) -> Result<Problem, ProblemErro
         let system = build_system(&file, path.parent().unwrap_or(Path::new(".")))?;
         Problem::from_parts(file, system, path)
     };
-    build().map_err(|e| ProblemError::in_field(path, e))
+    let mut problem = build().map_err(|e| ProblemError::in_field(path, e))?;
+    problem.content_hash = content_hash(text);
+    Ok(problem)
 }
 
 /// The system of a problem file's model; data files are read relative to
@@ -137,4 +139,13 @@ pub fn read_irregularities(path: &Path) -> Result<Irregularities, FileError> {
     let values: [Vec<f64>; 4] =
         COLUMNS.map(|c| table.column(c).unwrap_or_else(|| vec![0.0; x.len()]));
     Irregularities::new(x, values).map_err(|e| FileError::new(path, e))
+}
+
+/// FNV-1a (64 bits) of `text`, as 16 hex digits: a fingerprint of a
+/// problem file, not a security measure.
+pub fn content_hash(text: &str) -> String {
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| {
+        (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{hash:016x}")
 }

@@ -264,3 +264,32 @@ fn overrides_are_checked() {
     );
     assert!(problem.set_parameter("r", f64::NAN).is_err());
 }
+
+#[test]
+fn a_symmetry_that_cannot_be_verified_is_refused() {
+    // 1e-300 sqrt(x^2 - 4) (no effect where defined) is not finite for any state drawn from [-1, 1] (the
+    // test points), so f(Sx) = S f(x) cannot be checked: it used to be
+    // accepted unverified.
+    let text = r#"{"format": "bifur.problem/1", "name": "broken",
+        "model": {"kind": "ode", "states": ["x", "y"],
+                  "equations": {"x": "y", "y": "-x + 1e-300*sqrt(x^2 - 4)"},
+                  "symmetry": {"x": "-x", "y": "-y"}},
+        "parameters": {}, "initial_state": {"x": 3.0, "y": 0.0}}"#;
+    let message = error_of(text);
+    assert_mentions(
+        &message,
+        &["model.symmetry", "cannot be verified", "equation for 'y'"],
+    );
+    // Finite on one side only is an asymmetry: sqrt(x) under x -> -x.
+    let text = text.replace(
+        "1e-300*sqrt(x^2 - 4)",
+        "1e-300*sqrt(x + 1.5) + 1e-300*sqrt(1.5 - x)",
+    );
+    assert!(problem_from_text(&text, Path::new("problems/broken.json")).is_ok());
+    let text = r#"{"format": "bifur.problem/1", "name": "broken",
+        "model": {"kind": "ode", "states": ["x", "y"],
+                  "equations": {"x": "y", "y": "-x + 1e-300*sqrt(x)"},
+                  "symmetry": {"x": "-x", "y": "-y"}},
+        "parameters": {}, "initial_state": {"x": 0.5, "y": 0.0}}"#;
+    assert_mentions(&error_of(text), &["model.symmetry", "not invariant"]);
+}

@@ -303,3 +303,60 @@ fn an_interrupted_branch_is_written_with_its_reason() {
     assert!(summary.stop.is_failure());
     assert_eq!(summary.stop.to_string(), "interrupted");
 }
+
+#[test]
+fn a_branch_of_another_problem_is_refused_with_both_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let original = std::fs::read_to_string(bundled("bautin")).unwrap();
+    std::fs::write(dir.path().join("bautin.json"), &original).unwrap();
+    let eq = [
+        "eq",
+        "bautin.json",
+        "--par",
+        "mu",
+        "--range",
+        "-0.5:0.5",
+        "-o",
+        "eq.json",
+    ];
+    assert!(bifur(dir.path(), &eq).status.success());
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("eq.json")).unwrap())
+            .unwrap();
+    assert_eq!(branch["problem_hash"].as_str().unwrap().len(), 16);
+    let start = |problem: &str| {
+        bifur(
+            dir.path(),
+            &[
+                "continue", problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "eq.json",
+                "--point", "HB1", "-o", "po.json",
+            ],
+        )
+    };
+    // Same states, another name.
+    let renamed = original.replace("\"name\": \"bautin\"", "\"name\": \"bautin-copy\"");
+    std::fs::write(dir.path().join("copy.json"), renamed).unwrap();
+    let out = start("copy.json");
+    assert_eq!(out.status.code(), Some(2));
+    let message = stderr(&out);
+    assert!(
+        message.contains("of problem 'bautin', not of 'bautin-copy'"),
+        "{message}"
+    );
+    // Same name, edited since the branch was computed.
+    let edited = original.replace("\"beta\": 1.0", "\"beta\": 1.5");
+    assert_ne!(edited, original);
+    std::fs::write(dir.path().join("bautin.json"), edited).unwrap();
+    let out = start("bautin.json");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("has changed since"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("po.json").exists());
+    // The original again: the start is accepted.
+    std::fs::write(dir.path().join("bautin.json"), &original).unwrap();
+    let out = start("bautin.json");
+    assert!(out.status.success(), "{}", stderr(&out));
+}

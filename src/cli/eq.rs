@@ -120,7 +120,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
     let params = args.steps.params(defaults, (low, high), 1e-9, 1.0)?;
     let header = BranchHeader::new(
         BranchKind::Equilibrium,
-        &problem.name,
+        &problem,
         &args.par,
         fixed_parameters(system, &parameters, &[index]),
         system.state_names(),

@@ -393,7 +393,7 @@ fn branch_file(
     let system = problem.system.as_ref();
     let mut header = BranchHeader::new(
         BranchKind::Periodic,
-        &problem.name,
+        problem,
         &args.par,
         fixed_parameters(system, &problem.parameters, &[index]),
         system.state_names(),

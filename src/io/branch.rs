@@ -44,6 +44,8 @@ pub struct BranchHeader {
     pub kind: BranchKind,
     /// The problem's name.
     pub problem: String,
+    /// The fingerprint of the problem file's text.
+    pub problem_hash: String,
     /// The continuation parameter.
     pub parameter: String,
     /// The other parameters and their values.
@@ -68,7 +70,7 @@ impl BranchHeader {
     /// method settings.
     pub fn new(
         kind: BranchKind,
-        problem: &str,
+        problem: &crate::problem::Problem,
         parameter: &str,
         fixed: UniqueMap<f64>,
         states: &[String],
@@ -77,7 +79,8 @@ impl BranchHeader {
         Self {
             format: formats::BRANCH,
             kind,
-            problem: problem.to_string(),
+            problem: problem.name.clone(),
+            problem_hash: problem.content_hash.clone(),
             parameter: parameter.to_string(),
             fixed,
             states: states.to_vec(),
@@ -431,6 +434,9 @@ pub struct BranchFile {
     pub kind: BranchKind,
     /// The problem's name.
     pub problem: String,
+    /// The fingerprint of the problem file (absent in files before 0.2).
+    #[serde(default)]
+    pub problem_hash: Option<String>,
     /// The continuation parameter.
     pub parameter: String,
     /// The other parameters' values.

@@ -134,6 +134,10 @@ pub struct Problem {
     pub source: Option<String>,
     /// The system of ODEs.
     pub system: Box<dyn System + Send + Sync>,
+    /// FNV-1a hash of the problem file's text (16 hex digits), recorded in
+    /// branch files so that a start from one is checked against the
+    /// problem it was computed for.
+    pub content_hash: String,
     /// Current parameter values (file defaults, then any overrides).
     pub parameters: Vec<f64>,
     /// Initial state (file values, zeros elsewhere, then any overrides).
@@ -222,6 +226,7 @@ impl Problem {
             system,
             initial_state,
             units,
+            content_hash: String::new(),
         })
     }
 

@@ -247,40 +247,72 @@ fn parse_symmetry<'a>(
     Ok(symmetry)
 }
 
-/// Check `f(S x) = S f(x)` at a few pseudo-random states (fixed seed) and the
-/// file's parameter values. The tolerance `1e-9 (1 + |f|)` allows for rounding
-/// in long expressions while catching any real asymmetry.
+/// Check `f(S x) = S f(x)` at pseudo-random states (fixed seed) and the
+/// file's parameter values. The tolerance `1e-9 (1 + |f|)` allows for
+/// rounding in long expressions while catching any real asymmetry. Points
+/// where an equation is not finite on both sides are not evidence, so
+/// more points are tried (up to 64); a symmetry that cannot be compared at
+/// [`SYMMETRY_EVIDENCE`] points for every equation is refused, since
+/// half-period shooting relies on it. Finite on one side only is an
+/// asymmetry.
 fn check_invariance(system: &ExpressionSystem, symmetry: &Symmetry) -> Result<(), FieldError> {
     let n = system.dimension();
     let p = system.default_parameters();
     let mut random = crate::util::SplitMix64::new(0x5eed_b1f0);
     let (mut fx, mut fsx, mut sx) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for _ in 0..8 {
+    let mut compared = vec![0usize; n];
+    let name = |i: usize| system.state_names()[i].clone();
+    for _ in 0..64 {
+        if compared.iter().all(|&c| c >= SYMMETRY_EVIDENCE) {
+            return Ok(());
+        }
         let x: Vec<f64> = (0..n).map(|_| random.uniform(-1.0, 1.0)).collect();
         symmetry.apply(&x, &mut sx);
         system.rhs(0.0, &x, &p, &mut fx);
         system.rhs(0.0, &sx, &p, &mut fsx);
         for i in 0..n {
             let expected = symmetry.sign[i] * fx[symmetry.target[i]];
-            if !expected.is_finite() || !fsx[i].is_finite() {
-                continue;
+            match (expected.is_finite(), fsx[i].is_finite()) {
+                (false, false) => continue,
+                (true, true) => {}
+                _ => return Err(asymmetry(fsx[i], expected, &name(i))),
             }
+            compared[i] += 1;
             if (fsx[i] - expected).abs() > 1e-9 * (1.0 + expected.abs()) {
-                return Err(FieldError::new(
-                    "model.symmetry",
-                    format!(
-                        "the equations are not invariant under this symmetry: at a test point \
-                         f(Sx) = {:e} but S f(x) = {:e} in the equation for '{}'",
-                        fsx[i],
-                        expected,
-                        system.state_names()[i]
-                    ),
-                ));
+                return Err(asymmetry(fsx[i], expected, &name(i)));
             }
         }
     }
-    Ok(())
+    match compared.iter().position(|&c| c < SYMMETRY_EVIDENCE) {
+        Some(i) => Err(FieldError::new(
+            "model.symmetry",
+            format!(
+                "the symmetry cannot be verified: the equation for '{}' is not finite at the \
+                 test points (states drawn from [-1, 1]), so f(Sx) = S f(x) could be checked at \
+                 only {} of 64; half-period shooting relies on the symmetry, remove it or make \
+                 the equation defined there",
+                name(i),
+                compared[i]
+            ),
+        )),
+        None => Ok(()),
+    }
 }
+
+/// The error of a test point where `f(Sx)` differs from `S f(x)`.
+fn asymmetry(image: f64, expected: f64, state: &str) -> FieldError {
+    FieldError::new(
+        "model.symmetry",
+        format!(
+            "the equations are not invariant under this symmetry: at a test point f(Sx) = \
+             {image:e} but S f(x) = {expected:e} in the equation for '{state}'"
+        ),
+    )
+}
+
+/// Test points at which every equation must be compared before a declared
+/// symmetry is accepted.
+const SYMMETRY_EVIDENCE: usize = 4;
 
 /// Largest relative difference between the system's Jacobian and central
 /// differences at `(t, x, p)`, `max |J - J_fd| / (1 + |J_fd|)`.
