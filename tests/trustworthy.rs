@@ -360,3 +360,152 @@ fn a_branch_of_another_problem_is_refused_with_both_names() {
     let out = start("bautin.json");
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// Every quick bundled vehicle continues from its HB1 at default settings
+/// (no --ds, --ds-max, --amplitude or --state-weight) to its first fold of
+/// cycles or to the end of its range. The conical wheelset's fold must be
+/// the one the tuned settings of docs/cli.md find, to 1e-6 relative (the
+/// fold is located by bisection to Newton's tolerance, whatever the steps).
+/// The KERF half car takes minutes and is measured in docs/status.md.
+#[test]
+fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let lpc = |out: &std::process::Output| -> Option<f64> {
+        String::from_utf8_lossy(&out.stdout).lines().find_map(|l| {
+            l.trim()
+                .strip_prefix("LPC1: V = ")
+                .map(|v| v.parse().unwrap())
+        })
+    };
+    for name in ["wheelset-conical", "bogie-conical", "cooperrider"] {
+        let problem = bundled(name);
+        let eq = [
+            "eq", &problem, "--par", "V", "--range", "1:200", "-o", "eq.json",
+        ];
+        let out = bifur(dir.path(), &eq);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+        let continue_args = [
+            "continue", &problem, "--par", "V", "--range", "1:200", "--from", "eq.json", "--point",
+            "HB1", "-o", "po.json",
+        ];
+        let out = bifur(dir.path(), &continue_args);
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        match lpc(&out) {
+            Some(fold) => {
+                let mut tuned = continue_args.to_vec();
+                *tuned.last_mut().unwrap() = "tuned.json";
+                tuned.extend(["--ds", "1e-3", "--ds-max", "0.5", "--amplitude", "1e-4"]);
+                let out = bifur(dir.path(), &tuned);
+                let reference =
+                    lpc(&out).unwrap_or_else(|| panic!("{name}: tuned run has no LPC1"));
+                assert!(
+                    (fold - reference).abs() < 1e-6 * reference,
+                    "{name}: LPC1 {fold} with defaults, {reference} tuned"
+                );
+            }
+            None => assert!(
+                stdout.contains("reached the end of the parameter range at 199.9"),
+                "{name}: {stdout}"
+            ),
+        }
+    }
+}
+
+/// The file of a run without its timings and thread count.
+fn without_timings(path: &Path) -> serde_json::Value {
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let object = value.as_object_mut().unwrap();
+    object.remove("command");
+    if let Some(stats) = object.get_mut("stats").and_then(|s| s.as_object_mut()) {
+        for key in ["seconds", "cells_per_second", "threads"] {
+            stats.remove(key);
+        }
+    }
+    value
+}
+
+/// The same run twice, and on 1 and 2 threads, gives the same file but for
+/// timings: grid cells are written row by row and sweep points ramp by
+/// ramp, whatever order the threads finish them in.
+#[test]
+fn runs_are_deterministic_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("bautin");
+    let map = |threads: &str, output: &str| {
+        let out = bifur(
+            dir.path(),
+            &[
+                "eigmap",
+                &problem,
+                "--par",
+                "mu",
+                "--range",
+                "-0.5:0.5",
+                "--steps",
+                "7",
+                "--par2",
+                "beta",
+                "--range2",
+                "-1:1",
+                "--steps2",
+                "6",
+                "--threads",
+                threads,
+                "-o",
+                output,
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        without_timings(&dir.path().join(output))
+    };
+    let one = map("1", "map1.json");
+    assert_eq!(one, map("2", "map2.json"));
+    assert_eq!(map("2", "map3.json"), map("2", "map4.json"));
+    let cells: Vec<(u64, u64)> = one["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["i"].as_u64().unwrap(), c["j"].as_u64().unwrap()))
+        .collect();
+    let mut sorted = cells.clone();
+    sorted.sort();
+    assert_eq!(cells, sorted);
+    assert_eq!(cells.len(), 8 * 7);
+
+    // Two ramps of a sweep, run in parallel.
+    let sweep = |threads: &str, output: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+            .args([
+                "sweep",
+                &problem,
+                "--par",
+                "mu",
+                "--from",
+                "0.3",
+                "--to",
+                "-0.2",
+                "--step",
+                "0.1",
+                "--transient",
+                "5",
+                "--record",
+                "5",
+                "--start",
+                "x=0.5",
+                "--start",
+                "x=0.01",
+                "--both",
+                "-o",
+                output,
+            ])
+            .current_dir(dir.path())
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        without_timings(&dir.path().join(output))
+    };
+    assert_eq!(sweep("1", "sweep1.json"), sweep("2", "sweep2.json"));
+}

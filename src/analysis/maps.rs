@@ -175,9 +175,11 @@ pub struct GridCell<T> {
 }
 
 /// Evaluate `cell(p, q)` on every point of `first × second`, in parallel
-/// on `threads` threads (0: one per core); `on_cell` receives each result on
-/// the calling thread as it finishes (to write files and drive a progress
-/// bar) and may stop the rest by returning false.
+/// on `threads` threads (0: one per core); `on_cell` receives the results
+/// on the calling thread in grid order (`i` then `j`), each as soon as the
+/// cells before it are done (to write files and drive a progress bar), and
+/// may stop the rest by returning false. An interrupt
+/// ([`crate::util::interrupted`]) stops the rest too.
 pub fn run_grid<T: Send>(
     first: &[f64],
     second: &[f64],
@@ -215,11 +217,30 @@ pub fn run_grid<T: Send>(
             });
         });
         // The calling thread is not one of the pool's: it collects results
-        // while the pool computes them.
-        for finished in receiver {
+        // while the pool computes them, and hands them on in grid order
+        // (row by row), whatever the thread count, so files are the same
+        // on 1 and on 2 threads.
+        let columns = second.len();
+        let mut waiting = std::collections::BTreeMap::new();
+        let mut next = 0;
+        let mut deliver = |finished: GridCell<T>| {
             if !on_cell(finished) {
                 stop.store(true, Ordering::Relaxed);
             }
+        };
+        for finished in receiver {
+            waiting.insert(finished.i * columns + finished.j, finished);
+            while let Some(ready) = waiting.remove(&next) {
+                deliver(ready);
+                next += 1;
+            }
+            if crate::util::interrupted() {
+                stop.store(true, Ordering::Relaxed);
+            }
+        }
+        // After an early stop: what was computed, still in grid order.
+        for (_, late) in waiting {
+            deliver(late);
         }
     });
     Ok(())

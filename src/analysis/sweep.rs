@@ -130,8 +130,10 @@ pub struct Ramp {
 }
 
 /// Every ramp swept in parallel (rayon), each point handed to `on_point`
-/// with its ramp's index on the calling thread as it is computed (in
-/// completion order). Returns per ramp where it failed, if it did.
+/// with its ramp's index on the calling thread in ramp order: all of ramp
+/// 0, then ramp 1, ... (a later ramp's points wait until the ramps before
+/// it are done), so files are the same whatever the thread count. Returns
+/// per ramp where it failed, if it did.
 pub fn sweep_ramps<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
@@ -141,34 +143,55 @@ pub fn sweep_ramps<S: System + ?Sized>(
     on_point: &mut dyn FnMut(usize, &SweepPoint),
 ) -> Vec<Option<(f64, OdeError)>> {
     use rayon::prelude::*;
-    let (sender, receiver) = std::sync::mpsc::channel::<(usize, SweepPoint)>();
+    // `None` marks the end of a ramp.
+    let (sender, receiver) = std::sync::mpsc::channel::<(usize, Option<SweepPoint>)>();
     std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
             ramps
                 .par_iter()
                 .enumerate()
                 .map_with(sender, |sender, (k, ramp)| {
-                    sweep(
+                    let failure = sweep(
                         system,
                         parameters,
                         index,
                         &ramp.values,
                         &ramp.start,
                         settings,
-                        &mut |point| sender.send((k, point.clone())).is_ok(),
+                        &mut |point| sender.send((k, Some(point.clone()))).is_ok(),
                     )
-                    .err()
+                    .err();
+                    let _ = sender.send((k, None));
+                    failure
                 })
                 .collect()
         });
+        let mut waiting: Vec<Vec<SweepPoint>> = vec![Vec::new(); ramps.len()];
+        let mut finished = vec![false; ramps.len()];
+        let mut current = 0;
         for (k, point) in receiver {
-            on_point(k, &point);
+            match point {
+                Some(point) if k == current => on_point(k, &point),
+                Some(point) => waiting[k].push(point),
+                None => finished[k] = true,
+            }
+            // Hand on the ramps that are now next in line.
+            while current < ramps.len() && finished[current] {
+                current += 1;
+                if let Some(next) = waiting.get_mut(current) {
+                    for point in next.drain(..) {
+                        on_point(current, &point);
+                    }
+                }
+            }
         }
         worker.join().expect("sweep workers do not panic")
     })
 }
 
-/// magnitude), including both ends when `to − from` is a whole number of steps.
+/// The parameter values from `from` to `to` in steps of `step` (its
+/// magnitude; the direction follows `to − from`), including both ends when
+/// `to − from` is a whole number of steps.
 pub fn ramp_values(from: f64, to: f64, step: f64) -> Vec<f64> {
     let span = to - from;
     let count = (span.abs() / step + 1e-9).floor() as usize;

@@ -387,3 +387,14 @@ pub fn finite_number(text: &str) -> Result<f64, String> {
         Err(format!("{text} is not a finite number"))
     }
 }
+
+/// A duration option [s]: a finite number, not negative.
+pub fn duration(text: &str) -> Result<f64, String> {
+    let value = finite_number(text)?;
+    if value < 0.0 {
+        return Err(format!(
+            "{text} s is negative; a duration must be 0 or more"
+        ));
+    }
+    Ok(value)
+}

@@ -1,7 +1,7 @@
 //! `bifur eq`: continue equilibria in one parameter, with eigenvalues and the
 //! HB / LP / BP points along the branch.
 
-use super::common::finite_number;
+use super::common::duration;
 use super::common::{
     fixed_parameters, print_special_points, problem_parameter, StepArgs, StepDefaults, STEPS,
 };
@@ -50,7 +50,7 @@ pub struct EqArgs {
     /// the quasi-static position of a vehicle in a curve lies centimetres
     /// from rest, too far for Newton's method from there (thesis §4.1
     /// finds it by time integration).
-    #[arg(value_parser = finite_number, long = "t-transient")]
+    #[arg(value_parser = duration, long = "t-transient")]
     pub t_transient: Option<f64>,
 }
 

@@ -2,7 +2,7 @@
 //! convergence trace written as it goes) or the largest exponent of a
 //! measured series by time-delay embedding (Wolf et al. 1985).
 
-use super::common::finite_number;
+use super::common::{duration, finite_number};
 use super::common::{non_negative, positive, IntegratorArgs};
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -35,7 +35,7 @@ pub struct LyapunovArgs {
     #[arg(value_parser = finite_number, long = "t", default_value_t = 1000.0)]
     pub duration: f64,
     /// Time discarded first [s].
-    #[arg(value_parser = finite_number, long, default_value_t = 100.0)]
+    #[arg(value_parser = duration, long, default_value_t = 100.0)]
     pub transient: f64,
     /// Time between re-orthonormalisations [s].
     #[arg(value_parser = finite_number, long, default_value_t = 1.0)]

@@ -2,11 +2,11 @@
 //! figs. 8.7–8.8 and 8.11–8.14), cells in parallel, written as they finish
 //! to a `bifur.map/1` file.
 
-use super::common::finite_number;
 use super::common::{
     disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
     state_amounts, IntegratorArgs,
 };
+use super::common::{duration, finite_number};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -70,7 +70,7 @@ pub struct TransientArgs {
     pub duration: f64,
     /// Length of the examined window after it [s]: the map shows the largest
     /// |state| over [t, t + window].
-    #[arg(value_parser = finite_number, long, default_value_t = 1.0)]
+    #[arg(value_parser = duration, long, default_value_t = 1.0)]
     pub window: f64,
     /// Observed states (comma-separated or repeated; default the first state).
     #[arg(long, value_delimiter = ',')]

@@ -2,7 +2,7 @@
 //! from a PD/BPC point of an orbit branch (branch switching), from any point of
 //! a periodic branch, or from an orbit found by simulation.
 
-use super::common::finite_number;
+use super::common::{duration, finite_number};
 use super::common::{
     fixed_parameters, load_branch_start, needed, print_special_points, problem_parameter,
     special_kind, ShootingTolerances, StepArgs, STEPS,
@@ -71,7 +71,7 @@ pub struct ContinueArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub at: Option<String>,
     /// Transient discarded before measuring the period [s].
-    #[arg(value_parser = finite_number, long = "t-transient", default_value_t = 200.0)]
+    #[arg(value_parser = duration, long = "t-transient", default_value_t = 200.0)]
     pub t_transient: f64,
     /// Which way in the parameter to go from a simulated or already periodic
     /// start (branches from HB, PD, BPC go the way the new orbits grow).

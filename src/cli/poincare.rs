@@ -2,7 +2,7 @@
 //! or every maximum of a state), written as they are found to a
 //! `bifur.poincare/1` file.
 
-use super::common::finite_number;
+use super::common::{duration, finite_number};
 use super::common::{non_negative, positive, state_index, IntegratorArgs};
 use super::progress::DelayedProgress;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
@@ -33,7 +33,7 @@ pub struct PoincareArgs {
     #[arg(long, default_value_t = 1000)]
     pub points: usize,
     /// Time discarded before the first point [s].
-    #[arg(value_parser = finite_number, long, default_value_t = 100.0)]
+    #[arg(value_parser = duration, long, default_value_t = 100.0)]
     pub transient: f64,
     /// Longest integration after the transient [s].
     #[arg(value_parser = finite_number, long = "t-max", default_value_t = 1e6)]

@@ -2,11 +2,11 @@
 //! diagram), written as it goes to a `bifur.sweep/1` file. Several starting
 //! states (`--start`) and the reverse ramp (`--both`) run in parallel.
 
-use super::common::finite_number;
 use super::common::{
     disturbances, fixed_parameters, non_negative, observed_states, parameter_index, positive,
     state_amounts, state_index, IntegratorArgs,
 };
+use super::common::{duration, finite_number};
 use super::progress::DelayedProgress;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
@@ -39,10 +39,10 @@ pub struct SweepArgs {
     #[arg(value_parser = finite_number, long, allow_hyphen_values = true)]
     pub step: f64,
     /// Time discarded at each parameter value [s].
-    #[arg(value_parser = finite_number, long, default_value_t = 100.0, allow_hyphen_values = true)]
+    #[arg(value_parser = duration, long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub transient: f64,
     /// Time recorded after the transient [s].
-    #[arg(value_parser = finite_number, long, default_value_t = 20.0, allow_hyphen_values = true)]
+    #[arg(value_parser = duration, long, default_value_t = 20.0, allow_hyphen_values = true)]
     pub record: f64,
     /// Observed states (repeatable or comma-separated; default the first state).
     #[arg(long, value_delimiter = ',')]
