@@ -509,3 +509,148 @@ fn runs_are_deterministic_on_one_and_two_threads() {
     };
     assert_eq!(sweep("1", "sweep1.json"), sweep("2", "sweep2.json"));
 }
+
+/// A damped oscillator simulated until its motion has decayed to 3e-7 is
+/// not a periodic orbit: `--from-simulation` must say it decays (it used to
+/// accept the tiny spiral, whose return gap is far below an absolute 1e-6).
+#[test]
+fn a_decayed_motion_is_not_taken_for_an_orbit() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("damped.json"),
+        r#"{"format": "bifur.problem/1", "name": "damped",
+            "model": {"kind": "ode", "states": ["x", "v"],
+                      "equations": {"x": "v", "v": "-x - 2*zeta*v"}},
+            "parameters": {"zeta": 0.05}, "initial_state": {"x": 1.0, "v": 0.0}}"#,
+    )
+    .unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            "damped.json",
+            "--par",
+            "zeta",
+            "--range",
+            "0:0.1",
+            "--from-simulation",
+            "--at",
+            "zeta=0.05",
+            "--t-transient",
+            "400",
+            "-o",
+            "po.json",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(
+        stderr(&out).contains("decays towards an equilibrium"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("po.json").exists());
+}
+
+/// A branch stopped at point k and resumed gives every point of the run
+/// that was not stopped, to 1e-10 relative: the file keeps the tracer's
+/// state (last point, tangent, step) after each point, so the resumed
+/// predictor and corrector see the same numbers.
+#[test]
+fn a_resumed_branch_matches_the_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("bautin");
+    let eq = [
+        "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+    ];
+    assert!(bifur(dir.path(), &eq).status.success());
+    let orbits = |extra: &[&str]| {
+        let mut args = vec!["continue", &problem, "--par", "mu", "--range", "-0.5:0.5"];
+        args.extend_from_slice(extra);
+        let out = bifur(dir.path(), &args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    };
+    orbits(&["--from", "eq.json", "--point", "HB1", "-o", "full.json"]);
+    orbits(&[
+        "--from",
+        "eq.json",
+        "--point",
+        "HB1",
+        "--max-points",
+        "13",
+        "-o",
+        "part.json",
+    ]);
+    orbits(&["--resume", "part.json", "-o", "resumed.json"]);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(name)).unwrap()).unwrap()
+    };
+    let (full, resumed) = (read("full.json"), read("resumed.json"));
+    let (a, b) = (
+        full["points"].as_array().unwrap(),
+        resumed["points"].as_array().unwrap(),
+    );
+    assert!(a.len() > 13, "{} points", a.len());
+    assert_eq!(a.len(), b.len());
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-10 * x.abs().max(y.abs()).max(1e-300);
+    for (k, (p, q)) in a.iter().zip(b).enumerate() {
+        assert!(
+            close(p["par"].as_f64().unwrap(), q["par"].as_f64().unwrap()),
+            "point {k}"
+        );
+        assert!(
+            close(p["period"].as_f64().unwrap(), q["period"].as_f64().unwrap()),
+            "point {k}"
+        );
+        for (x, y) in p["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(q["state"].as_array().unwrap())
+        {
+            assert!(
+                close(x.as_f64().unwrap(), y.as_f64().unwrap()),
+                "point {k}: {x} against {y}"
+            );
+        }
+    }
+    let labels = |v: &serde_json::Value| -> Vec<String> {
+        v["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["label"].to_string())
+            .collect()
+    };
+    assert_eq!(labels(&full), labels(&resumed));
+    assert!(
+        labels(&full).iter().any(|l| l.contains("LPC1")),
+        "{:?}",
+        labels(&full)
+    );
+}
+
+/// A state that turns non-finite names the equation that produced it: here
+/// only `v`'s rate, `sqrt(x - 0.5)`, fails once x falls below 0.5 (x's own
+/// rate, `v`, stays finite at every finite stage).
+#[test]
+fn a_non_finite_state_names_its_equation() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("falls.json"),
+        r#"{"format": "bifur.problem/1", "name": "falls",
+            "model": {"kind": "ode", "states": ["x", "v"],
+                      "equations": {"x": "-1", "v": "sqrt(x - 0.5)"}},
+            "parameters": {}, "initial_state": {"x": 1.0, "v": 0.0}}"#,
+    )
+    .unwrap();
+    let out = bifur(dir.path(), &["simulate", "falls.json", "--t-end", "2"]);
+    assert_eq!(out.status.code(), Some(2));
+    let message = stderr(&out);
+    assert!(message.contains("non-finite"), "{message}");
+    assert!(message.contains("in the equation(s) for v;"), "{message}");
+}

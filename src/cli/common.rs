@@ -285,29 +285,7 @@ pub fn load_branch_start(
     label: &str,
 ) -> Result<BranchFile> {
     let branch = read_branch(path)?;
-    if branch.problem != problem.name {
-        bail!(
-            "{}: the branch is of problem '{}', not of '{}' ({}); start from a branch of this problem",
-            path.display(),
-            branch.problem,
-            problem.name,
-            problem.file.display()
-        );
-    }
-    if branch
-        .problem_hash
-        .as_ref()
-        .is_some_and(|hash| *hash != problem.content_hash)
-    {
-        bail!(
-            "{}: the branch was computed for another version of problem '{}' ({} has changed since: content hash {} against {}); recompute the branch",
-            path.display(),
-            branch.problem,
-            problem.file.display(),
-            branch.problem_hash.as_deref().unwrap_or_default(),
-            problem.content_hash
-        );
-    }
+    check_branch_problem(&branch, problem, path)?;
     let special = branch.special(label, path)?;
     // The branch's fixed parameters, then any --set on top.
     for (name, v) in branch.fixed.iter() {
@@ -397,4 +375,37 @@ pub fn duration(text: &str) -> Result<f64, String> {
         ));
     }
     Ok(value)
+}
+
+/// Refuse a branch file of another problem, or of another version of this
+/// problem's file (its recorded fingerprint differs).
+pub fn check_branch_problem(
+    branch: &BranchFile,
+    problem: &bifur::problem::Problem,
+    path: &std::path::Path,
+) -> Result<()> {
+    if branch.problem != problem.name {
+        bail!(
+            "{}: the branch is of problem '{}', not of '{}' ({}); start from a branch of this problem",
+            path.display(),
+            branch.problem,
+            problem.name,
+            problem.file.display()
+        );
+    }
+    if branch
+        .problem_hash
+        .as_ref()
+        .is_some_and(|hash| *hash != problem.content_hash)
+    {
+        bail!(
+            "{}: the branch was computed for another version of problem '{}' ({} has changed since: content hash {} against {}); recompute the branch",
+            path.display(),
+            branch.problem,
+            problem.file.display(),
+            branch.problem_hash.as_deref().unwrap_or_default(),
+            problem.content_hash
+        );
+    }
+    Ok(())
 }

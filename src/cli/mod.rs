@@ -21,6 +21,7 @@ mod poincare;
 mod profile;
 mod progress;
 mod ranges;
+mod resume;
 mod simulate;
 mod sweep;
 

@@ -21,7 +21,9 @@ use bifur::cont::{BranchPoint, BranchSummary, SpecialKind};
 use bifur::io::branch::{
     BranchHeader, BranchKind, BranchWriter, ShootingRecord, SimulationStart, StartRecord,
 };
-use bifur::io::recorders::{write_periodic_branch, Labelled, OrbitLayout, OrbitRun, RunError};
+use bifur::io::recorders::{
+    write_periodic_branch, Labelled, OrbitBranchStart, OrbitLayout, OrbitRun, RunError,
+};
 use bifur::ode::{IntegratorParams, MonodromyMethod};
 use bifur::problem::Problem;
 use clap::{Args, ValueEnum};
@@ -60,6 +62,11 @@ pub struct ContinueArgs {
     /// Branch file to start from (with --point).
     #[arg(long, requires = "point")]
     pub from: Option<PathBuf>,
+    /// Take up the periodic branch in this file (an interrupted run's,
+    /// or one that ran out of points) after its last point, with the same
+    /// options; the output holds the file's points and the new ones.
+    #[arg(long, conflicts_with_all = ["from", "from_simulation"])]
+    pub resume: Option<PathBuf>,
     /// Label of the start point in the --from file: HB1 (Hopf), PD1 or BPC1
     /// (branch switching), or any special point of a periodic branch.
     #[arg(long)]
@@ -156,6 +163,69 @@ impl ContinueArgs {
             method: "dop853".into(),
         }
     }
+}
+
+/// How the branch begins: a start to correct, or a file to resume.
+struct Begin {
+    start: Option<OrbitStart>,
+    resumed: Option<super::resume::Resumed>,
+    record: StartRecord,
+    shooting: ShootingRecord,
+    symmetry: OrbitSymmetry,
+    /// The parameter at the first point (or at the resumed one).
+    parameter: f64,
+    /// The phase condition's first reference state.
+    reference: Vec<f64>,
+    /// What the report calls the start.
+    label: String,
+}
+
+/// The start of the branch, from `--resume` or from [`branch_start`].
+fn begin_branch(
+    args: &ContinueArgs,
+    problem: &mut Problem,
+    index: usize,
+    settings: &ShootingSettings,
+) -> Result<Begin> {
+    if let Some(path) = &args.resume {
+        let resumed = super::resume::read_resumed(path, problem, &args.par)?;
+        let shooting = args.shooting_record(settings, resumed.symmetry);
+        if serde_json::to_value(&shooting)? != serde_json::to_value(&resumed.shooting)? {
+            bail!(
+                "{}: the branch was shot with {}, these options give {}; resume with the same options",
+                path.display(),
+                serde_json::to_string(&resumed.shooting)?,
+                serde_json::to_string(&shooting)?
+            );
+        }
+        let n = problem.system.dimension();
+        let parameter = *resumed.state.y.last().expect("a resume state has unknowns");
+        return Ok(Begin {
+            start: None,
+            record: resumed.start.clone(),
+            shooting,
+            symmetry: resumed.symmetry,
+            parameter,
+            reference: resumed.state.y[..n].to_vec(),
+            label: resumed
+                .start
+                .point
+                .clone()
+                .unwrap_or_else(|| "the start".into()),
+            resumed: Some(resumed),
+        });
+    }
+    let (start, record) = branch_start(args, problem, index, settings)?;
+    Ok(Begin {
+        parameter: *start.guess.last().expect("parameter"),
+        shooting: args.shooting_record(settings, start.symmetry),
+        symmetry: start.symmetry,
+        reference: start.reference.clone(),
+        label: record.point.clone().unwrap_or_else(|| "the start".into()),
+        start: Some(start),
+        resumed: None,
+        record,
+    })
 }
 
 /// Where the branch starts (`--from FILE --point LABEL` or
@@ -416,8 +486,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
     let params = args
         .steps
         .params(STEPS, range, args.tolerances.newton_tol, args.state_weight)?;
-    let (start, start_record) = branch_start(&args, &mut problem, index, &settings)?;
-    let p_start = *start.guess.last().expect("parameter");
+    let begin = begin_branch(&args, &mut problem, index, &settings)?;
+    let p_start = begin.parameter;
     if p_start < range.0 || p_start > range.1 {
         bail!(
             "the start lies at {} = {p_start}, outside --range {}",
@@ -426,12 +496,10 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         );
     }
     let system = problem.system.as_ref();
-    let start_label = start_record
-        .point
-        .clone()
-        .unwrap_or_else(|| "the start".into());
-    let shooting = args.shooting_record(&settings, start.symmetry);
-    let mut writer = branch_file(&args, &problem, index, shooting, start_record)?;
+    let mut writer = branch_file(&args, &problem, index, begin.shooting, begin.record)?;
+    if let Some(resumed) = &begin.resumed {
+        writer.replay(&resumed.points, &resumed.special)?;
+    }
     let mut parameters = problem.parameters.clone();
     parameters[index] = p_start;
     let mut orbits = PeriodicOrbitProblem::new(
@@ -439,8 +507,8 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         parameters.clone(),
         index,
         settings.clone(),
-        start.symmetry,
-        &start.reference,
+        begin.symmetry,
+        &begin.reference,
     );
     let mut progress = DelayedProgress::new("continue", args.steps.max_points(&STEPS) as f64);
     let mut on_progress = |index: usize, point: &BranchPoint| {
@@ -451,16 +519,24 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         parameters,
         index,
         segments: settings.segments,
-        symmetry: start.symmetry,
+        symmetry: begin.symmetry,
         profile: IntegratorParams {
             rtol: 1e-10,
             atol: 1e-12,
             ..Default::default()
         },
     };
+    let start = match begin.resumed {
+        Some(resumed) => OrbitBranchStart::Resume {
+            state: resumed.state,
+            labels: resumed.labels,
+            stability: resumed.stability,
+        },
+        None => OrbitBranchStart::Fresh(begin.start.as_ref().expect("a fresh start")),
+    };
     let run = write_periodic_branch(
         &mut orbits,
-        &start,
+        start,
         &params,
         layout,
         &mut writer,
@@ -483,7 +559,7 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         &summary,
         &labels,
         &stability,
-        (p_start, &start_label),
+        (p_start, &begin.label),
     );
     Ok(if summary.stop.is_failure() {
         EXIT_PARTIAL

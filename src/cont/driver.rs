@@ -462,6 +462,20 @@ impl fmt::Display for StopReason {
     }
 }
 
+/// What a branch file keeps of the tracer after each point, so that the
+/// branch can be taken up there ([`BranchTracer::resume`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ResumeState {
+    /// The last point's unknowns (state, then the parameter).
+    pub y: Vec<f64>,
+    /// Its unit tangent.
+    pub tangent: Vec<f64>,
+    /// The arclength step the next point is tried with.
+    pub ds: f64,
+    /// Points on the branch so far.
+    pub points: usize,
+}
+
 /// How a run ended, and its cost.
 #[derive(Clone, Debug)]
 pub struct BranchSummary {
@@ -819,6 +833,62 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     /// its cost.
     pub fn summary(&self) -> &BranchSummary {
         &self.summary
+    }
+
+    /// The arclength step the next point will be tried with.
+    pub fn step_size(&self) -> f64 {
+        self.step.ds
+    }
+
+    /// Take up a branch at a point computed before (`y` with its unit
+    /// `tangent`, the step `ds` the tracer then had, and the `points`
+    /// already on the branch): the next point is the one an uninterrupted
+    /// run would have computed, since the predictor and the corrector see
+    /// the same numbers. The point is analysed again (for the test
+    /// functions) but not reported.
+    pub fn resume(
+        problem: &'a mut P,
+        resume: &ResumeState,
+        params: &'a ContinuationParams,
+    ) -> Result<Self, ContError> {
+        params.validate()?;
+        let n = problem.equations();
+        if resume.y.len() != n + 1 || resume.tangent.len() != n + 1 {
+            return Err(ContError::InvalidParams(format!(
+                "a resumed point needs {} unknowns and tangent components, found {} and {}",
+                n + 1,
+                resume.y.len(),
+                resume.tangent.len()
+            )));
+        }
+        let workspace = Workspace::new(n);
+        let mut residual = vec![0.0; n];
+        let mut jacobian = Mat::zeros(n, n + 1);
+        problem.evaluate(&resume.y, &mut residual, &mut jacobian)?;
+        let analysis = problem.analyse(&resume.y, &jacobian, &resume.tangent)?;
+        problem.accept(&resume.y);
+        let mut step = StepControl::new(params);
+        step.ds = resume.ds.clamp(params.ds_min, params.ds_max);
+        Ok(Self {
+            problem,
+            params,
+            workspace,
+            step,
+            previous: BranchPoint {
+                y: resume.y.clone(),
+                tangent: resume.tangent.clone(),
+                analysis,
+                newton_iterations: 0,
+            },
+            pending: std::collections::VecDeque::new(),
+            summary: BranchSummary {
+                points: resume.points,
+                special_points: 0,
+                stop: StopReason::MaxPoints,
+                newton_iterations: 0,
+            },
+            ended: false,
+        })
     }
 
     /// End the branch for `reason`; events already pending still come.

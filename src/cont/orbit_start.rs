@@ -292,10 +292,17 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
         }
     }
     let mut t = transient;
+    // The speed at each return to the section: a motion whose speed keeps
+    // falling decays towards an equilibrium, however small its gap.
+    let mut speeds: Vec<f64> = Vec::new();
     for _ in 0..50 {
         let mut velocity = vec![0.0; n];
         system.rhs(t, &x, parameters, &mut velocity);
         let speed = norm(&velocity);
+        speeds.push(speed);
+        if speed <= 1e-10 * (1.0 + norm(&x)) && speeds.len() > 1 {
+            return Err(decays(&speeds));
+        }
         if speed <= 1e-10 * (1.0 + norm(&x)) {
             return Err(ContError::Evaluation(format!(
                 "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
@@ -325,12 +332,19 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
             .zip(&x)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
-        let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-        if gap <= 1e-6 * (1.0 + size) {
+        // The gap is measured against the motion's own size, about its
+        // speed times the period over 2π: an absolute bound would call a
+        // motion decayed to 1e-9 an orbit.
+        let amplitude = speed * (t_return - t) / (2.0 * std::f64::consts::PI);
+        if gap <= CLOSURE * amplitude {
             return Ok((x_return, t_return - t));
         }
         x = x_return;
         t = t_return;
+    }
+    let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
+    if speeds.windows(2).all(|w| w[1] < w[0]) && last < 0.5 * first {
+        return Err(decays(&speeds));
     }
     Err(ContError::Evaluation(
         "the simulated motion does not close on itself within 50 returns (not periodic, or not settled: \
@@ -338,3 +352,18 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
             .into(),
     ))
 }
+
+/// The error of a simulated motion whose speed fell at every return.
+fn decays(speeds: &[f64]) -> ContError {
+    ContError::Evaluation(format!(
+        "the simulated motion decays towards an equilibrium (its speed fell from {:e} to {:e} \
+         over {} returns to the section): no periodic orbit to start from",
+        speeds[0],
+        speeds[speeds.len() - 1],
+        speeds.len()
+    ))
+}
+
+/// A simulated return closes the orbit when it comes back within this
+/// fraction of the motion's size.
+const CLOSURE: f64 = 1e-6;

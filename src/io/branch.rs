@@ -362,6 +362,34 @@ impl BranchWriter {
         Ok(label)
     }
 
+    /// Keep the tracer's state after the last point (written with it), for
+    /// `--resume`.
+    pub fn set_resume(&mut self, state: &crate::cont::ResumeState) -> io::Result<()> {
+        self.file.set_trailer("resume", state)
+    }
+
+    /// Write again the points and special points of an earlier file of the
+    /// same branch (a resumed run starts with them); the special points
+    /// keep their labels, since they come in the same order.
+    pub fn replay(&mut self, points: &[Value], special: &[Value]) -> io::Result<()> {
+        for point in points {
+            self.file.push(point)?;
+        }
+        for record in special {
+            let mut record = record.clone();
+            let kind = record
+                .as_object_mut()
+                .and_then(|o| {
+                    o.remove("label");
+                    o.remove("type")
+                })
+                .and_then(|k| k.as_str().map(String::from))
+                .ok_or_else(|| io::Error::other("a special point without its type"))?;
+            self.push_special(&kind, &record)?;
+        }
+        self.file.flush()
+    }
+
     /// Close the file with the stop reason and statistics, and move it onto
     /// its target.
     pub fn finish(

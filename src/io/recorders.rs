@@ -252,6 +252,48 @@ impl ContinuationObserver for OrbitRecorder<'_> {
     }
 }
 
+/// Trace the branch, giving `recorder` each event and the file the
+/// tracer's state after each point.
+fn trace_recorded<S: System + ?Sized>(
+    problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
+    start: &OrbitBranchStart<'_>,
+    params: &crate::cont::ContinuationParams,
+    recorder: &mut OrbitRecorder<'_>,
+) -> Result<crate::cont::BranchSummary, crate::cont::ContError> {
+    use crate::cont::{BranchEvent, BranchTracer, ContinuationObserver, ResumeState, StopReason};
+    let mut tracer = match start {
+        OrbitBranchStart::Fresh(start) => BranchTracer::start(
+            problem,
+            &start.guess,
+            &start.constraint,
+            &start.orientation,
+            params,
+        )?,
+        OrbitBranchStart::Resume { state, .. } => BranchTracer::resume(problem, state, params)?,
+    };
+    while let Some(event) = tracer.next() {
+        match event? {
+            BranchEvent::Special(special) => recorder.on_special(&special),
+            BranchEvent::Point { index, point } => {
+                let state = ResumeState {
+                    y: point.y.clone(),
+                    tangent: point.tangent.clone(),
+                    ds: tracer.step_size(),
+                    points: index + 1,
+                };
+                if let Err(e) = recorder.writer.set_resume(&state) {
+                    recorder.error = Some(e);
+                }
+                if !recorder.on_point(index, &point) {
+                    tracer.end(StopReason::Stopped);
+                    break;
+                }
+            }
+        }
+    }
+    Ok(tracer.summary().clone())
+}
+
 /// Why a traced branch could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -354,35 +396,52 @@ pub struct OrbitRun {
     pub stability: Vec<(f64, bool)>,
 }
 
+/// Where a periodic branch begins: a first orbit to correct, or the last
+/// point of an earlier file of the same branch (`--resume`), whose labels
+/// and stabilities are already written.
+pub enum OrbitBranchStart<'a> {
+    /// A start from a special point or a simulation.
+    Fresh(&'a crate::cont::orbit_start::OrbitStart),
+    /// The tracer's state after the last point of an earlier run.
+    Resume {
+        /// The state the file kept.
+        state: crate::cont::ResumeState,
+        /// The special points written before.
+        labels: Vec<Labelled>,
+        /// `(parameter, stable)` of the orbits written before.
+        stability: Vec<(f64, bool)>,
+    },
+}
+
 /// The periodic orbits of `problem` from `start`, traced and written to
-/// `writer` point by point, the file closed with the stop reason and the
-/// cost. When the first orbit fails to converge the error says so and the
-/// file is left uncommitted (an existing output keeps its content).
+/// `writer` point by point (with the tracer's state for `--resume`), the
+/// file closed with the stop reason and the cost. When the first orbit
+/// fails to converge the error says so and the file is left uncommitted
+/// (an existing output keeps its content).
 pub fn write_periodic_branch<S: System + ?Sized>(
     problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
-    start: &crate::cont::orbit_start::OrbitStart,
+    start: OrbitBranchStart<'_>,
     params: &crate::cont::ContinuationParams,
     layout: OrbitLayout,
     writer: &mut BranchWriter,
     on_progress: &mut dyn FnMut(usize, &BranchPoint),
 ) -> Result<OrbitRun, RunError> {
+    let (labels, stability) = match &start {
+        OrbitBranchStart::Fresh(_) => (Vec::new(), Vec::new()),
+        OrbitBranchStart::Resume {
+            labels, stability, ..
+        } => (labels.clone(), stability.clone()),
+    };
     let mut recorder = OrbitRecorder {
         writer: &mut *writer,
         layout,
         on_progress,
-        labels: Vec::new(),
-        stability: Vec::new(),
+        labels,
+        stability,
         error: None,
     };
     let started = std::time::Instant::now();
-    let outcome = crate::cont::trace_branch(
-        problem,
-        &start.guess,
-        &start.constraint,
-        &start.orientation,
-        params,
-        &mut recorder,
-    );
+    let outcome = trace_recorded(problem, &start, params, &mut recorder);
     let (labels, stability, error) = (recorder.labels, recorder.stability, recorder.error);
     if let Some(e) = error {
         return Err(e.into());

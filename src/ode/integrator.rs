@@ -217,6 +217,9 @@ pub enum OdeError {
         time: f64,
         /// The last good state.
         state: Vec<f64>,
+        /// The components whose new value or rate was not finite in the
+        /// last step tried: the equations that produced it.
+        culprits: Vec<usize>,
     },
     /// The allowed number of steps was used up.
     #[error("step budget exhausted: {steps} steps taken, stopped at t = {time}")]
@@ -247,8 +250,25 @@ impl OdeError {
             .zip(state)
             .map(|(name, value)| format!("{name} = {value:e}"))
             .collect();
-        format!("{self}; last state: {}", listed.join(", "))
+        let culprits = match self {
+            OdeError::NonFinite { culprits, .. } if !culprits.is_empty() => {
+                let named: Vec<&str> = culprits
+                    .iter()
+                    .filter_map(|&i| names.get(i).map(String::as_str))
+                    .collect();
+                format!(" in the equation(s) for {}", named.join(", "))
+            }
+            _ => String::new(),
+        };
+        format!("{self}{culprits}; last state: {}", listed.join(", "))
     }
+}
+
+/// The components where `x` or its rate `f` is not finite.
+fn non_finite(x: &[f64], f: &[f64]) -> Vec<usize> {
+    (0..x.len())
+        .filter(|&i| !x[i].is_finite() || !f.get(i).is_none_or(|v| v.is_finite()))
+        .collect()
 }
 
 /// An observer's answer after each accepted step.
@@ -439,6 +459,8 @@ pub struct Integrator {
     x_stage: Vec<f64>,
     dense: DenseStep,
     stats: IntegrationStats,
+    /// The equations whose rates went non-finite in the last rejected step.
+    culprits: Vec<usize>,
 }
 
 impl Integrator {
@@ -461,6 +483,7 @@ impl Integrator {
                 valid: false,
             },
             stats: IntegrationStats::default(),
+            culprits: Vec::new(),
         })
     }
 
@@ -499,6 +522,7 @@ impl Integrator {
             return Err(OdeError::NonFinite {
                 time: t,
                 state: self.x.clone(),
+                culprits: non_finite(&self.x, &self.k[0]),
             });
         }
         if t == t_end {
@@ -535,7 +559,11 @@ impl Integrator {
             if h <= minimum {
                 let state = self.x.clone();
                 return Err(if last_failure_non_finite {
-                    OdeError::NonFinite { time: t, state }
+                    OdeError::NonFinite {
+                        time: t,
+                        state,
+                        culprits: std::mem::take(&mut self.culprits),
+                    }
                 } else {
                     OdeError::StepSizeTooSmall {
                         time: t,
@@ -549,15 +577,20 @@ impl Integrator {
             let adaptive = step_control == StepControl::Adaptive;
             let finite = all_finite(&self.x_new) && all_finite(&self.k[fsal]);
             if !finite && !adaptive {
+                let culprits = self.find_culprits(f, t, signed_h);
                 return Err(OdeError::NonFinite {
                     time: t,
                     state: self.x.clone(),
+                    culprits,
                 });
             }
             if adaptive && (!finite || error.is_nan() || error > 1.0) {
                 // Reject: shrink and retry.
                 self.stats.rejected_steps += 1;
                 last_failure_non_finite = !finite;
+                if !finite {
+                    self.culprits = self.find_culprits(f, t, signed_h);
+                }
                 h /= controller.rejected(error, finite);
                 continue;
             }
@@ -667,6 +700,36 @@ impl Integrator {
 
     /// One step attempt from `(t, self.x)` with step `h`: fills `x_new`, the
     /// stages (the last being `f(t+h, x_new)`) and returns the error norm.
+    /// After a step that came out non-finite: the equations whose rates
+    /// were not finite at a finite stage state (the step's stages again,
+    /// checked one by one; only on this failure path, to keep the checks
+    /// out of every step).
+    fn find_culprits<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> Vec<usize> {
+        let method = self.params.method;
+        let stages = method.stages();
+        for s in 1..stages {
+            self.combine(h, stage_weights(method, s));
+            if !all_finite(&self.x_stage) {
+                break;
+            }
+            let node = if s == stages - 1 {
+                1.0
+            } else {
+                stage_node(method, s)
+            };
+            let mut rates = vec![0.0; self.n];
+            f.eval(t + node * h, &self.x_stage, &mut rates);
+            let bad: Vec<usize> = (0..self.n).filter(|&i| !rates[i].is_finite()).collect();
+            if !bad.is_empty() {
+                return bad;
+            }
+            if s < stages - 1 {
+                self.k[s] = rates;
+            }
+        }
+        Vec::new()
+    }
+
     fn attempt<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
         let method = self.params.method;
         let stages = method.stages();
