@@ -654,3 +654,62 @@ fn a_non_finite_state_names_its_equation() {
     assert!(message.contains("non-finite"), "{message}");
     assert!(message.contains("in the equation(s) for v;"), "{message}");
 }
+
+/// Work estimated at hours or gigabytes is refused with the estimate and
+/// what to change, unless --force.
+#[test]
+fn work_beyond_the_limits_needs_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let creep = |extra: &[&str]| {
+        let mut args = vec![
+            "creep", "--a", "0.006", "--b", "0.004", "--N", "5e4", "--xi-y", "1e-3", "--law",
+            "fastsim",
+        ];
+        args.extend_from_slice(extra);
+        bifur(dir.path(), &args)
+    };
+    let out = creep(&["--grid", "100000"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("1.000e10 elements per evaluation"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(creep(&["--grid", "1001", "--force"]).status.success());
+
+    let lorenz = bundled("lorenz");
+    let out = bifur(
+        dir.path(),
+        &[
+            "simulate", &lorenz, "--t-end", "1000", "--dt", "1e-9", "-o", "x.csv",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("1.000e12 rows"), "{}", stderr(&out));
+    assert!(!dir.path().join("x.csv").exists() && !dir.path().join("x.partial.csv").exists());
+
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &lorenz,
+            "--par",
+            "r",
+            "--range",
+            "20:30",
+            "--from-simulation",
+            "--at",
+            "r=25",
+            "--shooting",
+            "multiple",
+            "--segments",
+            "20000",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("the Newton matrix of 20000 segments"),
+        "{}",
+        stderr(&out)
+    );
+}

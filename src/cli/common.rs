@@ -409,3 +409,17 @@ pub fn check_branch_problem(
     }
     Ok(())
 }
+
+/// Set by `--force`: work estimated above the limits goes ahead.
+pub static FORCE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Refuse work estimated at `amount` (of `unit`) above `limit`, saying what
+/// it is and what to change, unless `--force` was given.
+pub fn check_work(what: &str, amount: f64, limit: f64, unit: &str, advice: &str) -> Result<()> {
+    if amount > limit && !FORCE.load(std::sync::atomic::Ordering::Relaxed) {
+        bail!(
+            "{what} is estimated at {amount:.3e} {unit}, above the limit of {limit:.0e} {unit}: {advice}, or add --force"
+        );
+    }
+    Ok(())
+}

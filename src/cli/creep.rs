@@ -94,6 +94,15 @@ pub fn run(args: CreepArgs) -> Result<i32> {
         normal_force: args.normal_force,
         friction: args.mu,
     };
+    if args.law == Law::Fastsim {
+        super::common::check_work(
+            &format!("a FASTSIM grid of {0} x {0}", args.grid),
+            (args.grid as f64).powi(2),
+            1e6,
+            "elements per evaluation",
+            "use a smaller --grid (the default is 20)",
+        )?;
+    }
     let law = match args.law {
         Law::Linear => CreepLaw::Linear,
         Law::She => CreepLaw::ShenHedrickElkins,

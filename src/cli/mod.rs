@@ -40,6 +40,11 @@ pub const EXIT_PARTIAL: i32 = 3;
     about = "Continuation and bifurcation analysis for railway vehicle dynamics"
 )]
 struct Cli {
+    /// Run even when the work is estimated above the limits (more than
+    /// 1 GiB written, or a Newton matrix of more than 2 GiB, or a FASTSIM
+    /// grid of more than a million elements).
+    #[arg(long, global = true)]
+    force: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -177,6 +182,7 @@ pub fn run() -> i32 {
             return code;
         }
     };
+    common::FORCE.store(cli.force, std::sync::atomic::Ordering::Relaxed);
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Info(args) => info::run(args),

@@ -122,6 +122,17 @@ impl ContinueArgs {
                 self.segments
             );
         }
+        // The dense Newton matrix of multiple shooting: (m n + 2)² numbers.
+        let unknowns = (self.segments * problem.system.dimension() + 2) as f64;
+        if self.shooting == Shooting::Multiple {
+            super::common::check_work(
+                &format!("the Newton matrix of {} segments", self.segments),
+                unknowns * unknowns * 8.0 / f64::from(1u32 << 30),
+                2.0,
+                "GiB",
+                "use fewer --segments",
+            )?;
+        }
         let mut settings = ShootingSettings::for_system(problem.system.as_ref());
         settings.segments = if self.shooting == Shooting::Multiple {
             self.segments

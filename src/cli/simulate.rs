@@ -255,6 +255,20 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         .collect();
     let columns = chosen_columns(&args, &problem, &all)?;
     let column_names: Vec<String> = columns.iter().map(|&k| all[k].clone()).collect();
+    if let (Some(dt), Some(_)) = (args.dt, &args.output) {
+        // About 24 bytes per number written (CSV or JSON, e-format).
+        let rows = ((args.t_end - args.t_start) / dt).abs();
+        super::common::check_work(
+            &format!(
+                "the series ({rows:.3e} rows of {} columns)",
+                column_names.len() + 1
+            ),
+            rows * (column_names.len() + 1) as f64 * 24.0 / f64::from(1u32 << 30),
+            1.0,
+            "GiB",
+            "raise --dt, shorten the span or choose --columns",
+        )?;
+    }
     let mut row = RowBuilder {
         system,
         parameters: &problem.parameters,
