@@ -112,14 +112,7 @@ pub trait System: Sync {
     /// each step of a continuation, which stops at the boundary. Default:
     /// every value finite.
     fn check_parameters(&self, p: &[f64]) -> Result<(), String> {
-        match p.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(format!(
-                "parameter '{}' = {} is not finite",
-                self.parameter_names()[i],
-                p[i]
-            )),
-            None => Ok(()),
-        }
+        check_finite_parameters(self.parameter_names(), p)
     }
 
     /// The SI unit of state `i`, where the system fixes it (a vehicle's
@@ -304,6 +297,15 @@ impl ColumnDifference {
             },
         );
         self.shifted[j] = x;
+    }
+}
+
+/// The default of [`System::check_parameters`]: every value finite, else
+/// the first that is not, by `names`.
+pub fn check_finite_parameters(names: &[String], p: &[f64]) -> Result<(), String> {
+    match p.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(format!("parameter '{}' = {} is not finite", names[i], p[i])),
+        None => Ok(()),
     }
 }
 

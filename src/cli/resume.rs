@@ -6,7 +6,7 @@ use super::common::check_branch_problem;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::cont::periodic::OrbitSymmetry;
 use bifur::cont::ResumeState;
-use bifur::io::branch::{read_branch, BranchKind, ShootingRecord, StartRecord};
+use bifur::io::branch::{read_branch_with_fields, BranchKind, ShootingRecord, StartRecord};
 use bifur::io::recorders::Labelled;
 use bifur::problem::Problem;
 use serde_json::Value;
@@ -35,7 +35,7 @@ pub struct Resumed {
 /// Read `path`, a periodic branch of `problem` continued in `parameter`;
 /// the file's fixed parameters are set on `problem`.
 pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Result<Resumed> {
-    let branch = read_branch(path)?;
+    let (branch, mut raw) = read_branch_with_fields(path)?;
     check_branch_problem(&branch, problem, path)?;
     if branch.kind != BranchKind::Periodic || branch.parameter != parameter {
         bail!(
@@ -50,9 +50,6 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
             .set_parameter(name, *value)
             .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     }
-    let text = bifur::io::input::read_text(path, bifur::io::input::DATA_LIMIT)?;
-    let mut raw: Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not valid JSON", path.display()))?;
     let field = |raw: &mut Value, name: &str| raw.get_mut(name).map(Value::take);
     let state: ResumeState =
         serde_json::from_value(field(&mut raw, "resume").ok_or_else(|| {

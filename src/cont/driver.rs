@@ -902,18 +902,21 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     }
 
     /// Predict by `ds` along the previous tangent and correct.
+    /// The tangent predictor: the last point moved `ds` along its tangent.
+    fn predict(&self, ds: f64) -> Vec<f64> {
+        self.previous
+            .y
+            .iter()
+            .zip(&self.previous.tangent)
+            .map(|(y, t)| y + ds * t)
+            .collect()
+    }
+
     /// Shrink the step until its prediction lies inside the model's
     /// domain; the reason when even the smallest step leaves it.
     fn step_inside_domain(&mut self) -> Result<(), String> {
         loop {
-            let predicted: Vec<f64> = self
-                .previous
-                .y
-                .iter()
-                .zip(&self.previous.tangent)
-                .map(|(y, t)| y + self.step.ds * t)
-                .collect();
-            match self.problem.admissible(&predicted) {
+            match self.problem.admissible(&self.predict(self.step.ds)) {
                 Ok(()) => return Ok(()),
                 Err(reason) if self.step.ds <= self.params.ds_min => return Err(reason),
                 Err(_) => self.step.ds = (self.step.ds / 2.0).max(self.params.ds_min),
@@ -923,14 +926,9 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
 
     fn attempt(&mut self, ds: f64) -> Result<(Corrected, Vec<f64>), ContError> {
         let n = self.problem.equations();
+        let predicted = self.predict(ds);
         let previous = &self.previous;
         let weight = self.params.state_weight;
-        let predicted: Vec<f64> = previous
-            .y
-            .iter()
-            .zip(&previous.tangent)
-            .map(|(y, t)| y + ds * t)
-            .collect();
         let corrected = self.workspace.correct(
             self.problem,
             predicted,

@@ -505,6 +505,12 @@ impl BranchFile {
 
 /// Read a branch file, checking its format.
 pub fn read_branch(path: &Path) -> Result<BranchFile, FileError> {
+    read_branch_with_fields(path).map(|(branch, _)| branch)
+}
+
+/// [`read_branch`], with the whole file as JSON beside the typed record
+/// (for the fields only some readers need, like `resume`).
+pub fn read_branch_with_fields(path: &Path) -> Result<(BranchFile, Value), FileError> {
     let text = super::input::read_text(path, super::input::DATA_LIMIT)
         .map_err(|e| FileError::new(path, format!("cannot read the file: {e}")))?;
     let value: Value = serde_json::from_str(&text)
@@ -527,5 +533,5 @@ pub fn read_branch(path: &Path) -> Result<BranchFile, FileError> {
             ))
         }
     }
-    super::from_json(path, value)
+    Ok((super::from_json(path, value.clone())?, value))
 }

@@ -25,6 +25,14 @@ pub fn partial_path(target: &Path) -> PathBuf {
     target.with_file_name(name)
 }
 
+/// The partial file to write for `target`, after refusing a target that is
+/// one of this run's inputs ([`crate::io::input::refuse_input`]): the one
+/// way every output begins.
+pub fn begin(target: &Path) -> io::Result<PathBuf> {
+    crate::io::input::refuse_input(target)?;
+    Ok(partial_path(target))
+}
+
 /// Rename the finished `partial` file onto `target`.
 pub fn commit(partial: &Path, target: &Path) -> io::Result<()> {
     std::fs::rename(partial, target).map_err(|e| {
@@ -52,8 +60,7 @@ pub struct PartialFile {
 impl PartialFile {
     /// Start writing `target` (through its partial file).
     pub fn create(target: &Path) -> io::Result<Self> {
-        crate::io::input::refuse_input(target)?;
-        let partial = partial_path(target);
+        let partial = begin(target)?;
         let file = File::create(&partial)?;
         Ok(Self {
             writer: io::BufWriter::new(file),

@@ -13,7 +13,7 @@
 //! after every write.
 
 use super::formats;
-use super::partial::{commit, partial_path};
+use super::partial::{begin, commit};
 use super::stream::JsonRecordFile;
 use super::FileError;
 use crate::ode::IntegrationStats;
@@ -71,8 +71,7 @@ impl SeriesWriter {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
         let target = if is_csv {
-            super::input::refuse_input(path)?;
-            let partial = partial_path(path);
+            let partial = begin(path)?;
             let mut file = File::create(&partial)?;
             writeln!(file, "t,{}", header.states.join(","))?;
             Target::Csv(CsvRows {

@@ -16,7 +16,7 @@ use std::fs::File;
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use crate::io::partial::{commit, partial_path};
+use crate::io::partial::{begin, commit};
 
 /// A result file being written record by record.
 pub struct JsonRecordFile {
@@ -37,8 +37,7 @@ impl JsonRecordFile {
     /// Start the file for `path` (as its partial file) with the given
     /// header fields and an empty array `array_name`.
     pub fn create(path: &Path, header: &Map<String, Value>, array_name: &str) -> io::Result<Self> {
-        crate::io::input::refuse_input(path)?;
-        let partial = partial_path(path);
+        let partial = begin(path)?;
         let mut file = File::create(&partial)?;
         let mut text = String::from("{\n");
         for (key, value) in header {
@@ -68,11 +67,6 @@ impl JsonRecordFile {
     /// The file's path (its target).
     pub fn path(&self) -> &Path {
         &self.path
-    }
-
-    /// Where the file is written until it is committed.
-    pub fn partial_path(&self) -> &Path {
-        &self.partial
     }
 
     /// Flush and move the file onto its target (once; later calls only

@@ -2,7 +2,7 @@
 //! with a bundled font so no system font library is needed.
 
 use super::layers::{FileLayers, Layer};
-use crate::io::partial::{commit, partial_path};
+use crate::io::partial::{begin, commit};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -359,8 +359,7 @@ pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Resul
         .unwrap_or_default();
     // Drawn into the partial file and moved onto `output` when complete:
     // a failed plot leaves an existing figure as it was.
-    crate::io::input::refuse_input(output).map_err(|e| PlotError::Output(e.to_string()))?;
-    let partial = partial_path(output);
+    let partial = begin(output).map_err(|e| PlotError::Output(e.to_string()))?;
     let drawn = match extension.as_str() {
         "svg" => draw(
             SVGBackend::new(&partial, style.size).into_drawing_area(),

@@ -627,12 +627,7 @@ impl System for RailwayVehicle {
     /// masses and the moments of inertia in use positive, and the
     /// suspension's stiffnesses and dampings not negative.
     fn check_parameters(&self, p: &[f64]) -> Result<(), String> {
-        if let Some(i) = p.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "parameter '{}' = {} is not finite",
-                self.parameter_names[i], p[i]
-            ));
-        }
+        crate::system::check_finite_parameters(&self.parameter_names, p)?;
         let values = self.values_at(p);
         let speed = values[self.speed];
         if speed.is_nan() || speed <= 0.0 {
