@@ -713,3 +713,73 @@ fn work_beyond_the_limits_needs_force() {
         stderr(&out)
     );
 }
+
+/// Values a model cannot take are refused by name: a non-finite number
+/// option, a negative duration, a speed that is not positive in --set; and
+/// a continuation through V = 0 stops at the boundary with the reason.
+#[test]
+fn values_outside_their_domain_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let wheelset = bundled("wheelset-conical");
+    let out = bifur(
+        dir.path(),
+        &[
+            "creep", "--a", "0.006", "--b", "0.004", "--N", "5e4", "--xi-y", "nan",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--xi-y") && stderr(&out).contains("nan is not a finite number"),
+        "{}",
+        stderr(&out)
+    );
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq",
+            &wheelset,
+            "--par",
+            "V",
+            "--range",
+            "1:200",
+            "--t-transient=-1",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("-1 s is negative"),
+        "{}",
+        stderr(&out)
+    );
+    let out = bifur(
+        dir.path(),
+        &["simulate", &wheelset, "--set", "V=-10", "--t-end", "1"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("the speed V = -10 m/s is not positive"),
+        "{}",
+        stderr(&out)
+    );
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq", &wheelset, "--par", "V", "--range", "-50:150", "-o", "eq.json",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("the boundary of the model's domain: beyond it the speed V = -"),
+        "{stdout}"
+    );
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("eq.json")).unwrap())
+            .unwrap();
+    let lowest = branch["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["par"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest > 0.0 && lowest < 1e-3, "{lowest}");
+}
