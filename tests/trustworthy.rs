@@ -618,6 +618,31 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
             );
         }
     }
+    // A damaged resume state is refused with the field, not a panic.
+    let mut damaged = read("part.json");
+    damaged["resume"]["y"] = serde_json::json!([0.1]);
+    std::fs::write(dir.path().join("damaged.json"), damaged.to_string()).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--resume",
+            "damaged.json",
+            "-o",
+            "d.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("field 'resume': y and tangent need"),
+        "{}",
+        stderr(&out)
+    );
     let labels = |v: &serde_json::Value| -> Vec<String> {
         v["special"]
             .as_array()

@@ -77,6 +77,18 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
         Some(Value::Array(list)) => list,
         _ => Vec::new(),
     };
+    // (x_0 … x_(m−1), T, p): the shooting unknowns and the parameter.
+    let unknowns = shooting.segments * problem.system.dimension() + 2;
+    if state.y.len() != unknowns || state.tangent.len() != unknowns || !state.ds.is_finite() {
+        bail!(
+            "{}: field 'resume': y and tangent need {unknowns} values each ({} segments of {} states, the period, the parameter) and ds a number; found {} and {}",
+            path.display(),
+            shooting.segments,
+            problem.system.dimension(),
+            state.y.len(),
+            state.tangent.len()
+        );
+    }
     let points = as_list(field(&mut raw, "points"));
     let special = as_list(field(&mut raw, "special"));
     if points.len() != state.points {
