@@ -27,12 +27,33 @@ def _pick(path, wanted, available, what, default=0):
     return default
 
 
+# SI units shown as a railway engineer reads them (as `bifur plot` does).
+_DISPLAY = {"m": (1e3, "mm"), "rad": (1e3, "mrad")}
+
+
+def _shown(units, name, text=None):
+    """(factor, axis label) of quantity `name` under a file's `units`."""
+    unit = units.get(name)
+    factor, shown = _DISPLAY.get(unit, (1.0, unit))
+    text = name if text is None else text
+    return factor, f"{text} [{shown}]" if shown else text
+
+
+def _scale(out, fx, fy):
+    out["lines"] = [([(a * fx, b * fy) for a, b in line], dashed) for line, dashed in out["lines"]]
+    out["dots"] = [(a * fx, b * fy) for a, b in out["dots"]]
+    out["markers"] = [(a * fx, b * fy, label) for a, b, label in out["markers"]]
+
+
 def layers(path, x=None, y=None):
     """(kind, data, labels) of one file: kind is 'lines', 'dots', 'cells'."""
     with open(path) as f:
         d = json.load(f)
     fmt = d.get("format", "")
+    units = d.get("units", {})
     out = {"lines": [], "dots": [], "markers": [], "cells": None}
+    # The quantities on the axes, with the axis texts (for their units).
+    axes = None
     if fmt == "bifur.branch/1":
         states = d["states"]
         k = _pick(path, y, states, "states")
@@ -53,29 +74,32 @@ def layers(path, x=None, y=None):
             out["lines"].append((segment, not key[0]))
         for s in d.get("special", []):
             out["markers"].append((s["par"], value(s), s["label"]))
-        labels = (d["parameter"], f"max {states[k]}" if periodic else states[k])
+        axes = ((d["parameter"], None), (states[k], f"max {states[k]}" if periodic else None))
     elif fmt == "bifur.curve/1":
-        out["lines"].append(([(p["par"][0], p["par"][1]) for p in d["points"]], False))
+        # The first parameter (the speed) against the second, as bifur plot.
+        out["lines"].append(([(p["par"][1], p["par"][0]) for p in d["points"]], False))
         for s in d.get("special", []):
-            out["markers"].append((s["par"][0], s["par"][1], s["label"]))
-        labels = tuple(d["parameters"])
+            out["markers"].append((s["par"][1], s["par"][0], s["label"]))
+        first, second = d["parameters"]
+        axes = ((second, None), (first, None))
     elif fmt == "bifur.sweep/1":
         k = _pick(path, y, d["observe"], "observed states")
         name = d["observe"][k]
         out["dots"] = [(p["par"], m) for p in d["points"] for m in p["maxima"][name]]
-        labels = (d["parameter"], f"max {name}")
+        axes = ((d["parameter"], None), (name, f"max {name}"))
     elif fmt == "bifur.poincare/1":
         states = d["states"]
         others = [i for i, s in enumerate(states) if s != d["section"]["state"]] or [0]
         ix = _pick(path, x, states, "states") if x else others[0]
         iy = _pick(path, y, states, "states") if y else others[min(1, len(others) - 1)]
         out["dots"] = [(p["state"][ix], p["state"][iy]) for p in d["points"]]
-        labels = (states[ix], states[iy])
+        axes = ((states[ix], None), (states[iy], None))
     elif fmt == "bifur.map/1":
         if d["kind"] == "transient":
             k = _pick(path, y, d["observe"], "observed states")
             name = d["observe"][k]
-            field, legend = (lambda p: p["max"][name]), f"max |{name}|"
+            factor, legend = _shown(units, name, f"max |{name}|")
+            field = lambda p: factor * p["max"][name]
         else:
             field, legend = (lambda p: p["max_real"]), "max Re λ"
         px, py = d["values"]
@@ -90,7 +114,7 @@ def layers(path, x=None, y=None):
         ix = _pick(path, x, cols, "columns") if x else 0
         iy = _pick(path, y, cols, "columns", 1)
         out["lines"].append(([(r[ix], r[iy]) for r in d["rows"]], False))
-        labels = (cols[ix], cols[iy])
+        axes = ((cols[ix], None), (cols[iy], None))
     elif fmt == "bifur.lyapunov/1":
         rows = d["trace"]
         for k in range(1, len(rows[0]) if rows else 1):
@@ -98,6 +122,10 @@ def layers(path, x=None, y=None):
         labels = ("t", "Lyapunov exponent")
     else:
         sys.exit(f"{path}: format '{fmt}' cannot be plotted")
+    if axes is not None:
+        (fx, x_label), (fy, y_label) = (_shown(units, *a) for a in axes)
+        _scale(out, fx, fy)
+        labels = (x_label, y_label)
     return out, labels
 
 

@@ -169,6 +169,55 @@ fn bautin_fold_of_cycles_curve_and_agreement_with_the_slow_way() {
 }
 
 #[test]
+fn fold_of_cycles_curve_ends_at_the_bautin_point() {
+    // The LPC curve μ = −β²/4 of the Bautin normal form ends at (0, 0),
+    // where its orbit (radius √(β/2)) shrinks to zero on the Hopf line.
+    // Followed with β down to −1 it must stop there as GH, not run through
+    // zero amplitude and retrace itself with the phase mirrored (before
+    // this test: 84 points, half of them the mirrored copy). At the GH point
+    // the fold system is singular (M = I), so the last point it solves is
+    // at a small radius r: β = 2r² < 1e-4 is r < 7e-3, and μ = −β²/4 is
+    // then below 2.5e-9 in size.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("bautin");
+    bautin_branches(d, &[]);
+    succeed(
+        d,
+        &[
+            "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "mu", "--par2",
+            "beta", "--range2", "-1:2", "-o", "lpc.json",
+        ],
+    );
+    let curve = read(d, "lpc.json");
+    assert_eq!(curve["complete"], true);
+    let stop = curve["stop_reason"].as_str().unwrap();
+    assert!(stop.contains("ended at a GH point"), "{stop}");
+    let specials = curve["special"].as_array().unwrap();
+    let gh: Vec<&Value> = specials.iter().filter(|s| s["type"] == "GH").collect();
+    assert_eq!(gh.len(), 1, "{specials:?}");
+    let (mu, beta) = par(gh[0]);
+    assert!(
+        beta.abs() < 1e-4 && mu.abs() < 2.5e-9,
+        "GH at ({mu}, {beta})"
+    );
+    let radius = gh[0]["state"][0]
+        .as_f64()
+        .unwrap()
+        .hypot(gh[0]["state"][1].as_f64().unwrap());
+    assert!(radius < 7e-3, "radius {radius}");
+    // No mirrored copy: every orbit starts on the same side of the
+    // equilibrium, and every point lies on the curve with β ≥ 0.
+    let points = curve["points"].as_array().unwrap();
+    let side = points[0]["state"][0].as_f64().unwrap().signum();
+    for p in points {
+        let (mu, beta) = par(p);
+        assert!(p["state"][0].as_f64().unwrap() * side > 0.0, "{p}");
+        assert!(beta > -1e-9 && (mu + beta * beta / 4.0).abs() < 1e-6, "{p}");
+    }
+}
+
+#[test]
 fn hopf_curves_of_bautin_and_brusselator() {
     // Bautin: the HB curve is μ = 0 for every β; the first Lyapunov
     // coefficient 2β changes sign at the Bautin point β = 0 (GH, located to

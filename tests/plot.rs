@@ -335,3 +335,91 @@ fn a_patch_plots_its_loaded_elements_and_hertz_ellipse() {
     let bytes = std::fs::read(d.join("patch.png")).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
 }
+
+#[test]
+fn railway_plots_show_millimetres_and_milliradians_with_units() {
+    // Result files keep SI values and name their units; the plot shows m
+    // as mm and rad as mrad (factor 1000, exact in binary to well below
+    // 1e-12 relative) and labels the axes with the units. A file without
+    // `units` (written before 0.2) keeps its SI values and plain labels.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("wheelset-conical");
+    succeed(
+        d,
+        &[
+            "eq", &problem, "--par", "V", "--range", "1:150", "-o", "eq.json",
+        ],
+    );
+    succeed(
+        d,
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "V",
+            "--range",
+            "1:150",
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "--max-points",
+            "8",
+            "-o",
+            "po.json",
+        ],
+    );
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("po.json")).unwrap()).unwrap();
+    assert_eq!(file["units"]["ws.y"], "m");
+    assert_eq!(file["units"]["ws.psi"], "rad");
+    let maxima = |name: &str| -> Vec<f64> {
+        file["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["max"][name].as_f64().unwrap())
+            .collect()
+    };
+    let drawn = |axes: &Axes, path: &Path| -> (Vec<(f64, f64)>, String, String) {
+        let layers = layers_of_file(path, axes, 0).unwrap();
+        let points = layers
+            .layers
+            .iter()
+            .flat_map(|l| match l {
+                Layer::Line { points, .. } => points.clone(),
+                _ => Vec::new(),
+            })
+            .collect();
+        (points, layers.x_label, layers.y_label)
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+    for (state, unit) in [("ws.y", "mm"), ("ws.psi", "mrad")] {
+        let axes = Axes {
+            x: None,
+            y: Some(state.into()),
+        };
+        let (points, x_label, y_label) = drawn(&axes, &d.join("po.json"));
+        assert_eq!(x_label, "V [m/s]");
+        assert_eq!(y_label, format!("max {state} [{unit}]"));
+        let si = maxima(state);
+        for value in &si {
+            assert!(
+                points.iter().any(|p| close(p.1, 1e3 * value)),
+                "{state}: {value} m not drawn as {} {unit}",
+                1e3 * value
+            );
+        }
+    }
+    // The same file without units: SI values, no brackets.
+    let mut old = file.clone();
+    old.as_object_mut().unwrap().remove("units");
+    std::fs::write(d.join("old.json"), old.to_string()).unwrap();
+    let axes = Axes::default();
+    let (points, x_label, y_label) = drawn(&axes, &d.join("old.json"));
+    assert_eq!((x_label.as_str(), y_label.as_str()), ("V", "max ws.y"));
+    for value in maxima("ws.y") {
+        assert!(points.iter().any(|p| close(p.1, value)), "{value}");
+    }
+}

@@ -191,6 +191,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         system.state_names(),
         super::common::fixed_parameters(system, &problem.parameters, &[first, second]),
     );
+    header.units = problem.unit_map();
     header.values = Some(values.clone());
     header.range = Some([range.0, range.1]);
     let mut file = ResultFile::create(&args.output, &header, "points")

@@ -16,7 +16,7 @@ use bifur::cont::orbit_start::{classify_symmetry, start_from_orbit, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     BranchEvent, BranchPoint, BranchTracer, ContError, ContinuationProblem, CurveMeasures,
-    PointAnalysis, SpecialKind, SpecialPoint, StopReason,
+    PointAnalysis, SpecialData, SpecialKind, SpecialPoint, StopReason,
 };
 use bifur::io::branch::{SpecialRead, StartRecord};
 use bifur::io::curve::{CurveHeader, CurvePoint, CurveShooting, CurveStats};
@@ -120,6 +120,30 @@ impl ContinuationProblem for Curve<'_> {
         match self {
             Curve::Hopf(c) => c.parameter_unknowns(),
             Curve::Fold(c) => c.parameter_unknowns(),
+        }
+    }
+    fn admissible(&self, y: &[f64]) -> Result<(), String> {
+        match self {
+            Curve::Hopf(c) => c.admissible(y),
+            Curve::Fold(c) => c.admissible(y),
+        }
+    }
+    fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
+        match self {
+            Curve::Hopf(c) => c.confirm(kind, analysis),
+            Curve::Fold(c) => c.confirm(kind, analysis),
+        }
+    }
+    fn ends_at(&self, kind: SpecialKind) -> bool {
+        match self {
+            Curve::Hopf(c) => c.ends_at(kind),
+            Curve::Fold(c) => c.ends_at(kind),
+        }
+    }
+    fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> SpecialData {
+        match self {
+            Curve::Hopf(c) => c.special_data(kind, y),
+            Curve::Fold(c) => c.special_data(kind, y),
         }
     }
 }
@@ -433,6 +457,7 @@ fn curve_file(
         system.state_names(),
         fixed_parameters(system, &problem.parameters, &[start.first, start.second]),
     );
+    header.units = problem.unit_map();
     header.start = Some(StartRecord {
         from: Some(args.from.display().to_string()),
         point: Some(args.point.clone()),

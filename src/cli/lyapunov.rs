@@ -105,7 +105,8 @@ fn run_problem(args: &LyapunovArgs) -> Result<i32> {
     let mut file = match &args.output {
         Some(path) => {
             let header = LyapunovHeader {
-                header: ResultHeader::new(formats::LYAPUNOV, &problem.name, command_line()),
+                header: ResultHeader::new(formats::LYAPUNOV, &problem.name, command_line())
+                    .with_units(problem.unit_map()),
                 method: "variational equations, QR (Benettin 1980)".into(),
                 states: Some(system.state_names().to_vec()),
                 parameters: Some(super::common::fixed_parameters(

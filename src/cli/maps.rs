@@ -127,7 +127,8 @@ impl GridArgs {
     fn header(&self, grid: &Grid, kind: &str) -> MapHeader {
         let system = grid.problem.system.as_ref();
         MapHeader {
-            header: ResultHeader::new(formats::MAP, &grid.problem.name, command_line()),
+            header: ResultHeader::new(formats::MAP, &grid.problem.name, command_line())
+                .with_units(grid.problem.unit_map()),
             kind: kind.into(),
             parameters: [self.par.clone(), self.par2.clone()],
             values: grid.values.clone(),

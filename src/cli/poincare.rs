@@ -100,7 +100,8 @@ pub fn run(args: PoincareArgs) -> Result<i32> {
     let t_max = positive(args.t_max, "--t-max")?;
     let params = args.integrator.params()?;
     let header = PoincareHeader {
-        header: ResultHeader::new(formats::POINCARE, &problem.name, command_line()),
+        header: ResultHeader::new(formats::POINCARE, &problem.name, command_line())
+            .with_units(problem.unit_map()),
         states: names.to_vec(),
         parameters: super::common::fixed_parameters(system, &problem.parameters, &[]),
         section: description,

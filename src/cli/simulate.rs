@@ -151,6 +151,13 @@ fn series_writer(
     let system = problem.system.as_ref();
     Ok(match &args.output {
         Some(path) => {
+            let units = std::iter::once(("t".to_string(), "s".to_string()))
+                .chain(
+                    column_names
+                        .iter()
+                        .filter_map(|c| problem.unit(c).map(|u| (c.clone(), u.to_string()))),
+                )
+                .collect();
             let header = SeriesHeader {
                 problem: problem.name.clone(),
                 command: command_line(),
@@ -164,6 +171,7 @@ fn series_writer(
                 method: args.integrator.method.to_string(),
                 rtol: args.integrator.rtol,
                 atol: args.integrator.atol,
+                units,
             };
             let mut writer = SeriesWriter::create(path, &header)
                 .with_context(|| format!("cannot write {}", path.display()))?;

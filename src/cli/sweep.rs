@@ -142,13 +142,12 @@ fn ramps(args: &SweepArgs, system: &dyn System, initial_state: &[f64]) -> Result
 /// The sweep file's header.
 fn sweep_header(
     args: &SweepArgs,
-    problem: &str,
-    system: &dyn System,
-    parameters: &[f64],
+    problem: &bifur::problem::Problem,
     index: usize,
     ramps: &[Ramp],
     settings: &SweepSettings,
 ) -> SweepHeader {
+    let system = problem.system.as_ref();
     let names = system.state_names();
     let observed_names: Vec<String> = settings
         .observed
@@ -156,11 +155,12 @@ fn sweep_header(
         .map(|&i| names[i].clone())
         .collect();
     SweepHeader {
-        header: ResultHeader::new(formats::SWEEP, problem, command_line()),
+        header: ResultHeader::new(formats::SWEEP, &problem.name, command_line())
+            .with_units(problem.unit_map()),
         parameter: args.par.clone(),
         observe: observed_names,
         states: names.to_vec(),
-        fixed: fixed_parameters(system, parameters, &[index]),
+        fixed: fixed_parameters(system, &problem.parameters, &[index]),
         ramps: ramps
             .iter()
             .enumerate()
@@ -212,15 +212,7 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         .iter()
         .map(|&i| names[i].clone())
         .collect();
-    let header = sweep_header(
-        &args,
-        &problem.name,
-        system,
-        &problem.parameters,
-        index,
-        &ramps,
-        &settings,
-    );
+    let header = sweep_header(&args, &problem, index, &ramps, &settings);
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let total: usize = ramps.iter().map(|r| r.values.len()).sum();

@@ -267,6 +267,13 @@ pub trait ContinuationProblem {
         true
     }
 
+    /// Whether the branch ends at a located special point of `kind` (a
+    /// fold-of-cycles curve at a Bautin point, where its orbits shrink to
+    /// zero amplitude: beyond it the curve retraces itself).
+    fn ends_at(&self, _kind: SpecialKind) -> bool {
+        false
+    }
+
     /// Extra data to store with a located special point (the Hopf frequency
     /// and eigenvector, a branch-switching direction).
     fn special_data(&mut self, _kind: SpecialKind, _y: &[f64]) -> SpecialData {
@@ -439,6 +446,14 @@ pub enum StopReason {
     /// The process was asked to stop (SIGINT, SIGTERM; see
     /// [`crate::util::interrupted`]); the last point is complete.
     Interrupted,
+    /// The branch ends at a special point beyond which it has no meaning
+    /// ([`ContinuationProblem::ends_at`]); that point is its last.
+    EndPoint {
+        /// The special point's kind.
+        kind: SpecialKind,
+        /// Its parameter value.
+        parameter: f64,
+    },
 }
 
 impl fmt::Display for StopReason {
@@ -458,6 +473,9 @@ impl fmt::Display for StopReason {
                 "stopped at parameter {parameter}, the boundary of the model's domain: beyond it {reason}"
             ),
             StopReason::Interrupted => write!(f, "interrupted"),
+            StopReason::EndPoint { kind, parameter } => {
+                write!(f, "ended at a {kind} point at parameter {parameter}")
+            }
         }
     }
 }
@@ -1033,7 +1051,22 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         self.summary.newton_iterations += corrected.iterations;
         for special in self.specials_before(&point) {
             self.summary.special_points += 1;
+            let end = self.problem.ends_at(special.kind);
+            let (kind, located) = (special.kind, special.point.clone());
             self.pending.push_back(BranchEvent::Special(special));
+            if end {
+                // The located point is the branch's last.
+                self.problem.accept(&located.y);
+                let index = self.summary.points;
+                self.summary.points += 1;
+                let parameter = located.parameter();
+                self.pending.push_back(BranchEvent::Point {
+                    index,
+                    point: located,
+                });
+                self.end(StopReason::EndPoint { kind, parameter });
+                return Ok(());
+            }
         }
         self.problem.accept(&point.y);
         let index = self.summary.points;
@@ -1123,10 +1156,18 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             let s = bracket.next();
             let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
             let constraint = weighted(&a.tangent, params.state_weight);
-            let corrected = self
-                .workspace
-                .correct(self.problem, predicted, &constraint, &a.y, s, params)
-                .ok()?;
+            let corrected =
+                match self
+                    .workspace
+                    .correct(self.problem, predicted, &constraint, &a.y, s, params)
+                {
+                    Ok(corrected) => corrected,
+                    // A branch's end point may be where its system degenerates
+                    // (a fold curve's Bautin point, where the orbit vanishes):
+                    // the nearest end of the bracket that converged is it.
+                    Err(_) if self.problem.ends_at(kind) => break,
+                    Err(_) => return None,
+                };
             let t = self
                 .workspace
                 .tangent(&corrected.jacobian, &a.tangent, params.state_weight)?;

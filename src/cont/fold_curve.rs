@@ -46,7 +46,7 @@ use super::driver::{
     TestValue,
 };
 use super::floquet::product_eigenvalues;
-use super::periodic::PeriodicOrbitProblem;
+use super::periodic::{PeriodicOrbitProblem, COLLAPSED_ORBIT};
 use crate::linalg::{dot, norm, solve};
 use crate::numeric::difference;
 use crate::system::System;
@@ -87,6 +87,9 @@ pub struct CycleCurve<'a, S: System + ?Sized> {
     last_pair: Option<PairEvaluation>,
     /// NS curves: κ = cos θ at the start.
     kappa: f64,
+    /// Fold curves: the orbit size at the last accepted point (the scale
+    /// of the Bautin test).
+    accepted_size: f64,
 }
 
 // By hand: a derive would ask `S: Clone`, and `S` is usually `dyn System`.
@@ -104,6 +107,7 @@ impl<S: System + ?Sized> Clone for CycleCurve<'_, S> {
             pair_right: self.pair_right.clone(),
             last_pair: self.last_pair.clone(),
             kappa: self.kappa,
+            accepted_size: self.accepted_size,
         }
     }
 }
@@ -311,6 +315,7 @@ impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
             pair_right: Default::default(),
             last_pair: None,
             kappa: f64::NAN,
+            accepted_size: f64::NAN,
         })
     }
 
@@ -366,6 +371,7 @@ impl<'a, S: System + ?Sized> CycleCurve<'a, S> {
             pair_right: c,
             last_pair: None,
             kappa,
+            accepted_size: f64::NAN,
         })
     }
 
@@ -710,6 +716,13 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 kind: SpecialKind::CuspOfCycles,
                 value: last.quadratic,
             });
+            // Bautin (GH): the orbits shrink to zero amplitude on the Hopf
+            // curve; the signed size changes sign as the curve runs through
+            // it with the phase mirrored.
+            tests.push(TestValue {
+                kind: SpecialKind::Bautin,
+                value: self.inner.signed_orbit_size(&y[..y.len() - 1]),
+            });
         }
         tests.extend(user_point_tests(&self.marks, q));
         Ok(PointAnalysis {
@@ -726,10 +739,34 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
         2
     }
 
+    /// A Bautin candidate is one where the orbit has collapsed: far smaller
+    /// than at the last accepted point (not a sign flip from the orbit's
+    /// start sliding round it in one step).
+    fn confirm(&self, kind: SpecialKind, analysis: &PointAnalysis) -> bool {
+        if kind != SpecialKind::Bautin {
+            return true;
+        }
+        let size = analysis
+            .tests
+            .iter()
+            .find(|t| t.kind == SpecialKind::Bautin)
+            .map_or(f64::INFINITY, |t| t.value.abs());
+        size < COLLAPSED_ORBIT * self.accepted_size.abs()
+    }
+
+    /// Beyond a Bautin point the fold curve retraces itself with the
+    /// orbit's phase mirrored.
+    fn ends_at(&self, kind: SpecialKind) -> bool {
+        kind == SpecialKind::Bautin
+    }
+
     fn accept(&mut self, y: &[f64]) {
         let size = self.inner.equations();
         self.inner.parameters[self.second] = y[y.len() - 1];
         self.inner.accept(&y[..size + 1]);
+        if self.kind == CycleCurveKind::Fold {
+            self.accepted_size = self.inner.signed_orbit_size(&y[..size + 1]);
+        }
         if let Some(last) = &self.last_pair {
             self.pair_left = orthonormal(&last.left);
             self.pair_right = orthonormal(&last.right);

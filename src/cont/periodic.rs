@@ -25,7 +25,7 @@ use super::driver::{
     TestValue,
 };
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
-use crate::linalg::{dot, Complex};
+use crate::linalg::{dot, norm, Complex};
 use crate::ode::{
     flow_with_sensitivities, interior_extremum, Control, FlowSpan, IntegrationStats, Integrator,
     IntegratorParams, MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
@@ -131,7 +131,7 @@ impl<S: System + ?Sized> Clone for PeriodicOrbitProblem<'_, S> {
 
 /// A located fold whose orbit is smaller than this fraction of the last
 /// branch point's is the branch running through a Hopf point.
-const COLLAPSED_ORBIT: f64 = 0.05;
+pub(crate) const COLLAPSED_ORBIT: f64 = 0.05;
 
 impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
     /// A problem whose phase reference is `x_ref`.
@@ -189,6 +189,25 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
         self.system
             .rhs(0.0, &y[..n], &self.parameters_at(y), &mut velocity);
         dot(&velocity, &velocity).sqrt() * self.period(y) / (2.0 * std::f64::consts::PI)
+    }
+
+    /// The orbit size with a sign: the velocity at the orbit's start along
+    /// the phase reference's velocity (the last accepted orbit's), times
+    /// T/2π. Its magnitude is [`Self::orbit_size`]'s to first order; it
+    /// changes sign where a curve of orbits runs through zero amplitude and
+    /// on with the phase mirrored (a Bautin point on a fold-of-cycles
+    /// curve), which the unsigned size cannot show.
+    pub fn signed_orbit_size(&self, y: &[f64]) -> f64 {
+        let n = self.dimension();
+        let mut velocity = vec![0.0; n];
+        self.system
+            .rhs(0.0, &y[..n], &self.parameters_at(y), &mut velocity);
+        let reference = norm(&self.reference_velocity);
+        if reference == 0.0 {
+            return 0.0;
+        }
+        dot(&velocity, &self.reference_velocity) / reference * self.period(y)
+            / (2.0 * std::f64::consts::PI)
     }
 
     /// State dimension `n`.

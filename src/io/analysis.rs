@@ -336,6 +336,9 @@ pub struct MapFile {
 /// A Lyapunov file read back: its trace of `[t, λ1, λ2, …]` rows.
 #[derive(Clone, Debug, Deserialize)]
 pub struct LyapunovFile {
+    /// SI units by state or parameter name (absent before 0.2).
+    #[serde(default)]
+    pub units: UniqueMap<String>,
     /// Rows `[t, λ1, λ2, …]`: time [s] and running estimates [1/s].
     #[serde(default)]
     pub trace: Vec<Vec<f64>>,

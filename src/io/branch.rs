@@ -52,6 +52,9 @@ pub struct BranchHeader {
     pub fixed: UniqueMap<f64>,
     /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// SI units by state or parameter name, where the problem gives them.
+    #[serde(skip_serializing_if = "UniqueMap::is_empty")]
+    pub units: UniqueMap<String>,
     /// The command line that wrote the file.
     pub command: String,
     /// The bifur version that wrote the file.
@@ -84,6 +87,7 @@ impl BranchHeader {
             parameter: parameter.to_string(),
             fixed,
             states: states.to_vec(),
+            units: problem.unit_map(),
             command,
             version: crate::VERSION,
             shooting: None,
@@ -472,6 +476,9 @@ pub struct BranchFile {
     pub fixed: UniqueMap<f64>,
     /// Names of all states, in file order.
     pub states: Vec<String>,
+    /// SI units by state or parameter name (absent before 0.2).
+    #[serde(default)]
+    pub units: UniqueMap<String>,
     /// The regular points.
     #[serde(default)]
     pub points: Vec<PointRead>,

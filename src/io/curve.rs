@@ -43,6 +43,9 @@ pub struct CurveHeader {
     pub states: Vec<String>,
     /// The other parameters' values.
     pub fixed: UniqueMap<f64>,
+    /// SI units by state or parameter name (absent before 0.2).
+    #[serde(default, skip_serializing_if = "UniqueMap::is_empty")]
+    pub units: UniqueMap<String>,
     /// `fold2`: the branch file's point the curve started from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<StartRecord>,
@@ -72,6 +75,7 @@ impl CurveHeader {
             range: None,
             states: states.to_vec(),
             fixed,
+            units: UniqueMap::default(),
             start: None,
             shooting: None,
         }

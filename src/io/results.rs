@@ -5,6 +5,7 @@
 //! `stop_reason`, `complete`, `stats`.
 
 use super::stream::JsonRecordFile;
+use crate::field::UniqueMap;
 use serde::Serialize;
 use serde_json::Value;
 use std::io;
@@ -21,6 +22,9 @@ pub struct ResultHeader {
     pub command: String,
     /// The bifur version that wrote the file.
     pub version: String,
+    /// SI units by state or parameter name (absent before 0.2).
+    #[serde(default, skip_serializing_if = "UniqueMap::is_empty")]
+    pub units: UniqueMap<String>,
 }
 
 impl ResultHeader {
@@ -31,7 +35,14 @@ impl ResultHeader {
             problem: problem.into(),
             command,
             version: crate::VERSION.into(),
+            units: UniqueMap::default(),
         }
+    }
+
+    /// The same header with the problem's units.
+    pub fn with_units(mut self, units: UniqueMap<String>) -> Self {
+        self.units = units;
+        self
     }
 }
 

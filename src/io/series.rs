@@ -40,6 +40,8 @@ pub struct SeriesHeader {
     pub rtol: f64,
     /// Absolute integration tolerance.
     pub atol: f64,
+    /// SI units by column name, where known (JSON files only).
+    pub units: Vec<(String, String)>,
 }
 
 enum Target {
@@ -98,6 +100,14 @@ impl SeriesWriter {
             fields.insert("rtol".into(), json!(header.rtol));
             fields.insert("atol".into(), json!(header.atol));
             fields.insert("columns".into(), json!(columns));
+            if !header.units.is_empty() {
+                let units: Map<String, Value> = header
+                    .units
+                    .iter()
+                    .map(|(k, v)| (k.clone(), json!(v)))
+                    .collect();
+                fields.insert("units".into(), Value::Object(units));
+            }
             let mut file = JsonRecordFile::create(path, &fields, "rows")?;
             file.set_trailer("complete", &false)?;
             file.flush()?;
@@ -174,6 +184,9 @@ impl SeriesWriter {
 pub struct SeriesFile {
     /// Column names (`t` first).
     pub columns: Vec<String>,
+    /// SI units by column name (absent before 0.2 and in CSV files).
+    #[serde(default)]
+    pub units: crate::field::UniqueMap<String>,
     /// Rows; a value that was not finite is written (and read) as null.
     #[serde(default)]
     pub rows: Vec<Vec<Option<f64>>>,

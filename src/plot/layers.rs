@@ -9,6 +9,7 @@ use crate::io::curve::CurveFile;
 use crate::io::patch::PatchFile;
 use crate::io::series::SeriesFile;
 use crate::io::{formats, from_json, FileError};
+use crate::plot::units::DisplayUnit;
 use serde_json::Value;
 use std::path::Path;
 
@@ -72,6 +73,58 @@ pub struct Axes {
     pub x: Option<String>,
     /// Quantity on the y axis.
     pub y: Option<String>,
+}
+
+/// Multiply every coordinate by the axes' display factors, and heat-map
+/// values by `value`'s.
+fn rescale(layers: &mut [Layer], x: f64, y: f64, value: f64) {
+    for layer in layers {
+        match layer {
+            Layer::Line { points, .. } | Layer::Dots { points, .. } => {
+                for p in points {
+                    *p = (p.0 * x, p.1 * y);
+                }
+            }
+            Layer::Marker { x: mx, y: my, .. } => {
+                *mx *= x;
+                *my *= y;
+            }
+            Layer::Cells {
+                cells, half_width, ..
+            } => {
+                for c in cells.iter_mut() {
+                    *c = (c.0 * x, c.1 * y, c.2 * value);
+                }
+                *half_width = (half_width.0 * x.abs(), half_width.1 * y.abs());
+            }
+        }
+    }
+}
+
+/// Layers in display units, with the axes labelled `x_text` and `y_text`
+/// followed by the units of quantities `x_name` and `y_name`.
+fn displayed(
+    mut layers: Vec<Layer>,
+    units: &crate::field::UniqueMap<String>,
+    (x_name, x_text): (&str, &str),
+    (y_name, y_text): (&str, &str),
+) -> FileLayers {
+    let x = DisplayUnit::named(units, x_name);
+    let y = DisplayUnit::named(units, y_name);
+    rescale(&mut layers, x.factor, y.factor, 1.0);
+    FileLayers {
+        layers,
+        legend: String::new(),
+        x_label: x.label(x_text),
+        y_label: y.label(y_text),
+    }
+}
+
+/// The unit of rates (eigenvalues, Lyapunov exponents): 1/s where the
+/// file's problem gives its quantities' units (its time is then in
+/// seconds), none for a dimensionless model.
+fn time_rate(units: &crate::field::UniqueMap<String>) -> DisplayUnit {
+    DisplayUnit::of((!units.is_empty()).then_some("1/s"))
 }
 
 fn err(path: &Path, message: impl std::fmt::Display) -> FileError {
@@ -190,16 +243,17 @@ fn branch(
             });
         }
     }
-    Ok(FileLayers {
+    let y_text = if periodic {
+        format!("max {state_name}")
+    } else {
+        state_name.clone()
+    };
+    Ok(displayed(
         layers,
-        legend: String::new(),
-        x_label: file.parameter.clone(),
-        y_label: if periodic {
-            format!("max {state_name}")
-        } else {
-            state_name.clone()
-        },
-    })
+        &file.units,
+        (&file.parameter, &file.parameter),
+        (state_name, &y_text),
+    ))
 }
 
 /// Two-parameter curve: the first parameter (the speed, for a vehicle)
@@ -218,22 +272,27 @@ fn curve(file: &CurveFile, series: usize) -> FileLayers {
                     .filter_map(|p| Some((p.par2?, field(p)?)))
                     .collect()
             };
+        let layers = vec![
+            Layer::Line {
+                points: line(|p| p.nonlinear),
+                dashed: false,
+                series,
+            },
+            Layer::Line {
+                points: line(|p| p.linear),
+                dashed: true,
+                series,
+            },
+        ];
+        let y_text = format!("critical {}", parameters[0]);
         return FileLayers {
-            layers: vec![
-                Layer::Line {
-                    points: line(|p| p.nonlinear),
-                    dashed: false,
-                    series,
-                },
-                Layer::Line {
-                    points: line(|p| p.linear),
-                    dashed: true,
-                    series,
-                },
-            ],
             legend: "critical values (linear dashed)".into(),
-            x_label: parameters[1].clone(),
-            y_label: format!("critical {}", parameters[0]),
+            ..displayed(
+                layers,
+                &file.header.units,
+                (&parameters[1], &parameters[1]),
+                (&parameters[0], &y_text),
+            )
         };
     }
     // One line per run: both directions leave the start point, so the
@@ -265,10 +324,13 @@ fn curve(file: &CurveFile, series: usize) -> FileLayers {
         layers.push(Layer::Marker { x, y, label });
     }
     FileLayers {
-        layers,
         legend: format!("{} curve", file.header.kind),
-        x_label: parameters[1].clone(),
-        y_label: parameters[0].clone(),
+        ..displayed(
+            layers,
+            &file.header.units,
+            (&parameters[1], &parameters[1]),
+            (&parameters[0], &parameters[0]),
+        )
     }
 }
 
@@ -288,12 +350,13 @@ fn sweep(
             points.push((point.par, m));
         }
     }
-    Ok(FileLayers {
-        layers: vec![Layer::Dots { points, series }],
-        legend: String::new(),
-        x_label: file.header.parameter.clone(),
-        y_label: format!("max {state}"),
-    })
+    let parameter = &file.header.parameter;
+    Ok(displayed(
+        vec![Layer::Dots { points, series }],
+        &file.header.header.units,
+        (parameter, parameter),
+        (state, &format!("max {state}")),
+    ))
 }
 
 /// Poincaré section: two states of the section points.
@@ -326,12 +389,14 @@ fn poincare(
         .iter()
         .filter_map(|p| Some((*p.state.get(ix)?, *p.state.get(iy)?)))
         .collect();
-    Ok(FileLayers {
-        layers: vec![Layer::Dots { points, series }],
-        legend: String::new(),
-        x_label: states.get(ix).cloned().unwrap_or_default(),
-        y_label: states.get(iy).cloned().unwrap_or_default(),
-    })
+    let x = states.get(ix).cloned().unwrap_or_default();
+    let y = states.get(iy).cloned().unwrap_or_default();
+    Ok(displayed(
+        vec![Layer::Dots { points, series }],
+        &file.header.header.units,
+        (&x, &x),
+        (&y, &y),
+    ))
 }
 
 /// The spacing of an evenly spaced axis (1 for a single value).
@@ -346,14 +411,18 @@ fn spacing(v: &[f64]) -> f64 {
 /// Grid map: one coloured cell per grid point.
 fn map(path: &Path, file: &MapFile, axes: &Axes) -> Result<FileLayers, FileError> {
     let header = &file.header;
-    let (state, legend) = if header.kind == "transient" {
+    let units = &header.header.units;
+    let (state, value_unit, legend) = if header.kind == "transient" {
         let observed = header.observe.clone().unwrap_or_default();
         let k = pick(path, &axes.y, &observed, "observed states", 0)?;
         let state = observed[k].clone();
-        let legend = format!("max |{state}|");
-        (Some(state), legend)
+        let unit = DisplayUnit::named(units, &state);
+        let legend = unit.label(&format!("max |{state}|"));
+        (Some(state), unit, legend)
     } else {
-        (None, "max Re λ".to_string())
+        let rate = time_rate(units);
+        let legend = rate.label("max Re λ");
+        (None, rate, legend)
     };
     let value = |result: &CellResult| -> Option<f64> {
         match (result, &state) {
@@ -367,18 +436,19 @@ fn map(path: &Path, file: &MapFile, axes: &Axes) -> Result<FileLayers, FileError
         .iter()
         .filter_map(|c| Some((c.par[0], c.par[1], value(&c.result)?)))
         .collect();
+    let mut layers = vec![Layer::Cells {
+        cells,
+        half_width: (
+            spacing(&header.values[0]) / 2.0,
+            spacing(&header.values[1]) / 2.0,
+        ),
+        legend: legend.clone(),
+    }];
+    rescale(&mut layers, 1.0, 1.0, value_unit.factor);
+    let [x, y] = [&header.parameters[0], &header.parameters[1]];
     Ok(FileLayers {
-        layers: vec![Layer::Cells {
-            cells,
-            half_width: (
-                spacing(&header.values[0]) / 2.0,
-                spacing(&header.values[1]) / 2.0,
-            ),
-            legend: legend.clone(),
-        }],
         legend,
-        x_label: header.parameters[0].clone(),
-        y_label: header.parameters[1].clone(),
+        ..displayed(layers, units, (x, x), (y, y))
     })
 }
 
@@ -478,16 +548,17 @@ fn series_file(
         .iter()
         .filter_map(|r| Some(((*r.get(ix)?)?, (*r.get(iy)?)?)))
         .collect();
-    Ok(FileLayers {
-        layers: vec![Layer::Line {
+    let [x, y] = [&columns[ix], &columns[iy]];
+    Ok(displayed(
+        vec![Layer::Line {
             points,
             dashed: false,
             series,
         }],
-        legend: String::new(),
-        x_label: columns[ix].clone(),
-        y_label: columns[iy].clone(),
-    })
+        &file.units,
+        (x, x),
+        (y, y),
+    ))
 }
 
 /// Lyapunov trace: each exponent's running estimate against time.
@@ -508,7 +579,7 @@ fn lyapunov(file: &LyapunovFile, series: usize) -> FileLayers {
     FileLayers {
         layers,
         legend: String::new(),
-        x_label: "t".into(),
-        y_label: "Lyapunov exponent".into(),
+        x_label: DisplayUnit::of((!file.units.is_empty()).then_some("s")).label("t"),
+        y_label: time_rate(&file.units).label("Lyapunov exponent"),
     }
 }

@@ -5,6 +5,8 @@
 
 pub mod layers;
 pub mod render;
+pub mod units;
 
 pub use layers::{layers_of_file, Axes, FileLayers, Layer};
 pub use render::{render, FigureStyle};
+pub use units::DisplayUnit;

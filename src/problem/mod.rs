@@ -285,6 +285,12 @@ impl Problem {
         }
     }
 
+    /// Every known unit by parameter or state name, for a result file's
+    /// `units` field (what lets a plot show metres as mm).
+    pub fn unit_map(&self) -> crate::field::UniqueMap<String> {
+        crate::field::UniqueMap(self.units.clone())
+    }
+
     /// The unit of a parameter or state, if the file gives one.
     pub fn unit(&self, name: &str) -> Option<&str> {
         self.units
