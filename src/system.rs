@@ -122,6 +122,15 @@ pub trait System: Sync {
         None
     }
 
+    /// Why the right-hand side is not finite at `(t, x; p)`, in the model's
+    /// terms (which term of which equation: a wheelset outside its
+    /// geometry table with the table's range, a wheel off the beam track),
+    /// or `None` when the model cannot tell. Integrations ask it only
+    /// after they failed, so it may be slow.
+    fn explain_non_finite(&self, _t: f64, _x: &[f64], _p: &[f64]) -> Option<String> {
+        None
+    }
+
     /// Names of quantities computed from the state that time series carry
     /// after the states (a rail's displacement under a wheel, say); default
     /// none.
@@ -164,6 +173,8 @@ pub trait BoundSystem: Sync {
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
     /// `J = ∂f/∂x` at `(t, x; p)` into the `n × n` matrix `jac`.
     fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>);
+    /// [`System::explain_non_finite`] at the bound parameters.
+    fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String>;
 }
 
 /// The default binding: the parameters kept beside the system.
@@ -181,6 +192,9 @@ impl<S: System + ?Sized> BoundSystem for PlainBound<'_, S> {
     }
     fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>) {
         self.system.jacobian(t, x, &self.parameters, jac);
+    }
+    fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String> {
+        self.system.explain_non_finite(t, x, &self.parameters)
     }
 }
 

@@ -508,3 +508,70 @@ fn variational_monodromy_stays_stable_on_a_stiff_mode_at_rest() {
     assert!(m[3].abs() < 1e-3, "M11 = {}", m[3]);
     assert!(m[1].abs() < 1e-9 && m[2].abs() < 1e-9);
 }
+
+#[test]
+fn stiffness_is_detected_and_the_step_budget_message_says_so() {
+    // x' = −λ (x − cos t), λ = 1000 1/s, over 20 s: after the transient
+    // (1/λ) the solution is smooth, so accuracy would allow steps of
+    // order 0.1 s; stability limits explicit steps to about 6.1/λ (DOP853)
+    // and 3.25/λ (Dopri5). Hairer's test must flag nearly every step, and
+    // for a scalar linear equation its estimate ρ is λ itself (to
+    // rounding, 1e-9). The harmonic oscillator (ρ = 1, h ≈ 0.1) never
+    // reaches the bound.
+    struct Stiff;
+    impl OdeFunction for Stiff {
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = -1000.0 * (x[0] - t.cos());
+        }
+    }
+    for method in [Method::Dop853, Method::Dopri5] {
+        let params = IntegratorParams {
+            method,
+            rtol: 1e-6,
+            atol: 1e-9,
+            ..Default::default()
+        };
+        let mut integrator = Integrator::new(params.clone(), 1).unwrap();
+        let outcome = integrator
+            .integrate(&Stiff, 0.0, &[0.0], 20.0, &mut NoObserver)
+            .unwrap();
+        let stats = outcome.stats;
+        assert!(stats.looks_stiff(), "{method}: {stats:?}");
+        assert!(
+            stats.stiff_steps as f64 > 0.8 * stats.steps as f64,
+            "{method}: {stats:?}"
+        );
+        let mut integrator = Integrator::new(params, 2).unwrap();
+        let calm = integrator
+            .integrate(&Harmonic, 0.0, &[1.0, 0.0], 20.0, &mut NoObserver)
+            .unwrap();
+        assert_eq!(calm.stats.stiff_steps, 0, "{method}: {:?}", calm.stats);
+        assert!(!calm.stats.looks_stiff());
+    }
+    let params = IntegratorParams {
+        max_steps: 1000,
+        rtol: 1e-6,
+        atol: 1e-9,
+        ..Default::default()
+    };
+    let mut integrator = Integrator::new(params, 1).unwrap();
+    let error = integrator
+        .integrate(&Stiff, 0.0, &[0.0], 20.0, &mut NoObserver)
+        .unwrap_err();
+    let OdeError::StepBudgetExhausted {
+        stiff_steps,
+        stiffness,
+        ..
+    } = &error
+    else {
+        panic!("{error:?}");
+    };
+    assert!(*stiff_steps > 800, "{error:?}");
+    assert!((stiffness / 1000.0 - 1.0).abs() < 1e-9, "ρ = {stiffness}");
+    let message = error.describe(&["x".to_string()]);
+    assert!(message.contains("the problem looks stiff"), "{message}");
+    assert!(message.contains("1.000e3 1/s"), "{message}");
+}

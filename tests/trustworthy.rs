@@ -680,6 +680,105 @@ fn a_non_finite_state_names_its_equation() {
     assert!(message.contains("in the equation(s) for v;"), "{message}");
 }
 
+/// A vehicle whose wheelset leaves the geometry table says so, with the
+/// wheel, the coordinate and the table's range (the KERF table spans
+/// ±12.01 mm): at the start (13 mm) and during a run, where a lateral kick
+/// of 3 m/s throws the wheelset to the edge of the table.
+#[test]
+fn a_wheelset_outside_its_geometry_table_is_named_with_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("kerf-half-car");
+    let out = bifur(
+        dir.path(),
+        &["simulate", &problem, "--x0", "ws.y=0.013", "--t-end", "1"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let message = stderr(&out);
+    assert!(
+        message.contains(
+            "wheelset ws: the right wheel's table coordinate y = 13.000000 mm lies outside \
+             the geometry table [-12.010, 12.010] mm"
+        ),
+        "{message}"
+    );
+    // All 25 rates fail together: the cause replaces the list of equations.
+    assert!(!message.contains("in the equation(s)"), "{message}");
+    let out = bifur(
+        dir.path(),
+        &[
+            "simulate",
+            &problem,
+            "--x0",
+            "ws.y_dot=3",
+            "--set",
+            "V=60",
+            "--t-end",
+            "1",
+        ],
+    );
+    let message = stderr(&out);
+    assert!(
+        message.contains("mm lies outside the geometry table [-12.010, 12.010] mm"),
+        "{message}"
+    );
+}
+
+/// A series written one row per step (no --dt) stops at the size limit
+/// with what to do, keeps its whole rows, and runs on with --force; a stiff
+/// problem says so and why. The limit (1 GiB) is lowered to 100 kB here
+/// through BIFUR_SERIES_LIMIT_GIB; x' = −1000 (x − cos t) at rtol 1e-6 takes
+/// about 175 steps per second of t, all bounded by stability.
+#[test]
+fn a_per_step_series_stops_at_its_size_limit_and_a_stiff_problem_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("stiff.json"),
+        r#"{"format": "bifur.problem/1", "name": "stiff",
+            "model": {"kind": "ode", "states": ["x"],
+                      "equations": {"x": "-lambda*(x - cos(t))"}},
+            "parameters": {"lambda": 1000}, "initial_state": {"x": 0}}"#,
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "stiff.json",
+            "--t-end",
+            "20",
+            "--rtol",
+            "1e-6",
+            "--atol",
+            "1e-9",
+            "-o",
+            "x.csv",
+        ];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+            .args(&args)
+            .current_dir(dir.path())
+            .env("BIFUR_SERIES_LIMIT_GIB", "1e-4")
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(
+        message.contains("the series reached the limit of 0.0001 GiB"),
+        "{message}"
+    );
+    assert!(message.contains("--dt"), "{message}");
+    let text = std::fs::read_to_string(dir.path().join("x.csv")).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert!(rows.len() > 1000, "{} rows", rows.len());
+    assert!(rows.iter().all(|r| r.split(',').count() == 2), "cut row");
+    let out = run(&["--force"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(message.contains("the problem looks stiff"), "{message}");
+    assert!(message.contains("no implicit method yet"), "{message}");
+}
+
 /// Work estimated at hours or gigabytes is refused with the estimate and
 /// what to change, unless --force.
 #[test]

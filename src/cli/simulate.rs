@@ -10,6 +10,7 @@ use bifur::ode::{Control, Integrator, Step, StepObserver, SystemOde};
 use bifur::problem::Problem;
 use clap::Args;
 use std::path::PathBuf;
+use std::sync::atomic::Ordering;
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -50,6 +51,20 @@ struct Recorder<'a> {
     progress: DelayedProgress,
     steps: usize,
     io_error: Option<std::io::Error>,
+    /// Without --dt a row per step: the most rows the size limit allows
+    /// (`None` with --force or --dt), and the time at which it was reached.
+    row_limit: Option<usize>,
+    limit_reached: Option<f64>,
+}
+
+/// The largest series written without --force [GiB] (docs/cli.md):
+/// 1, or the value of `BIFUR_SERIES_LIMIT_GIB`.
+fn series_limit_gib() -> f64 {
+    std::env::var("BIFUR_SERIES_LIMIT_GIB")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| *v > 0.0)
+        .unwrap_or(1.0)
 }
 
 /// A row of a series: the state, then the system's outputs (see
@@ -84,6 +99,10 @@ impl StepObserver for Recorder<'_> {
     fn on_step(&mut self, step: &Step<'_>) -> Control {
         self.steps += 1;
         if let Some(writer) = self.writer.as_deref_mut() {
+            if self.dt.is_none() && self.row_limit.is_some_and(|limit| self.steps > limit) {
+                self.limit_reached = Some(step.t_old);
+                return Control::Stop;
+            }
             let result = match self.dt {
                 None => writer.write_row(step.t_new, self.row.of(step.t_new, step.x_new)),
                 Some(dt) => {
@@ -214,6 +233,15 @@ fn report(
             for (name, value) in names.iter().zip(&outcome.x) {
                 println!("  {name} = {value:.12e}");
             }
+            let stats = &outcome.stats;
+            if stats.looks_stiff() {
+                eprintln!(
+                    "note: the problem looks stiff: {} of the {} steps were bounded by the explicit method's stability, not by the tolerance; {}",
+                    stats.stiff_steps,
+                    stats.steps,
+                    bifur::ode::STIFF_ADVICE
+                );
+            }
             if let Some(path) = &args.output {
                 println!("wrote {}", path.display());
             }
@@ -263,6 +291,7 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         .collect();
     let columns = chosen_columns(&args, &problem, &all)?;
     let column_names: Vec<String> = columns.iter().map(|&k| all[k].clone()).collect();
+    let width = column_names.len();
     if let (Some(dt), Some(_)) = (args.dt, &args.output) {
         // About 24 bytes per number written (CSV or JSON, e-format).
         let rows = ((args.t_end - args.t_start) / dt).abs();
@@ -300,6 +329,11 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         progress: DelayedProgress::new("simulate", (args.t_end - args.t_start).abs()),
         steps: 0,
         io_error: None,
+        // About 24 bytes per number (as the --dt estimate above).
+        row_limit: (args.dt.is_none() && !super::common::FORCE.load(Ordering::Relaxed)).then(
+            || (series_limit_gib() * f64::from(1u32 << 30) / (24.0 * (width + 1) as f64)) as usize,
+        ),
+        limit_reached: None,
     };
     let result = integrator.integrate(
         &ode,
@@ -311,6 +345,25 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
     recorder.progress.finish();
     if let Some(e) = recorder.io_error.take() {
         return Err(e).context("writing the series failed");
+    }
+    let (limit_reached, rows) = (recorder.limit_reached, recorder.steps.saturating_sub(1));
+    drop(recorder);
+    if let (Some(t), Some(writer), Ok(outcome)) = (limit_reached, writer.as_mut(), &result) {
+        let message = format!(
+            "the series reached the limit of {} GiB ({rows} rows, one per step) at t = {t}: sample it with --dt, choose --columns, or add --force",
+            series_limit_gib()
+        );
+        writer.finish(&outcome.stats, false, Some(&message))?;
+        eprintln!("error: {message}");
+        if outcome.stats.looks_stiff() {
+            eprintln!(
+                "note: the problem looks stiff ({} of {} steps bounded by stability): {}",
+                outcome.stats.stiff_steps,
+                outcome.stats.steps,
+                bifur::ode::STIFF_ADVICE
+            );
+        }
+        return Ok(EXIT_PARTIAL);
     }
     report(&args, result, writer.as_mut(), &names)
 }

@@ -185,6 +185,13 @@ pub struct IntegrationStats {
     pub rejected_steps: usize,
     /// Right-hand-side evaluations.
     pub rhs_evaluations: usize,
+    /// Accepted steps whose size sat near the explicit method's stability
+    /// boundary (after Hairer's test: h·ρ at least three quarters of the
+    /// real stability boundary, 3.3 for Dopri5 and 6.0 for DOP853, with ρ
+    /// the local Lipschitz estimate from the two evaluations at t + h):
+    /// steps bounded by stiffness, not by the tolerance.
+    #[serde(default)]
+    pub stiff_steps: usize,
 }
 
 impl IntegrationStats {
@@ -193,8 +200,18 @@ impl IntegrationStats {
         self.steps += other.steps;
         self.rejected_steps += other.rejected_steps;
         self.rhs_evaluations += other.rhs_evaluations;
+        self.stiff_steps += other.stiff_steps;
+    }
+
+    /// True when most steps (and at least 100) were bounded by stability:
+    /// the problem is stiff for the explicit methods.
+    pub fn looks_stiff(&self) -> bool {
+        self.stiff_steps >= 100 && 2 * self.stiff_steps > self.steps
     }
 }
+
+/// What to do about a stiff problem, for messages.
+pub const STIFF_ADVICE: &str = "bifur has no implicit method yet (planned: a Rosenbrock method with the exact Jacobian); loosen --rtol/--atol, raise --max-steps, or make the model less stiff (a stiff spring on a small mass sets ρ)";
 
 /// Why an integration failed. Each variant carries the time and the state, so a
 /// caller can name the states in its message.
@@ -220,6 +237,9 @@ pub enum OdeError {
         /// The components whose new value or rate was not finite in the
         /// last step tried: the equations that produced it.
         culprits: Vec<usize>,
+        /// What the model says produced it
+        /// ([`crate::system::System::explain_non_finite`]).
+        cause: Option<String>,
     },
     /// The allowed number of steps was used up.
     #[error("step budget exhausted: {steps} steps taken, stopped at t = {time}")]
@@ -230,6 +250,11 @@ pub enum OdeError {
         steps: usize,
         /// The state at that time.
         state: Vec<f64>,
+        /// Of those, the steps bounded by stability.
+        stiff_steps: usize,
+        /// The last stiffness estimate ρ [1/s]: the size of the fastest
+        /// decaying rate the explicit method had to keep stable.
+        stiffness: f64,
     },
     /// An inconsistent setting, with what is wrong.
     #[error("invalid integrator settings: {0}")]
@@ -251,6 +276,12 @@ impl OdeError {
             .map(|(name, value)| format!("{name} = {value:e}"))
             .collect();
         let culprits = match self {
+            // Every equation at once says nothing the model's cause does not.
+            OdeError::NonFinite {
+                culprits,
+                cause: Some(_),
+                ..
+            } if culprits.len() == names.len() => String::new(),
             OdeError::NonFinite { culprits, .. } if !culprits.is_empty() => {
                 let named: Vec<&str> = culprits
                     .iter()
@@ -260,7 +291,30 @@ impl OdeError {
             }
             _ => String::new(),
         };
-        format!("{self}{culprits}; last state: {}", listed.join(", "))
+        let cause = match self {
+            OdeError::NonFinite {
+                cause: Some(cause), ..
+            } => format!(": {cause}"),
+            _ => String::new(),
+        };
+        let stiff = match self {
+            OdeError::StepBudgetExhausted {
+                steps,
+                stiff_steps,
+                stiffness,
+                ..
+            } if *stiff_steps >= 100 && 2 * stiff_steps > *steps => format!(
+                "; the problem looks stiff: {:.0} % of the steps were bounded by the explicit \
+                 method's stability (rates to about {stiffness:.3e} 1/s), not by the tolerance: \
+                 {STIFF_ADVICE}",
+                100.0 * *stiff_steps as f64 / *steps as f64
+            ),
+            _ => String::new(),
+        };
+        format!(
+            "{self}{culprits}{cause}{stiff}; last state: {}",
+            listed.join(", ")
+        )
     }
 }
 
@@ -461,6 +515,12 @@ pub struct Integrator {
     stats: IntegrationStats,
     /// The equations whose rates went non-finite in the last rejected step.
     culprits: Vec<usize>,
+    /// The model's explanation of that step's non-finite rate.
+    cause: Option<String>,
+    /// The state of the last internal stage (at t + h), for the stiffness
+    /// estimate, and that estimate ρ [1/s] at the last accepted step.
+    x_last_stage: Vec<f64>,
+    stiffness: f64,
 }
 
 impl Integrator {
@@ -484,6 +544,9 @@ impl Integrator {
             },
             stats: IntegrationStats::default(),
             culprits: Vec::new(),
+            cause: None,
+            x_last_stage: vec![0.0; n],
+            stiffness: 0.0,
         })
     }
 
@@ -523,6 +586,7 @@ impl Integrator {
                 time: t,
                 state: self.x.clone(),
                 culprits: non_finite(&self.x, &self.k[0]),
+                cause: f.explain_non_finite(t, &self.x),
             });
         }
         if t == t_end {
@@ -563,6 +627,7 @@ impl Integrator {
                         time: t,
                         state,
                         culprits: std::mem::take(&mut self.culprits),
+                        cause: self.cause.take(),
                     }
                 } else {
                     OdeError::StepSizeTooSmall {
@@ -582,6 +647,7 @@ impl Integrator {
                     time: t,
                     state: self.x.clone(),
                     culprits,
+                    cause: self.cause.take(),
                 });
             }
             if adaptive && (!finite || error.is_nan() || error > 1.0) {
@@ -608,6 +674,8 @@ impl Integrator {
                     time: t,
                     steps: self.stats.steps,
                     state: self.x.clone(),
+                    stiff_steps: self.stats.stiff_steps,
+                    stiffness: self.stiffness,
                 });
             }
             match &step_control {
@@ -656,6 +724,29 @@ impl Integrator {
         let method = self.params.method;
         let fsal = method.stages() - 1;
         self.stats.steps += 1;
+        // Hairer's stiffness test (Solving ODEs I, §IV.2 and dopri5/dop853):
+        // ρ = |f(x_new) − f(x_stage)| / |x_new − x_stage| at the same time.
+        // Over the controlled components only: the state, not the
+        // variational columns that follow it in a monodromy integration.
+        let controlled = self.controlled();
+        let (mut rate, mut distance) = (0.0, 0.0);
+        for i in 0..controlled {
+            rate += (self.k[fsal][i] - self.k[fsal - 1][i]).powi(2);
+            distance += (self.x_new[i] - self.x_last_stage[i]).powi(2);
+        }
+        if distance > 0.0 {
+            self.stiffness = (rate / distance).sqrt();
+            // Three quarters of the real stability boundary (3.3, 6.0): the
+            // step controller holds a stiff problem's steps just inside it
+            // (measured on x' = −1000 (x − cos t): h·ρ ≈ 5.8 with DOP853).
+            let bound = match method {
+                Method::Dopri5 => 0.75 * 3.3,
+                Method::Dop853 => 0.75 * 6.0,
+            };
+            if signed_h.abs() * self.stiffness >= bound {
+                self.stats.stiff_steps += 1;
+            }
+        }
         if wants_dense {
             self.dense_output(f, t, signed_h);
         }
@@ -705,6 +796,7 @@ impl Integrator {
     /// checked one by one; only on this failure path, to keep the checks
     /// out of every step).
     fn find_culprits<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> Vec<usize> {
+        self.cause = None;
         let method = self.params.method;
         let stages = method.stages();
         for s in 1..stages {
@@ -721,6 +813,7 @@ impl Integrator {
             f.eval(t + node * h, &self.x_stage, &mut rates);
             let bad: Vec<usize> = (0..self.n).filter(|&i| !rates[i].is_finite()).collect();
             if !bad.is_empty() {
+                self.cause = f.explain_non_finite(t + node * h, &self.x_stage);
                 return bad;
             }
             if s < stages - 1 {
@@ -730,6 +823,15 @@ impl Integrator {
         Vec::new()
     }
 
+    /// The components under error control (the state, without the
+    /// variational columns of a monodromy integration).
+    fn controlled(&self) -> usize {
+        self.params
+            .controlled_components
+            .unwrap_or(self.n)
+            .min(self.n)
+    }
+
     fn attempt<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
         let method = self.params.method;
         let stages = method.stages();
@@ -737,6 +839,10 @@ impl Integrator {
             self.combine(h, stage_weights(method, s));
             f.eval(t + stage_node(method, s) * h, &self.x_stage, &mut self.k[s]);
         }
+        // The last internal stage sits at t + h like the solution: their
+        // rates differ by about J (x_new − x_stage), the stiffness estimate.
+        let controlled = self.controlled();
+        self.x_last_stage[..controlled].copy_from_slice(&self.x_stage[..controlled]);
         // The solution: weights are the last row of A.
         self.combine(h, stage_weights(method, stages - 1));
         std::mem::swap(&mut self.x_new, &mut self.x_stage);
@@ -744,11 +850,7 @@ impl Integrator {
         f.eval(t + h, &self.x_new, &mut self.k[fsal]);
         self.stats.rhs_evaluations += stages - 1;
 
-        let controlled = self
-            .params
-            .controlled_components
-            .unwrap_or(self.n)
-            .min(self.n);
+        let controlled = self.controlled();
         let (rtol, atol) = (self.params.rtol, self.params.atol);
         let state = self.error_norm(0..controlled, rtol, atol, h);
         match self.params.sensitivity_tolerance {

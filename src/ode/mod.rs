@@ -12,7 +12,7 @@ pub use events::{Direction, EventHit, EventLocator};
 pub use extrema::{interior_extremum, Extremum};
 pub use integrator::{
     Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Outcome,
-    Step, StepControl, StepObserver,
+    Step, StepControl, StepObserver, STIFF_ADVICE,
 };
 pub use monodromy::{
     flow_with_monodromy, flow_with_sensitivities, Flow, FlowSpan, MonodromyMethod,
@@ -27,6 +27,12 @@ pub trait OdeFunction: Sync {
     fn dimension(&self) -> usize;
     /// `dx = g(t, x)`.
     fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// Why `g` is not finite at `(t, x)` in the model's own terms (a
+    /// wheelset outside its geometry table, with the table's range), if
+    /// the model can tell; asked only when an integration fails.
+    fn explain_non_finite(&self, _t: f64, _x: &[f64]) -> Option<String> {
+        None
+    }
 }
 
 /// A [`System`] with its parameter vector bound ([`System::bind`]), as an
@@ -52,5 +58,8 @@ impl OdeFunction for SystemOde<'_> {
     }
     fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.system.rhs(t, x, dx);
+    }
+    fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String> {
+        self.system.explain_non_finite(t, x)
     }
 }

@@ -93,6 +93,10 @@ impl<'a> Variational<'a> {
 }
 
 impl OdeFunction for Variational<'_> {
+    fn explain_non_finite(&self, t: f64, z: &[f64]) -> Option<String> {
+        self.system.explain_non_finite(t, &z[..self.n])
+    }
+
     fn dimension(&self) -> usize {
         let n = self.n;
         n + n * self.columns + if self.perturbed.is_some() { n } else { 0 }

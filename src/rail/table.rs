@@ -56,7 +56,7 @@ pub struct SideGeometry<T = f64> {
 /// A coordinate outside the table.
 #[derive(Clone, Copy, Debug, Error, PartialEq)]
 #[error(
-    "table coordinate y = {:.3} mm lies outside the geometry table [{:.3}, {:.3}] mm",
+    "table coordinate y = {:.6} mm lies outside the geometry table [{:.3}, {:.3}] mm",
     .y * 1e3,
     .low * 1e3,
     .high * 1e3

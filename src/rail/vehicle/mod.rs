@@ -353,6 +353,25 @@ impl RailwayVehicle {
         frames: Option<&[curving::Frame]>,
         state: &impl Fn(usize) -> S,
     ) -> Option<WheelsetForces<S>> {
+        let (q, v, position) = self.wheelset_on_rails(t, values, b, frames, state)?;
+        let speed = values[self.speed];
+        match &self.contact {
+            Contact::Conical(c) => Some(c.forces(values, speed, &q, &v, &position)),
+            Contact::Table(c) => c.forces(values, speed, &q, &v, &position),
+        }
+    }
+
+    /// Wheelset `b`'s coordinates and velocities and where the rails under
+    /// it are; `None` when it has left the beam track.
+    #[allow(clippy::type_complexity)]
+    fn wheelset_on_rails<S: Scalar>(
+        &self,
+        t: f64,
+        values: &[f64],
+        b: usize,
+        frames: Option<&[curving::Frame]>,
+        state: &impl Fn(usize) -> S,
+    ) -> Option<([S; SLOTS], [S; SLOTS], RailPosition<S>)> {
         let speed = values[self.speed];
         let (q, v) = self.body_motion(b, state);
         let rail = self.rails[b].map(|r| self.body_motion(r, state));
@@ -376,10 +395,48 @@ impl RailwayVehicle {
                 }
             }
         }
-        match &self.contact {
-            Contact::Conical(c) => Some(c.forces(values, speed, &q, &v, &position)),
-            Contact::Table(c) => c.forces(values, speed, &q, &v, &position),
+        Some((q, v, position))
+    }
+
+    /// Why the right-hand side at `(t, x)` is not finite, by wheelset: off
+    /// the beam track, outside the geometry table (with its range), contact
+    /// forces that cannot be evaluated or are not finite.
+    fn explain_with(&self, t: f64, x: &[f64], values: &[f64]) -> Option<String> {
+        let frames = self.frames(values, t);
+        let frames = frames.as_deref();
+        let state = |i: usize| x[i];
+        for (b, body) in self.bodies.iter().enumerate() {
+            if !body.is_wheelset {
+                continue;
+            }
+            let name = &body.name;
+            let Some((q, _, position)) = self.wheelset_on_rails(t, values, b, frames, &state)
+            else {
+                return Some(format!(
+                    "wheelset {name} has run off the end of the beam track at t = {t} s"
+                ));
+            };
+            if let Contact::Table(c) = &self.contact {
+                if let Some(why) = c.outside_table(&q, &position) {
+                    return Some(format!("wheelset {name}: {why}"));
+                }
+            }
+            match self.contact_forces(t, values, b, frames, &state) {
+                None => {
+                    return Some(format!(
+                        "the creep forces on wheelset {name} cannot be evaluated"
+                    ))
+                }
+                Some(forces) if forces.wheelset.iter().any(|f| !f.is_finite()) => {
+                    return Some(format!(
+                        "the contact forces on wheelset {name} are not finite: {:?} (y, z, phi, psi, theta, x)",
+                        forces.wheelset
+                    ))
+                }
+                Some(_) => {}
+            }
         }
+        None
     }
 
     /// Add the wheel/rail forces on wheelset `b` (and on its track body)
@@ -553,6 +610,10 @@ impl System for RailwayVehicle {
     /// the rails) the whole right-hand side is differenced.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: MatMut<'_, f64>) {
         self.bind(p).jacobian(t, x, jac);
+    }
+
+    fn explain_non_finite(&self, t: f64, x: &[f64], p: &[f64]) -> Option<String> {
+        self.explain_with(t, x, &self.values_at(p))
     }
 
     /// The description's numbers at `p`, and (when first needed) the affine
@@ -1175,6 +1236,10 @@ impl BoundSystem for BoundVehicle<'_> {
 
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.vehicle.rhs_with(t, x, &self.values, dx);
+    }
+
+    fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String> {
+        self.vehicle.explain_with(t, x, &self.values)
     }
 
     fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>) {

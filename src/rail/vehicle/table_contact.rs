@@ -185,6 +185,24 @@ impl TableContact {
         })
     }
 
+    /// Which wheel's table coordinate lies outside the geometry table, with
+    /// the coordinate and the table's range; `None` when both are inside.
+    pub(crate) fn outside_table(
+        &self,
+        q: &[f64; SLOTS],
+        rails: &RailPosition<f64>,
+    ) -> Option<String> {
+        let lateral = q[Dof::Lateral.slot()];
+        // As in `forces`: the left wheel is looked up at minus its coordinate.
+        let right = self.table.side(Side::Right, lateral - rails.lateral[0]);
+        let left = self.table.side(Side::Right, -(lateral - rails.lateral[1]));
+        match (right, left) {
+            (Err(e), _) => Some(format!("the right wheel's {e}")),
+            (_, Err(e)) => Some(format!("the left wheel's (mirrored) {e}")),
+            _ => None,
+        }
+    }
+
     /// d(roll)/dy of the table at `y` (central difference inside the table).
     fn roll_slope<S: Scalar>(&self, y: S) -> S {
         let h = 1e-6;
