@@ -659,6 +659,110 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
     );
 }
 
+/// An equilibrium branch (two runs from the start) stopped in both runs
+/// and resumed equals the uninterrupted one, every point to 1e-10
+/// relative, with the same indices and labels: the file keeps each run's
+/// tracer state, a run that reached its end is kept, the others are taken
+/// up in order.
+#[test]
+fn a_resumed_equilibrium_branch_matches_the_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("bautin");
+    let eq = |extra: &[&str]| {
+        let mut args = vec!["eq", &problem, "--par", "mu", "--range", "-0.5:0.5"];
+        args.extend_from_slice(extra);
+        let out = bifur(dir.path(), &args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    };
+    eq(&["-o", "full.json"]);
+    eq(&["--max-points", "5", "-o", "part.json"]);
+    eq(&["--resume", "part.json", "-o", "resumed.json"]);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(name)).unwrap()).unwrap()
+    };
+    let (full, part, resumed) = (read("full.json"), read("part.json"), read("resumed.json"));
+    let points = |v: &serde_json::Value| v["points"].as_array().unwrap().clone();
+    assert!(points(&part).len() < 10 && points(&full).len() > 15);
+    assert_eq!(points(&full).len(), points(&resumed).len());
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-10 * x.abs().max(y.abs()).max(1e-300);
+    for (p, q) in points(&full).iter().zip(&points(&resumed)) {
+        assert_eq!((&p["index"], &p["run"]), (&q["index"], &q["run"]));
+        assert!(close(
+            p["par"].as_f64().unwrap(),
+            q["par"].as_f64().unwrap()
+        ));
+        for (x, y) in p["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(q["state"].as_array().unwrap())
+        {
+            assert!(close(x.as_f64().unwrap(), y.as_f64().unwrap()), "{p} / {q}");
+        }
+    }
+    let labels = |v: &serde_json::Value| -> Vec<(String, u64)> {
+        v["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                (
+                    s["label"].as_str().unwrap().to_string(),
+                    s["index"].as_u64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(labels(&full), labels(&resumed));
+    assert_eq!(full["stop_reason"], resumed["stop_reason"]);
+    // A periodic --resume of it is refused by kind; a damaged state by field.
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--resume",
+            "part.json",
+            "-o",
+            "po.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--resume takes a Periodic branch"),
+        "{}",
+        stderr(&out)
+    );
+    let mut damaged = part.clone();
+    damaged["resume"][0]["tangent"] = serde_json::json!([1.0]);
+    std::fs::write(dir.path().join("damaged.json"), damaged.to_string()).unwrap();
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq",
+            &problem,
+            "--par",
+            "mu",
+            "--range",
+            "-0.5:0.5",
+            "--resume",
+            "damaged.json",
+            "-o",
+            "again.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("field 'resume[0]'"),
+        "{}",
+        stderr(&out)
+    );
+}
+
 /// A state that turns non-finite names the equation that produced it: here
 /// only `v`'s rate, `sqrt(x - 0.5)`, fails once x falls below 0.5 (x's own
 /// rate, `v`, stays finite at every finite stage).

@@ -52,6 +52,11 @@ pub struct EqArgs {
     /// finds it by time integration).
     #[arg(value_parser = duration, long = "t-transient")]
     pub t_transient: Option<f64>,
+    /// Take up the branch of an earlier file (interrupted, killed, or out
+    /// of points) after the last point of each run, with the same options;
+    /// the output holds the file's points and the new ones.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
 }
 
 /// The state after integrating `duration` [s] from `x0` at `parameters`.
@@ -99,7 +104,11 @@ fn print_critical_values(args: &EqArgs, labels: &[Labelled]) {
 }
 
 pub fn run(args: EqArgs) -> Result<i32> {
-    let problem = args.problem.load_autonomous("eq")?;
+    let mut problem = args.problem.load_autonomous("eq")?;
+    let earlier = match &args.resume {
+        Some(path) => super::resume::read_resumed_equilibria(path, &mut problem, &args.par)?,
+        None => Vec::new(),
+    };
     let system = problem.system.as_ref();
     let index = problem_parameter(&problem, &args.par)?;
     let (low, high) = parse_range(&args.range, "--range")?;
@@ -152,6 +161,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
         &guess,
         directions,
         &params,
+        &earlier,
         &mut writer,
         &mut on_progress,
     )

@@ -1,13 +1,15 @@
-//! `bifur continue --resume FILE`: take up a periodic branch where an
-//! earlier run stopped (interrupted, killed, or out of points), from the
-//! tracer's state the file keeps after each point.
+//! `bifur continue --resume FILE` and `bifur eq --resume FILE`: take up a
+//! branch where an earlier run stopped (interrupted, killed, or out of
+//! points), from the tracer's state the file keeps after each point.
 
 use super::common::check_branch_problem;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::cont::periodic::OrbitSymmetry;
 use bifur::cont::ResumeState;
-use bifur::io::branch::{read_branch_with_fields, BranchKind, ShootingRecord, StartRecord};
-use bifur::io::recorders::Labelled;
+use bifur::io::branch::{
+    read_branch_with_fields, BranchFile, BranchKind, ShootingRecord, StartRecord,
+};
+use bifur::io::recorders::{EarlierRun, Labelled};
 use bifur::problem::Problem;
 use serde_json::Value;
 use std::path::Path;
@@ -35,29 +37,8 @@ pub struct Resumed {
 /// Read `path`, a periodic branch of `problem` continued in `parameter`;
 /// the file's fixed parameters are set on `problem`.
 pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Result<Resumed> {
-    let (branch, mut raw) = read_branch_with_fields(path)?;
-    check_branch_problem(&branch, problem, path)?;
-    if branch.kind != BranchKind::Periodic || branch.parameter != parameter {
-        bail!(
-            "{}: --resume takes a periodic branch continued in {parameter}; this is a {:?} branch in {}",
-            path.display(),
-            branch.kind,
-            branch.parameter
-        );
-    }
-    for (name, value) in branch.fixed.iter() {
-        problem
-            .set_parameter(name, *value)
-            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    }
-    let field = |raw: &mut Value, name: &str| raw.get_mut(name).map(Value::take);
-    let state: ResumeState =
-        serde_json::from_value(field(&mut raw, "resume").ok_or_else(|| {
-            anyhow!(
-            "{}: no 'resume' state (the file was written before bifur 0.2); recompute the branch",
-            path.display()
-        )
-        })?)
+    let (branch, mut raw) = open_resumed(path, problem, parameter, BranchKind::Periodic)?;
+    let state: ResumeState = serde_json::from_value(field(&mut raw, "resume").unwrap_or_default())
         .with_context(|| format!("{}: field 'resume'", path.display()))?;
     let shooting: ShootingRecord =
         serde_json::from_value(field(&mut raw, "shooting").unwrap_or(Value::Null))
@@ -73,10 +54,6 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
     };
     let start: StartRecord =
         serde_json::from_value(field(&mut raw, "start").unwrap_or_default()).unwrap_or_default();
-    let as_list = |value: Option<Value>| match value {
-        Some(Value::Array(list)) => list,
-        _ => Vec::new(),
-    };
     // (x_0 … x_(m−1), T, p): the shooting unknowns and the parameter.
     let unknowns = shooting.segments * problem.system.dimension() + 2;
     if state.y.len() != unknowns || state.tangent.len() != unknowns || !state.ds.is_finite() {
@@ -126,4 +103,102 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
         labels,
         stability,
     })
+}
+
+fn field(raw: &mut Value, name: &str) -> Option<Value> {
+    raw.get_mut(name).map(Value::take)
+}
+
+fn as_list(value: Option<Value>) -> Vec<Value> {
+    match value {
+        Some(Value::Array(list)) => list,
+        _ => Vec::new(),
+    }
+}
+
+/// Read `path`, a branch of `kind` of `problem` continued in `parameter`
+/// that keeps a resume state; the file's fixed parameters are set on
+/// `problem`.
+fn open_resumed(
+    path: &Path,
+    problem: &mut Problem,
+    parameter: &str,
+    kind: BranchKind,
+) -> Result<(BranchFile, Value)> {
+    let (branch, raw) = read_branch_with_fields(path)?;
+    check_branch_problem(&branch, problem, path)?;
+    if branch.kind != kind || branch.parameter != parameter {
+        bail!(
+            "{}: --resume takes a {kind:?} branch continued in {parameter}; this is a {:?} branch in {}",
+            path.display(),
+            branch.kind,
+            branch.parameter
+        );
+    }
+    for (name, value) in branch.fixed.iter() {
+        problem
+            .set_parameter(name, *value)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    }
+    if raw.get("resume").is_none() {
+        bail!(
+            "{}: no 'resume' state (the file was written before bifur 0.2); recompute the branch",
+            path.display()
+        );
+    }
+    Ok((branch, raw))
+}
+
+/// Read `path`, an equilibrium branch of `problem` continued in
+/// `parameter`: each run's resume state and records, by run.
+pub fn read_resumed_equilibria(
+    path: &Path,
+    problem: &mut Problem,
+    parameter: &str,
+) -> Result<Vec<EarlierRun>> {
+    let (_, mut raw) = open_resumed(path, problem, parameter, BranchKind::Equilibrium)?;
+    let states: Vec<Option<ResumeState>> =
+        serde_json::from_value(field(&mut raw, "resume").unwrap_or_default())
+            .with_context(|| format!("{}: field 'resume' (a list by run)", path.display()))?;
+    let points = as_list(field(&mut raw, "points"));
+    let special = as_list(field(&mut raw, "special"));
+    let of_run = |records: &[Value], run: usize| -> Vec<Value> {
+        records
+            .iter()
+            .filter(|r| r["run"].as_u64() == Some(run as u64))
+            .cloned()
+            .collect()
+    };
+    let unknowns = problem.system.dimension() + 1;
+    let mut runs = Vec::new();
+    let mut offset = 0;
+    for (run, state) in states.into_iter().enumerate() {
+        // A run that never wrote a point starts afresh (as do those after it).
+        let Some(state) = state else { break };
+        let points = of_run(&points, run);
+        if state.y.len() != unknowns || state.tangent.len() != unknowns || !state.ds.is_finite() {
+            bail!(
+                "{}: field 'resume[{run}]': y and tangent need {unknowns} values each (the states and the parameter) and ds a number",
+                path.display()
+            );
+        }
+        if points.len() + usize::from(run > 0) != state.points {
+            bail!(
+                "{}: run {run} has {} points written but its resume state is after point {}",
+                path.display(),
+                points.len(),
+                state.points
+            );
+        }
+        let special = of_run(&special, run);
+        let written = points.len();
+        runs.push(EarlierRun {
+            state,
+            points,
+            special,
+            offset,
+        });
+        offset += written;
+    }
+    Ok(runs)
 }

@@ -492,6 +492,27 @@ pub struct ResumeState {
     pub ds: f64,
     /// Points on the branch so far.
     pub points: usize,
+    /// Equilibrium branches (traced in two directions): which run this
+    /// state belongs to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<usize>,
+    /// Equilibrium branches: how the run ended, once it did (a run that
+    /// ran out of points or was interrupted is taken up; one that reached
+    /// its end is not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ended: Option<RunEnd>,
+}
+
+/// How one run of a branch ended, as a resume state keeps it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunEnd {
+    /// The stop reason, as printed.
+    pub stop: String,
+    /// Whether `--resume` takes the run up (it ran out of points or was
+    /// interrupted) or keeps it as it is.
+    pub resumable: bool,
+    /// Whether it ended by failure.
+    pub failed: bool,
 }
 
 /// How a run ended, and its cost.

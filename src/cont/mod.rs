@@ -16,5 +16,6 @@ pub mod periodic;
 pub use driver::{
     solve_at_fixed_parameter, trace_branch, BranchEvent, BranchPoint, BranchSummary, BranchTracer,
     ContError, ContinuationObserver, ContinuationParams, ContinuationProblem, CurveMeasures,
-    PointAnalysis, ResumeState, SpecialData, SpecialKind, SpecialPoint, StopReason, TestValue,
+    PointAnalysis, ResumeState, RunEnd, SpecialData, SpecialKind, SpecialPoint, StopReason,
+    TestValue,
 };

@@ -368,7 +368,8 @@ impl BranchWriter {
 
     /// Keep the tracer's state after the last point (written with it), for
     /// `--resume`.
-    pub fn set_resume(&mut self, state: &crate::cont::ResumeState) -> io::Result<()> {
+    /// (Equilibrium branches keep one state per run, as a list.)
+    pub fn set_resume<T: Serialize>(&mut self, state: &T) -> io::Result<()> {
         self.file.set_trailer("resume", state)
     }
 

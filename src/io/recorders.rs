@@ -280,6 +280,8 @@ fn trace_recorded<S: System + ?Sized>(
                     tangent: point.tangent.clone(),
                     ds: tracer.step_size(),
                     points: index + 1,
+                    run: None,
+                    ended: None,
                 };
                 if let Err(e) = recorder.writer.set_resume(&state) {
                     recorder.error = Some(e);
@@ -332,23 +334,90 @@ pub struct EquilibriumSetting<'a> {
     pub index: usize,
 }
 
+/// What an earlier file of an equilibrium branch holds of one run, for
+/// `eq --resume`: the tracer's state after its last point and its records.
+#[derive(Clone, Debug)]
+pub struct EarlierRun {
+    /// The tracer's state after the run's last point (and how it ended).
+    pub state: crate::cont::ResumeState,
+    /// The run's point records, in order.
+    pub points: Vec<serde_json::Value>,
+    /// The run's special-point records, in order.
+    pub special: Vec<serde_json::Value>,
+    /// Points the earlier file wrote before this run (its records'
+    /// indices count from there).
+    pub offset: usize,
+}
+
+/// Write an earlier run's records again, their indices shifted to start
+/// at `offset` as they would in an uninterrupted file; the special points
+/// are labelled anew in order (so HB2 stays HB2).
+fn replay_run(
+    writer: &mut BranchWriter,
+    earlier: &EarlierRun,
+    offset: usize,
+    labels: &mut Vec<Labelled>,
+) -> std::io::Result<()> {
+    let shifted = |record: &serde_json::Value| {
+        let mut record = record.clone();
+        if let Some(index) = record["index"].as_u64() {
+            record["index"] = (index as usize + offset)
+                .saturating_sub(earlier.offset)
+                .into();
+        }
+        record
+    };
+    for point in &earlier.points {
+        writer.push_point(&shifted(point))?;
+    }
+    for special in &earlier.special {
+        let mut record = shifted(special);
+        let object = record
+            .as_object_mut()
+            .ok_or_else(|| std::io::Error::other("a special point that is not an object"))?;
+        object.remove("label");
+        let kind = object
+            .remove("type")
+            .and_then(|k| k.as_str().map(String::from))
+            .ok_or_else(|| std::io::Error::other("a special point without its type"))?;
+        let label = writer.push_special(&kind, &record)?;
+        labels.push(Labelled {
+            label,
+            parameter: record["par"].as_f64().unwrap_or(f64::NAN),
+            stable: record["stable"].as_bool().unwrap_or(false),
+            index: record["index"].as_u64().unwrap_or(0) as usize,
+            omega: record["omega"].as_f64(),
+        });
+    }
+    Ok(())
+}
+
 /// The equilibria from `guess` (states and parameter), traced in each of
 /// `directions` (+1 up, −1 down) and written to `writer`; the start is
-/// written once. `on_progress` sees every point.
+/// written once. `on_progress` sees every point. `earlier` holds, by run,
+/// what an earlier file of the same branch computed (`eq --resume`): such
+/// a run is written again and taken up after its last point unless it had
+/// reached its end. The file keeps each run's tracer state after every
+/// point (`resume`, a list by run).
 pub fn write_equilibrium_branch(
     setting: &EquilibriumSetting,
     guess: &[f64],
     directions: &[f64],
     params: &crate::cont::ContinuationParams,
+    earlier: &[EarlierRun],
     writer: &mut BranchWriter,
     on_progress: &mut dyn FnMut(usize, &BranchPoint),
 ) -> Result<EquilibriumRun, RunError> {
+    use crate::cont::{BranchEvent, BranchTracer, ResumeState, RunEnd, StopReason};
     let system = setting.system;
     let n = system.dimension();
     let mut constraint = vec![0.0; n + 1];
     constraint[n] = 1.0;
     let mut outcome = EquilibriumRun::default();
+    // By run; `None` until the run's first point.
+    let mut states: Vec<Option<ResumeState>> = Vec::new();
     for (run, direction) in directions.iter().enumerate() {
+        let way = if *direction > 0.0 { "up" } else { "down" };
         let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
         let mut recorder = EquilibriumRecorder {
             writer: &mut *writer,
@@ -359,19 +428,73 @@ pub fn write_equilibrium_branch(
             labels: Vec::new(),
             error: None,
         };
+        let before = earlier.get(run);
+        if let Some(before) = before {
+            replay_run(
+                recorder.writer,
+                before,
+                outcome.points,
+                &mut recorder.labels,
+            )?;
+        }
+        // A run that had reached its end stays as it was.
+        if let Some(end) = before.and_then(|b| b.state.ended.as_ref().filter(|e| !e.resumable)) {
+            let before = before.expect("checked");
+            states.push(Some(before.state.clone()));
+            outcome.labels.append(&mut recorder.labels);
+            outcome.points += before.state.points - usize::from(run > 0);
+            outcome.failed |= end.failed;
+            outcome.stops.push(format!("{way}: {}", end.stop));
+            continue;
+        }
         let mut problem = crate::cont::equilibrium::EquilibriumProblem::new(
             system,
             setting.parameters.to_vec(),
             setting.index,
         );
-        let summary = crate::cont::trace_branch(
-            &mut problem,
-            guess,
-            &constraint,
-            &orientation,
-            params,
-            &mut recorder,
-        )?;
+        let mut tracer = match before {
+            Some(before) => BranchTracer::resume(&mut problem, &before.state, params)?,
+            None => BranchTracer::start(&mut problem, guess, &constraint, &orientation, params)?,
+        };
+        states.push(before.map(|before| ResumeState {
+            ended: None,
+            ..before.state.clone()
+        }));
+        while let Some(event) = tracer.next() {
+            match event? {
+                BranchEvent::Special(special) => recorder.on_special(&special),
+                BranchEvent::Point { index, point } => {
+                    states[run] = Some(ResumeState {
+                        y: point.y.clone(),
+                        tangent: point.tangent.clone(),
+                        ds: tracer.step_size(),
+                        points: index + 1,
+                        run: Some(run),
+                        ended: None,
+                    });
+                    if let Err(e) = recorder.writer.set_resume(&states) {
+                        recorder.error = Some(e);
+                    }
+                    if !recorder.on_point(index, &point) {
+                        tracer.end(StopReason::Stopped);
+                        break;
+                    }
+                }
+            }
+        }
+        let summary = tracer.summary().clone();
+        let ended = states[run].as_mut().map(|state| &mut state.ended);
+        *ended.ok_or_else(|| {
+            crate::cont::ContError::Evaluation("a run ended before its first point".into())
+        })? = Some(RunEnd {
+            stop: summary.stop.to_string(),
+            resumable: matches!(
+                summary.stop,
+                StopReason::MaxPoints | StopReason::Interrupted | StopReason::Stopped
+            ),
+            failed: summary.stop.is_failure(),
+        });
+        recorder.writer.set_resume(&states)?;
         if let Some(e) = recorder.error.take() {
             return Err(e.into());
         }
@@ -379,7 +502,6 @@ pub fn write_equilibrium_branch(
         outcome.points += summary.points - usize::from(run > 0);
         outcome.newton_iterations += summary.newton_iterations;
         outcome.failed |= summary.stop.is_failure();
-        let way = if *direction > 0.0 { "up" } else { "down" };
         outcome.stops.push(format!("{way}: {}", summary.stop));
     }
     Ok(outcome)
