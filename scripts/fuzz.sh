@@ -12,7 +12,10 @@ seconds="${1:-60}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root/fuzz"
 mkdir -p corpus/problem_file corpus/expression corpus/profile corpus/branch_file
-cp "$root"/problems/*.json corpus/problem_file/
+# The beam-track vehicle takes seconds to assemble: left out of the seeds.
+for f in "$root"/problems/*.json; do
+    case "$f" in *-beam.json) ;; *) cp "$f" corpus/problem_file/ ;; esac
+done
 cp "$root"/problems/profiles/*.pr? corpus/profile/ 2>/dev/null || true
 printf '%s' 'mu*x - y + x*(x^2 + y^2)' > corpus/expression/cubic
 printf '%s' 'sqrt(abs(x)) * exp(-y^2) / (1 + ln(1 + x^2))' > corpus/expression/smooth
@@ -26,7 +29,7 @@ for target in problem_file expression profile branch_file; do
         exit 1
     }
     cargo +nightly fuzz run "$target" "corpus/$target" -- \
-        -max_total_time="$seconds" -rss_limit_mb=4096 2> "$log" || {
+        -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 2> "$log" || {
         tail -40 "$log"
         echo "$target: CRASH (input in fuzz/artifacts/$target/)"
         exit 1

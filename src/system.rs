@@ -122,6 +122,16 @@ pub trait System: Sync {
         None
     }
 
+    /// The scale of the states' changes along a branch, in their units
+    /// (default 1): `continue` counts the states in this unit in the
+    /// arclength (state weight 1/scale²), so that a fold of cycles whose
+    /// amplitude grows by millimetres while the speed hardly moves is
+    /// rounded with steps of useful size. Vehicles: 1e-2 (their lateral
+    /// motions reach flange contact at about 10 mm).
+    fn arclength_scale(&self) -> f64 {
+        1.0
+    }
+
     /// Why the right-hand side is not finite at `(t, x; p)`, in the model's
     /// terms (which term of which equation: a wheelset outside its
     /// geometry table with the table's range, a wheel off the beam track),

@@ -10,6 +10,15 @@ fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// Run `bifur ARGS` in `dir`, require the refusal exit code 2 and a
+/// message containing `expected`.
+fn refused(dir: &Path, args: &[&str], expected: &str) {
+    let out = bifur(dir, args);
+    let message = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {message}");
+    assert!(message.contains(expected), "{args:?}: {message}");
+}
+
 /// A problem with no equilibrium (dx/dt = 1 + x²): `eq` fails at its
 /// first point, after its output was opened.
 fn write_equilibrium_free_problem(dir: &Path) {
@@ -363,10 +372,13 @@ fn a_branch_of_another_problem_is_refused_with_both_names() {
 
 /// Every quick bundled vehicle continues from its HB1 at default settings
 /// (no --ds, --ds-max, --amplitude or --state-weight) to its first fold of
-/// cycles or to the end of its range. The conical wheelset's fold must be
-/// the one the tuned settings of docs/cli.md find, to 1e-6 relative (the
-/// fold is located by bisection to Newton's tolerance, whatever the steps).
-/// The KERF half car takes minutes and is measured in docs/status.md.
+/// cycles or to the end of its range. Each fold must be the one the tuned
+/// settings of docs/cli.md find, to 1e-6 relative (the fold is located by
+/// bisection to Newton's tolerance, whatever the steps). The conical
+/// wheelset and the conical bogie have folds (the bogie's flange-contact
+/// pair at 77.04/75.69 m/s, which a state weight of 1 stepped across); the
+/// Cooperrider bogie has none up to 200 m/s. The KERF half car takes
+/// minutes and is the README test's.
 #[test]
 fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
     let dir = tempfile::tempdir().unwrap();
@@ -391,6 +403,8 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
         let out = bifur(dir.path(), &continue_args);
         assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
         let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        let has_fold = name != "cooperrider";
+        assert_eq!(lpc(&out).is_some(), has_fold, "{name}: {stdout}");
         match lpc(&out) {
             Some(fold) => {
                 let mut tuned = continue_args.to_vec();
@@ -404,10 +418,15 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
                     "{name}: LPC1 {fold} with defaults, {reference} tuned"
                 );
             }
-            None => assert!(
-                stdout.contains("reached the end of the parameter range at 199.9"),
-                "{name}: {stdout}"
-            ),
+            None => {
+                let end: f64 = stdout
+                    .split("reached the end of the parameter range at ")
+                    .nth(1)
+                    .and_then(|rest| rest.split(')').next())
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or_else(|| panic!("{name}: {stdout}"));
+                assert!((end - 200.0).abs() < 1e-6, "{name}: ends at {end}");
+            }
         }
     }
 }
@@ -622,7 +641,7 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
     let mut damaged = read("part.json");
     damaged["resume"]["y"] = serde_json::json!([0.1]);
     std::fs::write(dir.path().join("damaged.json"), damaged.to_string()).unwrap();
-    let out = bifur(
+    refused(
         dir.path(),
         &[
             "continue",
@@ -636,12 +655,7 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
             "-o",
             "d.json",
         ],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("field 'resume': y and tangent need"),
-        "{}",
-        stderr(&out)
+        "field 'resume': y and tangent need",
     );
     let labels = |v: &serde_json::Value| -> Vec<String> {
         v["special"]
@@ -716,51 +730,19 @@ fn a_resumed_equilibrium_branch_matches_the_uninterrupted_one() {
     assert_eq!(labels(&full), labels(&resumed));
     assert_eq!(full["stop_reason"], resumed["stop_reason"]);
     // A periodic --resume of it is refused by kind; a damaged state by field.
-    let out = bifur(
-        dir.path(),
-        &[
-            "continue",
-            &problem,
-            "--par",
-            "mu",
-            "--range",
-            "-0.5:0.5",
-            "--resume",
-            "part.json",
-            "-o",
-            "po.json",
-        ],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("--resume takes a Periodic branch"),
-        "{}",
-        stderr(&out)
-    );
+    let range = ["--par", "mu", "--range", "-0.5:0.5"];
+    let continued = [
+        &["continue", &problem][..],
+        &range,
+        &["--resume", "part.json"],
+    ]
+    .concat();
+    refused(dir.path(), &continued, "--resume takes a Periodic branch");
     let mut damaged = part.clone();
     damaged["resume"][0]["tangent"] = serde_json::json!([1.0]);
     std::fs::write(dir.path().join("damaged.json"), damaged.to_string()).unwrap();
-    let out = bifur(
-        dir.path(),
-        &[
-            "eq",
-            &problem,
-            "--par",
-            "mu",
-            "--range",
-            "-0.5:0.5",
-            "--resume",
-            "damaged.json",
-            "-o",
-            "again.json",
-        ],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("field 'resume[0]'"),
-        "{}",
-        stderr(&out)
-    );
+    let again = [&["eq", &problem][..], &range, &["--resume", "damaged.json"]].concat();
+    refused(dir.path(), &again, "field 'resume[0]'");
 }
 
 /// A state that turns non-finite names the equation that produced it: here

@@ -1,6 +1,7 @@
 //! Problem files (ODE models and railway vehicles): any text must load or
 //! be refused with an error; a problem that loads must evaluate its
-//! right-hand side and Jacobian at its initial state without a panic.
+//! right-hand side (and, up to 64 states, its Jacobian) at its initial
+//! state without a panic.
 #![no_main]
 
 use bifur::models::problem_from_text;
@@ -18,6 +19,11 @@ fuzz_target!(|data: &[u8]| {
         let n = system.dimension();
         let mut rates = vec![0.0; n];
         system.rhs(0.0, &problem.initial_state, &problem.parameters, &mut rates);
+        // The Jacobian only of small systems: a beam-track vehicle's
+        // (1425 states, differenced) would take minutes per input.
+        if n > 64 {
+            return;
+        }
         let mut jacobian = bifur::linalg::from_row_major(n, n, &vec![0.0; n * n]);
         system.jacobian(
             0.0,

@@ -102,12 +102,12 @@ pub struct ContinueArgs {
     #[command(flatten)]
     pub tolerances: ShootingTolerances,
     /// Weight of the orbit's unknowns against the parameter in the
-    /// arclength (ds² = w Σ dy² + dp²). Railway states are millimetres in
-    /// metres against speeds in m/s: `1e6` counts them in millimetres, so
+    /// arclength (ds² = w Σ dy² + dp²). Default: 1/scale² with the model's
+    /// state scale (1 for ODE problems; 1e-2 m for vehicles, so 1e4), so
     /// folds of cycles are rounded with steps of useful size instead of
-    /// sharp corners that the step must shrink to pass.
-    #[arg(value_parser = finite_number, long = "state-weight", default_value_t = 1.0)]
-    pub state_weight: f64,
+    /// sharp corners that the step jumps across.
+    #[arg(value_parser = finite_number, long = "state-weight")]
+    pub state_weight: Option<f64>,
     /// Output branch file (bifur.branch/1).
     #[arg(short, long, default_value = "po.json")]
     pub output: PathBuf,
@@ -494,9 +494,12 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
     }
     let settings = args.shooting_settings(&problem)?;
     let index = problem_parameter(&problem, &args.par)?;
+    let state_weight = args
+        .state_weight
+        .unwrap_or_else(|| problem.system.arclength_scale().powi(-2));
     let params = args
         .steps
-        .params(STEPS, range, args.tolerances.newton_tol, args.state_weight)?;
+        .params(STEPS, range, args.tolerances.newton_tol, state_weight)?;
     let begin = begin_branch(&args, &mut problem, index, &settings)?;
     let p_start = begin.parameter;
     if p_start < range.0 || p_start > range.1 {

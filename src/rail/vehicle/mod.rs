@@ -744,6 +744,14 @@ impl System for RailwayVehicle {
     fn typical_size(&self, _i: usize) -> f64 {
         TYPICAL_STATE_SIZE
     }
+
+    /// Lateral motions up to flange contact, about 10 mm: measured on the
+    /// bundled vehicles (docs/cli.md), weight 1 (metres against m/s) steps
+    /// across the conical bogie's two flange-contact folds of cycles,
+    /// weight 1e4 finds them and keeps the other branches.
+    fn arclength_scale(&self) -> f64 {
+        1e-2
+    }
 }
 
 impl RailwayVehicle {
