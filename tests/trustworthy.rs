@@ -431,6 +431,61 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
     }
 }
 
+/// The S1002/UIC60 wheelset continues from its HB1 at default settings to
+/// its first fold of cycles (70.877 m/s, 0.23 m/s below HB1, the fourth
+/// orbit; `--max-points 8` is the budget that ends the run soon after,
+/// since its branch goes on into non-smooth geometry, docs/status.md). At
+/// a fold of cycles a second Floquet multiplier is 1 besides the trivial
+/// one: both within 1e-4 (the located fold's distance in V, 1e-8, moves
+/// the multiplier by far less).
+#[test]
+fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = bundled("wheelset");
+    let eq = [
+        "eq", &problem, "--par", "V", "--range", "1:200", "-o", "eq.json",
+    ];
+    assert!(bifur(dir.path(), &eq).status.success());
+    let out = bifur(
+        dir.path(),
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "V",
+            "--range",
+            "1:200",
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "--max-points",
+            "8",
+            "-o",
+            "po.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let branch: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
+            .unwrap();
+    let fold = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["label"] == "LPC1")
+        .unwrap_or_else(|| panic!("no LPC1: {}", String::from_utf8_lossy(&out.stdout)));
+    let v = fold["par"].as_f64().unwrap();
+    assert!((70.0..71.107).contains(&v), "LPC1 at {v}");
+    let near_one = fold["multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
+        .count();
+    assert_eq!(near_one, 2, "{}", fold["multipliers"]);
+}
+
 /// The file of a run without its timings and thread count.
 fn without_timings(path: &Path) -> serde_json::Value {
     let mut value: serde_json::Value =
