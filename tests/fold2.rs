@@ -21,6 +21,20 @@ fn par(point: &Value) -> (f64, f64) {
     )
 }
 
+/// In `dir`: the Bautin branches and the fold curve from their LPC1 in
+/// (mu, beta) with `extra` options, read back.
+fn bautin_fold_curve(dir: &Path, extra: &[&str]) -> Value {
+    let problem = bundled("bautin");
+    bautin_branches(dir, &[]);
+    let mut args = vec![
+        "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "mu", "--par2", "beta",
+        "-o", "lpc.json",
+    ];
+    args.extend_from_slice(extra);
+    succeed(dir, &args);
+    read(dir, "lpc.json")
+}
+
 #[test]
 fn first_lyapunov_coefficient_of_normal_forms() {
     // Bautin normal form at μ = 0: in u = x + iy, u' = iu + β u|u|². With
@@ -95,15 +109,7 @@ fn bautin_fold_of_cycles_curve_and_agreement_with_the_slow_way() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("bautin");
-    bautin_branches(d, &[]);
-    succeed(
-        d,
-        &[
-            "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "mu", "--par2",
-            "beta", "--range2", "0.2:2", "--mark", "0.5,1.5", "-o", "lpc.json",
-        ],
-    );
-    let curve = read(d, "lpc.json");
+    let curve = bautin_fold_curve(d, &["--range2", "0.2:2", "--mark", "0.5,1.5"]);
     assert_eq!(curve["format"], "bifur.curve/1");
     assert_eq!(curve["type"], "LPC");
     assert_eq!(curve["complete"], true);
@@ -179,17 +185,7 @@ fn fold_of_cycles_curve_ends_at_the_bautin_point() {
     // at a small radius r: β = 2r² < 1e-4 is r < 7e-3, and μ = −β²/4 is
     // then below 2.5e-9 in size.
     let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    let problem = bundled("bautin");
-    bautin_branches(d, &[]);
-    succeed(
-        d,
-        &[
-            "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "mu", "--par2",
-            "beta", "--range2", "-1:2", "-o", "lpc.json",
-        ],
-    );
-    let curve = read(d, "lpc.json");
+    let curve = bautin_fold_curve(dir.path(), &["--range2", "-1:2"]);
     assert_eq!(curve["complete"], true);
     let stop = curve["stop_reason"].as_str().unwrap();
     assert!(stop.contains("ended at a GH point"), "{stop}");

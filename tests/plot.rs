@@ -344,32 +344,8 @@ fn railway_plots_show_millimetres_and_milliradians_with_units() {
     // `units` (written before 0.2) keeps its SI values and plain labels.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let problem = bundled("wheelset-conical");
-    succeed(
-        d,
-        &[
-            "eq", &problem, "--par", "V", "--range", "1:150", "-o", "eq.json",
-        ],
-    );
-    succeed(
-        d,
-        &[
-            "continue",
-            &problem,
-            "--par",
-            "V",
-            "--range",
-            "1:150",
-            "--from",
-            "eq.json",
-            "--point",
-            "HB1",
-            "--max-points",
-            "8",
-            "-o",
-            "po.json",
-        ],
-    );
+    let out = common::vehicle_branches(d, "wheelset-conical", "1:150", "8");
+    assert!(out.status.success());
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("po.json")).unwrap()).unwrap();
     assert_eq!(file["units"]["ws.y"], "m");

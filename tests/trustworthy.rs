@@ -441,30 +441,7 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
 #[test]
 fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
     let dir = tempfile::tempdir().unwrap();
-    let problem = bundled("wheelset");
-    let eq = [
-        "eq", &problem, "--par", "V", "--range", "1:200", "-o", "eq.json",
-    ];
-    assert!(bifur(dir.path(), &eq).status.success());
-    let out = bifur(
-        dir.path(),
-        &[
-            "continue",
-            &problem,
-            "--par",
-            "V",
-            "--range",
-            "1:200",
-            "--from",
-            "eq.json",
-            "--point",
-            "HB1",
-            "--max-points",
-            "8",
-            "-o",
-            "po.json",
-        ],
-    );
+    let out = common::vehicle_branches(dir.path(), "wheelset", "1:200", "8");
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let branch: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())

@@ -68,6 +68,38 @@ pub fn bautin_branches(dir: &Path, extra: &[&str]) {
     succeed(dir, &args);
 }
 
+/// In `dir`: the bundled vehicle `name`'s equilibria `eq.json` over V in
+/// `range` and its orbit branch `po.json` from HB1, `max_points` orbits,
+/// at default settings.
+pub fn vehicle_branches(dir: &Path, name: &str, range: &str, max_points: &str) -> Output {
+    let problem = bundled(name);
+    succeed(
+        dir,
+        &[
+            "eq", &problem, "--par", "V", "--range", range, "-o", "eq.json",
+        ],
+    );
+    bifur(
+        dir,
+        &[
+            "continue",
+            &problem,
+            "--par",
+            "V",
+            "--range",
+            range,
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "--max-points",
+            max_points,
+            "-o",
+            "po.json",
+        ],
+    )
+}
+
 /// In `dir`: the conical wheelset's equilibria `eq.json` and its orbit
 /// branch `po.json` from HB1 over V ∈ [1, 150] m/s, with the railway
 /// settings of docs/cli.md.
