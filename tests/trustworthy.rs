@@ -839,6 +839,14 @@ fn a_wheelset_outside_its_geometry_table_is_named_with_the_range() {
         message.contains("mm lies outside the geometry table [-12.010, 12.010] mm"),
         "{message}"
     );
+    // Newton's method for an equilibrium: the curve's quasi-static position
+    // lies centimetres from rest, and the first iterate leaves the table.
+    let curve = bundled("kerf-half-car-curve");
+    refused(
+        dir.path(),
+        &["eq", &curve, "--par", "V", "--range", "5:200"],
+        "lies outside the geometry table [-12.010, 12.010] mm",
+    );
 }
 
 /// A series written one row per step (no --dt) stops at the size limit

@@ -167,8 +167,13 @@ pub fn run(args: EqArgs) -> Result<i32> {
     )
     .map_err(|e| match e {
         RunError::Continuation(e) => anyhow!(
-            "no equilibrium near the initial state at {} = {p0}: {e}",
-            args.par
+            "no equilibrium near the initial state at {} = {p0}: {e}{}",
+            args.par,
+            if args.t_transient.is_none() {
+                " (--t-transient T starts Newton's method where a simulation of T seconds settles, e.g. a vehicle's quasi-static position in a curve)"
+            } else {
+                ""
+            }
         ),
         write => write.into(),
     })?;

@@ -107,8 +107,13 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             jacobian[(i, n)] = column[i];
         }
         if residual.iter().any(|r| !r.is_finite()) {
+            let cause = self
+                .system
+                .explain_non_finite(0.0, x, &self.parameters_at(y))
+                .map(|c| format!(": {c}"))
+                .unwrap_or_default();
             return Err(ContError::Evaluation(format!(
-                "the right-hand side is not finite at parameter {}",
+                "the right-hand side is not finite at parameter {}{cause}",
                 y[n]
             )));
         }
