@@ -202,6 +202,18 @@ fn series_writer(
 }
 
 /// Close the file and say how the integration ended; the exit code.
+/// Say on stderr when most steps were bounded by stability.
+fn note_stiffness(stats: &bifur::ode::IntegrationStats) {
+    if stats.looks_stiff() {
+        eprintln!(
+            "note: the problem looks stiff: {} of the {} steps were bounded by the explicit method's stability, not by the tolerance; {}",
+            stats.stiff_steps,
+            stats.steps,
+            bifur::ode::STIFF_ADVICE
+        );
+    }
+}
+
 fn report(
     args: &SimulateArgs,
     result: Result<bifur::ode::Outcome, bifur::ode::OdeError>,
@@ -233,15 +245,7 @@ fn report(
             for (name, value) in names.iter().zip(&outcome.x) {
                 println!("  {name} = {value:.12e}");
             }
-            let stats = &outcome.stats;
-            if stats.looks_stiff() {
-                eprintln!(
-                    "note: the problem looks stiff: {} of the {} steps were bounded by the explicit method's stability, not by the tolerance; {}",
-                    stats.stiff_steps,
-                    stats.steps,
-                    bifur::ode::STIFF_ADVICE
-                );
-            }
+            note_stiffness(&outcome.stats);
             if let Some(path) = &args.output {
                 println!("wrote {}", path.display());
             }
@@ -355,14 +359,7 @@ pub fn run(args: SimulateArgs) -> Result<i32> {
         );
         writer.finish(&outcome.stats, false, Some(&message))?;
         eprintln!("error: {message}");
-        if outcome.stats.looks_stiff() {
-            eprintln!(
-                "note: the problem looks stiff ({} of {} steps bounded by stability): {}",
-                outcome.stats.stiff_steps,
-                outcome.stats.steps,
-                bifur::ode::STIFF_ADVICE
-            );
-        }
+        note_stiffness(&outcome.stats);
         return Ok(EXIT_PARTIAL);
     }
     report(&args, result, writer.as_mut(), &names)

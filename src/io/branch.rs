@@ -375,11 +375,13 @@ impl BranchWriter {
 
     /// Write again the points and special points of an earlier file of the
     /// same branch (a resumed run starts with them); the special points
-    /// keep their labels, since they come in the same order.
-    pub fn replay(&mut self, points: &[Value], special: &[Value]) -> io::Result<()> {
+    /// are labelled anew in order (so they keep their labels when they come
+    /// in the same order); returns those labels.
+    pub fn replay(&mut self, points: &[Value], special: &[Value]) -> io::Result<Vec<String>> {
         for point in points {
             self.file.push(point)?;
         }
+        let mut labels = Vec::with_capacity(special.len());
         for record in special {
             let mut record = record.clone();
             let kind = record
@@ -390,9 +392,10 @@ impl BranchWriter {
                 })
                 .and_then(|k| k.as_str().map(String::from))
                 .ok_or_else(|| io::Error::other("a special point without its type"))?;
-            self.push_special(&kind, &record)?;
+            labels.push(self.push_special(&kind, &record)?);
         }
-        self.file.flush()
+        self.file.flush()?;
+        Ok(labels)
     }
 
     /// Close the file with the stop reason and statistics, and move it onto

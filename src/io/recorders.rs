@@ -252,25 +252,19 @@ impl ContinuationObserver for OrbitRecorder<'_> {
     }
 }
 
-/// Trace the branch, giving `recorder` each event and the file the
-/// tracer's state after each point.
-fn trace_recorded<S: System + ?Sized>(
-    problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
-    start: &OrbitBranchStart<'_>,
-    params: &crate::cont::ContinuationParams,
-    recorder: &mut OrbitRecorder<'_>,
-) -> Result<crate::cont::BranchSummary, crate::cont::ContError> {
-    use crate::cont::{BranchEvent, BranchTracer, ContinuationObserver, ResumeState, StopReason};
-    let mut tracer = match start {
-        OrbitBranchStart::Fresh(start) => BranchTracer::start(
-            problem,
-            &start.guess,
-            &start.constraint,
-            &start.orientation,
-            params,
-        )?,
-        OrbitBranchStart::Resume { state, .. } => BranchTracer::resume(problem, state, params)?,
-    };
+/// Follow `tracer` to its end, giving `recorder` each event and `keep`
+/// the tracer's state after each point (before the point is written, so
+/// the file holds both together), for `--resume`.
+fn follow_keeping_resume<P, R>(
+    mut tracer: crate::cont::BranchTracer<'_, P>,
+    recorder: &mut R,
+    mut keep: impl FnMut(&mut R, crate::cont::ResumeState),
+) -> Result<crate::cont::BranchSummary, crate::cont::ContError>
+where
+    P: crate::cont::ContinuationProblem + ?Sized,
+    R: crate::cont::ContinuationObserver,
+{
+    use crate::cont::{BranchEvent, ResumeState, StopReason};
     while let Some(event) = tracer.next() {
         match event? {
             BranchEvent::Special(special) => recorder.on_special(&special),
@@ -283,9 +277,7 @@ fn trace_recorded<S: System + ?Sized>(
                     run: None,
                     ended: None,
                 };
-                if let Err(e) = recorder.writer.set_resume(&state) {
-                    recorder.error = Some(e);
-                }
+                keep(recorder, state);
                 if !recorder.on_point(index, &point) {
                     tracer.end(StopReason::Stopped);
                     break;
@@ -294,6 +286,32 @@ fn trace_recorded<S: System + ?Sized>(
         }
     }
     Ok(tracer.summary().clone())
+}
+
+/// Trace the periodic branch, giving `recorder` each event and the file the
+/// tracer's state after each point.
+fn trace_recorded<S: System + ?Sized>(
+    problem: &mut crate::cont::periodic::PeriodicOrbitProblem<'_, S>,
+    start: &OrbitBranchStart<'_>,
+    params: &crate::cont::ContinuationParams,
+    recorder: &mut OrbitRecorder<'_>,
+) -> Result<crate::cont::BranchSummary, crate::cont::ContError> {
+    use crate::cont::BranchTracer;
+    let tracer = match start {
+        OrbitBranchStart::Fresh(start) => BranchTracer::start(
+            problem,
+            &start.guess,
+            &start.constraint,
+            &start.orientation,
+            params,
+        )?,
+        OrbitBranchStart::Resume { state, .. } => BranchTracer::resume(problem, state, params)?,
+    };
+    follow_keeping_resume(tracer, recorder, |recorder, state| {
+        if let Err(e) = recorder.writer.set_resume(&state) {
+            recorder.error = Some(e);
+        }
+    })
 }
 
 /// Why a traced branch could not be written.
@@ -367,28 +385,21 @@ fn replay_run(
         }
         record
     };
-    for point in &earlier.points {
-        writer.push_point(&shifted(point))?;
-    }
-    for special in &earlier.special {
-        let mut record = shifted(special);
-        let object = record
-            .as_object_mut()
-            .ok_or_else(|| std::io::Error::other("a special point that is not an object"))?;
-        object.remove("label");
-        let kind = object
-            .remove("type")
-            .and_then(|k| k.as_str().map(String::from))
-            .ok_or_else(|| std::io::Error::other("a special point without its type"))?;
-        let label = writer.push_special(&kind, &record)?;
-        labels.push(Labelled {
-            label,
-            parameter: record["par"].as_f64().unwrap_or(f64::NAN),
-            stable: record["stable"].as_bool().unwrap_or(false),
-            index: record["index"].as_u64().unwrap_or(0) as usize,
-            omega: record["omega"].as_f64(),
-        });
-    }
+    let points: Vec<serde_json::Value> = earlier.points.iter().map(shifted).collect();
+    let special: Vec<serde_json::Value> = earlier.special.iter().map(shifted).collect();
+    let written = writer.replay(&points, &special)?;
+    labels.extend(
+        written
+            .into_iter()
+            .zip(&special)
+            .map(|(label, record)| Labelled {
+                label,
+                parameter: record["par"].as_f64().unwrap_or(f64::NAN),
+                stable: record["stable"].as_bool().unwrap_or(false),
+                index: record["index"].as_u64().unwrap_or(0) as usize,
+                omega: record["omega"].as_f64(),
+            }),
+    );
     Ok(())
 }
 
@@ -408,7 +419,7 @@ pub fn write_equilibrium_branch(
     writer: &mut BranchWriter,
     on_progress: &mut dyn FnMut(usize, &BranchPoint),
 ) -> Result<EquilibriumRun, RunError> {
-    use crate::cont::{BranchEvent, BranchTracer, ResumeState, RunEnd, StopReason};
+    use crate::cont::{BranchTracer, ResumeState, RunEnd, StopReason};
     let system = setting.system;
     let n = system.dimension();
     let mut constraint = vec![0.0; n + 1];
@@ -452,7 +463,7 @@ pub fn write_equilibrium_branch(
             setting.parameters.to_vec(),
             setting.index,
         );
-        let mut tracer = match before {
+        let tracer = match before {
             Some(before) => BranchTracer::resume(&mut problem, &before.state, params)?,
             None => BranchTracer::start(&mut problem, guess, &constraint, &orientation, params)?,
         };
@@ -460,29 +471,15 @@ pub fn write_equilibrium_branch(
             ended: None,
             ..before.state.clone()
         }));
-        while let Some(event) = tracer.next() {
-            match event? {
-                BranchEvent::Special(special) => recorder.on_special(&special),
-                BranchEvent::Point { index, point } => {
-                    states[run] = Some(ResumeState {
-                        y: point.y.clone(),
-                        tangent: point.tangent.clone(),
-                        ds: tracer.step_size(),
-                        points: index + 1,
-                        run: Some(run),
-                        ended: None,
-                    });
-                    if let Err(e) = recorder.writer.set_resume(&states) {
-                        recorder.error = Some(e);
-                    }
-                    if !recorder.on_point(index, &point) {
-                        tracer.end(StopReason::Stopped);
-                        break;
-                    }
-                }
+        let summary = follow_keeping_resume(tracer, &mut recorder, |recorder, state| {
+            states[run] = Some(ResumeState {
+                run: Some(run),
+                ..state
+            });
+            if let Err(e) = recorder.writer.set_resume(&states) {
+                recorder.error = Some(e);
             }
-        }
-        let summary = tracer.summary().clone();
+        })?;
         let ended = states[run].as_mut().map(|state| &mut state.ended);
         *ended.ok_or_else(|| {
             crate::cont::ContError::Evaluation("a run ended before its first point".into())

@@ -354,10 +354,22 @@ impl RailwayVehicle {
         state: &impl Fn(usize) -> S,
     ) -> Option<WheelsetForces<S>> {
         let (q, v, position) = self.wheelset_on_rails(t, values, b, frames, state)?;
+        self.contact_on_rails(values, &q, &v, &position)
+    }
+
+    /// The wheel/rail forces on a wheelset with coordinates `q` and
+    /// velocities `v` over rails at `position`.
+    fn contact_on_rails<S: Scalar>(
+        &self,
+        values: &[f64],
+        q: &[S; SLOTS],
+        v: &[S; SLOTS],
+        position: &RailPosition<S>,
+    ) -> Option<WheelsetForces<S>> {
         let speed = values[self.speed];
         match &self.contact {
-            Contact::Conical(c) => Some(c.forces(values, speed, &q, &v, &position)),
-            Contact::Table(c) => c.forces(values, speed, &q, &v, &position),
+            Contact::Conical(c) => Some(c.forces(values, speed, q, v, position)),
+            Contact::Table(c) => c.forces(values, speed, q, v, position),
         }
     }
 
@@ -410,7 +422,7 @@ impl RailwayVehicle {
                 continue;
             }
             let name = &body.name;
-            let Some((q, _, position)) = self.wheelset_on_rails(t, values, b, frames, &state)
+            let Some((q, v, position)) = self.wheelset_on_rails(t, values, b, frames, &state)
             else {
                 return Some(format!(
                     "wheelset {name} has run off the end of the beam track at t = {t} s"
@@ -421,7 +433,7 @@ impl RailwayVehicle {
                     return Some(format!("wheelset {name}: {why}"));
                 }
             }
-            match self.contact_forces(t, values, b, frames, &state) {
+            match self.contact_on_rails(values, &q, &v, &position) {
                 None => {
                     return Some(format!(
                         "the creep forces on wheelset {name} cannot be evaluated"
