@@ -16,7 +16,10 @@ use bifur::cont::orbit_start::{
     classify_symmetry, orbit_from_simulation, start_from_hopf, start_from_orbit, start_from_switch,
     HopfPoint, KnownOrbit, OrbitStart,
 };
-use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
+use bifur::cont::periodic::{
+    OrbitSymmetry, PeriodicOrbitProblem, ShootingMethod, ShootingSettings, NEWTON_PICARD_BOUND,
+    NEWTON_PICARD_DIMENSION,
+};
 use bifur::cont::{BranchPoint, BranchSummary, SpecialKind};
 use bifur::io::branch::{
     BranchHeader, BranchKind, BranchWriter, ShootingRecord, SimulationStart, StartRecord,
@@ -41,6 +44,15 @@ pub enum Monodromy {
     Variational,
     /// Internal numerical differentiation (no Jacobian needed).
     Ind,
+}
+
+/// How the shooting's Newton matrix is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Newton {
+    /// The whole monodromy matrix (n² variational states).
+    Dense,
+    /// The monodromy on its dominant subspace (Newton–Picard).
+    NewtonPicard,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -93,6 +105,15 @@ pub struct ContinueArgs {
     /// How segment maps are computed.
     #[arg(long, value_enum)]
     pub monodromy: Option<Monodromy>,
+    /// How Newton's matrix is built: the whole monodromy, or Newton–Picard
+    /// on the dominant multipliers (single shooting). Default: Newton–Picard
+    /// from 40 states on, dense below.
+    #[arg(long, value_enum)]
+    pub method: Option<Newton>,
+    /// Newton–Picard: every multiplier (of the half-period map, for
+    /// half-period orbits) above this modulus is computed. Default: 0.5.
+    #[arg(value_parser = finite_number, long = "multiplier-bound")]
+    pub multiplier_bound: Option<f64>,
     /// Amplitude of the first orbit when leaving an HB, PD or BPC point, in
     /// state units.
     #[arg(value_parser = finite_number, long, default_value_t = 1e-3)]
@@ -140,6 +161,34 @@ impl ContinueArgs {
             1
         };
         settings.integrator = self.tolerances.integrator(IntegratorParams::default())?;
+        let bound = self.multiplier_bound.unwrap_or(NEWTON_PICARD_BOUND);
+        if !(bound > 0.0 && bound < 1.0) {
+            bail!("--multiplier-bound {bound} must lie between 0 and 1");
+        }
+        let dimension = problem.system.dimension();
+        let newton = self.method.unwrap_or(
+            if dimension >= NEWTON_PICARD_DIMENSION
+                && self.shooting == Shooting::Single
+                && self.monodromy != Some(Monodromy::Ind)
+            {
+                Newton::NewtonPicard
+            } else {
+                Newton::Dense
+            },
+        );
+        if newton == Newton::NewtonPicard {
+            if self.shooting == Shooting::Multiple {
+                bail!(
+                    "--method newton-picard works with single shooting (not --shooting multiple)"
+                );
+            }
+            if self.monodromy == Some(Monodromy::Ind) {
+                bail!(
+                    "--method newton-picard integrates variational equations (not --monodromy ind)"
+                );
+            }
+            settings.method = ShootingMethod::NewtonPicard { bound };
+        }
         if let Some(method) = self.monodromy {
             settings.monodromy = match method {
                 Monodromy::Variational => MonodromyMethod::Variational,
@@ -172,6 +221,14 @@ impl ContinueArgs {
             rtol: self.tolerances.rtol,
             atol: self.tolerances.atol,
             method: "dop853".into(),
+            newton: match settings.method_for(symmetry) {
+                ShootingMethod::Dense => "dense".into(),
+                ShootingMethod::NewtonPicard { .. } => "newton-picard".into(),
+            },
+            multiplier_bound: match settings.method_for(symmetry) {
+                ShootingMethod::Dense => None,
+                ShootingMethod::NewtonPicard { bound } => Some(bound),
+            },
         }
     }
 }

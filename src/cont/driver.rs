@@ -10,7 +10,7 @@
 //! safeguarded regula falsi ([`Illinois`]) along the arclength until the
 //! parameter varies by less than the requested tolerance across the bracket.
 
-use crate::linalg::{dot, Complex, LuWorkspace};
+use crate::linalg::{dot, norm, Complex, LuWorkspace};
 use crate::numeric::roots::{BracketEnd, Illinois};
 use faer::Mat;
 use std::fmt;
@@ -187,6 +187,9 @@ pub struct PointAnalysis {
     pub reliable: bool,
     /// What a two-parameter curve measures here.
     pub measures: CurveMeasures,
+    /// When the spectrum holds only the dominant multipliers (Newton–Picard
+    /// shooting): every one left out is smaller than this in modulus.
+    pub spectrum_bound: Option<f64>,
 }
 
 /// Why a continuation step or start failed.
@@ -272,6 +275,16 @@ pub trait ContinuationProblem {
     /// zero amplitude: beyond it the curve retraces itself).
     fn ends_at(&self, _kind: SpecialKind) -> bool {
         false
+    }
+
+    /// `F_y(y) v`, exactly, for a problem whose `evaluate` gives only an
+    /// approximate Jacobian (Newton–Picard shooting: the monodromy exact
+    /// on its dominant subspace only); `None` when the Jacobian is exact.
+    /// The driver refines every linear solve with these products until
+    /// its residual is small ([`NEWTON_REFINEMENT`], [`TANGENT_REFINEMENT`]),
+    /// so Newton's steps and the tangents are those of the exact matrix.
+    fn exact_product(&mut self, _y: &[f64], _v: &[f64]) -> Option<Result<Vec<f64>, ContError>> {
+        None
     }
 
     /// Extra data to store with a located special point (the Hopf frequency
@@ -542,8 +555,26 @@ impl StopReason {
 struct Corrected {
     y: Vec<f64>,
     jacobian: Mat<f64>,
+    /// Where `jacobian` was evaluated (the last iterate before `y`).
+    evaluated_at: Vec<f64>,
     iterations: usize,
 }
+
+/// Relative residual to which a Newton step's linear solve is refined when
+/// the problem's Jacobian is approximate: the steps then converge as
+/// Newton's to within this factor per iteration.
+pub const NEWTON_REFINEMENT: f64 = 1e-6;
+
+/// Relative residual to which a tangent's linear solve is refined: the
+/// tangent's parameter component is the fold test, located to 1e-8.
+pub const TANGENT_REFINEMENT: f64 = 1e-11;
+
+/// Relative error of an exact product `F_y z` against `‖F_y‖ ‖z‖`: the
+/// integration's (its tolerance is 1e-11 by default), with a margin.
+const PRODUCT_NOISE: f64 = 1e-10;
+
+/// GMRES iterations before a solve that does not converge is an error.
+const MAX_REFINEMENTS: usize = 60;
 
 /// The work arrays of the corrector and the tangent, sized once for a
 /// problem of `n` equations: the residual, `F_y`, the bordered matrix
@@ -584,6 +615,126 @@ impl Workspace {
         self.lu.solve_in_place(self.rhs.as_mut())
     }
 
+    /// [`Self::solve_bordered`], then, for a problem with an approximate
+    /// Jacobian, GMRES on the exact bordered matrix with its exact products
+    /// at `at`, preconditioned (on the right) by the approximate matrix's LU
+    /// factors and started from their solution, until the residual is below
+    /// `tolerance` times the right-hand side's (Euclidean norms). Where the
+    /// approximation misses only small multipliers the preconditioned
+    /// matrix is the identity plus a few outlying eigenvalues, and GMRES
+    /// needs a few products. Ok(false) when singular.
+    fn solve_exact<P: ContinuationProblem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        at: &[f64],
+        jacobian: Option<&Mat<f64>>,
+        row: &[f64],
+        tolerance: f64,
+    ) -> Result<bool, ContError> {
+        let n = self.rhs.nrows() - 1;
+        let b: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
+        if !self.solve_bordered(jacobian, row) {
+            return Ok(false);
+        }
+        let mut z: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
+        let Some(product) = problem.exact_product(at, &z) else {
+            return Ok(true);
+        };
+        let exact = |problem: &mut P, v: &[f64]| -> Result<Vec<f64>, ContError> {
+            let mut out = match problem.exact_product(at, v) {
+                Some(product) => product?,
+                None => unreachable!("the problem gave an exact product before"),
+            };
+            out.push(dot(row, v));
+            Ok(out)
+        };
+        let mut first = product?;
+        first.push(dot(row, &z));
+        let r0: Vec<f64> = b.iter().zip(&first).map(|(a, c)| a - c).collect();
+        // The exact products carry the integration's error, relative to
+        // ‖F_y‖ ‖z‖: below that floor a residual is as small as it gets.
+        let matrix_norm = (0..=n)
+            .map(|i| (0..=n).map(|j| self.bordered[(i, j)].abs()).sum::<f64>())
+            .fold(0.0f64, f64::max);
+        let floor = PRODUCT_NOISE * matrix_norm * norm(&z);
+        let target = (tolerance * norm(&b)).max(floor);
+        let beta = norm(&r0);
+        if beta <= target {
+            return Ok(true);
+        }
+        // Arnoldi with modified Gram–Schmidt; Givens rotations keep the
+        // least-squares residual `|g_(j+1)|` at hand.
+        let mut basis: Vec<Vec<f64>> = vec![r0.iter().map(|v| v / beta).collect()];
+        let mut preconditioned: Vec<Vec<f64>> = Vec::new();
+        let mut hessenberg: Vec<Vec<f64>> = Vec::new();
+        let mut rotations: Vec<(f64, f64)> = Vec::new();
+        let mut g = vec![beta];
+        for j in 0..MAX_REFINEMENTS {
+            for (k, v) in basis[j].iter().enumerate() {
+                self.rhs[(k, 0)] = *v;
+            }
+            if !self.lu.solve_in_place(self.rhs.as_mut()) {
+                return Ok(false);
+            }
+            let zj: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
+            let mut w = exact(problem, &zj)?;
+            preconditioned.push(zj);
+            let mut column = vec![0.0; j + 2];
+            for (i, v) in basis.iter().enumerate() {
+                let h = dot(&w, v);
+                column[i] = h;
+                w.iter_mut().zip(v).for_each(|(a, c)| *a -= h * c);
+            }
+            let length = norm(&w);
+            column[j + 1] = length;
+            for (i, &(c, s)) in rotations.iter().enumerate() {
+                let (a, d) = (column[i], column[i + 1]);
+                column[i] = c * a + s * d;
+                column[i + 1] = -s * a + c * d;
+            }
+            let (a, d) = (column[j], column[j + 1]);
+            let radius = a.hypot(d);
+            let (c, s) = if radius == 0.0 {
+                (1.0, 0.0)
+            } else {
+                (a / radius, d / radius)
+            };
+            column[j] = radius;
+            column[j + 1] = 0.0;
+            rotations.push((c, s));
+            g.push(-s * g[j]);
+            g[j] *= c;
+            hessenberg.push(column);
+            let residual = g[j + 1].abs();
+            if residual <= target || length == 0.0 {
+                // Back substitution of the triangular least-squares system.
+                let k = j + 1;
+                let mut coefficients = vec![0.0; k];
+                for i in (0..k).rev() {
+                    let mut v = g[i];
+                    for l in i + 1..k {
+                        v -= hessenberg[l][i] * coefficients[l];
+                    }
+                    coefficients[i] = v / hessenberg[i][i];
+                }
+                for (y, zi) in coefficients.iter().zip(&preconditioned) {
+                    z.iter_mut().zip(zi).for_each(|(a, c)| *a += y * c);
+                }
+                for (k, zk) in z.iter().enumerate() {
+                    self.rhs[(k, 0)] = *zk;
+                }
+                return Ok(z.iter().all(|v| v.is_finite()));
+            }
+            basis.push(w.iter().map(|v| v / length).collect());
+        }
+        Err(ContError::Evaluation(format!(
+            "the Newton–Picard linear solve did not converge in {MAX_REFINEMENTS} GMRES \
+             iterations (relative residual {:.1e}): the dominant subspace misses \
+             multipliers near the unit circle (use --method dense)",
+            g[MAX_REFINEMENTS].abs() / norm(&b)
+        )))
+    }
+
     /// Newton on `F(y) = 0`, `c·(y − y_ref) = target`.
     fn correct<P: ContinuationProblem + ?Sized>(
         &mut self,
@@ -618,6 +769,7 @@ impl Workspace {
                 && size <= params.newton_tolerance
             {
                 return Ok(Corrected {
+                    evaluated_at: y.clone(),
                     y,
                     jacobian: self.jacobian.clone(),
                     iterations: iteration - 1,
@@ -633,7 +785,8 @@ impl Workspace {
                 .sum();
             self.rhs[(n, 0)] = target - offset;
             let parameter = y[n];
-            if !self.solve_bordered(None, constraint) {
+            let at = y.clone();
+            if !self.solve_exact(problem, &at, None, constraint, NEWTON_REFINEMENT)? {
                 return Err(ContError::Singular { parameter });
             }
             for (k, yi) in y.iter_mut().enumerate() {
@@ -648,6 +801,7 @@ impl Workspace {
                 return Ok(Corrected {
                     y,
                     jacobian: self.jacobian.clone(),
+                    evaluated_at: at,
                     iterations: iteration,
                 });
             }
@@ -665,17 +819,33 @@ impl Workspace {
     /// Unit tangent (in the arclength's norm, states weighted by `weight`):
     /// the null vector of `F_y`, oriented by `reference` (the solution of
     /// `[F_y; referenceᵀ] τ = e_(N+1)`).
-    fn tangent(&mut self, jacobian: &Mat<f64>, reference: &[f64], weight: f64) -> Option<Vec<f64>> {
+    fn tangent<P: ContinuationProblem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        corrected: &Corrected,
+        reference: &[f64],
+        weight: f64,
+    ) -> Result<Vec<f64>, ContError> {
+        let jacobian = &corrected.jacobian;
         let n = jacobian.nrows();
         self.rhs.fill(0.0);
         self.rhs[(n, 0)] = 1.0;
-        if !self.solve_bordered(Some(jacobian), reference) {
-            return None;
+        let singular = ContError::Singular {
+            parameter: corrected.y[n],
+        };
+        if !self.solve_exact(
+            problem,
+            &corrected.evaluated_at,
+            Some(jacobian),
+            reference,
+            TANGENT_REFINEMENT,
+        )? {
+            return Err(singular);
         }
         let mut t: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
         let length = weighted_dot(&t, &t, weight).sqrt();
         t.iter_mut().for_each(|v| *v /= length);
-        Some(t)
+        Ok(t)
     }
 }
 
@@ -825,11 +995,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             0.0,
             params,
         )?;
-        let mut tau = workspace
-            .tangent(&start.jacobian, start_constraint, params.state_weight)
-            .ok_or(ContError::Singular {
-                parameter: start.y[n],
-            })?;
+        let mut tau = workspace.tangent(problem, &start, start_constraint, params.state_weight)?;
         if dot(&tau, orientation) < 0.0 {
             tau.iter_mut().for_each(|v| *v = -*v);
         }
@@ -964,7 +1130,6 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     }
 
     fn attempt(&mut self, ds: f64) -> Result<(Corrected, Vec<f64>), ContError> {
-        let n = self.problem.equations();
         let predicted = self.predict(ds);
         let previous = &self.previous;
         let weight = self.params.state_weight;
@@ -976,12 +1141,9 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             ds,
             self.params,
         )?;
-        let new_tangent = self
-            .workspace
-            .tangent(&corrected.jacobian, &previous.tangent, weight)
-            .ok_or(ContError::Singular {
-                parameter: corrected.y[n],
-            })?;
+        let new_tangent =
+            self.workspace
+                .tangent(self.problem, &corrected, &previous.tangent, weight)?;
         // A sharp turn means the corrector jumped to another branch.
         if weighted_dot(&new_tangent, &previous.tangent, weight) < 0.8 {
             return Err(ContError::Evaluation(
@@ -1191,7 +1353,8 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 };
             let t = self
                 .workspace
-                .tangent(&corrected.jacobian, &a.tangent, params.state_weight)?;
+                .tangent(self.problem, &corrected, &a.tangent, params.state_weight)
+                .ok()?;
             let analysis = self
                 .problem
                 .analyse(&corrected.y, &corrected.jacobian, &t)

@@ -178,6 +178,7 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             tests,
             reliable: true,
             measures: CurveMeasures::None,
+            spectrum_bound: None,
         })
     }
 

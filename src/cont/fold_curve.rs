@@ -703,6 +703,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 tests: user_point_tests(&self.marks, q).collect(),
                 reliable: true,
                 measures: self.measures(),
+                spectrum_bound: None,
             });
         }
         let last = self
@@ -732,6 +733,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             tests,
             reliable: self.kind != CycleCurveKind::Fold || last.quadratic.is_finite(),
             measures: self.measures(),
+            spectrum_bound: None,
         })
     }
 

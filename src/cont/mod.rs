@@ -10,6 +10,7 @@ pub mod floquet;
 pub mod fold_curve;
 pub mod hopf_curve;
 pub mod hopf_normal_form;
+pub mod newton_picard;
 pub mod orbit_start;
 pub mod periodic;
 

@@ -25,10 +25,12 @@ use super::driver::{
     TestValue,
 };
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
+use super::newton_picard::DominantSubspace;
 use crate::linalg::{dot, norm, Complex};
 use crate::ode::{
-    flow_with_sensitivities, interior_extremum, Control, FlowSpan, IntegrationStats, Integrator,
-    IntegratorParams, MonodromyMethod, NoObserver, Step, StepObserver, SystemOde,
+    flow_along_directions, flow_with_sensitivities, interior_extremum, Control, FlowSpan,
+    IntegrationStats, Integrator, IntegratorParams, MonodromyMethod, NoObserver, Step,
+    StepObserver, SystemOde,
 };
 use crate::system::{Symmetry, System};
 use faer::Mat;
@@ -59,9 +61,66 @@ pub struct ShootingSettings {
     /// Above this distance of the trivial multiplier from 1, bifurcation
     /// detection is suspended. Default: 1e-3.
     pub trivial_multiplier_threshold: f64,
+    /// How Newton's matrix is built. Default: dense.
+    pub method: ShootingMethod,
 }
 
+/// How the shooting's Newton matrix is built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShootingMethod {
+    /// The whole monodromy matrix (`n²` variational states).
+    Dense,
+    /// Newton–Picard ([`super::newton_picard`]): the monodromy on its
+    /// dominant subspace, the multipliers of modulus above `bound` plus
+    /// guards (`n p` variational states), exact solves by refinement.
+    /// Single shooting (also over the half period) only.
+    NewtonPicard {
+        /// `ρ`: every multiplier of larger modulus is computed (0 < ρ < 1).
+        bound: f64,
+    },
+}
+
+/// Default bound `ρ` of Newton–Picard shooting: multipliers above it in
+/// modulus are computed; Lust et al.'s choice.
+pub const NEWTON_PICARD_BOUND: f64 = 0.5;
+
+/// From this state dimension on, `continue` shoots by Newton–Picard unless
+/// told otherwise: below it the dense monodromy costs about as much (KERF,
+/// 25 states, has 12 multipliers above 0.14), above it the dense cost
+/// grows as `n³`.
+pub const NEWTON_PICARD_DIMENSION: usize = 40;
+
+/// Ritz residual to which the dominant subspace is iterated before a
+/// Newton matrix is built from it (a coarser one slows the refinement).
+const PRECONDITIONER_RESIDUAL: f64 = 1e-2;
+
+/// Ritz residual to which the dominant subspace is iterated at a converged
+/// orbit before its multipliers are reported and tested.
+const ANALYSIS_RESIDUAL: f64 = 1e-8;
+
+/// Distance (relative to the orbit's largest unknown) within which an
+/// evaluation's multipliers serve for the converged orbit: Newton's
+/// tolerance, with a margin.
+const SAME_ORBIT: f64 = 1e-8;
+
+/// Subspace iterations at most per evaluation or analysis.
+const MAX_SUBSPACE_ITERATIONS: usize = 40;
+
 impl ShootingSettings {
+    /// The method used for orbits of `symmetry`: Newton–Picard applies to
+    /// single shooting without a spatial symmetry (its BPC test needs the
+    /// whole monodromy on the antisymmetric subspace); otherwise dense.
+    pub fn method_for(&self, symmetry: OrbitSymmetry) -> ShootingMethod {
+        match self.method {
+            ShootingMethod::NewtonPicard { .. }
+                if self.segments == 1 && symmetry != OrbitSymmetry::Spatial =>
+            {
+                self.method
+            }
+            _ => ShootingMethod::Dense,
+        }
+    }
+
     /// Defaults for `system`.
     pub fn for_system<S: System + ?Sized>(_system: &S) -> Self {
         Self {
@@ -77,6 +136,7 @@ impl ShootingSettings {
             // available by choice.
             monodromy: MonodromyMethod::Variational,
             trivial_multiplier_threshold: 1e-3,
+            method: ShootingMethod::Dense,
         }
     }
 }
@@ -106,6 +166,33 @@ pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
     /// Size of the last analysed orbit and of the last accepted one.
     last_size: f64,
     accepted_size: f64,
+    /// Newton–Picard: the dominant subspace, and what the last evaluation
+    /// left for the exact products.
+    subspace: Option<DominantSubspace>,
+    evaluated: Option<EvaluatedOrbit>,
+}
+
+/// What a Newton–Picard evaluation leaves for [`ContinuationProblem::exact_product`]
+/// and the analysis: where it was, the period and parameter columns of the
+/// Newton matrix, and the basis its factor `Vᵀ M V` belongs to.
+#[derive(Clone, Debug)]
+struct EvaluatedOrbit {
+    y: Vec<f64>,
+    period_column: Vec<f64>,
+    parameter_column: Vec<f64>,
+    basis: Mat<f64>,
+    /// The Ritz residual of the multipliers above the bound there.
+    ritz_residual: f64,
+}
+
+/// One shot over a segment along a few directions, with the half-period
+/// symmetry applied to its end.
+struct Shot {
+    x_end: Vec<f64>,
+    end_velocity: Vec<f64>,
+    image: Mat<f64>,
+    sensitivity: Option<Vec<f64>>,
+    stats: IntegrationStats,
 }
 
 // By hand: a derive would ask `S: Clone`, and `S` is usually `dyn System`.
@@ -125,6 +212,8 @@ impl<S: System + ?Sized> Clone for PeriodicOrbitProblem<'_, S> {
             stats: self.stats,
             last_size: self.last_size,
             accepted_size: self.accepted_size,
+            subspace: self.subspace.clone(),
+            evaluated: self.evaluated.clone(),
         }
     }
 }
@@ -148,6 +237,7 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             _ => system.symmetry().cloned(),
         };
         let n = system.dimension();
+        let method = settings.method_for(orbit_symmetry);
         let antisymmetric_basis = match (orbit_symmetry, &symmetry) {
             (OrbitSymmetry::Spatial, Some(s)) => Some(antisymmetric_basis(s, n)),
             _ => None,
@@ -166,6 +256,11 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             stats: IntegrationStats::default(),
             last_size: f64::INFINITY,
             accepted_size: 0.0,
+            subspace: match method {
+                ShootingMethod::NewtonPicard { bound } => Some(DominantSubspace::new(n, bound)),
+                ShootingMethod::Dense => None,
+            },
+            evaluated: None,
         };
         problem.set_reference(x_ref, problem.parameters[index]);
         problem
@@ -262,10 +357,205 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
                 Some((0..n).map(|i| full[(i, 0)]).collect())
             }
             (SpecialKind::PeriodDoubling, _) | (SpecialKind::BranchPointOfCycles, _) => {
-                real_eigenvector(&product(&self.factors), -1.0).map(|(_, v)| v)
+                let (_, v) = real_eigenvector(&product(&self.factors), -1.0)?;
+                match &self.evaluated {
+                    // Newton–Picard's factor acts on the subspace's coordinates.
+                    Some(evaluated) if self.newton_picard() => {
+                        let basis = &evaluated.basis;
+                        Some(
+                            (0..n)
+                                .map(|i| (0..v.len()).map(|j| basis[(i, j)] * v[j]).sum())
+                                .collect(),
+                        )
+                    }
+                    _ => Some(v),
+                }
             }
             _ => None,
         }
+    }
+}
+
+impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
+    /// Whether the Newton matrix is Newton–Picard's.
+    fn newton_picard(&self) -> bool {
+        self.subspace.is_some()
+    }
+
+    /// The flow over one segment from `y`'s first state along the columns
+    /// of `directions` (and the parameter, if `with_parameter`), with the
+    /// half-period symmetry applied to the end.
+    fn shoot(
+        &self,
+        y: &[f64],
+        directions: &Mat<f64>,
+        with_parameter: bool,
+    ) -> Result<Shot, ContError> {
+        let n = self.dimension();
+        let parameters = self.parameters_at(y);
+        let span = FlowSpan {
+            t0: 0.0,
+            x0: &y[..n],
+            duration: self.period(y) * self.segment_fraction(),
+        };
+        let flow = flow_along_directions(
+            self.system,
+            &parameters,
+            with_parameter.then_some(self.index),
+            &span,
+            &self.settings.integrator,
+            directions,
+        )
+        .map_err(|e| ContError::Evaluation(e.describe(self.system.state_names())))?;
+        let mut end_velocity = vec![0.0; n];
+        self.system
+            .rhs(0.0, &flow.x_end, &parameters, &mut end_velocity);
+        let mut shot = Shot {
+            x_end: flow.x_end,
+            end_velocity,
+            image: flow.image,
+            sensitivity: flow.parameter_sensitivity,
+            stats: flow.stats,
+        };
+        if self.orbit_symmetry == OrbitSymmetry::HalfPeriod {
+            let s = self.symmetry.as_ref().expect("half-period orbits need S");
+            shot.x_end = s.applied(&shot.x_end);
+            shot.end_velocity = s.applied(&shot.end_velocity);
+            shot.sensitivity = shot.sensitivity.map(|v| s.applied(&v));
+            let image = &shot.image;
+            shot.image = Mat::from_fn(n, image.ncols(), |r, c| s.sign[r] * image[(s.target[r], c)]);
+        }
+        Ok(shot)
+    }
+
+    /// Subspace iterations at `y` until the Ritz pairs above the bound have
+    /// a residual below `tolerance`: the last shot and the basis it used.
+    fn iterate_subspace(
+        &mut self,
+        y: &[f64],
+        with_parameter: bool,
+        tolerance: f64,
+    ) -> Result<(Shot, Mat<f64>, f64), ContError> {
+        let mut iterations = 0;
+        loop {
+            let basis = self
+                .subspace
+                .as_ref()
+                .expect("Newton–Picard")
+                .basis()
+                .clone();
+            let shot = self.shoot(y, &basis, with_parameter)?;
+            self.stats.add(&shot.stats);
+            let step = self
+                .subspace
+                .as_mut()
+                .expect("Newton–Picard")
+                .iterate(&shot.image);
+            iterations += 1;
+            if step.residual <= tolerance || iterations >= MAX_SUBSPACE_ITERATIONS {
+                return Ok((shot, basis, step.residual));
+            }
+        }
+    }
+
+    /// Newton–Picard's `F(y)` and Newton matrix: the monodromy `W Vᵀ`
+    /// from the dominant subspace (`W = M V`).
+    fn evaluate_newton_picard(
+        &mut self,
+        y: &[f64],
+        residual: &mut [f64],
+        jacobian: &mut Mat<f64>,
+    ) -> Result<(), ContError> {
+        let n = self.dimension();
+        let (shot, basis, ritz_residual) =
+            self.iterate_subspace(y, true, PRECONDITIONER_RESIDUAL)?;
+        let fraction = self.segment_fraction();
+        let monodromy = &shot.image * basis.transpose();
+        let sensitivity = shot.sensitivity.expect("asked for");
+        jacobian.fill(0.0);
+        for r in 0..n {
+            residual[r] = shot.x_end[r] - y[r];
+            for c in 0..n {
+                jacobian[(r, c)] = monodromy[(r, c)];
+            }
+            jacobian[(r, r)] -= 1.0;
+            jacobian[(r, n)] = shot.end_velocity[r] * fraction;
+            jacobian[(r, n + 1)] = sensitivity[r];
+            jacobian[(n, r)] = self.reference_velocity[r];
+        }
+        let offset: Vec<f64> = y[..n]
+            .iter()
+            .zip(&self.reference)
+            .map(|(a, b)| a - b)
+            .collect();
+        residual[n] = dot(&self.reference_velocity, &offset);
+        self.factors = vec![basis.transpose() * &shot.image];
+        self.evaluated = Some(EvaluatedOrbit {
+            y: y.to_vec(),
+            period_column: (0..n).map(|r| jacobian[(r, n)]).collect(),
+            parameter_column: sensitivity,
+            basis,
+            ritz_residual,
+        });
+        Ok(())
+    }
+
+    /// `F_y(y) v` with the exact monodromy: one more variational column.
+    fn newton_picard_product(&mut self, y: &[f64], v: &[f64]) -> Result<Vec<f64>, ContError> {
+        let n = self.dimension();
+        let direction = Mat::from_fn(n, 1, |i, _| v[i]);
+        let cached = self
+            .evaluated
+            .as_ref()
+            .is_some_and(|e| e.y == y && !e.period_column.is_empty());
+        let shot = self.shoot(y, &direction, !cached)?;
+        self.stats.add(&shot.stats);
+        let (period_column, parameter_column) = match (&self.evaluated, cached) {
+            (Some(e), true) => (e.period_column.clone(), e.parameter_column.clone()),
+            _ => {
+                let fraction = self.segment_fraction();
+                (
+                    shot.end_velocity.iter().map(|f| f * fraction).collect(),
+                    shot.sensitivity.clone().expect("asked for"),
+                )
+            }
+        };
+        let mut out: Vec<f64> = (0..n)
+            .map(|r| {
+                shot.image[(r, 0)] - v[r] + period_column[r] * v[n] + parameter_column[r] * v[n + 1]
+            })
+            .collect();
+        out.push(dot(&self.reference_velocity, &v[..n]));
+        Ok(out)
+    }
+
+    /// The multipliers of a converged orbit from a subspace iterated to
+    /// [`ANALYSIS_RESIDUAL`]: the factor `Vᵀ M V` and its basis.
+    ///
+    /// The last evaluation's factor serves when it was accurate enough and
+    /// made at `y` to within Newton's last step (the multipliers move by
+    /// that much, far below the analysis's accuracy).
+    fn settle_subspace(&mut self, y: &[f64]) -> Result<(), ContError> {
+        if let Some(evaluated) = &self.evaluated {
+            let scale = 1.0 + y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let distance = y
+                .iter()
+                .zip(&evaluated.y)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            if evaluated.ritz_residual <= ANALYSIS_RESIDUAL && distance <= SAME_ORBIT * scale {
+                return Ok(());
+            }
+        }
+        let (shot, basis, ritz_residual) = self.iterate_subspace(y, false, ANALYSIS_RESIDUAL)?;
+        self.factors = vec![basis.transpose() * &shot.image];
+        if let Some(evaluated) = self.evaluated.as_mut() {
+            evaluated.basis = basis;
+            evaluated.ritz_residual = ritz_residual;
+            evaluated.y = y.to_vec();
+            // The period and parameter columns belong to the old point.
+            evaluated.period_column.clear();
+        }
+        Ok(())
     }
 }
 
@@ -324,6 +614,9 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let period = y[m * n];
         if !(period > 0.0 && period.is_finite()) {
             return Err(ContError::Evaluation(format!("the period became {period}")));
+        }
+        if self.newton_picard() {
+            return self.evaluate_newton_picard(y, residual, jacobian);
         }
         let parameters = self.parameters_at(y);
         let fraction = self.segment_fraction();
@@ -404,6 +697,9 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         // Size of the orbit, |f(x0)|·T/2π (its radius for a small, nearly
         // harmonic orbit): near zero where the branch runs into a Hopf point.
         self.last_size = self.orbit_size(y);
+        if self.newton_picard() {
+            self.settle_subspace(y)?;
+        }
         let spectrum = product_eigenvalues(&self.factors)
             .ok_or_else(|| ContError::Evaluation("the Floquet eigenvalue solver failed".into()))?;
         let trivial = spectrum
@@ -489,6 +785,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             tests,
             reliable: accuracy <= self.settings.trivial_multiplier_threshold,
             measures: CurveMeasures::None,
+            spectrum_bound: self.subspace.as_ref().map(DominantSubspace::bound),
         })
     }
 
@@ -496,6 +793,11 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let p = y[y.len() - 1];
         self.accepted_size = self.orbit_size(y);
         self.set_reference(&y[..self.dimension()], p);
+    }
+
+    fn exact_product(&mut self, y: &[f64], v: &[f64]) -> Option<Result<Vec<f64>, ContError>> {
+        self.newton_picard()
+            .then(|| self.newton_picard_product(y, v))
     }
 
     fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> SpecialData {
@@ -508,6 +810,9 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let mut residual = vec![0.0; self.equations()];
         let mut jacobian = Mat::zeros(self.equations(), self.equations() + 1);
         if self.evaluate(y, &mut residual, &mut jacobian).is_err() {
+            return SpecialData::None;
+        }
+        if self.newton_picard() && self.settle_subspace(y).is_err() {
             return SpecialData::None;
         }
         match self.switching_direction(kind) {

@@ -113,6 +113,18 @@ pub struct ShootingRecord {
     pub atol: f64,
     /// Integration method name.
     pub method: String,
+    /// How Newton's matrix was built: `dense` (the whole monodromy) or
+    /// `newton-picard` (its dominant subspace).
+    #[serde(default = "dense")]
+    pub newton: String,
+    /// Newton–Picard: multipliers (of the half-period map, for half-period
+    /// orbits) above this modulus were computed; the others are smaller.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multiplier_bound: Option<f64>,
+}
+
+fn dense() -> String {
+    "dense".into()
 }
 
 /// Where a periodic branch started: a point of a branch file, or an orbit
@@ -214,6 +226,10 @@ pub struct Orbit {
     /// are the multipliers).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub half_period_multipliers: Option<Vec<Complex>>,
+    /// Newton–Picard: the multipliers listed are the dominant ones; every
+    /// one not listed is smaller than this in modulus.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unlisted_multipliers_below: Option<f64>,
     /// Distance of the trivial multiplier from 1.
     pub trivial_multiplier_error: Option<f64>,
     /// True where the multipliers were too inaccurate for the test

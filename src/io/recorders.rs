@@ -177,6 +177,15 @@ impl OrbitLayout<'_> {
                 .map(|_| self.symmetry == OrbitSymmetry::HalfPeriod),
             multipliers,
             half_period_multipliers,
+            // The bound is on the half-period map's eigenvalues, the
+            // multipliers' square roots, for a half-period orbit.
+            unlisted_multipliers_below: point.analysis.spectrum_bound.map(|bound| {
+                if self.symmetry == OrbitSymmetry::HalfPeriod {
+                    bound * bound
+                } else {
+                    bound
+                }
+            }),
             trivial_multiplier_error: point.analysis.accuracy,
             detection_suspended: !point.analysis.reliable,
         }

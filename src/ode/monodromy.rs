@@ -18,6 +18,7 @@ use super::integrator::{
 use super::{OdeFunction, SystemOde};
 use crate::numeric::difference;
 use crate::system::{BoundSystem, System};
+use faer::Mat;
 use rayon::prelude::*;
 use std::cell::RefCell;
 
@@ -227,17 +228,7 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
             // elastic wheel/rail contact under a small orbit) would otherwise
             // get steps outside the stability region and blow the
             // sensitivities up.
-            let mut settings = params.clone();
-            if !system.has_exact_jacobian() {
-                settings.controlled_components = Some(n);
-                settings.sensitivity_tolerance = Some(
-                    params
-                        .sensitivity_tolerance
-                        .unwrap_or(SENSITIVITY_TOLERANCE)
-                        .max(params.rtol),
-                );
-            }
-            let mut integrator = Integrator::new(settings, z0.len())?;
+            let mut integrator = Integrator::new(variational_settings(system, params), z0.len())?;
             let outcome = integrator.integrate(&ode, t0, &z0, t0 + duration, &mut NoObserver)?;
             Ok(Flow {
                 x_end: outcome.x[..n].to_vec(),
@@ -328,6 +319,78 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
             })
         }
     }
+}
+
+/// End point of a trajectory and the derivative of the flow along a few
+/// directions only (`Φ V` for an `n × k` matrix `V`): what Newton–Picard
+/// shooting needs instead of the whole monodromy matrix.
+#[derive(Clone, Debug)]
+pub struct DirectionalFlow {
+    /// `φ(T, x0)`.
+    pub x_end: Vec<f64>,
+    /// `Φ V`, `n × k`.
+    pub image: Mat<f64>,
+    /// `∂φ(T, x0)/∂p` for the parameter asked for, if one was.
+    pub parameter_sensitivity: Option<Vec<f64>>,
+    /// Cost of the integration.
+    pub stats: IntegrationStats,
+}
+
+/// `φ(t0 + duration, x0)`, `Φ V` for the columns of `directions` (`n × k`)
+/// and, when `parameter` names one, `∂φ/∂p`: the variational equations for
+/// `k` columns (`n (k + 1)` states, or `n (k + 2)` with the parameter)
+/// instead of the monodromy's `n (n + 1)`.
+pub fn flow_along_directions<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    parameter: Option<usize>,
+    span: &FlowSpan,
+    params: &IntegratorParams,
+    directions: &Mat<f64>,
+) -> Result<DirectionalFlow, OdeError> {
+    let n = system.dimension();
+    let k = directions.ncols();
+    let perturbed = parameter.map(|index| perturbed_parameters(parameters, index));
+    let extra = if perturbed.is_some() { n } else { 0 };
+    let mut z0 = vec![0.0; n + n * k + extra];
+    z0[..n].copy_from_slice(span.x0);
+    for i in 0..n {
+        for j in 0..k {
+            z0[n + i * k + j] = directions[(i, j)];
+        }
+    }
+    let ode = Variational::new(system, parameters, k, perturbed);
+    let mut integrator = Integrator::new(variational_settings(system, params), z0.len())?;
+    let outcome =
+        integrator.integrate(&ode, span.t0, &z0, span.t0 + span.duration, &mut NoObserver)?;
+    let image = Mat::from_fn(n, k, |i, j| outcome.x[n + i * k + j]);
+    Ok(DirectionalFlow {
+        x_end: outcome.x[..n].to_vec(),
+        image,
+        parameter_sensitivity: (extra > 0).then(|| outcome.x[n + n * k..].to_vec()),
+        stats: outcome.stats,
+    })
+}
+
+/// The integrator settings of variational equations: with a
+/// finite-difference Jacobian, the sensitivities are held to a looser
+/// tolerance than the state (see [`flow_with_sensitivities`]).
+fn variational_settings<S: System + ?Sized>(
+    system: &S,
+    params: &IntegratorParams,
+) -> IntegratorParams {
+    let n = system.dimension();
+    let mut settings = params.clone();
+    if !system.has_exact_jacobian() {
+        settings.controlled_components = Some(n);
+        settings.sensitivity_tolerance = Some(
+            params
+                .sensitivity_tolerance
+                .unwrap_or(SENSITIVITY_TOLERANCE)
+                .max(params.rtol),
+        );
+    }
+    settings
 }
 
 /// Default tolerance of the sensitivities when the Jacobian is a
