@@ -80,6 +80,29 @@ pub trait System: Sync {
         central_difference_jacobian(self, t, x, p, jac);
     }
 
+    /// `J(t, x; p) V` for the `n × k` matrix `directions` (row-major, one
+    /// row per state) into `out` (`n × k`, row-major): the directional
+    /// derivatives that variational equations for `k` columns need. The
+    /// default forms the Jacobian and multiplies ([`jacobian_times_by_matrix`]);
+    /// a model that differentiates along directions directly overrides it.
+    fn jacobian_times(
+        &self,
+        t: f64,
+        x: &[f64],
+        p: &[f64],
+        directions: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) {
+        jacobian_times_by_matrix(
+            |jac| self.jacobian(t, x, p, jac),
+            self.dimension(),
+            directions,
+            k,
+            out,
+        );
+    }
+
     /// The system at the fixed parameters `p`, for the many evaluations of
     /// an integration or a Newton step: what depends on the parameters
     /// alone (a vehicle's numbers from their expressions, the constant part
@@ -185,6 +208,58 @@ pub trait BoundSystem: Sync {
     fn jacobian(&self, t: f64, x: &[f64], jac: MatMut<'_, f64>);
     /// [`System::explain_non_finite`] at the bound parameters.
     fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String>;
+    /// [`System::jacobian_times`] at the bound parameters. Default: the
+    /// Jacobian times `directions`.
+    fn jacobian_times(&self, t: f64, x: &[f64], directions: &[f64], k: usize, out: &mut [f64]) {
+        let n = x.len();
+        jacobian_times_by_matrix(|jac| self.jacobian(t, x, jac), n, directions, k, out);
+    }
+}
+
+thread_local! {
+    static JACOBIAN: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `J V` with `J` written by `fill_jacobian` into an `n × n` buffer:
+/// row by row over the non-zeros of `J` when it is sparse (railway models),
+/// by faer's blocked product when it is dense. `directions` and `out` are
+/// `n × k`, row-major.
+pub fn jacobian_times_by_matrix(
+    fill_jacobian: impl FnOnce(MatMut<'_, f64>),
+    n: usize,
+    directions: &[f64],
+    k: usize,
+    out: &mut [f64],
+) {
+    JACOBIAN.with(|cell| {
+        let mut jac = cell.borrow_mut();
+        jac.resize(n * n, 0.0);
+        fill_jacobian(MatMut::from_row_major_slice_mut(&mut jac[..], n, n));
+        let nonzeros = jac.iter().filter(|v| **v != 0.0).count();
+        if 4 * nonzeros < n * n {
+            out.fill(0.0);
+            for i in 0..n {
+                let row = &mut out[i * k..(i + 1) * k];
+                for j in 0..n {
+                    let a = jac[i * n + j];
+                    if a != 0.0 {
+                        for (o, v) in row.iter_mut().zip(&directions[j * k..(j + 1) * k]) {
+                            *o += a * v;
+                        }
+                    }
+                }
+            }
+        } else {
+            faer::linalg::matmul::matmul(
+                MatMut::from_row_major_slice_mut(out, n, k),
+                faer::Accum::Replace,
+                faer::MatRef::from_row_major_slice(&jac[..], n, n),
+                faer::MatRef::from_row_major_slice(directions, n, k),
+                1.0,
+                faer::Par::Seq,
+            );
+        }
+    });
 }
 
 /// The default binding: the parameters kept beside the system.
@@ -205,6 +280,10 @@ impl<S: System + ?Sized> BoundSystem for PlainBound<'_, S> {
     }
     fn explain_non_finite(&self, t: f64, x: &[f64]) -> Option<String> {
         self.system.explain_non_finite(t, x, &self.parameters)
+    }
+    fn jacobian_times(&self, t: f64, x: &[f64], directions: &[f64], k: usize, out: &mut [f64]) {
+        self.system
+            .jacobian_times(t, x, &self.parameters, directions, k, out);
     }
 }
 

@@ -134,7 +134,10 @@ fn modulus(z: &Complex) -> f64 {
 /// Newton–Picard's spectrum against the dense one at the same special
 /// point: each dominant multiplier (above the bound) within 1e-6 of a
 /// dense one (the Ritz values are iterated to a residual of 1e-8), and
-/// every dense multiplier left out below the bound.
+/// every dense multiplier left out below the bound. Multipliers within
+/// 1e-3 of 1 are not compared: at a fold the trivial one is double (a
+/// Jordan block), and a double eigenvalue moves by the square root of a
+/// perturbation — 1e-5 for the 1e-10 by which two located folds differ.
 fn same_dominant_multipliers(dense: &[Complex], reduced: &[Complex], bound: f64) {
     assert!(
         reduced.len() < dense.len(),
@@ -142,8 +145,12 @@ fn same_dominant_multipliers(dense: &[Complex], reduced: &[Complex], bound: f64)
         reduced.len(),
         dense.len()
     );
-    let mut unmatched: Vec<Complex> = dense.to_vec();
-    for z in reduced.iter().filter(|z| modulus(z) > bound) {
+    let near_one = |z: &Complex| (z[0] - 1.0).hypot(z[1]) < 1e-3;
+    let mut unmatched: Vec<Complex> = dense.iter().filter(|z| !near_one(z)).copied().collect();
+    for z in reduced
+        .iter()
+        .filter(|z| modulus(z) > bound && !near_one(z))
+    {
         let (k, distance) = unmatched
             .iter()
             .enumerate()

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{bifur, bundled};
+use common::{bifur, bundled, succeed};
 use std::path::Path;
 
 fn stderr(out: &std::process::Output) -> String {
@@ -840,13 +840,70 @@ fn a_wheelset_outside_its_geometry_table_is_named_with_the_range() {
         "{message}"
     );
     // Newton's method for an equilibrium: the curve's quasi-static position
-    // lies centimetres from rest, and the first iterate leaves the table.
+    // lies centimetres from rest, and the first iterate leaves the table
+    // (after a millisecond of simulation, too short to settle; by default
+    // `eq` simulates until Newton converges, next test).
     let curve = bundled("kerf-half-car-curve");
     refused(
         dir.path(),
-        &["eq", &curve, "--par", "V", "--range", "5:200"],
+        &[
+            "eq",
+            &curve,
+            "--par",
+            "V",
+            "--range",
+            "5:200",
+            "--t-transient",
+            "0.001",
+        ],
         "lies outside the geometry table [-12.010, 12.010] mm",
     );
+}
+
+/// `eq` on the half car in its curve at default settings: Newton's method
+/// does not converge from rest, so `eq` simulates a second at a time until
+/// it does, says so, and traces the branch. Truth: the same Hopf point as
+/// with the tuned options of scripts/curve_examples.sh (`--t-transient 5`,
+/// default steps): HB1 at V = 40.26949 m/s, to the locator's 1e-8.
+#[test]
+fn equilibria_in_a_curve_start_at_default_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let curve = bundled("kerf-half-car-curve");
+    let out = succeed(
+        dir.path(),
+        &[
+            "eq", &curve, "--par", "V", "--range", "5:50", "-o", "eq.json",
+        ],
+    );
+    assert!(out.contains("after 1 s of simulation"), "{out}");
+    let tuned = succeed(
+        dir.path(),
+        &[
+            "eq",
+            &curve,
+            "--par",
+            "V",
+            "--range",
+            "5:50",
+            "--t-transient",
+            "5",
+            "-o",
+            "tuned.json",
+        ],
+    );
+    let hopf = |text: &str| -> f64 {
+        let line = text.lines().find(|l| l.contains("HB1: V = ")).unwrap();
+        line.split("V = ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert!((hopf(&out) - hopf(&tuned)).abs() < 1e-6, "{out}\n{tuned}");
+    assert!((hopf(&out) - 40.26949).abs() < 1e-4, "{out}");
 }
 
 /// A series written one row per step (no --dt) stops at the size limit

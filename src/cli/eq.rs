@@ -9,7 +9,8 @@ use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
-use bifur::cont::BranchPoint;
+use bifur::cont::equilibrium::EquilibriumProblem;
+use bifur::cont::{solve_at_fixed_parameter, BranchPoint, ContinuationParams};
 use bifur::io::branch::{BranchHeader, BranchKind, BranchStats, BranchWriter};
 use bifur::io::recorders::{
     write_equilibrium_branch, EquilibriumRun, EquilibriumSetting, Labelled, RunError,
@@ -77,6 +78,55 @@ fn settled_state(
     Ok(outcome.x)
 }
 
+/// Seconds of simulation at a time, and at most, that `eq` spends on its
+/// own looking for a start when Newton's method does not converge from the
+/// initial state (a vehicle's quasi-static position in a curve settles in
+/// about a second; KERF in its 600 m curve: 2 s).
+const SETTLING_CHUNK: f64 = 1.0;
+const SETTLING_LIMIT: f64 = 20.0;
+
+/// Where Newton's method starts by default: the initial state when Newton
+/// converges from it at the starting parameters; otherwise the state after
+/// simulating one more second at a time (up to [`SETTLING_LIMIT`]) until it
+/// does — a stable equilibrium far from the initial state, as in a curve.
+/// Says so when it simulated; when nothing converges, the last error.
+fn start_state(
+    system: &dyn System,
+    parameters: &[f64],
+    index: usize,
+    initial: &[f64],
+    params: &ContinuationParams,
+) -> Result<Vec<f64>> {
+    let converges = |state: &[f64]| {
+        let mut problem = EquilibriumProblem::new(system, parameters.to_vec(), index);
+        let mut guess = state.to_vec();
+        guess.push(parameters[index]);
+        solve_at_fixed_parameter(&mut problem, &guess, params).is_ok()
+    };
+    if converges(initial) {
+        return Ok(initial.to_vec());
+    }
+    let mut state = initial.to_vec();
+    let mut time = 0.0;
+    while time < SETTLING_LIMIT {
+        state = match settled_state(system, parameters, &state, SETTLING_CHUNK) {
+            Ok(state) => state,
+            // The error of the first Newton attempt says more than a
+            // simulation that left the model's domain.
+            Err(_) => break,
+        };
+        time += SETTLING_CHUNK;
+        if converges(&state) {
+            println!(
+                "Newton's method did not converge from the initial state; it started from \
+                 the state after {time:.0} s of simulation (--t-transient to choose)"
+            );
+            return Ok(state);
+        }
+    }
+    Ok(initial.to_vec())
+}
+
 /// Each special point, and the lowest Hopf point as the linear critical
 /// value.
 fn print_critical_values(args: &EqArgs, labels: &[Labelled]) {
@@ -138,6 +188,9 @@ pub fn run(args: EqArgs) -> Result<i32> {
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let mut guess = match args.t_transient {
+        None if earlier.is_empty() => {
+            start_state(system, &parameters, index, &problem.initial_state, &params)?
+        }
         None => problem.initial_state.clone(),
         Some(t) => settled_state(system, &parameters, &problem.initial_state, t)?,
     };

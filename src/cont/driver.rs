@@ -287,6 +287,15 @@ pub trait ContinuationProblem {
         None
     }
 
+    /// Whether Newton's corrections may use the approximate Jacobian of
+    /// `evaluate` as it is, without exact solves: where the approximation
+    /// leaves out only a part of the map that contracts strongly, Newton
+    /// converges nearly as fast, and the root is the same (only the
+    /// tangents, and so the fold test, need the exact matrix).
+    fn approximate_newton_suffices(&self) -> bool {
+        false
+    }
+
     /// Extra data to store with a located special point (the Hopf frequency
     /// and eigenvector, a branch-switching direction).
     fn special_data(&mut self, _kind: SpecialKind, _y: &[f64]) -> SpecialData {
@@ -748,6 +757,10 @@ impl Workspace {
         let n = problem.equations();
         let mut first_residual = None;
         let mut parameters_settled = false;
+        // Newton with an approximate matrix, while its steps contract; exact
+        // solves from the first step that shrinks by less than half.
+        let mut approximate = problem.approximate_newton_suffices();
+        let mut last_step = f64::INFINITY;
         for iteration in 1..=params.max_newton_iterations {
             problem.evaluate(&y, &mut self.residual, &mut self.jacobian)?;
             let size = self.residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
@@ -786,7 +799,12 @@ impl Workspace {
             self.rhs[(n, 0)] = target - offset;
             let parameter = y[n];
             let at = y.clone();
-            if !self.solve_exact(problem, &at, None, constraint, NEWTON_REFINEMENT)? {
+            let solved = if approximate {
+                self.solve_bordered(None, constraint)
+            } else {
+                self.solve_exact(problem, &at, None, constraint, NEWTON_REFINEMENT)?
+            };
+            if !solved {
                 return Err(ContError::Singular { parameter });
             }
             for (k, yi) in y.iter_mut().enumerate() {
@@ -797,6 +815,10 @@ impl Workspace {
             let parameter_step = (n + 1 - problem.parameter_unknowns()..=n)
                 .fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
             parameters_settled = parameter_step <= params.newton_tolerance * scale;
+            if approximate && step > 0.5 * last_step {
+                approximate = false;
+            }
+            last_step = step;
             if step <= params.newton_tolerance * scale {
                 return Ok(Corrected {
                     y,

@@ -98,6 +98,11 @@ const PRECONDITIONER_RESIDUAL: f64 = 1e-2;
 /// orbit before its multipliers are reported and tested.
 const ANALYSIS_RESIDUAL: f64 = 1e-8;
 
+/// Newton–Picard's Newton steps use the subspace's matrix as it is when
+/// the multipliers left out are below this (see
+/// [`ContinuationProblem::approximate_newton_suffices`]).
+const NEWTON_CONTRACTION: f64 = 0.1;
+
 /// Distance (relative to the orbit's largest unknown) within which an
 /// evaluation's multipliers serve for the converged orbit: Newton's
 /// tolerance, with a margin.
@@ -793,6 +798,26 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let p = y[y.len() - 1];
         self.accepted_size = self.orbit_size(y);
         self.set_reference(&y[..self.dimension()], p);
+    }
+
+    /// Newton–Picard: when every multiplier left out of the subspace is
+    /// below [`NEWTON_CONTRACTION`] (the smallest Ritz value kept bounds
+    /// them once the subspace has settled), Newton with the subspace's
+    /// matrix gains that factor at least per iteration beyond Newton's own
+    /// rate: cheaper than exact solves, which cost products each.
+    fn approximate_newton_suffices(&self) -> bool {
+        let Some(subspace) = &self.subspace else {
+            return false;
+        };
+        let kept = subspace.basis().ncols();
+        let ritz = subspace.ritz_values();
+        kept == self.dimension()
+            || (ritz.len() == kept
+                && ritz
+                    .iter()
+                    .map(|z| z[0].hypot(z[1]))
+                    .fold(f64::INFINITY, f64::min)
+                    < NEWTON_CONTRACTION)
     }
 
     fn exact_product(&mut self, y: &[f64], v: &[f64]) -> Option<Result<Vec<f64>, ContError>> {

@@ -34,6 +34,7 @@ pub struct Tape {
 
 thread_local! {
     static REGISTERS: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+    static LANES: RefCell<(Vec<f64>, Vec<bool>)> = const { RefCell::new((Vec::new(), Vec::new())) };
 }
 
 impl Tape {
@@ -141,6 +142,107 @@ impl Tape {
         })
     }
 
+    /// Forward mode: the outputs' derivatives along the `k` columns of
+    /// `directions` (`n × k`, row-major, one row per state) into
+    /// `derivatives` (`outputs × k`, row-major): `J V` without forming `J`,
+    /// at `k + 1` times the cost of one evaluation. The rules are those of
+    /// the symbolic Jacobian ([`super::graph`]); a term whose factor does
+    /// not depend on the state is left out, as there (so `a^b` with a
+    /// constant `b` never takes `ln a`).
+    pub fn derivatives_along(
+        &self,
+        t: f64,
+        x: &[f64],
+        p: &[f64],
+        directions: &[f64],
+        k: usize,
+        derivatives: &mut [f64],
+    ) {
+        let length = self.instructions.len();
+        self.evaluate_with(t, x, p, |regs, outputs| {
+            LANES.with(|cell| {
+                let (lanes, varies) = &mut *cell.borrow_mut();
+                lanes.resize(length * k, 0.0);
+                varies.resize(length, false);
+                for (r, instruction) in self.instructions.iter().enumerate() {
+                    let (done, rest) = lanes.split_at_mut(r * k);
+                    let out = &mut rest[..k];
+                    let lane = |a: u32| &done[a as usize * k..(a as usize + 1) * k];
+                    let value = |a: u32| regs[a as usize];
+                    let mut depends = true;
+                    match *instruction {
+                        Instruction::Constant(_)
+                        | Instruction::Time
+                        | Instruction::Parameter(_) => {
+                            out.fill(0.0);
+                            depends = false;
+                        }
+                        Instruction::State(i) => {
+                            out.copy_from_slice(&directions[i as usize * k..(i as usize + 1) * k])
+                        }
+                        Instruction::Neg(a) => {
+                            depends = varies[a as usize];
+                            scaled(out, lane(a), -1.0);
+                        }
+                        Instruction::Unary(f, a) => {
+                            depends = varies[a as usize];
+                            if depends {
+                                scaled(out, lane(a), unary_slope(f, value(a), regs[r]));
+                            } else {
+                                out.fill(0.0);
+                            }
+                        }
+                        Instruction::PowInt(a, n) => {
+                            depends = varies[a as usize];
+                            if depends {
+                                let slope = match n {
+                                    2 => 2.0 * value(a),
+                                    _ => f64::from(n) * value(a).powi(n - 1),
+                                };
+                                scaled(out, lane(a), slope);
+                            } else {
+                                out.fill(0.0);
+                            }
+                        }
+                        Instruction::Add(a, b) | Instruction::Sub(a, b) => {
+                            let sign = if matches!(instruction, Instruction::Add(..)) {
+                                1.0
+                            } else {
+                                -1.0
+                            };
+                            let (va, vb) = (varies[a as usize], varies[b as usize]);
+                            depends = va || vb;
+                            combined(out, lane(a), va, 1.0, lane(b), vb, sign);
+                        }
+                        Instruction::Mul(a, b) => {
+                            let (va, vb) = (varies[a as usize], varies[b as usize]);
+                            depends = va || vb;
+                            combined(out, lane(a), va, value(b), lane(b), vb, value(a));
+                        }
+                        Instruction::Div(a, b) => {
+                            // (da − node db) / b
+                            let (va, vb) = (varies[a as usize], varies[b as usize]);
+                            depends = va || vb;
+                            let inverse = 1.0 / value(b);
+                            combined(out, lane(a), va, inverse, lane(b), vb, -regs[r] * inverse);
+                        }
+                        Instruction::Binary(op, a, b) => {
+                            let (va, vb) = (varies[a as usize], varies[b as usize]);
+                            depends = va || vb;
+                            let (ca, cb) = binary_slopes(op, value(a), value(b), regs[r], vb, va);
+                            combined(out, lane(a), va, ca, lane(b), vb, cb);
+                        }
+                    }
+                    varies[r] = depends;
+                }
+                for (o, &r) in outputs.iter().enumerate() {
+                    derivatives[o * k..(o + 1) * k]
+                        .copy_from_slice(&lanes[r as usize * k..(r as usize + 1) * k]);
+                }
+            })
+        });
+    }
+
     /// Evaluate at `(t, x, p)` into `out` (length [`Tape::output_count`]).
     pub fn evaluate(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
         self.evaluate_with(t, x, p, |regs, outputs| {
@@ -148,5 +250,82 @@ impl Tape {
                 *o = regs[r as usize];
             }
         });
+    }
+}
+
+/// `out = c · a`.
+#[inline(always)]
+fn scaled(out: &mut [f64], a: &[f64], c: f64) {
+    for (o, v) in out.iter_mut().zip(a) {
+        *o = c * v;
+    }
+}
+
+/// `out = ca · a + cb · b`, each term only where its operand depends on
+/// the state (so an infinite or undefined slope of a constant operand does
+/// not enter).
+#[inline(always)]
+fn combined(out: &mut [f64], a: &[f64], use_a: bool, ca: f64, b: &[f64], use_b: bool, cb: f64) {
+    match (use_a, use_b) {
+        (true, true) => {
+            for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+                *o = ca * x + cb * y;
+            }
+        }
+        (true, false) => scaled(out, a, ca),
+        (false, true) => scaled(out, b, cb),
+        (false, false) => out.fill(0.0),
+    }
+}
+
+/// `f'(a)` for `value = f(a)`, as [`super::graph`] differentiates.
+fn unary_slope(f: Function, a: f64, value: f64) -> f64 {
+    match f {
+        Function::Sqrt => 1.0 / (2.0 * value),
+        Function::Exp => value,
+        Function::Ln => 1.0 / a,
+        Function::Sin => a.cos(),
+        Function::Cos => -a.sin(),
+        Function::Tan => 1.0 + value * value,
+        Function::Tanh => 1.0 - value * value,
+        Function::Sinh => a.cosh(),
+        Function::Cosh => a.sinh(),
+        Function::Atan => 1.0 / (1.0 + a * a),
+        Function::Abs => Function::Sign.apply(a),
+        Function::Sign => 0.0,
+    }
+}
+
+/// The slopes `(∂/∂a, ∂/∂b)` of `value = a op b` for the operations without
+/// their own instruction (power, min, max); `b_varies` and `a_varies` say
+/// which terms the symbolic rule keeps.
+fn binary_slopes(
+    op: BinaryOp,
+    a: f64,
+    b: f64,
+    value: f64,
+    b_varies: bool,
+    a_varies: bool,
+) -> (f64, f64) {
+    match op {
+        // d(a^b) = a^b (db ln a + b da / a)
+        BinaryOp::Pow => (
+            if a_varies { value * b / a } else { 0.0 },
+            if b_varies { value * a.ln() } else { 0.0 },
+        ),
+        // min = (a+b)/2 − |a−b|/2, max = (a+b)/2 + |a−b|/2
+        BinaryOp::Min | BinaryOp::Max => {
+            let sign = Function::Sign.apply(a - b);
+            let switch = if op == BinaryOp::Min {
+                -0.5 * sign
+            } else {
+                0.5 * sign
+            };
+            (0.5 + switch, 0.5 - switch)
+        }
+        BinaryOp::Add => (1.0, 1.0),
+        BinaryOp::Sub => (1.0, -1.0),
+        BinaryOp::Mul => (b, a),
+        BinaryOp::Div => (1.0 / b, -value / b),
     }
 }

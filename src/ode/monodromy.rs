@@ -20,7 +20,6 @@ use crate::numeric::difference;
 use crate::system::{BoundSystem, System};
 use faer::Mat;
 use rayon::prelude::*;
-use std::cell::RefCell;
 
 /// How the derivative of the flow is computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,10 +41,6 @@ pub struct Flow {
     pub parameter_sensitivity: Option<Vec<f64>>,
     /// Cost, summed over every integration made.
     pub stats: IntegrationStats,
-}
-
-thread_local! {
-    static JACOBIAN: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }
 
 /// `x' = f(x)`, `Φ' = J Φ` for an `n × m` matrix Φ (m = n for a
@@ -111,55 +106,20 @@ impl OdeFunction for Variational<'_> {
         let (dx, drest) = dz.split_at_mut(n);
         let (dphi, dphi_p) = drest.split_at_mut(n * m);
         self.system.rhs(t, x, dx);
-        JACOBIAN.with(|cell| {
-            let mut jac = cell.borrow_mut();
-            jac.resize(n * n, 0.0);
-            let rows = faer::MatMut::from_row_major_slice_mut(&mut jac[..], n, n);
-            self.system.jacobian(t, x, rows);
-            // dΦ = J Φ (row-major n × m): row by row over the non-zeros of J
-            // when J is sparse (railway models), by faer's blocked product
-            // when it is dense.
-            let nonzeros = jac.iter().filter(|v| **v != 0.0).count();
-            if 4 * nonzeros < n * n {
-                dphi.fill(0.0);
-                for i in 0..n {
-                    let out = &mut dphi[i * m..(i + 1) * m];
-                    for k in 0..n {
-                        let a = jac[i * n + k];
-                        if a != 0.0 {
-                            for (o, r) in out.iter_mut().zip(&phi[k * m..(k + 1) * m]) {
-                                *o += a * r;
-                            }
-                        }
-                    }
-                }
-            } else {
-                let j = faer::MatRef::from_row_major_slice(&jac[..], n, n);
-                let phi_ref = faer::MatRef::from_row_major_slice(phi, n, m);
-                let out = faer::MatMut::from_row_major_slice_mut(dphi, n, m);
-                faer::linalg::matmul::matmul(
-                    out,
-                    faer::Accum::Replace,
-                    j,
-                    phi_ref,
-                    1.0,
-                    faer::Par::Seq,
-                );
-            }
-            if let Some(PerturbedSystems { plus, minus, width }) = &self.perturbed {
-                // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds f(p+h), then the result.
-                let mut f_minus = vec![0.0; n];
-                plus.rhs(t, x, dphi_p);
-                minus.rhs(t, x, &mut f_minus);
-                for i in 0..n {
-                    let mut v = (dphi_p[i] - f_minus[i]) / width;
-                    for k in 0..n {
-                        v += jac[i * n + k] * phi_p[k];
-                    }
-                    dphi_p[i] = v;
-                }
-            }
-        });
+        let Some(PerturbedSystems { plus, minus, width }) = &self.perturbed else {
+            self.system.jacobian_times(t, x, phi, m, dphi);
+            return;
+        };
+        // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds J φ_p.
+        self.system.jacobian_times(t, x, phi, m, dphi);
+        self.system.jacobian_times(t, x, phi_p, 1, dphi_p);
+        let mut f_plus = vec![0.0; n];
+        let mut f_minus = vec![0.0; n];
+        plus.rhs(t, x, &mut f_plus);
+        minus.rhs(t, x, &mut f_minus);
+        for i in 0..n {
+            dphi_p[i] += (f_plus[i] - f_minus[i]) / width;
+        }
     }
 }
 

@@ -63,6 +63,35 @@ impl System for ExpressionSystem {
             }
         });
     }
+    /// Forward mode over the right-hand side's tape when that is cheaper
+    /// than the symbolic Jacobian's tape and the product (few directions,
+    /// many non-zero entries: Newton–Picard's columns, a mean-field
+    /// coupling), else the Jacobian times the directions.
+    fn jacobian_times(
+        &self,
+        t: f64,
+        x: &[f64],
+        p: &[f64],
+        directions: &[f64],
+        k: usize,
+        out: &mut [f64],
+    ) {
+        let forward = self.model.rhs.len() * (k + 1);
+        let by_matrix = self.model.jacobian.len() + self.model.jacobian_entries.len() * k;
+        if forward < by_matrix {
+            self.model
+                .rhs
+                .derivatives_along(t, x, p, directions, k, out);
+        } else {
+            crate::system::jacobian_times_by_matrix(
+                |jac| self.jacobian(t, x, p, jac),
+                self.dimension(),
+                directions,
+                k,
+                out,
+            );
+        }
+    }
     fn has_exact_jacobian(&self) -> bool {
         true
     }
@@ -333,4 +362,62 @@ pub fn jacobian_discrepancy<S: System + ?Sized>(system: &S, t: f64, x: &[f64], p
         .zip(&differences)
         .map(|(a, b)| (a - b).abs() / (1.0 + b.abs()))
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Forward mode over the tape against the symbolic Jacobian times the
+    /// same directions, on a model that uses every function and operation
+    /// (with a negative base under a constant power, and min/max on both
+    /// sides): equal to rounding (1e-12 relative), both being exact.
+    #[test]
+    fn derivatives_along_directions_equal_the_jacobian_times_them() {
+        let spec: OdeModelSpec = serde_json::from_str(
+            r#"{"states": ["x", "y", "z", "w"],
+                "definitions": {"m": "(x + y + z + w)/4", "q": "x^2 + y^2"},
+                "equations": {
+                    "x": "sqrt(q + 1) - exp(-z) + ln(2 + w^2) + a*sin(y)*cos(x) + tan(0.3*z)",
+                    "y": "tanh(x*w) + sinh(0.2*y) - cosh(0.1*z) + atan(m) + abs(x - y) + sign(w)",
+                    "z": "x^a + y^(-2) * 0 + (z - 3)^3 + (q + 1)^(0.5*w) + (-2)^2 * x / (1 + y^2)",
+                    "w": "min(x, y) - max(z, 2*w) + m*(x - m) - a^2*w"}}"#,
+        )
+        .unwrap();
+        let system = build_ode_system(&spec, &[("a".to_string(), 1.5)]).unwrap();
+        let n = 4;
+        let p = [1.5];
+        for (s, x) in [
+            [0.7, -0.4, 0.3, 1.1],
+            [1.3, 0.9, -0.8, -0.5],
+            [0.2, 2.0, 1.7, 0.05],
+        ]
+        .iter()
+        .enumerate()
+        {
+            let k = 3;
+            let directions: Vec<f64> = (0..n * k)
+                .map(|i| ((i * 7 + s * 3) % 11) as f64 / 5.0 - 1.0)
+                .collect();
+            let mut forward = vec![0.0; n * k];
+            system
+                .model
+                .rhs
+                .derivatives_along(0.0, x, &p, &directions, k, &mut forward);
+            let mut by_matrix = vec![0.0; n * k];
+            crate::system::jacobian_times_by_matrix(
+                |jac| system.jacobian(0.0, x, &p, jac),
+                n,
+                &directions,
+                k,
+                &mut by_matrix,
+            );
+            for (a, b) in forward.iter().zip(&by_matrix) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                    "{forward:?} against {by_matrix:?}"
+                );
+            }
+        }
+    }
 }
