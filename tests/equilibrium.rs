@@ -1,29 +1,14 @@
 //! Equilibrium continuation against closed-form Hopf points, folds and branch
 //! points.
 
+mod common;
+use common::Collect;
+
 use bifur::cont::equilibrium::EquilibriumProblem;
-use bifur::cont::{
-    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
-};
+use bifur::cont::{trace_branch, ContinuationParams, SpecialKind, SpecialPoint};
 use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use std::path::Path;
-
-#[derive(Default)]
-struct Collect {
-    points: Vec<BranchPoint>,
-    special: Vec<SpecialPoint>,
-}
-
-impl ContinuationObserver for Collect {
-    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
-        self.points.push(point.clone());
-        true
-    }
-    fn on_special(&mut self, special: &SpecialPoint) {
-        self.special.push(special.clone());
-    }
-}
 
 /// Trace equilibria of `problem` in parameter `par` from state `x0` at value
 /// `p0`, upwards, over `range`.

@@ -13,13 +13,12 @@ use bifur::cont::orbit_start::{
 use bifur::cont::periodic::{
     OrbitSymmetry, PeriodicOrbitProblem, ShootingMethod, ShootingSettings, NEWTON_PICARD_BOUND,
 };
-use bifur::cont::{
-    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
-};
+use bifur::cont::{trace_branch, ContinuationParams, SpecialKind, SpecialPoint};
 use bifur::linalg::Complex;
 use bifur::models::problem_from_text;
 use bifur::problem::Problem;
 use bifur::system::System;
+use common::Collect;
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -55,22 +54,6 @@ fn augmented(name: &str, rates: &[String]) -> Problem {
 
 fn fixed_rates() -> Vec<String> {
     RATES.iter().map(|a| a.to_string()).collect()
-}
-
-#[derive(Default)]
-struct Collect {
-    points: Vec<BranchPoint>,
-    special: Vec<SpecialPoint>,
-}
-
-impl ContinuationObserver for Collect {
-    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
-        self.points.push(point.clone());
-        true
-    }
-    fn on_special(&mut self, special: &SpecialPoint) {
-        self.special.push(special.clone());
-    }
 }
 
 fn settings(system: &dyn System, newton_picard: bool) -> ShootingSettings {

@@ -1,13 +1,14 @@
 //! Periodic orbits by shooting against normal forms with known orbits, folds
 //! and multipliers.
 
+mod common;
+use common::Collect;
+
 use bifur::cont::orbit_start::{
     start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit, OrbitStart,
 };
 use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
-use bifur::cont::{
-    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialKind, SpecialPoint,
-};
+use bifur::cont::{trace_branch, BranchPoint, ContinuationParams, SpecialKind};
 use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use bifur::system::System;
@@ -17,22 +18,6 @@ use std::path::Path;
 fn bundled(name: &str) -> Problem {
     load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
-}
-
-#[derive(Default)]
-struct Collect {
-    points: Vec<BranchPoint>,
-    special: Vec<SpecialPoint>,
-}
-
-impl ContinuationObserver for Collect {
-    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
-        self.points.push(point.clone());
-        true
-    }
-    fn on_special(&mut self, special: &SpecialPoint) {
-        self.special.push(special.clone());
-    }
 }
 
 fn run<'a>(

@@ -2,6 +2,7 @@
 //! directory, find bundled problems, read result files.
 #![allow(dead_code)]
 
+use bifur::cont::{BranchPoint, ContinuationObserver, SpecialPoint};
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -187,4 +188,23 @@ pub fn patch_command<'a>(
         "-o",
         output,
     ]
+}
+
+/// A continuation observer that keeps every point and special point.
+#[derive(Default)]
+pub struct Collect {
+    /// The branch's points, in order.
+    pub points: Vec<BranchPoint>,
+    /// Its special points, in order.
+    pub special: Vec<SpecialPoint>,
+}
+
+impl ContinuationObserver for Collect {
+    fn on_point(&mut self, _index: usize, point: &BranchPoint) -> bool {
+        self.points.push(point.clone());
+        true
+    }
+    fn on_special(&mut self, special: &SpecialPoint) {
+        self.special.push(special.clone());
+    }
 }
