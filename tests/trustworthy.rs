@@ -613,6 +613,19 @@ fn a_decayed_motion_is_not_taken_for_an_orbit() {
 /// predictor and corrector see the same numbers.
 #[test]
 fn a_resumed_branch_matches_the_uninterrupted_one() {
+    resumed_branch_matches(&[]);
+}
+
+/// The same with Newton–Picard shooting, whose dominant subspace the file
+/// does not keep: the resumed run builds it afresh, and its points are the
+/// same roots to within Newton's tolerance (measured 4e-12 on the 32-state
+/// Bautin ring, which has a proper subspace).
+#[test]
+fn a_resumed_newton_picard_branch_matches_the_uninterrupted_one() {
+    resumed_branch_matches(&["--method", "newton-picard"]);
+}
+
+fn resumed_branch_matches(method: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let problem = bundled("bautin");
     let eq = [
@@ -622,6 +635,7 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
     let orbits = |extra: &[&str]| {
         let mut args = vec!["continue", &problem, "--par", "mu", "--range", "-0.5:0.5"];
         args.extend_from_slice(extra);
+        args.extend_from_slice(method);
         let out = bifur(dir.path(), &args);
         assert!(out.status.success(), "{args:?}: {}", stderr(&out));
     };
@@ -657,15 +671,23 @@ fn a_resumed_branch_matches_the_uninterrupted_one() {
             close(p["period"].as_f64().unwrap(), q["period"].as_f64().unwrap()),
             "point {k}"
         );
-        for (x, y) in p["state"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(q["state"].as_array().unwrap())
-        {
+        // A state is compared as a vector: each component to 1e-10 of
+        // the state's largest (a component at rounding level, 1e-14, has
+        // no relative accuracy of its own).
+        let state = |v: &serde_json::Value| -> Vec<f64> {
+            v["state"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let (x, y) = (state(p), state(q));
+        let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in x.iter().zip(&y) {
             assert!(
-                close(x.as_f64().unwrap(), y.as_f64().unwrap()),
-                "point {k}: {x} against {y}"
+                (a - b).abs() <= 1e-10 * size,
+                "point {k}: {x:?} against {y:?}"
             );
         }
     }
