@@ -1975,3 +1975,57 @@ fn the_vehicle_jacobian_does_not_depend_on_the_matrix_layout() {
         assert!(nonzero > 2 * n, "{name}: only {nonzero} non-zero entries");
     }
 }
+
+/// The vehicles' directional derivatives (the affine part's non-zeros and
+/// the contact columns times the directions, without assembling `J`)
+/// against the assembled Jacobian times the same directions, on every
+/// vehicle with a structured Jacobian, at its initial state displaced
+/// into the contact's non-linear range: equal to rounding (1e-12 of the
+/// product's size), both being the same exact derivatives summed in
+/// another order.
+#[test]
+fn vehicle_directional_derivatives_equal_the_jacobian_times_the_directions() {
+    for name in [
+        "wheelset",
+        "wheelset-conical",
+        "bogie-conical",
+        "kerf-half-car",
+        "kerf-half-car-no-spin",
+    ] {
+        let problem = load_problem(Path::new(&bundled(name))).unwrap();
+        let system = problem.system.as_ref();
+        let n = system.dimension();
+        let bound = system.bind(&problem.parameters);
+        let mut x = problem.initial_state.clone();
+        for (i, name) in system.state_names().iter().enumerate() {
+            if name.ends_with(".y") {
+                x[i] += 2e-3;
+            }
+            if name.ends_with(".psi") {
+                x[i] += 1e-3;
+            }
+        }
+        let k = 3;
+        let directions: Vec<f64> = (0..n * k)
+            .map(|i| ((i * 7 + 3) % 13) as f64 / 6.0 - 1.0)
+            .collect();
+        let mut direct = vec![0.0; n * k];
+        bound.jacobian_times(0.0, &x, &directions, k, &mut direct);
+        let mut assembled = vec![0.0; n * k];
+        bifur::system::jacobian_times_by_matrix(
+            |jac| bound.jacobian(0.0, &x, jac),
+            n,
+            &directions,
+            k,
+            &mut assembled,
+        );
+        let size = assembled.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(size > 0.0);
+        for (a, b) in direct.iter().zip(&assembled) {
+            assert!(
+                (a - b).abs() <= 1e-12 * size,
+                "{name}: {a} against {b} (size {size})"
+            );
+        }
+    }
+}

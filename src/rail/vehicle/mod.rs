@@ -636,6 +636,8 @@ impl System for RailwayVehicle {
             parameters: p.to_vec(),
             values: self.values_at(p),
             affine: std::sync::OnceLock::new(),
+            affine_rows: std::sync::OnceLock::new(),
+            contact: std::sync::Mutex::new(None),
         })
     }
 
@@ -1048,6 +1050,30 @@ impl RailwayVehicle {
         matrix
     }
 
+    /// The contact's part of the Jacobian: the states the wheel/rail forces
+    /// depend on, and for each the column of rates (`n` each, concatenated),
+    /// from the forces' exact derivatives through the linear map from
+    /// forces to accelerations; `None` where a force is not evaluable.
+    fn contact_columns(&self, t: f64, x: &[f64], values: &[f64]) -> Option<(Vec<usize>, Vec<f64>)> {
+        let n = self.dimension();
+        let frames = self.frames(values, t);
+        let mut contact_states = Vec::new();
+        let mut contact_rates = Vec::new();
+        for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
+            let states = self.contact_states(b);
+            let columns =
+                self.contact_force_derivatives(t, x, values, b, frames.as_deref(), &states)?;
+            // Forces to rates: the accelerations are linear in the forces.
+            for (&j, mut force) in states.iter().zip(columns) {
+                let start = contact_rates.len();
+                contact_rates.resize(start + n, 0.0);
+                self.accelerations(values, None, &mut force, &mut contact_rates[start..]);
+                contact_states.push(j);
+            }
+        }
+        Some((contact_states, contact_rates))
+    }
+
     /// The Jacobian of a vehicle off track layouts: the affine part plus
     /// the contact forces' derivatives over the states they depend on. See
     /// [`System::jacobian`].
@@ -1060,26 +1086,10 @@ impl RailwayVehicle {
         mut jac: MatMut<'_, f64>,
     ) {
         let n = self.dimension();
-        let frames = self.frames(values, t);
-        // The contact's columns of rates, `n` per differentiated state.
-        let mut contact_states = Vec::new();
-        let mut contact_rates = Vec::new();
-        for b in (0..self.bodies.len()).filter(|&b| self.bodies[b].is_wheelset) {
-            let states = self.contact_states(b);
-            let Some(columns) =
-                self.contact_force_derivatives(t, x, values, b, frames.as_deref(), &states)
-            else {
-                jac.fill(f64::NAN);
-                return;
-            };
-            // Forces to rates: the accelerations are linear in the forces.
-            for (&j, mut force) in states.iter().zip(columns) {
-                let start = contact_rates.len();
-                contact_rates.resize(start + n, 0.0);
-                self.accelerations(values, None, &mut force, &mut contact_rates[start..]);
-                contact_states.push(j);
-            }
-        }
+        let Some((contact_states, contact_rates)) = self.contact_columns(t, x, values) else {
+            jac.fill(f64::NAN);
+            return;
+        };
         let contact = || contact_states.iter().zip(contact_rates.chunks_exact(n));
         // Filled through slices of `jac`'s contiguous rows or columns:
         // element indexing costs a third of the whole Jacobian at n = 29.
@@ -1247,6 +1257,20 @@ struct BoundVehicle<'a> {
     parameters: Vec<f64>,
     values: Vec<f64>,
     affine: std::sync::OnceLock<Vec<f64>>,
+    /// The affine part's non-zeros by rows, for products with directions.
+    affine_rows: std::sync::OnceLock<Vec<Vec<(usize, f64)>>>,
+    /// The contact columns at the last `(t, x)` asked: the variational
+    /// equations ask twice per stage (for Φ and for the parameter
+    /// sensitivity), and the contact derivatives are the expensive part.
+    contact: std::sync::Mutex<Option<ContactColumns>>,
+}
+
+/// The contact's Jacobian columns at one `(t, x)`.
+struct ContactColumns {
+    t: f64,
+    x: Vec<f64>,
+    states: Vec<usize>,
+    rates: Vec<f64>,
 }
 
 impl BoundSystem for BoundVehicle<'_> {
@@ -1272,5 +1296,70 @@ impl BoundSystem for BoundVehicle<'_> {
             .affine
             .get_or_init(|| vehicle.affine_jacobian(&self.values));
         vehicle.structured_jacobian(t, x, &self.values, affine, jac);
+    }
+
+    fn jacobian_times(&self, t: f64, x: &[f64], directions: &[f64], k: usize, out: &mut [f64]) {
+        let vehicle = self.vehicle;
+        let n = x.len();
+        if vehicle.on_layout() || vehicle.beam.is_some() {
+            crate::system::jacobian_times_by_matrix(
+                |jac| self.jacobian(t, x, jac),
+                n,
+                directions,
+                k,
+                out,
+            );
+            return;
+        }
+        let rows = self.affine_rows.get_or_init(|| {
+            let affine = self
+                .affine
+                .get_or_init(|| vehicle.affine_jacobian(&self.values));
+            (0..n)
+                .map(|i| {
+                    (0..n)
+                        .filter(|&j| affine[i * n + j] != 0.0)
+                        .map(|j| (j, affine[i * n + j]))
+                        .collect()
+                })
+                .collect()
+        });
+        // `J V` without assembling `J`: the affine part's non-zeros times
+        // `V`, plus each contact column times its state's row of `V`.
+        let mut cache = self.contact.lock().unwrap_or_else(|e| e.into_inner());
+        let cached = cache.as_ref().is_some_and(|c| c.t == t && c.x == x);
+        if !cached {
+            let Some((states, rates)) = vehicle.contact_columns(t, x, &self.values) else {
+                *cache = None;
+                out.fill(f64::NAN);
+                return;
+            };
+            *cache = Some(ContactColumns {
+                t,
+                x: x.to_vec(),
+                states,
+                rates,
+            });
+        }
+        let ContactColumns { states, rates, .. } = cache.as_ref().expect("just filled");
+        out.fill(0.0);
+        for (i, row) in rows.iter().enumerate() {
+            let target = &mut out[i * k..(i + 1) * k];
+            for &(j, a) in row {
+                for (o, v) in target.iter_mut().zip(&directions[j * k..(j + 1) * k]) {
+                    *o += a * v;
+                }
+            }
+        }
+        for (&j, column) in states.iter().zip(rates.chunks_exact(n)) {
+            let source = &directions[j * k..(j + 1) * k];
+            for (i, &rate) in column.iter().enumerate() {
+                if rate != 0.0 {
+                    for (o, v) in out[i * k..(i + 1) * k].iter_mut().zip(source) {
+                        *o += rate * v;
+                    }
+                }
+            }
+        }
     }
 }
