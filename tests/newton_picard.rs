@@ -10,10 +10,8 @@
 use bifur::cont::orbit_start::{
     start_from_hopf, start_from_orbit, HopfPoint, KnownOrbit, OrbitStart,
 };
-use bifur::cont::periodic::{
-    OrbitSymmetry, PeriodicOrbitProblem, ShootingMethod, ShootingSettings, NEWTON_PICARD_BOUND,
-};
-use bifur::cont::{trace_branch, ContinuationParams, SpecialKind, SpecialPoint};
+use bifur::cont::periodic::{OrbitSymmetry, ShootingMethod, ShootingSettings, NEWTON_PICARD_BOUND};
+use bifur::cont::{ContinuationParams, SpecialKind, SpecialPoint};
 use bifur::linalg::Complex;
 use bifur::models::problem_from_text;
 use bifur::problem::Problem;
@@ -73,30 +71,9 @@ fn branch(
     newton_picard: bool,
     params: &ContinuationParams,
 ) -> Collect {
-    let system = problem.system.as_ref();
-    let settings = settings(system, newton_picard);
+    let settings = settings(problem.system.as_ref(), newton_picard);
     let start = start(&settings);
-    let mut parameters = problem.parameters.clone();
-    parameters[0] = start.guess[start.guess.len() - 1];
-    let mut orbits = PeriodicOrbitProblem::new(
-        system,
-        parameters,
-        0,
-        settings,
-        start.symmetry,
-        &start.reference,
-    );
-    let mut collect = Collect::default();
-    trace_branch(
-        &mut orbits,
-        &start.guess,
-        &start.constraint,
-        &start.orientation,
-        params,
-        &mut collect,
-    )
-    .unwrap();
-    collect
+    common::trace_orbits(problem, 0, &start, settings, params).0
 }
 
 fn only(collect: &Collect, kind: SpecialKind) -> &SpecialPoint {

@@ -8,7 +8,7 @@ use bifur::cont::orbit_start::{
     start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit, OrbitStart,
 };
 use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
-use bifur::cont::{trace_branch, BranchPoint, ContinuationParams, SpecialKind};
+use bifur::cont::{BranchPoint, ContinuationParams, SpecialKind};
 use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
 use bifur::system::System;
@@ -27,27 +27,7 @@ fn run<'a>(
     settings: ShootingSettings,
     params: &ContinuationParams,
 ) -> (Collect, PeriodicOrbitProblem<'a, dyn System + Send + Sync>) {
-    let mut parameters = problem.parameters.clone();
-    parameters[index] = start.guess[start.guess.len() - 1];
-    let mut orbits = PeriodicOrbitProblem::new(
-        problem.system.as_ref(),
-        parameters,
-        index,
-        settings,
-        start.symmetry,
-        &start.reference,
-    );
-    let mut collect = Collect::default();
-    trace_branch(
-        &mut orbits,
-        &start.guess,
-        &start.constraint,
-        &start.orientation,
-        params,
-        &mut collect,
-    )
-    .unwrap();
-    (collect, orbits)
+    common::trace_orbits(problem, index, start, settings, params)
 }
 
 fn amplitude(point: &BranchPoint) -> f64 {

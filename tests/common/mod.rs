@@ -2,7 +2,13 @@
 //! directory, find bundled problems, read result files.
 #![allow(dead_code)]
 
-use bifur::cont::{BranchPoint, ContinuationObserver, SpecialPoint};
+use bifur::cont::orbit_start::OrbitStart;
+use bifur::cont::periodic::{PeriodicOrbitProblem, ShootingSettings};
+use bifur::cont::{
+    trace_branch, BranchPoint, ContinuationObserver, ContinuationParams, SpecialPoint,
+};
+use bifur::problem::Problem;
+use bifur::system::System;
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -207,4 +213,36 @@ impl ContinuationObserver for Collect {
     fn on_special(&mut self, special: &SpecialPoint) {
         self.special.push(special.clone());
     }
+}
+
+/// The periodic branch of `problem` in parameter `index` from `start`,
+/// every point and special point kept, and the problem as it ended.
+pub fn trace_orbits<'a>(
+    problem: &'a Problem,
+    index: usize,
+    start: &OrbitStart,
+    settings: ShootingSettings,
+    params: &ContinuationParams,
+) -> (Collect, PeriodicOrbitProblem<'a, dyn System + Send + Sync>) {
+    let mut parameters = problem.parameters.clone();
+    parameters[index] = start.guess[start.guess.len() - 1];
+    let mut orbits = PeriodicOrbitProblem::new(
+        problem.system.as_ref(),
+        parameters,
+        index,
+        settings,
+        start.symmetry,
+        &start.reference,
+    );
+    let mut collect = Collect::default();
+    trace_branch(
+        &mut orbits,
+        &start.guess,
+        &start.constraint,
+        &start.orientation,
+        params,
+        &mut collect,
+    )
+    .unwrap();
+    (collect, orbits)
 }
