@@ -36,6 +36,14 @@ impl Symmetry {
         out
     }
 
+    /// `S A` for a matrix `A` with one row per state (a monodromy, a
+    /// block of its columns).
+    pub fn applied_to_rows(&self, a: &faer::Mat<f64>) -> faer::Mat<f64> {
+        faer::Mat::from_fn(a.nrows(), a.ncols(), |r, c| {
+            self.sign[r] * a[(self.target[r], c)]
+        })
+    }
+
     /// True when `S` is a signed permutation with `S S = I`.
     pub fn is_involution(&self) -> bool {
         let n = self.target.len();

@@ -89,7 +89,8 @@ const SETTLING_LIMIT: f64 = 20.0;
 /// converges from it at the starting parameters; otherwise the state after
 /// simulating one more second at a time (up to [`SETTLING_LIMIT`]) until it
 /// does — a stable equilibrium far from the initial state, as in a curve.
-/// Says so when it simulated; when nothing converges, the last error.
+/// Says so when it simulated; when nothing converges, the initial state,
+/// whose branch then fails with Newton's own error.
 fn start_state(
     system: &dyn System,
     parameters: &[f64],

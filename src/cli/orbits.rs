@@ -213,6 +213,10 @@ impl ContinueArgs {
         settings: &ShootingSettings,
         symmetry: OrbitSymmetry,
     ) -> ShootingRecord {
+        let (newton, multiplier_bound) = match settings.method_for(symmetry) {
+            ShootingMethod::Dense => ("dense", None),
+            ShootingMethod::NewtonPicard { bound } => ("newton-picard", Some(bound)),
+        };
         ShootingRecord {
             segments: settings.segments,
             symmetric_half_period: symmetry == OrbitSymmetry::HalfPeriod,
@@ -221,14 +225,8 @@ impl ContinueArgs {
             rtol: self.tolerances.rtol,
             atol: self.tolerances.atol,
             method: "dop853".into(),
-            newton: match settings.method_for(symmetry) {
-                ShootingMethod::Dense => "dense".into(),
-                ShootingMethod::NewtonPicard { .. } => "newton-picard".into(),
-            },
-            multiplier_bound: match settings.method_for(symmetry) {
-                ShootingMethod::Dense => None,
-                ShootingMethod::NewtonPicard { bound } => Some(bound),
-            },
+            newton: newton.into(),
+            multiplier_bound,
         }
     }
 }

@@ -280,9 +280,10 @@ pub trait ContinuationProblem {
     /// `F_y(y) v`, exactly, for a problem whose `evaluate` gives only an
     /// approximate Jacobian (Newton–Picard shooting: the monodromy exact
     /// on its dominant subspace only); `None` when the Jacobian is exact.
-    /// The driver refines every linear solve with these products until
-    /// its residual is small ([`NEWTON_REFINEMENT`], [`TANGENT_REFINEMENT`]),
-    /// so Newton's steps and the tangents are those of the exact matrix.
+    /// The driver solves with these products by GMRES until the residual
+    /// is small ([`TANGENT_REFINEMENT`] for tangents, [`NEWTON_REFINEMENT`]
+    /// for Newton steps unless [`Self::approximate_newton_suffices`]), so
+    /// the tangents are those of the exact matrix.
     fn exact_product(&mut self, _y: &[f64], _v: &[f64]) -> Option<Result<Vec<f64>, ContError>> {
         None
     }

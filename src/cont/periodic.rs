@@ -387,6 +387,22 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
         self.subspace.is_some()
     }
 
+    /// The phase condition `⟨f(x_ref), x_0 − x_ref⟩ = 0`: the last
+    /// equation's residual and its row of the Newton matrix.
+    fn phase_condition(&self, y: &[f64], residual: &mut [f64], jacobian: &mut Mat<f64>) {
+        let n = self.dimension();
+        let last = residual.len() - 1;
+        let offset: Vec<f64> = y[..n]
+            .iter()
+            .zip(&self.reference)
+            .map(|(a, b)| a - b)
+            .collect();
+        residual[last] = dot(&self.reference_velocity, &offset);
+        for c in 0..n {
+            jacobian[(last, c)] = self.reference_velocity[c];
+        }
+    }
+
     /// The flow over one segment from `y`'s first state along the columns
     /// of `directions` (and the parameter, if `with_parameter`), with the
     /// half-period symmetry applied to the end.
@@ -427,8 +443,7 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
             shot.x_end = s.applied(&shot.x_end);
             shot.end_velocity = s.applied(&shot.end_velocity);
             shot.sensitivity = shot.sensitivity.map(|v| s.applied(&v));
-            let image = &shot.image;
-            shot.image = Mat::from_fn(n, image.ncols(), |r, c| s.sign[r] * image[(s.target[r], c)]);
+            shot.image = s.applied_to_rows(&shot.image);
         }
         Ok(shot)
     }
@@ -486,14 +501,8 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
             jacobian[(r, r)] -= 1.0;
             jacobian[(r, n)] = shot.end_velocity[r] * fraction;
             jacobian[(r, n + 1)] = sensitivity[r];
-            jacobian[(n, r)] = self.reference_velocity[r];
         }
-        let offset: Vec<f64> = y[..n]
-            .iter()
-            .zip(&self.reference)
-            .map(|(a, b)| a - b)
-            .collect();
-        residual[n] = dot(&self.reference_velocity, &offset);
+        self.phase_condition(y, residual, jacobian);
         self.factors = vec![basis.transpose() * &shot.image];
         self.evaluated = Some(EvaluatedOrbit {
             y: y.to_vec(),
@@ -509,20 +518,22 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
     fn newton_picard_product(&mut self, y: &[f64], v: &[f64]) -> Result<Vec<f64>, ContError> {
         let n = self.dimension();
         let direction = Mat::from_fn(n, 1, |i, _| v[i]);
-        let cached = self
-            .evaluated
-            .as_ref()
-            .is_some_and(|e| e.y == y && !e.period_column.is_empty());
-        let shot = self.shoot(y, &direction, !cached)?;
+        let cached = self.evaluated.as_ref().is_some_and(|e| e.y == y);
+        let mut shot = self.shoot(y, &direction, !cached)?;
         self.stats.add(&shot.stats);
-        let (period_column, parameter_column) = match (&self.evaluated, cached) {
-            (Some(e), true) => (e.period_column.clone(), e.parameter_column.clone()),
+        let computed;
+        let (period_column, parameter_column): (&[f64], &[f64]) = match &self.evaluated {
+            Some(e) if cached => (&e.period_column, &e.parameter_column),
             _ => {
                 let fraction = self.segment_fraction();
-                (
-                    shot.end_velocity.iter().map(|f| f * fraction).collect(),
-                    shot.sensitivity.clone().expect("asked for"),
-                )
+                computed = (
+                    shot.end_velocity
+                        .iter()
+                        .map(|f| f * fraction)
+                        .collect::<Vec<f64>>(),
+                    shot.sensitivity.take().expect("asked for"),
+                );
+                (&computed.0, &computed.1)
             }
         };
         let mut out: Vec<f64> = (0..n)
@@ -553,12 +564,11 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
         }
         let (shot, basis, ritz_residual) = self.iterate_subspace(y, false, ANALYSIS_RESIDUAL)?;
         self.factors = vec![basis.transpose() * &shot.image];
+        // The factor's basis changes; the Newton matrix's columns stay
+        // those of the evaluation at `evaluated.y`.
         if let Some(evaluated) = self.evaluated.as_mut() {
             evaluated.basis = basis;
             evaluated.ritz_residual = ritz_residual;
-            evaluated.y = y.to_vec();
-            // The period and parameter columns belong to the old point.
-            evaluated.period_column.clear();
         }
         Ok(())
     }
@@ -667,7 +677,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
                 end = s.applied(&end);
                 end_velocity = s.applied(&end_velocity);
                 sensitivity = s.applied(&sensitivity);
-                phi = Mat::from_fn(n, n, |r, c| s.sign[r] * phi[(s.target[r], c)]);
+                phi = s.applied_to_rows(&phi);
             }
             let next = (i + 1) % m;
             for r in 0..n {
@@ -681,15 +691,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             }
             self.factors.push(phi);
         }
-        let offset: Vec<f64> = y[..n]
-            .iter()
-            .zip(&self.reference)
-            .map(|(a, b)| a - b)
-            .collect();
-        residual[m * n] = dot(&self.reference_velocity, &offset);
-        for c in 0..n {
-            jacobian[(m * n, c)] = self.reference_velocity[c];
-        }
+        self.phase_condition(y, residual, jacobian);
         Ok(())
     }
 

@@ -106,17 +106,16 @@ impl OdeFunction for Variational<'_> {
         let (dx, drest) = dz.split_at_mut(n);
         let (dphi, dphi_p) = drest.split_at_mut(n * m);
         self.system.rhs(t, x, dx);
+        self.system.jacobian_times(t, x, phi, m, dphi);
         let Some(PerturbedSystems { plus, minus, width }) = &self.perturbed else {
-            self.system.jacobian_times(t, x, phi, m, dphi);
             return;
         };
         // φ_p' = J φ_p + ∂f/∂p; dphi_p first holds J φ_p.
-        self.system.jacobian_times(t, x, phi, m, dphi);
         self.system.jacobian_times(t, x, phi_p, 1, dphi_p);
-        let mut f_plus = vec![0.0; n];
-        let mut f_minus = vec![0.0; n];
-        plus.rhs(t, x, &mut f_plus);
-        minus.rhs(t, x, &mut f_minus);
+        let mut rates = vec![0.0; 2 * n];
+        let (f_plus, f_minus) = rates.split_at_mut(n);
+        plus.rhs(t, x, f_plus);
+        minus.rhs(t, x, f_minus);
         for i in 0..n {
             dphi_p[i] += (f_plus[i] - f_minus[i]) / width;
         }
@@ -172,32 +171,25 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
 ) -> Result<Flow, OdeError> {
     let FlowSpan { t0, x0, duration } = *span;
     let n = system.dimension();
-    let perturbed = parameter.map(|k| perturbed_parameters(parameters, k));
     match method {
         MonodromyMethod::Variational => {
-            let extra = if perturbed.is_some() { n } else { 0 };
-            let mut z0 = vec![0.0; n + n * n + extra];
-            z0[..n].copy_from_slice(x0);
-            for i in 0..n {
-                z0[n + i * n + i] = 1.0;
-            }
-            let ode = Variational::new(system, parameters, n, perturbed);
-            // A finite-difference Jacobian carries rounding noise into the
-            // sensitivities, so they are held to a looser tolerance than the
-            // state — but held: a stiff mode the state does not excite (an
-            // elastic wheel/rail contact under a small orbit) would otherwise
-            // get steps outside the stability region and blow the
-            // sensitivities up.
-            let mut integrator = Integrator::new(variational_settings(system, params), z0.len())?;
-            let outcome = integrator.integrate(&ode, t0, &z0, t0 + duration, &mut NoObserver)?;
+            let flow = flow_along_directions(
+                system,
+                parameters,
+                parameter,
+                span,
+                params,
+                &Mat::identity(n, n),
+            )?;
             Ok(Flow {
-                x_end: outcome.x[..n].to_vec(),
-                monodromy: outcome.x[n..n + n * n].to_vec(),
-                parameter_sensitivity: (extra > 0).then(|| outcome.x[n + n * n..].to_vec()),
-                stats: outcome.stats,
+                x_end: flow.x_end,
+                monodromy: (0..n * n).map(|k| flow.image[(k / n, k % n)]).collect(),
+                parameter_sensitivity: flow.parameter_sensitivity,
+                stats: flow.stats,
             })
         }
         MonodromyMethod::InternalDifferentiation => {
+            let perturbed = parameter.map(|k| perturbed_parameters(parameters, k));
             let ode = SystemOde::new(system, parameters);
             let mut steps = Vec::new();
             let mut record = |step: &Step<'_>| {
@@ -332,9 +324,12 @@ pub fn flow_along_directions<S: System + ?Sized>(
     })
 }
 
-/// The integrator settings of variational equations: with a
-/// finite-difference Jacobian, the sensitivities are held to a looser
-/// tolerance than the state (see [`flow_with_sensitivities`]).
+/// The integrator settings of variational equations. A finite-difference
+/// Jacobian carries rounding noise into the sensitivities, so they are
+/// held to a looser tolerance than the state — but held: a stiff mode the
+/// state does not excite (an elastic wheel/rail contact under a small
+/// orbit) would otherwise get steps outside the stability region and blow
+/// the sensitivities up.
 fn variational_settings<S: System + ?Sized>(
     system: &S,
     params: &IntegratorParams,
