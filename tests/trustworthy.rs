@@ -981,7 +981,31 @@ fn a_per_step_series_stops_at_its_size_limit_and_a_stiff_problem_says_so() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let message = stderr(&out);
     assert!(message.contains("the problem looks stiff"), "{message}");
-    assert!(message.contains("no implicit method yet"), "{message}");
+    assert!(message.contains("--method rodas4"), "{message}");
+    // The advice taken: the stiff method steps by the slow solution, is not
+    // flagged, and ends on x(20) = λ (λ cos 20 + sin 20)/(λ² + 1) (the
+    // transient e^{−λt} is gone) to 100·rtol.
+    let out = run(&["--method", "rodas4"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(!message.contains("looks stiff"), "{message}");
+    let text = std::fs::read_to_string(dir.path().join("x.csv")).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert!(rows.len() < 2000, "{} rows", rows.len());
+    let last: Vec<f64> = rows
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let lambda: f64 = 1000.0;
+    let exact = lambda * (lambda * 20f64.cos() + 20f64.sin()) / (lambda * lambda + 1.0);
+    assert_eq!(last[0], 20.0);
+    assert!(
+        (last[1] - exact).abs() < 1e-4,
+        "x(20) = {} against {exact}",
+        last[1]
+    );
 }
 
 /// Work estimated at hours or gigabytes is refused with the estimate and

@@ -12,7 +12,7 @@ use clap::Args;
 /// Integrator settings as options.
 #[derive(Args, Clone, Debug)]
 pub struct IntegratorArgs {
-    /// Integration method: dopri5 or dop853.
+    /// Integration method: dopri5, dop853, or rodas4 for stiff problems (the L-stable Rosenbrock method with the model's Jacobian).
     #[arg(long, default_value = "dop853")]
     pub method: Method,
     /// Relative tolerance.

@@ -54,7 +54,7 @@ pub fn run(args: InfoArgs) -> Result<i32> {
         if system.is_autonomous() {
             "autonomous (equilibria and periodic orbits apply)"
         } else {
-            "the right-hand side depends on time (track irregularities or a curve layout): simulate only"
+            "the right-hand side depends on time (t in an equation, track irregularities or a curve layout): simulate only"
         }
     );
     println!(

@@ -126,7 +126,7 @@ impl ProblemArgs {
         let problem = self.load()?;
         if !problem.system.is_autonomous() {
             return Err(anyhow!(
-                "{}: the right-hand side depends on time (track irregularities), so `bifur {command}` has no equilibria or periodic orbits to find; run `bifur simulate`, `sweep`, `transient` or `poincare`, or remove \"irregularities\"",
+                "{}: the right-hand side depends on time (t in an equation, track irregularities or a curve layout), so `bifur {command}` has no equilibria or periodic orbits to find; run `bifur simulate`, `sweep`, `transient` or `poincare`, or remove the time dependence",
                 self.problem
             ));
         }

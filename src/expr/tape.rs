@@ -100,6 +100,13 @@ impl Tape {
         self.instructions.is_empty()
     }
 
+    /// True when a result depends on the time `t` (an instruction reads it).
+    pub fn reads_time(&self) -> bool {
+        self.instructions
+            .iter()
+            .any(|instruction| matches!(instruction, Instruction::Time))
+    }
+
     /// Number of results.
     pub fn output_count(&self) -> usize {
         self.outputs.len()

@@ -8,6 +8,7 @@
 //! Hairer, Nørsett & Wanner (vol. I, §II.4, eq. 4.13 with Gustafsson's
 //! stabilisation): `h_new = h · s · ‖e‖^(−α) · ‖e_prev‖^β`, `α = 1/q − 0.75β`.
 
+use super::rosenbrock::{self, RosenbrockWork};
 use super::tableau::*;
 use super::OdeFunction;
 use serde::Serialize;
@@ -15,7 +16,8 @@ use std::fmt;
 use std::str::FromStr;
 use thiserror::Error;
 
-/// Which Runge–Kutta pair to use.
+/// Which method to use: an explicit Runge–Kutta pair or the stiff
+/// Rosenbrock method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
@@ -24,6 +26,11 @@ pub enum Method {
     /// Dormand–Prince 8(5,3), 7th-order dense output: tight tolerances
     /// (rtol ≤ 1e-7), the default for shooting.
     Dop853,
+    /// RODAS, the L-stable Rosenbrock method of order 4(3) with the
+    /// model's Jacobian (Hairer & Wanner II, §IV.7): stiff problems, whose
+    /// explicit steps are bounded by stability rather than accuracy.
+    /// Dense output by cubic Hermite interpolation.
+    Rodas4,
 }
 
 impl Method {
@@ -32,7 +39,13 @@ impl Method {
         match self {
             Method::Dopri5 => 5,
             Method::Dop853 => 8,
+            Method::Rodas4 => 4,
         }
+    }
+
+    /// True for the implicit (stiff) method, which needs the Jacobian.
+    pub fn is_implicit(self) -> bool {
+        self == Method::Rodas4
     }
 
     /// Name as used on the command line and in files.
@@ -40,15 +53,18 @@ impl Method {
         match self {
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
+            Method::Rodas4 => "rodas4",
         }
     }
 
     /// Number of stages computed per step, including the last-stage
-    /// evaluation `f(t+h, x_new)` reused as the next step's first stage.
+    /// evaluation `f(t+h, x_new)` reused as the next step's first stage
+    /// (RODAS: `f(t, x)`, the six stage increments `U_i`, `f(t+h, x_new)`).
     fn stages(self) -> usize {
         match self {
             Method::Dopri5 => 7,
             Method::Dop853 => 13,
+            Method::Rodas4 => rosenbrock::STAGES + 2,
         }
     }
 }
@@ -65,7 +81,10 @@ impl FromStr for Method {
         match s {
             "dopri5" => Ok(Method::Dopri5),
             "dop853" => Ok(Method::Dop853),
-            _ => Err(format!("unknown method '{s}' (use dopri5 or dop853)")),
+            "rodas4" => Ok(Method::Rodas4),
+            _ => Err(format!(
+                "unknown method '{s}' (use dopri5, dop853, or rodas4 for stiff problems)"
+            )),
         }
     }
 }
@@ -192,6 +211,9 @@ pub struct IntegrationStats {
     /// steps bounded by stiffness, not by the tolerance.
     #[serde(default)]
     pub stiff_steps: usize,
+    /// Jacobian evaluations (the stiff method: one per accepted step).
+    #[serde(default)]
+    pub jacobian_evaluations: usize,
 }
 
 impl IntegrationStats {
@@ -201,6 +223,7 @@ impl IntegrationStats {
         self.rejected_steps += other.rejected_steps;
         self.rhs_evaluations += other.rhs_evaluations;
         self.stiff_steps += other.stiff_steps;
+        self.jacobian_evaluations += other.jacobian_evaluations;
     }
 
     /// True when most steps (and at least 100) were bounded by stability:
@@ -211,7 +234,7 @@ impl IntegrationStats {
 }
 
 /// What to do about a stiff problem, for messages.
-pub const STIFF_ADVICE: &str = "bifur has no implicit method yet (planned: a Rosenbrock method with the exact Jacobian); loosen --rtol/--atol, raise --max-steps, or make the model less stiff (a stiff spring on a small mass sets ρ)";
+pub const STIFF_ADVICE: &str = "integrate with the stiff method, --method rodas4 (a Rosenbrock method with the model's Jacobian), or make the model less stiff (a stiff spring on a small mass sets ρ)";
 
 /// Why an integration failed. Each variant carries the time and the state, so a
 /// caller can name the states in its message.
@@ -369,7 +392,7 @@ impl Step<'_> {
         let h = self.t_new - self.t_old;
         let theta = if h == 0.0 { 1.0 } else { (t - self.t_old) / h };
         let q = &self.dense.coefficients;
-        if !self.dense.valid {
+        if !self.dense.valid || self.method.is_implicit() {
             // Cubic Hermite from the end values and slopes.
             let (t2, t3) = (theta * theta, theta * theta * theta);
             let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
@@ -392,7 +415,7 @@ impl Step<'_> {
                     out[i] = self.x_old[i] + h * poly;
                 }
             }
-            Method::Dop853 => {
+            Method::Dop853 | Method::Rodas4 => {
                 let s = 1.0 - theta;
                 for i in 0..out.len() {
                     let mut y = q[6][i] * theta;
@@ -521,6 +544,8 @@ pub struct Integrator {
     /// estimate, and that estimate ρ [1/s] at the last accepted step.
     x_last_stage: Vec<f64>,
     stiffness: f64,
+    /// The stiff method's Jacobian and step matrix (RODAS only).
+    rosenbrock: Option<RosenbrockWork>,
 }
 
 impl Integrator {
@@ -530,7 +555,9 @@ impl Integrator {
         let (stage_count, dense_count) = match params.method {
             Method::Dopri5 => (7, 4),
             Method::Dop853 => (16, 7),
+            Method::Rodas4 => (Method::Rodas4.stages(), 0),
         };
+        let rosenbrock = params.method.is_implicit().then(|| RosenbrockWork::new(n));
         Ok(Self {
             params,
             n,
@@ -547,6 +574,7 @@ impl Integrator {
             cause: None,
             x_last_stage: vec![0.0; n],
             stiffness: 0.0,
+            rosenbrock,
         })
     }
 
@@ -572,6 +600,9 @@ impl Integrator {
             "system dimension must match the integrator"
         );
         self.stats = IntegrationStats::default();
+        if let Some(work) = &mut self.rosenbrock {
+            work.step_accepted();
+        }
         self.x.copy_from_slice(x0);
         let mut t = t0;
         let direction = if t_end >= t0 { 1.0 } else { -1.0 };
@@ -728,11 +759,17 @@ impl Integrator {
         // ρ = |f(x_new) − f(x_stage)| / |x_new − x_stage| at the same time.
         // Over the controlled components only: the state, not the
         // variational columns that follow it in a monodromy integration.
+        // The implicit method is not bounded by stability: no test.
         let controlled = self.controlled();
         let (mut rate, mut distance) = (0.0, 0.0);
-        for i in 0..controlled {
-            rate += (self.k[fsal][i] - self.k[fsal - 1][i]).powi(2);
-            distance += (self.x_new[i] - self.x_last_stage[i]).powi(2);
+        if !method.is_implicit() {
+            for i in 0..controlled {
+                rate += (self.k[fsal][i] - self.k[fsal - 1][i]).powi(2);
+                distance += (self.x_new[i] - self.x_last_stage[i]).powi(2);
+            }
+        }
+        if let Some(work) = &mut self.rosenbrock {
+            work.step_accepted();
         }
         if distance > 0.0 {
             self.stiffness = (rate / distance).sqrt();
@@ -742,15 +779,17 @@ impl Integrator {
             let bound = match method {
                 Method::Dopri5 => 0.75 * 3.3,
                 Method::Dop853 => 0.75 * 6.0,
+                Method::Rodas4 => f64::INFINITY,
             };
             if signed_h.abs() * self.stiffness >= bound {
                 self.stats.stiff_steps += 1;
             }
         }
-        if wants_dense {
+        let dense = wants_dense && !method.is_implicit();
+        if dense {
             self.dense_output(f, t, signed_h);
         }
-        self.dense.valid = wants_dense;
+        self.dense.valid = dense;
         let step = Step {
             t_old: t,
             t_new,
@@ -798,6 +837,16 @@ impl Integrator {
     fn find_culprits<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> Vec<usize> {
         self.cause = None;
         let method = self.params.method;
+        if method.is_implicit() {
+            // The stages are increments, not states: name the components
+            // of the new state or its rate that are not finite.
+            let fsal = method.stages() - 1;
+            let bad = non_finite(&self.x_new, &self.k[fsal]);
+            if !bad.is_empty() {
+                self.cause = f.explain_non_finite(t + h, &self.x_new);
+            }
+            return bad;
+        }
         let stages = method.stages();
         for s in 1..stages {
             self.combine(h, stage_weights(method, s));
@@ -834,6 +883,9 @@ impl Integrator {
 
     fn attempt<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
         let method = self.params.method;
+        if method.is_implicit() {
+            return self.attempt_rosenbrock(f, t, h);
+        }
         let stages = method.stages();
         for s in 1..stages - 1 {
             self.combine(h, stage_weights(method, s));
@@ -869,6 +921,16 @@ impl Integrator {
     fn error_norm(&self, range: std::ops::Range<usize>, rtol: f64, atol: f64, h: f64) -> f64 {
         let n = range.len().max(1) as f64;
         match self.params.method {
+            Method::Rodas4 => {
+                // The embedded solution differs by the last increment U_6.
+                let error = &self.k[rosenbrock::STAGES];
+                let mut sum = 0.0;
+                for i in range {
+                    let scale = atol + rtol * self.x[i].abs().max(self.x_new[i].abs());
+                    sum += (error[i] / scale).powi(2);
+                }
+                (sum / n).sqrt()
+            }
             Method::Dopri5 => {
                 let mut sum = 0.0;
                 for i in range {
@@ -904,9 +966,43 @@ impl Integrator {
         }
     }
 
+    /// One RODAS attempt: `k[1..=6]` the increments, `x_new`, and
+    /// `k[7] = f(t + h, x_new)`; returns the error norm (NaN when a solve
+    /// failed, so the step is rejected).
+    fn attempt_rosenbrock<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
+        let Some(work) = self.rosenbrock.as_mut() else {
+            return f64::NAN;
+        };
+        let fsal = Method::Rodas4.stages() - 1;
+        let (rate, rest) = self.k.split_at_mut(1);
+        let solved = work.attempt(
+            f,
+            t,
+            &self.x,
+            &rate[0],
+            h,
+            &mut rest[..rosenbrock::STAGES],
+            &mut self.x_stage,
+            &mut self.x_new,
+        );
+        self.stats.jacobian_evaluations += std::mem::take(&mut work.jacobian_evaluations);
+        self.stats.rhs_evaluations +=
+            rosenbrock::STAGES - 1 + std::mem::take(&mut work.extra_rhs_evaluations);
+        if !solved || !all_finite(&self.x_new) {
+            self.k[fsal].fill(f64::NAN);
+            return f64::NAN;
+        }
+        f.eval(t + h, &self.x_new, &mut self.k[fsal]);
+        self.stats.rhs_evaluations += 1;
+        let controlled = self.controlled();
+        let (rtol, atol) = (self.params.rtol, self.params.atol);
+        self.error_norm(0..controlled, rtol, atol, h)
+    }
+
     /// Coefficients of the continuous extension of the step just taken.
     fn dense_output<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) {
         match self.params.method {
+            Method::Rodas4 => {}
             Method::Dopri5 => {
                 for (m, q) in self.dense.coefficients.iter_mut().enumerate() {
                     for i in 0..self.n {
@@ -999,6 +1095,7 @@ fn stage_weights(method: Method, s: usize) -> &'static [f64] {
     match method {
         Method::Dopri5 => &DOPRI5_A[s][..s],
         Method::Dop853 => &DOP853_A[s][..s],
+        Method::Rodas4 => &[],
     }
 }
 
@@ -1007,6 +1104,7 @@ fn stage_node(method: Method, s: usize) -> f64 {
     match method {
         Method::Dopri5 => DOPRI5_C[s],
         Method::Dop853 => DOP853_C[s],
+        Method::Rodas4 => rosenbrock::ALPHA[s.min(rosenbrock::STAGES - 1)],
     }
 }
 

@@ -300,6 +300,14 @@ pub fn flow_along_directions<S: System + ?Sized>(
     params: &IntegratorParams,
     directions: &Mat<f64>,
 ) -> Result<DirectionalFlow, OdeError> {
+    if params.method.is_implicit() {
+        return Err(OdeError::InvalidParams(format!(
+            "the variational equations are integrated by an explicit method (dop853 or \
+             dopri5), not by {}: the stiff method would need the Jacobian of the variational \
+             equations themselves",
+            params.method
+        )));
+    }
     let n = system.dimension();
     let k = directions.ncols();
     let perturbed = parameter.map(|index| perturbed_parameters(parameters, index));

@@ -42,6 +42,9 @@ impl System for ExpressionSystem {
     fn dimension(&self) -> usize {
         self.states.len()
     }
+    fn is_autonomous(&self) -> bool {
+        !self.model.rhs.reads_time()
+    }
     fn state_names(&self) -> &[String] {
         &self.states
     }
