@@ -1158,7 +1158,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         let weight = self.params.state_weight;
         let corrected = self.workspace.correct(
             self.problem,
-            predicted,
+            predicted.clone(),
             &weighted(&previous.tangent, weight),
             &previous.y,
             ds,
@@ -1171,6 +1171,23 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         if weighted_dot(&new_tangent, &previous.tangent, weight) < 0.8 {
             return Err(ContError::Evaluation(
                 "the tangent turned too sharply (possible branch jump)".into(),
+            ));
+        }
+        // So does a corrector that travelled farther from the prediction
+        // than the step itself: on a branch it moves by about κ ds²/2
+        // (κ the curvature), so a move beyond 0.75 ds is a step too long for
+        // the curve, or a landing on a neighbouring branch with a tangent
+        // much like this one's (measured on KERF: from the unstable leg
+        // after LPC2 onto the stable one, 1 mm away, at ds_max).
+        let moved: Vec<f64> = corrected
+            .y
+            .iter()
+            .zip(&predicted)
+            .map(|(a, b)| a - b)
+            .collect();
+        if weighted_dot(&moved, &moved, weight).sqrt() > 0.75 * ds.abs() {
+            return Err(ContError::Evaluation(
+                "the corrector moved farther than the step (possible branch jump)".into(),
             ));
         }
         Ok((corrected, new_tangent))
