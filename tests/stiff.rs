@@ -243,3 +243,48 @@ fn variational_equations_refuse_the_stiff_method_with_a_reason() {
     };
     assert!(message.contains("explicit method"), "{message}");
 }
+
+#[test]
+fn auto_goes_over_to_rodas_on_a_stiff_problem_and_stays_explicit_otherwise() {
+    // The stiff linear problem: DOP853 until 50 of its steps in a row were
+    // bounded by stability, then RODAS; far fewer steps than DOP853's
+    // (above 1e5) and the exact solution to 100·rtol as with RODAS alone.
+    let x0 = [2.0, 1.0];
+    let auto = IntegratorParams {
+        method: Method::Auto,
+        ..rodas(1e-8, 1e-12)
+    };
+    let outcome = Integrator::new(auto.clone(), 2)
+        .unwrap()
+        .integrate(&StiffLinear, 0.0, &x0, 5.0, &mut NoObserver)
+        .unwrap();
+    let exact = StiffLinear::exact(5.0, x0);
+    let error = (outcome.x[0] - exact[0])
+        .abs()
+        .max((outcome.x[1] - exact[1]).abs());
+    let switched = outcome.stats.switched_to_stiff_at.expect("no switch");
+    assert!(switched > 0.0 && switched < 0.1, "switched at {switched}");
+    assert!(outcome.stats.steps < 2000, "{:?}", outcome.stats);
+    assert!(error < 100.0 * 1e-8 * exact[0].abs(), "error {error:e}");
+    // A problem that is not stiff: the same steps as DOP853, bit for bit.
+    let dop853 = IntegratorParams {
+        method: Method::Dop853,
+        ..auto.clone()
+    };
+    let run = |params: IntegratorParams| {
+        Integrator::new(params, 3)
+            .unwrap()
+            .integrate(
+                &RiccatiAndRotation,
+                0.0,
+                &[1.0, 1.0, 0.0],
+                10.0,
+                &mut NoObserver,
+            )
+            .unwrap()
+    };
+    let (calm, explicit) = (run(auto), run(dop853));
+    assert_eq!(calm.x, explicit.x);
+    assert_eq!(calm.stats, explicit.stats);
+    assert!(calm.stats.switched_to_stiff_at.is_none());
+}

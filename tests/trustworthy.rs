@@ -965,7 +965,7 @@ fn a_per_step_series_stops_at_its_size_limit_and_a_stiff_problem_says_so() {
             .output()
             .unwrap()
     };
-    let out = run(&[]);
+    let out = run(&["--method", "dop853"]);
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     let message = stderr(&out);
     assert!(
@@ -977,19 +977,33 @@ fn a_per_step_series_stops_at_its_size_limit_and_a_stiff_problem_says_so() {
     let rows: Vec<&str> = text.lines().skip(1).collect();
     assert!(rows.len() > 1000, "{} rows", rows.len());
     assert!(rows.iter().all(|r| r.split(',').count() == 2), "cut row");
-    let out = run(&["--force"]);
+    let out = run(&["--force", "--method", "dop853"]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let message = stderr(&out);
     assert!(message.contains("the problem looks stiff"), "{message}");
     assert!(message.contains("--method rodas4"), "{message}");
-    // The advice taken: the stiff method steps by the slow solution, is not
-    // flagged, and ends on x(20) = λ (λ cos 20 + sin 20)/(λ² + 1) (the
-    // transient e^{−λt} is gone) to 100·rtol.
-    let out = run(&["--method", "rodas4"]);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    let message = stderr(&out);
-    assert!(!message.contains("looks stiff"), "{message}");
-    let text = std::fs::read_to_string(dir.path().join("x.csv")).unwrap();
+    // The advice taken, and the default (auto: DOP853 until its steps are
+    // bounded by stability, then RODAS, and it says so): the stiff method
+    // steps by the slow solution and ends on
+    // x(20) = λ (λ cos 20 + sin 20)/(λ² + 1) (the transient e^{−λt} is
+    // gone) to 1e-4 (100·rtol of a unit solution).
+    for method in [&["--method", "rodas4"][..], &[]] {
+        let out = run(method);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let message = stderr(&out);
+        assert!(!message.contains("looks stiff"), "{message}");
+        assert_eq!(
+            message.contains("integrated by the stiff method"),
+            method.is_empty(),
+            "{message}"
+        );
+        check_stiff_solution(&dir.path().join("x.csv"));
+    }
+}
+
+/// The last row of the stiff problem's series is its analytic value.
+fn check_stiff_solution(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();
     assert!(rows.len() < 2000, "{} rows", rows.len());
     let last: Vec<f64> = rows

@@ -12,8 +12,8 @@ use clap::Args;
 /// Integrator settings as options.
 #[derive(Args, Clone, Debug)]
 pub struct IntegratorArgs {
-    /// Integration method: dopri5, dop853, or rodas4 for stiff problems (the L-stable Rosenbrock method with the model's Jacobian).
-    #[arg(long, default_value = "dop853")]
+    /// Integration method: auto (DOP853, going over to RODAS when its steps are bounded by stability, and saying so), dopri5, dop853, or rodas4 for stiff problems (the L-stable Rosenbrock method with the model's Jacobian).
+    #[arg(long, default_value = "auto")]
     pub method: Method,
     /// Relative tolerance.
     #[arg(value_parser = finite_number, long, default_value_t = 1e-8)]

@@ -204,7 +204,12 @@ fn series_writer(
 /// Close the file and say how the integration ended; the exit code.
 /// Say on stderr when most steps were bounded by stability.
 fn note_stiffness(stats: &bifur::ode::IntegrationStats) {
-    if stats.looks_stiff() {
+    if let Some(t) = stats.switched_to_stiff_at {
+        eprintln!(
+            "note: from t = {t} the steps were bounded by the explicit method's stability, not by the tolerance: the rest was integrated by the stiff method (rodas4, {} Jacobians)",
+            stats.jacobian_evaluations
+        );
+    } else if stats.looks_stiff() {
         eprintln!(
             "note: the problem looks stiff: {} of the {} steps were bounded by the explicit method's stability, not by the tolerance; {}",
             stats.stiff_steps,

@@ -31,14 +31,30 @@ pub enum Method {
     /// explicit steps are bounded by stability rather than accuracy.
     /// Dense output by cubic Hermite interpolation.
     Rodas4,
+    /// DOP853 until its steps are bounded by stability
+    /// ([`STIFF_RUN_TO_SWITCH`] such steps with fewer than
+    /// [`CALM_RUN_TO_RESET`] others between them), then RODAS for the rest
+    /// of the integration (recorded in [`IntegrationStats::switched_to_stiff_at`]).
+    /// Variational equations stay with DOP853.
+    Auto,
 }
+
+/// Stability-bounded DOP853 steps, with fewer than [`CALM_RUN_TO_RESET`]
+/// other steps between them, after which [`Method::Auto`] switches to
+/// RODAS. Hairer's DOP853 warns after 15; 50 keeps a short stiff transient
+/// (a wheel landing on its flange) on the explicit method.
+pub const STIFF_RUN_TO_SWITCH: usize = 50;
+
+/// Consecutive steps not bounded by stability that end a run of stiff ones
+/// (Hairer's DOP853: 6).
+pub const CALM_RUN_TO_RESET: usize = 6;
 
 impl Method {
     /// Order of the propagated solution.
     pub fn order(self) -> u32 {
         match self {
             Method::Dopri5 => 5,
-            Method::Dop853 => 8,
+            Method::Dop853 | Method::Auto => 8,
             Method::Rodas4 => 4,
         }
     }
@@ -54,6 +70,7 @@ impl Method {
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
             Method::Rodas4 => "rodas4",
+            Method::Auto => "auto",
         }
     }
 
@@ -63,7 +80,7 @@ impl Method {
     fn stages(self) -> usize {
         match self {
             Method::Dopri5 => 7,
-            Method::Dop853 => 13,
+            Method::Dop853 | Method::Auto => 13,
             Method::Rodas4 => rosenbrock::STAGES + 2,
         }
     }
@@ -82,8 +99,9 @@ impl FromStr for Method {
             "dopri5" => Ok(Method::Dopri5),
             "dop853" => Ok(Method::Dop853),
             "rodas4" => Ok(Method::Rodas4),
+            "auto" => Ok(Method::Auto),
             _ => Err(format!(
-                "unknown method '{s}' (use dopri5, dop853, or rodas4 for stiff problems)"
+                "unknown method '{s}' (use auto, dopri5, dop853, or rodas4 for stiff problems)"
             )),
         }
     }
@@ -196,7 +214,7 @@ impl IntegratorParams {
 }
 
 /// What an integration cost.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct IntegrationStats {
     /// Accepted steps.
     pub steps: usize,
@@ -214,6 +232,10 @@ pub struct IntegrationStats {
     /// Jacobian evaluations (the stiff method: one per accepted step).
     #[serde(default)]
     pub jacobian_evaluations: usize,
+    /// Where [`Method::Auto`] went over to the stiff method [s] (`None`:
+    /// it did not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switched_to_stiff_at: Option<f64>,
 }
 
 impl IntegrationStats {
@@ -224,6 +246,7 @@ impl IntegrationStats {
         self.rhs_evaluations += other.rhs_evaluations;
         self.stiff_steps += other.stiff_steps;
         self.jacobian_evaluations += other.jacobian_evaluations;
+        self.switched_to_stiff_at = self.switched_to_stiff_at.or(other.switched_to_stiff_at);
     }
 
     /// True when most steps (and at least 100) were bounded by stability:
@@ -415,7 +438,7 @@ impl Step<'_> {
                     out[i] = self.x_old[i] + h * poly;
                 }
             }
-            Method::Dop853 | Method::Rodas4 => {
+            Method::Dop853 | Method::Auto | Method::Rodas4 => {
                 let s = 1.0 - theta;
                 for i in 0..out.len() {
                     let mut y = q[6][i] * theta;
@@ -544,8 +567,15 @@ pub struct Integrator {
     /// estimate, and that estimate ρ [1/s] at the last accepted step.
     x_last_stage: Vec<f64>,
     stiffness: f64,
-    /// The stiff method's Jacobian and step matrix (RODAS only).
+    /// The stiff method's Jacobian and step matrix (RODAS, and
+    /// [`Method::Auto`] once it switched).
     rosenbrock: Option<RosenbrockWork>,
+    /// The method taking the steps ([`Method::Auto`] resolved).
+    method: Method,
+    /// Stability-bounded steps in the current run, and the calm steps since
+    /// the last of them ([`Method::Auto`]).
+    stiff_run: usize,
+    calm_run: usize,
 }
 
 impl Integrator {
@@ -554,8 +584,12 @@ impl Integrator {
         params.validate()?;
         let (stage_count, dense_count) = match params.method {
             Method::Dopri5 => (7, 4),
-            Method::Dop853 => (16, 7),
+            Method::Dop853 | Method::Auto => (16, 7),
             Method::Rodas4 => (Method::Rodas4.stages(), 0),
+        };
+        let method = match params.method {
+            Method::Auto => Method::Dop853,
+            other => other,
         };
         let rosenbrock = params.method.is_implicit().then(|| RosenbrockWork::new(n));
         Ok(Self {
@@ -575,6 +609,9 @@ impl Integrator {
             x_last_stage: vec![0.0; n],
             stiffness: 0.0,
             rosenbrock,
+            method,
+            stiff_run: 0,
+            calm_run: 0,
         })
     }
 
@@ -603,11 +640,14 @@ impl Integrator {
         if let Some(work) = &mut self.rosenbrock {
             work.step_accepted();
         }
+        if self.params.method == Method::Auto {
+            self.method = Method::Dop853;
+        }
+        (self.stiff_run, self.calm_run) = (0, 0);
         self.x.copy_from_slice(x0);
         let mut t = t0;
         let direction = if t_end >= t0 { 1.0 } else { -1.0 };
-        let method = self.params.method;
-        let fsal = method.stages() - 1;
+        let mut fsal = self.method.stages() - 1;
         let wants_dense = observer.wants_dense_output();
 
         f.eval(t, &self.x, &mut self.k[0]);
@@ -626,7 +666,7 @@ impl Integrator {
 
         let step_control = self.params.step_control.clone();
         let mut h = self.first_step(f, &step_control, t0, t_end, direction);
-        let mut controller = ErrorControl::new(method.order() as f64);
+        let mut controller = ErrorControl::new(self.method.order() as f64);
         let mut last_failure_non_finite = false;
         let mut sequence_index = 0;
 
@@ -709,6 +749,10 @@ impl Integrator {
                     stiffness: self.stiffness,
                 });
             }
+            if self.switch_to_stiff(t) {
+                fsal = self.method.stages() - 1;
+                controller = ErrorControl::new(self.method.order() as f64);
+            }
             match &step_control {
                 StepControl::Adaptive => {
                     h = controller.accepted(h, error).min(self.params.max_step);
@@ -752,7 +796,7 @@ impl Integrator {
         signed_h: f64,
         wants_dense: bool,
     ) -> Control {
-        let method = self.params.method;
+        let method = self.method;
         let fsal = method.stages() - 1;
         self.stats.steps += 1;
         // Hairer's stiffness test (Solving ODEs I, §IV.2 and dopri5/dop853):
@@ -778,11 +822,18 @@ impl Integrator {
             // (measured on x' = −1000 (x − cos t): h·ρ ≈ 5.8 with DOP853).
             let bound = match method {
                 Method::Dopri5 => 0.75 * 3.3,
-                Method::Dop853 => 0.75 * 6.0,
+                Method::Dop853 | Method::Auto => 0.75 * 6.0,
                 Method::Rodas4 => f64::INFINITY,
             };
             if signed_h.abs() * self.stiffness >= bound {
                 self.stats.stiff_steps += 1;
+                self.stiff_run += 1;
+                self.calm_run = 0;
+            } else {
+                self.calm_run += 1;
+                if self.calm_run >= CALM_RUN_TO_RESET {
+                    self.stiff_run = 0;
+                }
             }
         }
         let dense = wants_dense && !method.is_implicit();
@@ -804,6 +855,25 @@ impl Integrator {
         std::mem::swap(&mut self.x, &mut self.x_new);
         self.k.swap(0, fsal);
         control
+    }
+
+    /// [`Method::Auto`]: go over to RODAS at `t` when the explicit steps
+    /// have been bounded by stability long enough; true when it switched.
+    /// The next step starts from `f(t, x)` in `k[0]` as before.
+    fn switch_to_stiff(&mut self, t: f64) -> bool {
+        if self.params.method != Method::Auto
+            || self.method.is_implicit()
+            || self.stiff_run < STIFF_RUN_TO_SWITCH
+        {
+            return false;
+        }
+        self.method = Method::Rodas4;
+        let n = self.n;
+        self.rosenbrock
+            .get_or_insert_with(|| RosenbrockWork::new(n))
+            .step_accepted();
+        self.stats.switched_to_stiff_at = Some(t);
+        true
     }
 
     fn outcome(&self, t: f64, stopped_early: bool) -> Outcome {
@@ -836,7 +906,7 @@ impl Integrator {
     /// out of every step).
     fn find_culprits<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> Vec<usize> {
         self.cause = None;
-        let method = self.params.method;
+        let method = self.method;
         if method.is_implicit() {
             // The stages are increments, not states: name the components
             // of the new state or its rate that are not finite.
@@ -882,7 +952,7 @@ impl Integrator {
     }
 
     fn attempt<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) -> f64 {
-        let method = self.params.method;
+        let method = self.method;
         if method.is_implicit() {
             return self.attempt_rosenbrock(f, t, h);
         }
@@ -920,7 +990,7 @@ impl Integrator {
     /// components `range`.
     fn error_norm(&self, range: std::ops::Range<usize>, rtol: f64, atol: f64, h: f64) -> f64 {
         let n = range.len().max(1) as f64;
-        match self.params.method {
+        match self.method {
             Method::Rodas4 => {
                 // The embedded solution differs by the last increment U_6.
                 let error = &self.k[rosenbrock::STAGES];
@@ -943,7 +1013,7 @@ impl Integrator {
                 }
                 (sum / n).sqrt()
             }
-            Method::Dop853 => {
+            Method::Dop853 | Method::Auto => {
                 let (mut sum5, mut sum3) = (0.0, 0.0);
                 for i in range {
                     let (mut e5, mut e3) = (0.0, 0.0);
@@ -1001,7 +1071,7 @@ impl Integrator {
 
     /// Coefficients of the continuous extension of the step just taken.
     fn dense_output<F: OdeFunction + ?Sized>(&mut self, f: &F, t: f64, h: f64) {
-        match self.params.method {
+        match self.method {
             Method::Rodas4 => {}
             Method::Dopri5 => {
                 for (m, q) in self.dense.coefficients.iter_mut().enumerate() {
@@ -1014,7 +1084,7 @@ impl Integrator {
                     }
                 }
             }
-            Method::Dop853 => {
+            Method::Dop853 | Method::Auto => {
                 for s in 13..16 {
                     self.combine(h, &DOP853_A[s][..s]);
                     f.eval(t + DOP853_C[s] * h, &self.x_stage, &mut self.k[s]);
@@ -1075,7 +1145,7 @@ impl Integrator {
         let difference: Vec<f64> = f1.iter().zip(&self.k[0]).map(|(a, b)| a - b).collect();
         self.k[1] = f1;
         let d2 = scaled_norm(&difference, &self.x) / h0;
-        let order = self.params.method.order() as f64;
+        let order = self.method.order() as f64;
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
@@ -1094,7 +1164,7 @@ impl Integrator {
 fn stage_weights(method: Method, s: usize) -> &'static [f64] {
     match method {
         Method::Dopri5 => &DOPRI5_A[s][..s],
-        Method::Dop853 => &DOP853_A[s][..s],
+        Method::Dop853 | Method::Auto => &DOP853_A[s][..s],
         Method::Rodas4 => &[],
     }
 }
@@ -1103,7 +1173,7 @@ fn stage_weights(method: Method, s: usize) -> &'static [f64] {
 fn stage_node(method: Method, s: usize) -> f64 {
     match method {
         Method::Dopri5 => DOPRI5_C[s],
-        Method::Dop853 => DOP853_C[s],
+        Method::Dop853 | Method::Auto => DOP853_C[s],
         Method::Rodas4 => rosenbrock::ALPHA[s.min(rosenbrock::STAGES - 1)],
     }
 }

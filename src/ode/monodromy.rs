@@ -12,7 +12,7 @@
 //!   Jacobian.
 
 use super::integrator::{
-    Control, IntegrationStats, Integrator, IntegratorParams, NoObserver, OdeError, Step,
+    Control, IntegrationStats, Integrator, IntegratorParams, Method, NoObserver, OdeError, Step,
     StepControl,
 };
 use super::{OdeFunction, SystemOde};
@@ -196,6 +196,8 @@ pub fn flow_with_sensitivities<S: System + ?Sized>(
                 steps.push(step.t_new - step.t_old);
                 Control::Continue
             };
+            // One method for the nominal run and its replays.
+            let params = &explicit_unless_stiff_asked(params);
             let mut integrator = Integrator::new(params.clone(), n)?;
             let nominal = integrator.integrate(&ode, t0, x0, t0 + duration, &mut record)?;
             let mut replay = params.clone();
@@ -343,7 +345,7 @@ fn variational_settings<S: System + ?Sized>(
     params: &IntegratorParams,
 ) -> IntegratorParams {
     let n = system.dimension();
-    let mut settings = params.clone();
+    let mut settings = explicit_unless_stiff_asked(params);
     if !system.has_exact_jacobian() {
         settings.controlled_components = Some(n);
         settings.sensitivity_tolerance = Some(
@@ -352,6 +354,17 @@ fn variational_settings<S: System + ?Sized>(
                 .unwrap_or(SENSITIVITY_TOLERANCE)
                 .max(params.rtol),
         );
+    }
+    settings
+}
+
+/// `params` with [`Method::Auto`] resolved to DOP853: derivatives of a flow
+/// need one method along the whole trajectory (and the variational
+/// equations an explicit one).
+fn explicit_unless_stiff_asked(params: &IntegratorParams) -> IntegratorParams {
+    let mut settings = params.clone();
+    if settings.method == Method::Auto {
+        settings.method = Method::Dop853;
     }
     settings
 }

@@ -46,22 +46,10 @@ pub const A: [[f64; STAGES]; STAGES] = [
         0.0,
         0.0,
     ],
-    [
-        1.221224509226641,
-        6.019134481288629,
-        12.53708332932087,
-        -0.687886036105895,
-        0.0,
-        0.0,
-    ],
-    [
-        1.221224509226641,
-        6.019134481288629,
-        12.53708332932087,
-        -0.687886036105895,
-        1.0,
-        0.0,
-    ],
+    // Stages 5 and 6 sit on partial sums of the solution (the method is
+    // stiffly accurate).
+    [M[0], M[1], M[2], M[3], 0.0, 0.0],
+    [M[0], M[1], M[2], M[3], M[4], 0.0],
 ];
 
 /// The coupling coefficients `c_ij` of earlier stages in stage `i`
@@ -230,21 +218,56 @@ impl RosenbrockWork {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::MatMut;
 
-    /// The transformed coefficients against the conditions they must meet:
-    /// the solution is the last stage's state plus `U_6` (stiff accuracy:
-    /// `a_6j = m_j` for j < 6, `m_6 = 1`), and stage 5 sits at the sixth
-    /// stage's state minus `U_5` (`a_5j = m_j` for j < 5, `a_65 = m_5 = 1`).
+    /// x' = λ x with its exact Jacobian.
+    struct Linear(f64);
+
+    impl OdeFunction for Linear {
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn eval(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = self.0 * x[0];
+        }
+        fn jacobian(&self, _t: f64, _x: &[f64], mut jac: MatMut<'_, f64>) {
+            jac[(0, 0)] = self.0;
+        }
+        fn is_autonomous(&self) -> bool {
+            true
+        }
+    }
+
+    /// The stability function R(z) of one step, x_new for x = 1, h = 1.
+    fn stability_function(z: f64) -> f64 {
+        let mut work = RosenbrockWork::new(1);
+        let mut stages = vec![vec![0.0]; STAGES];
+        let (mut x_stage, mut x_new) = ([0.0], [0.0]);
+        assert!(work.attempt(
+            &Linear(z),
+            0.0,
+            &[1.0],
+            &[z],
+            1.0,
+            &mut stages,
+            &mut x_stage,
+            &mut x_new
+        ));
+        x_new[0]
+    }
+
+    /// The coefficients as typed against what they must give: order 4
+    /// (R(z) − e^z = O(z^5): 7e-14 measured at z = 0.01, and dividing by
+    /// 2^5 when z halves, 32.4 measured, within 25–39 for the next term),
+    /// and L-stability (R(z) → 0 like 1/z: 9e-8 measured at z = −1e8, where a
+    /// mistyped digit leaves a constant).
     #[test]
-    fn the_coefficients_are_stiffly_accurate() {
-        for j in 0..5 {
-            assert_eq!(A[5][j], M[j]);
-        }
-        for j in 0..4 {
-            assert_eq!(A[4][j], M[j]);
-        }
-        assert_eq!(M[5], 1.0);
-        assert_eq!(ALPHA[4], 1.0);
-        assert_eq!(GAMMA_SUM[4] + GAMMA_SUM[5], 0.0);
+    fn the_stability_function_has_order_four_and_vanishes_at_infinity() {
+        let error = |z: f64| stability_function(z) - z.exp();
+        let ratio = error(0.02) / error(0.01);
+        assert!((25.0..39.0).contains(&ratio), "ratio {ratio}");
+        assert!(error(0.01).abs() < 1e-12, "{:e}", error(0.01));
+        assert!(stability_function(-1e8).abs() < 1e-6);
+        assert!(stability_function(-1e3).abs() < 1e-2);
     }
 }
