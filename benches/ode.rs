@@ -3,7 +3,8 @@
 
 use bifur::models::load_problem;
 use bifur::ode::{
-    flow_with_monodromy, Integrator, IntegratorParams, MonodromyMethod, NoObserver, SystemOde,
+    flow_with_monodromy, Integrator, IntegratorParams, Method, MonodromyMethod, NoObserver,
+    SystemOde,
 };
 use bifur::system::System;
 use std::path::Path;
@@ -24,15 +25,22 @@ fn median_seconds(runs: usize, mut work: impl FnMut()) -> f64 {
 
 /// x' = A x, a chain of 25 states: a tridiagonal, diagonally damped matrix
 /// with skew coupling (oscillatory, decaying), with its exact Jacobian.
+/// `stiff` adds damping rising from 1 to 1e4 1/s along the chain.
 struct LinearChain {
     n: usize,
     names: Vec<String>,
+    stiff: bool,
 }
 
 impl LinearChain {
     fn entry(&self, i: usize, j: usize) -> f64 {
         if i == j {
-            -0.1 - 0.01 * i as f64
+            let extra = if self.stiff {
+                10f64.powf(4.0 * i as f64 / (self.n - 1) as f64)
+            } else {
+                0.0
+            };
+            -0.1 - 0.01 * i as f64 - extra
         } else if j == i + 1 {
             1.0
         } else if i == j + 1 {
@@ -136,6 +144,7 @@ fn main() {
     let chain = LinearChain {
         n: 25,
         names: (0..25).map(|i| format!("x{i}")).collect(),
+        stiff: false,
     };
     let x0: Vec<f64> = (0..25).map(|i| (i as f64 * 0.3).sin()).collect();
     let monodromy_params = IntegratorParams {
@@ -159,6 +168,31 @@ fn main() {
         println!(
             "| monodromy matrix, 25-dim linear chain, T = 10, rtol 1e-10, {label} | {:.2} ms ({} steps, {} RHS evaluations) |",
             seconds * 1e3, stats.steps, stats.rhs_evaluations
+        );
+    }
+    let stiff_chain = LinearChain {
+        stiff: true,
+        ..chain
+    };
+    let ode = SystemOde::new(&stiff_chain, &[]);
+    for method in [Method::Dop853, Method::Auto, Method::Rodas4] {
+        let params = IntegratorParams {
+            method,
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..Default::default()
+        };
+        let mut integrator = Integrator::new(params, 25).unwrap();
+        let mut stats = Default::default();
+        let seconds = median_seconds(5, || {
+            stats = integrator
+                .integrate(&ode, 0.0, &x0, 10.0, &mut NoObserver)
+                .unwrap()
+                .stats;
+        });
+        println!(
+            "| stiff 25-dim chain (damping 1 to 1e4 1/s), T = 10, rtol 1e-8, {method} | {:.2} ms ({} steps, {} RHS evaluations, {} Jacobians) |",
+            seconds * 1e3, stats.steps, stats.rhs_evaluations, stats.jacobian_evaluations
         );
     }
     println!(
