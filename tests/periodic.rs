@@ -632,3 +632,76 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
     assert!((last.parameter() - 0.25).abs() < 1e-9);
     assert!((last.y[2].abs() - 0.5).abs() < 1e-6, "z = {}", last.y[2]);
 }
+
+/// Orbits of radius sqrt(1 − μ²) between two Hopf points at μ = ∓1
+/// (r' = r (1 − μ² − r²), θ' = 1 in Cartesian form).
+const TWO_HOPF: &str = r#"{"format": "bifur.problem/1", "name": "two-hopf",
+ "model": {"kind": "ode", "states": ["x", "y"],
+           "definitions": {"a": "1 - mu^2", "r2": "x^2 + y^2"},
+           "equations": {"x": "(a - r2)*x - y", "y": "(a - r2)*y + x"}},
+ "parameters": {"mu": -2}, "initial_state": {"x": 0, "y": 0}}"#;
+
+#[test]
+fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
+    // From HB1 (μ = −1) the orbits grow, then shrink onto the equilibrium
+    // at μ = 1. Before the end test the branch ran through zero amplitude
+    // there and back along the same orbits with the phase mirrored, to
+    // HB1 and back again, until it ran out of points (300, measured). Now
+    // it ends there, labelled HB, with the orbit collapsed. Tolerance of
+    // the end's parameter: the corrector can only place a collapsed orbit
+    // within about the last step's size² of the Hopf point (zero-size
+    // orbits at any nearby μ solve the shooting equations): 1e-4 here,
+    // 1.8e-5 measured.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("two-hopf.json"), TWO_HOPF).unwrap();
+    common::succeed(
+        dir.path(),
+        &[
+            "eq",
+            "two-hopf.json",
+            "--par",
+            "mu",
+            "--range",
+            "-2:2",
+            "-o",
+            "eq.json",
+        ],
+    );
+    let out = common::succeed(
+        dir.path(),
+        &[
+            "continue",
+            "two-hopf.json",
+            "--par",
+            "mu",
+            "--range",
+            "-2:2",
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "-o",
+            "po.json",
+        ],
+    );
+    let branch = common::read(dir.path(), "po.json");
+    let stop = branch["stop_reason"].as_str().unwrap();
+    assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
+    let points = branch["points"].as_array().unwrap();
+    assert!(points.len() < 100, "{} points", points.len());
+    let last = points.last().unwrap();
+    let mu = last["par"].as_f64().unwrap();
+    assert!((mu - 1.0).abs() < 1e-4, "ends at μ = {mu}");
+    let size = last["max"]["x"].as_f64().unwrap();
+    assert!(size < 1e-3, "the last orbit's size {size}");
+    // Every orbit on the way lies on its circle r = sqrt(1 − μ²).
+    for point in points {
+        let mu = point["par"].as_f64().unwrap();
+        let radius = point["max"]["x"].as_f64().unwrap();
+        let expected = (1.0 - mu * mu).max(0.0).sqrt();
+        assert!(
+            (radius - expected).abs() < 1e-3,
+            "μ = {mu}: {radius} against {expected}"
+        );
+    }
+}

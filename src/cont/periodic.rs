@@ -767,6 +767,13 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             kind: SpecialKind::NeimarkSacker,
             value: parity(outside_pairs) * near_circle,
         });
+        // A Hopf point ahead: the orbits shrink onto the equilibrium, and a
+        // step across it lands on the same orbits with the phase mirrored
+        // (the branch would retrace itself): the signed size changes sign.
+        tests.push(TestValue {
+            kind: SpecialKind::Hopf,
+            value: self.signed_orbit_size(y),
+        });
         if let Some(basis) = &self.antisymmetric_basis {
             let restricted: Vec<Mat<f64>> = self
                 .factors
@@ -871,8 +878,17 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             // (The located orbit is then far smaller than the branch's last
             // point: its amplitude went through zero in between.)
             SpecialKind::FoldOfCycles => self.last_size > COLLAPSED_ORBIT * self.accepted_size,
+            // The Hopf end: the located orbit has collapsed (not a sign
+            // flip from the orbit's start sliding round it in one step).
+            SpecialKind::Hopf => self.last_size < COLLAPSED_ORBIT * self.accepted_size,
             _ => true,
         }
+    }
+
+    /// A periodic branch ends where its orbits shrink onto an equilibrium
+    /// (a Hopf point): beyond it the same orbits come back mirrored.
+    fn ends_at(&self, kind: SpecialKind) -> bool {
+        kind == SpecialKind::Hopf
     }
 }
 
