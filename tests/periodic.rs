@@ -2,32 +2,20 @@
 //! and multipliers.
 
 mod common;
-use common::Collect;
 
 use bifur::cont::orbit_start::{
-    start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit, OrbitStart,
+    start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit,
 };
-use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
+use bifur::cont::periodic::{orbit_profile, OrbitSymmetry, ShootingSettings};
 use bifur::cont::{BranchPoint, ContinuationParams, SpecialKind};
 use bifur::models::{load_problem, problem_from_text};
 use bifur::problem::Problem;
-use bifur::system::System;
 use std::f64::consts::PI;
 use std::path::Path;
 
 fn bundled(name: &str) -> Problem {
     load_problem(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json")))
         .unwrap()
-}
-
-fn run<'a>(
-    problem: &'a Problem,
-    index: usize,
-    start: &OrbitStart,
-    settings: ShootingSettings,
-    params: &ContinuationParams,
-) -> (Collect, PeriodicOrbitProblem<'a, dyn System + Send + Sync>) {
-    common::trace_orbits(problem, index, start, settings, params)
 }
 
 fn amplitude(point: &BranchPoint) -> f64 {
@@ -68,7 +56,7 @@ fn hopf_normal_form_orbits_from_the_hopf_point() {
         ds_max: 0.2,
         ..Default::default()
     };
-    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let (collect, _) = common::trace_orbits(&problem, 0, &start, settings, &params);
     let last = collect.points.last().unwrap();
     assert!(
         (last.parameter() - 1.0).abs() < 1e-9,
@@ -128,7 +116,7 @@ fn hopf_normal_form_at_fixed_parameter_values() {
             max_points: 1,
             ..Default::default()
         };
-        let (collect, _) = run(&problem, 0, &start, settings, &params);
+        let (collect, _) = common::trace_orbits(&problem, 0, &start, settings, &params);
         let point = &collect.points[0];
         assert!((point.parameter() - mu).abs() < 1e-14);
         let profile = orbit_profile(
@@ -186,7 +174,7 @@ fn bautin_branch_folds_at_minus_beta_squared_over_four() {
         ds_max: 0.1,
         ..Default::default()
     };
-    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let (collect, _) = common::trace_orbits(&problem, 0, &start, settings, &params);
     let folds: Vec<_> = collect
         .special
         .iter()
@@ -238,7 +226,7 @@ fn bautin_branch_folds_at_minus_beta_squared_over_four() {
             &settings,
         )
         .unwrap();
-        let (collect, _) = run(
+        let (collect, _) = common::trace_orbits(
             &problem,
             0,
             &start,
@@ -295,7 +283,7 @@ fn one_and_eight_segments_give_the_same_branch() {
             ds_max: 0.1,
             ..Default::default()
         };
-        let (collect, _) = run(&problem, 0, &start, settings, &params);
+        let (collect, _) = common::trace_orbits(&problem, 0, &start, settings, &params);
         let last = collect.points.last().unwrap().clone();
         assert!((last.parameter() - 0.3).abs() < 1e-9);
         let folds = collect
@@ -346,7 +334,7 @@ fn lorenz_hopf_orbits_are_unstable_and_exist_below_the_hopf_point() {
         max_points: 12,
         ..Default::default()
     };
-    let (collect, _) = run(&problem, 1, &start, settings, &params);
+    let (collect, _) = common::trace_orbits(&problem, 1, &start, settings, &params);
     assert!(collect.points.len() >= 10);
     for point in &collect.points[1..] {
         assert!(
@@ -401,7 +389,8 @@ fn switching_at_a_located_special_point() {
             ds_max: 0.1,
             ..Default::default()
         };
-        let (collect, orbits) = run(&problem, 0, &start, settings.clone(), &params);
+        let (collect, orbits) =
+            common::trace_orbits(&problem, 0, &start, settings.clone(), &params);
         let special: Vec<_> = collect.special.iter().filter(|s| s.kind == kind).collect();
         assert_eq!(
             special.len(),
@@ -452,7 +441,7 @@ fn switching_at_a_located_special_point() {
             ds_max: 0.05,
             ..Default::default()
         };
-        let (collect, _) = run(&problem, 0, &switch, settings.clone(), &params);
+        let (collect, _) = common::trace_orbits(&problem, 0, &switch, settings.clone(), &params);
         let last = collect.points.last().unwrap();
         assert!(
             (last.parameter() - 0.25).abs() < 1e-9,
@@ -506,7 +495,7 @@ fn neimark_sacker_of_the_torus_problem() {
         ds_max: 0.1,
         ..Default::default()
     };
-    let (collect, _) = run(&problem, 0, &start, settings, &params);
+    let (collect, _) = common::trace_orbits(&problem, 0, &start, settings, &params);
     let ns: Vec<_> = collect
         .special
         .iter()
@@ -580,7 +569,8 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
         ds_max: 0.1,
         ..Default::default()
     };
-    let (collect, mut orbits) = run(&problem, 0, &start, settings.clone(), &params);
+    let (collect, mut orbits) =
+        common::trace_orbits(&problem, 0, &start, settings.clone(), &params);
     let bpc: Vec<_> = collect
         .special
         .iter()
@@ -627,7 +617,7 @@ fn symmetry_breaking_of_an_orbit_inside_the_symmetry_plane() {
         ds_max: 0.05,
         ..Default::default()
     };
-    let (collect, _) = run(&problem, 0, &switch, settings, &params);
+    let (collect, _) = common::trace_orbits(&problem, 0, &switch, settings, &params);
     let last = collect.points.last().unwrap();
     assert!((last.parameter() - 0.25).abs() < 1e-9);
     assert!((last.y[2].abs() - 0.5).abs() < 1e-6, "z = {}", last.y[2]);

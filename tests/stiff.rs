@@ -288,3 +288,12 @@ fn auto_goes_over_to_rodas_on_a_stiff_problem_and_stays_explicit_otherwise() {
     assert_eq!(calm.stats, explicit.stats);
     assert!(calm.stats.switched_to_stiff_at.is_none());
 }
+
+#[test]
+fn an_unknown_method_is_refused_with_the_names_to_use() {
+    let error = "rk4".parse::<Method>().unwrap_err();
+    for name in ["auto", "dopri5", "dop853", "rodas4"] {
+        assert!(error.contains(name), "{error}");
+        assert_eq!(name.parse::<Method>().unwrap().name(), name);
+    }
+}

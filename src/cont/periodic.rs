@@ -284,11 +284,26 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
     /// `|f(x0)|·T/2π`: the radius of a small, nearly harmonic orbit; it
     /// goes to zero where the branch runs into a Hopf point.
     fn orbit_size(&self, y: &[f64]) -> f64 {
+        self.orbit_sizes(y).0
+    }
+
+    /// [`Self::orbit_size`] and [`Self::signed_orbit_size`] from one
+    /// evaluation of the velocity at the orbit's start.
+    fn orbit_sizes(&self, y: &[f64]) -> (f64, f64) {
         let n = self.dimension();
         let mut velocity = vec![0.0; n];
         self.system
             .rhs(0.0, &y[..n], &self.parameters_at(y), &mut velocity);
-        dot(&velocity, &velocity).sqrt() * self.period(y) / (2.0 * std::f64::consts::PI)
+        // Written as before the two shared one evaluation: the same
+        // rounding (the fold curves' Bautin end is sensitive to it).
+        let (period, two_pi) = (self.period(y), 2.0 * std::f64::consts::PI);
+        let reference = norm(&self.reference_velocity);
+        let signed = if reference == 0.0 {
+            0.0
+        } else {
+            dot(&velocity, &self.reference_velocity) / reference * period / two_pi
+        };
+        (dot(&velocity, &velocity).sqrt() * period / two_pi, signed)
     }
 
     /// The orbit size with a sign: the velocity at the orbit's start along
@@ -298,16 +313,7 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
     /// on with the phase mirrored (a Bautin point on a fold-of-cycles
     /// curve), which the unsigned size cannot show.
     pub fn signed_orbit_size(&self, y: &[f64]) -> f64 {
-        let n = self.dimension();
-        let mut velocity = vec![0.0; n];
-        self.system
-            .rhs(0.0, &y[..n], &self.parameters_at(y), &mut velocity);
-        let reference = norm(&self.reference_velocity);
-        if reference == 0.0 {
-            return 0.0;
-        }
-        dot(&velocity, &self.reference_velocity) / reference * self.period(y)
-            / (2.0 * std::f64::consts::PI)
+        self.orbit_sizes(y).1
     }
 
     /// State dimension `n`.
@@ -703,7 +709,8 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
     ) -> Result<PointAnalysis, ContError> {
         // Size of the orbit, |f(x0)|·T/2π (its radius for a small, nearly
         // harmonic orbit): near zero where the branch runs into a Hopf point.
-        self.last_size = self.orbit_size(y);
+        let (size, signed_size) = self.orbit_sizes(y);
+        self.last_size = size;
         if self.newton_picard() {
             self.settle_subspace(y)?;
         }
@@ -772,7 +779,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         // (the branch would retrace itself): the signed size changes sign.
         tests.push(TestValue {
             kind: SpecialKind::Hopf,
-            value: self.signed_orbit_size(y),
+            value: signed_size,
         });
         if let Some(basis) = &self.antisymmetric_basis {
             let restricted: Vec<Mat<f64>> = self
