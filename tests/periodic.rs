@@ -695,3 +695,55 @@ fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
         );
     }
 }
+
+/// TWO_HOPF with its second state scaled by 30: the same orbits as
+/// ellipses, x ∈ ±sqrt(1 − μ²) and Y 30 times wider.
+const TWO_HOPF_ELLIPSES: &str = r#"{"format": "bifur.problem/1", "name": "two-hopf-ellipses",
+ "model": {"kind": "ode", "states": ["x", "Y"],
+           "definitions": {"a": "1 - mu^2", "r2": "x^2 + (Y/30)^2"},
+           "equations": {"x": "(a - r2)*x - Y/30", "Y": "30*((a - r2)*Y/30 + x)"}},
+ "parameters": {"mu": -2}, "initial_state": {"x": 0, "Y": 0}}"#;
+
+#[test]
+fn eccentric_orbits_run_from_one_hopf_point_to_the_other() {
+    // The phase plane goes through the orbit's start, normal to its
+    // velocity. Started at the far end of these ellipses the start slid
+    // round them and the branch stopped after five orbits at μ = −0.999998
+    // ("the tangent turned too sharply", measured); started nearest the
+    // equilibrium it stays there. Tolerances: every orbit on x = sqrt(1 −
+    // μ²) to 1e-5 (1.1e-6 measured; the shooting's integration tolerance
+    // is 1e-9), the end within 1e-4 of μ = 1 as in the circular case.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ellipses.json"), TWO_HOPF_ELLIPSES).unwrap();
+    let range = ["--par", "mu", "--range", "-2:2"];
+    let mut eq = vec!["eq", "ellipses.json", "-o", "eq.json"];
+    eq.extend(range);
+    common::succeed(dir.path(), &eq);
+    let mut run = vec![
+        "continue",
+        "ellipses.json",
+        "--from",
+        "eq.json",
+        "--point",
+        "HB1",
+        "-o",
+        "po.json",
+    ];
+    run.extend(range);
+    let out = common::succeed(dir.path(), &run);
+    let branch = common::read(dir.path(), "po.json");
+    let stop = branch["stop_reason"].as_str().unwrap();
+    assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
+    let points = branch["points"].as_array().unwrap();
+    let last = points.last().unwrap()["par"].as_f64().unwrap();
+    assert!((last - 1.0).abs() < 1e-4, "ends at μ = {last}");
+    for point in points {
+        let mu = point["par"].as_f64().unwrap();
+        let half_width = point["max"]["x"].as_f64().unwrap();
+        let expected = (1.0 - mu * mu).max(0.0).sqrt();
+        assert!(
+            (half_width - expected).abs() < 1e-5,
+            "μ = {mu}: {half_width} against {expected}"
+        );
+    }
+}

@@ -2,6 +2,7 @@
 
 use super::{parse_assignment, ProblemArgs};
 use anyhow::{anyhow, bail, Result};
+use bifur::cont::periodic::{SHOOTING_ATOL, SHOOTING_RTOL};
 use bifur::cont::ContinuationParams;
 use bifur::field::UniqueMap;
 use bifur::io::branch::{read_branch, BranchFile, SpecialRead};
@@ -240,10 +241,10 @@ impl StepArgs {
 #[derive(Args, Clone, Debug)]
 pub struct ShootingTolerances {
     /// Relative tolerance of the shooting integrations.
-    #[arg(value_parser = finite_number, long, default_value_t = 1e-11)]
+    #[arg(value_parser = finite_number, long, default_value_t = SHOOTING_RTOL)]
     pub rtol: f64,
     /// Absolute tolerance of the shooting integrations.
-    #[arg(value_parser = finite_number, long, default_value_t = 1e-13)]
+    #[arg(value_parser = finite_number, long, default_value_t = SHOOTING_ATOL)]
     pub atol: f64,
     /// Tolerance of the variational equations' sensitivities when the
     /// Jacobian is a finite-difference one (default 1e-4; vehicles with

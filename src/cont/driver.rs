@@ -288,6 +288,13 @@ pub trait ContinuationProblem {
         None
     }
 
+    /// Relative error of [`Self::exact_product`] against `‖F_y‖ ‖z‖` (its
+    /// integration's tolerance, with a margin): the floor below which the
+    /// driver does not refine a residual.
+    fn product_noise(&self) -> f64 {
+        DEFAULT_PRODUCT_NOISE
+    }
+
     /// Whether Newton's corrections may use the approximate Jacobian of
     /// `evaluate` as it is, without exact solves: where the approximation
     /// leaves out only a part of the map that contracts strongly, Newton
@@ -579,9 +586,9 @@ pub const NEWTON_REFINEMENT: f64 = 1e-6;
 /// tangent's parameter component is the fold test, located to 1e-8.
 pub const TANGENT_REFINEMENT: f64 = 1e-11;
 
-/// Relative error of an exact product `F_y z` against `‖F_y‖ ‖z‖`: the
-/// integration's (its tolerance is 1e-11 by default), with a margin.
-const PRODUCT_NOISE: f64 = 1e-10;
+/// Relative error of an exact product `F_y z` against `‖F_y‖ ‖z‖` for a
+/// problem that does not say ([`ContinuationProblem::product_noise`]).
+const DEFAULT_PRODUCT_NOISE: f64 = 1e-10;
 
 /// GMRES iterations before a solve that does not converge is an error.
 const MAX_REFINEMENTS: usize = 60;
@@ -666,7 +673,7 @@ impl Workspace {
         let matrix_norm = (0..=n)
             .map(|i| (0..=n).map(|j| self.bordered[(i, j)].abs()).sum::<f64>())
             .fold(0.0f64, f64::max);
-        let floor = PRODUCT_NOISE * matrix_norm * norm(&z);
+        let floor = problem.product_noise() * matrix_norm * norm(&z);
         let target = (tolerance * norm(&b)).max(floor);
         let beta = norm(&r0);
         if beta <= target {

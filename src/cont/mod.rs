@@ -9,6 +9,7 @@ pub mod equilibrium;
 pub mod floquet;
 pub mod fold_curve;
 pub mod hopf_curve;
+pub mod hopf_end;
 pub mod hopf_normal_form;
 pub mod newton_picard;
 pub mod orbit_start;

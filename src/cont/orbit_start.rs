@@ -72,7 +72,8 @@ pub struct KnownOrbit<'a> {
 
 /// The small orbit born at a Hopf point `x_h` with frequency `omega` and
 /// critical eigenvector `re + i·im` (|re| = 1): `x(t) = x_h + ε (re cos ωt −
-/// im sin ωt)`, started with its amplitude along `re` fixed to `amplitude`.
+/// im sin ωt)`, started a quarter period after its largest excursion (at
+/// `x_h − ε im`, nearest the equilibrium) with its size `ε = amplitude`.
 /// The branch then runs the way the orbits grow.
 pub fn start_from_hopf<S: System + ?Sized>(
     system: &S,
@@ -115,17 +116,34 @@ pub fn start_from_hopf<S: System + ?Sized>(
     } else {
         1.0 / m as f64
     };
+    // The orbit starts a quarter period after its largest excursion `re`
+    // (|re| = 1 ≥ |im|, re ⟂ im), at `−im`: where it is nearest the
+    // equilibrium. The phase plane (through the start, normal to the
+    // velocity) then contains the direction in which the orbits grow, and
+    // the start stays there as they grow; from the far end `re` it slides
+    // round the orbit, fast for an eccentric one (measured: a Hopf normal
+    // form with its second state scaled by 30 stopped after five orbits,
+    // the tangent turning by 77° in one step). A nearly flat ellipse (|im|
+    // below 1e-3) starts at `re`.
+    let im_length = norm(im);
+    let quarter = if im_length > 1e-3 { 0.5 * PI } else { 0.0 };
     let mut segments = Vec::with_capacity(m * n);
     for i in 0..m {
         let t = i as f64 * fraction * period;
-        let (s, c) = (omega * t).sin_cos();
+        let (s, c) = (omega * t + quarter).sin_cos();
         for k in 0..n {
             segments.push(x_h[k] + amplitude * (re[k] * c - im[k] * s));
         }
     }
     let guess = unknowns(&segments, period, parameter);
     let mut constraint = vec![0.0; guess.len()];
-    constraint[..n].copy_from_slice(re);
+    for k in 0..n {
+        constraint[k] = if quarter > 0.0 {
+            -im[k] / im_length
+        } else {
+            re[k]
+        };
+    }
     Ok(OrbitStart {
         reference: guess[..n].to_vec(),
         orientation: constraint.clone(),

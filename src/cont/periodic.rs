@@ -25,6 +25,7 @@ use super::driver::{
     TestValue,
 };
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
+use super::hopf_end::hopf_point_near;
 use super::newton_picard::DominantSubspace;
 use crate::linalg::{dot, norm, Complex};
 use crate::ode::{
@@ -48,12 +49,21 @@ pub enum OrbitSymmetry {
     Spatial,
 }
 
+/// Default relative tolerance of the shooting integrations. 1e-9 gives
+/// the KERF half car's folds to ten digits of 1e-11's at half the cost
+/// (docs/performance.md), and Newton's default tolerance (1e-9) is met.
+pub const SHOOTING_RTOL: f64 = 1e-9;
+
+/// Default absolute tolerance of the shooting integrations [state units].
+pub const SHOOTING_ATOL: f64 = 1e-11;
+
 /// Numerical settings of shooting. Defaults documented per field.
 #[derive(Clone, Debug)]
 pub struct ShootingSettings {
     /// Number of shooting segments. Default: 1.
     pub segments: usize,
-    /// Integrator for the segments. Default: DOP853, rtol 1e-11, atol 1e-13.
+    /// Integrator for the segments. Default: DOP853 at [`SHOOTING_RTOL`]
+    /// and [`SHOOTING_ATOL`].
     pub integrator: IntegratorParams,
     /// How segment maps are computed. Default: variational equations (with
     /// the system's Jacobian, exact or by finite differences).
@@ -131,8 +141,8 @@ impl ShootingSettings {
         Self {
             segments: 1,
             integrator: IntegratorParams {
-                rtol: 1e-11,
-                atol: 1e-13,
+                rtol: SHOOTING_RTOL,
+                atol: SHOOTING_ATOL,
                 ..Default::default()
             },
             // With a finite-difference Jacobian the variational equations
@@ -171,6 +181,9 @@ pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
     /// Size of the last analysed orbit and of the last accepted one.
     last_size: f64,
     accepted_size: f64,
+    /// The last analysed point and the last accepted one's parameter.
+    last_point: Vec<f64>,
+    accepted_parameter: f64,
     /// Newton–Picard: the dominant subspace, and what the last evaluation
     /// left for the exact products.
     subspace: Option<DominantSubspace>,
@@ -217,6 +230,8 @@ impl<S: System + ?Sized> Clone for PeriodicOrbitProblem<'_, S> {
             stats: self.stats,
             last_size: self.last_size,
             accepted_size: self.accepted_size,
+            last_point: self.last_point.clone(),
+            accepted_parameter: self.accepted_parameter,
             subspace: self.subspace.clone(),
             evaluated: self.evaluated.clone(),
         }
@@ -261,6 +276,8 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             stats: IntegrationStats::default(),
             last_size: f64::INFINITY,
             accepted_size: 0.0,
+            last_point: Vec::new(),
+            accepted_parameter: f64::NAN,
             subspace: match method {
                 ShootingMethod::NewtonPicard { bound } => Some(DominantSubspace::new(n, bound)),
                 ShootingMethod::Dense => None,
@@ -314,6 +331,32 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
     /// curve), which the unsigned size cannot show.
     pub fn signed_orbit_size(&self, y: &[f64]) -> f64 {
         self.orbit_sizes(y).1
+    }
+
+    /// Whether the last analysed orbit, smaller than the last accepted one,
+    /// sits next to a Hopf point of the equilibria: at the orbit's frequency,
+    /// within twice the parameter distance from the accepted orbit (the
+    /// branch's end when its start flipped sides before the orbit collapsed:
+    /// see [`super::hopf_end`]).
+    fn next_to_hopf_point(&self) -> bool {
+        let y = &self.last_point;
+        if y.is_empty() || self.last_size.is_nan() || self.last_size >= 0.5 * self.accepted_size {
+            return false;
+        }
+        let (p, n) = (y[y.len() - 1], self.dimension());
+        let omega = 2.0 * std::f64::consts::PI / self.period(y);
+        let window = (p - self.accepted_parameter).abs();
+        let step = self.accepted_parameter - p;
+        hopf_point_near(
+            self.system,
+            &self.parameters,
+            self.index,
+            &y[..n],
+            p,
+            omega,
+            step,
+        )
+        .is_some_and(|hopf| (hopf.parameter - p).abs() <= 2.0 * window + 1e-9 * (1.0 + p.abs()))
     }
 
     /// State dimension `n`.
@@ -711,6 +754,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         // harmonic orbit): near zero where the branch runs into a Hopf point.
         let (size, signed_size) = self.orbit_sizes(y);
         self.last_size = size;
+        self.last_point = y.to_vec();
         if self.newton_picard() {
             self.settle_subspace(y)?;
         }
@@ -813,6 +857,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
     fn accept(&mut self, y: &[f64]) {
         let p = y[y.len() - 1];
         self.accepted_size = self.orbit_size(y);
+        self.accepted_parameter = p;
         self.set_reference(&y[..self.dimension()], p);
     }
 
@@ -839,6 +884,10 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
     fn exact_product(&mut self, y: &[f64], v: &[f64]) -> Option<Result<Vec<f64>, ContError>> {
         self.newton_picard()
             .then(|| self.newton_picard_product(y, v))
+    }
+
+    fn product_noise(&self) -> f64 {
+        10.0 * self.settings.integrator.rtol
     }
 
     fn special_data(&mut self, kind: SpecialKind, y: &[f64]) -> SpecialData {
@@ -887,7 +936,9 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             SpecialKind::FoldOfCycles => self.last_size > COLLAPSED_ORBIT * self.accepted_size,
             // The Hopf end: the located orbit has collapsed (not a sign
             // flip from the orbit's start sliding round it in one step).
-            SpecialKind::Hopf => self.last_size < COLLAPSED_ORBIT * self.accepted_size,
+            SpecialKind::Hopf => {
+                self.last_size < COLLAPSED_ORBIT * self.accepted_size || self.next_to_hopf_point()
+            }
             _ => true,
         }
     }
