@@ -4,7 +4,7 @@
 
 mod common;
 use common::{
-    bautin_branches, bifur, bundled, read, succeed, wheelset_branches, RAILWAY_ORBIT_STEPS,
+    bautin_branches, bifur, bundled, numbers, read, succeed, wheelset_branches, RAILWAY_ORBIT_STEPS,
 };
 
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
@@ -203,13 +203,29 @@ fn fold_of_cycles_curve_ends_at_the_bautin_point() {
         .hypot(gh[0]["state"][1].as_f64().unwrap());
     assert!(radius < 7e-3, "radius {radius}");
     // No mirrored copy: every orbit starts on the same side of the
-    // equilibrium, and every point lies on the curve with β ≥ 0.
+    // equilibrium, and every point lies on the curve with β ≥ 0 — the GH
+    // end itself to its location's accuracy above (measured: β = −2.0e-5
+    // since Hopf orbits start a quarter period later; before, above
+    // −1e-9). (The side of the start's larger component: orbits from a
+    // Hopf point start a quarter period after their largest excursion in
+    // the first state, where that state is zero.)
     let points = curve["points"].as_array().unwrap();
-    let side = points[0]["state"][0].as_f64().unwrap().signum();
+    let first = numbers(&points[0]["state"]);
+    let k = if first[0].abs() > first[1].abs() {
+        0
+    } else {
+        1
+    };
+    let side = first[k].signum();
     for p in points {
         let (mu, beta) = par(p);
-        assert!(p["state"][0].as_f64().unwrap() * side > 0.0, "{p}");
-        assert!(beta > -1e-9 && (mu + beta * beta / 4.0).abs() < 1e-6, "{p}");
+        assert!(p["state"][k].as_f64().unwrap() * side > 0.0, "{p}");
+        let floor = if p["index"] == gh[0]["index"] {
+            -1e-4
+        } else {
+            -1e-9
+        };
+        assert!(beta > floor && (mu + beta * beta / 4.0).abs() < 1e-6, "{p}");
     }
 }
 

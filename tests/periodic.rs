@@ -637,11 +637,12 @@ fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
     // at μ = 1. Before the end test the branch ran through zero amplitude
     // there and back along the same orbits with the phase mirrored, to
     // HB1 and back again, until it ran out of points (300, measured). Now
-    // it ends there, labelled HB, with the orbit collapsed. Tolerance of
-    // the end's parameter: the corrector can only place a collapsed orbit
-    // within about the last step's size² of the Hopf point (zero-size
-    // orbits at any nearby μ solve the shooting equations): 1e-4 here,
-    // 1.8e-5 measured.
+    // it ends there, labelled HB, at the Hopf point as the equilibria
+    // place it: the located orbit alone is only good to about the last
+    // step's size² (zero-size orbits at nearby μ solve the shooting
+    // equations too: 1.8e-5, then 2.4e-4 measured), the secant on the
+    // equilibria's critical real part to 1e-12 (1e-9 allowed: the
+    // equilibrium is solved to Newton's 1e-9).
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("two-hopf.json"), TWO_HOPF).unwrap();
     common::succeed(
@@ -681,9 +682,14 @@ fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
     assert!(points.len() < 100, "{} points", points.len());
     let last = points.last().unwrap();
     let mu = last["par"].as_f64().unwrap();
-    assert!((mu - 1.0).abs() < 1e-4, "ends at μ = {mu}");
+    assert!((mu - 1.0).abs() < 1e-9, "ends at μ = {mu}");
     let size = last["max"]["x"].as_f64().unwrap();
-    assert!(size < 1e-3, "the last orbit's size {size}");
+    assert!(size < 1e-9, "the last orbit's size {size}");
+    let period = last["period"].as_f64().unwrap();
+    assert!(
+        (period - std::f64::consts::TAU).abs() < 1e-9,
+        "period {period}"
+    );
     // Every orbit on the way lies on its circle r = sqrt(1 − μ²).
     for point in points {
         let mu = point["par"].as_f64().unwrap();
@@ -712,7 +718,7 @@ fn eccentric_orbits_run_from_one_hopf_point_to_the_other() {
     // ("the tangent turned too sharply", measured); started nearest the
     // equilibrium it stays there. Tolerances: every orbit on x = sqrt(1 −
     // μ²) to 1e-5 (1.1e-6 measured; the shooting's integration tolerance
-    // is 1e-9), the end within 1e-4 of μ = 1 as in the circular case.
+    // is 1e-9), the end at μ = 1 to 1e-9 as in the circular case.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("ellipses.json"), TWO_HOPF_ELLIPSES).unwrap();
     let range = ["--par", "mu", "--range", "-2:2"];
@@ -736,7 +742,7 @@ fn eccentric_orbits_run_from_one_hopf_point_to_the_other() {
     assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
     let points = branch["points"].as_array().unwrap();
     let last = points.last().unwrap()["par"].as_f64().unwrap();
-    assert!((last - 1.0).abs() < 1e-4, "ends at μ = {last}");
+    assert!((last - 1.0).abs() < 1e-9, "ends at μ = {last}");
     for point in points {
         let mu = point["par"].as_f64().unwrap();
         let half_width = point["max"]["x"].as_f64().unwrap();

@@ -432,8 +432,9 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
 }
 
 /// The S1002/UIC60 wheelset continues from its HB1 at default settings to
-/// its first fold of cycles (70.877 m/s, 0.23 m/s below HB1, the fourth
-/// orbit; `--max-points 8` is the budget that ends the run soon after,
+/// its first fold of cycles (70.877 m/s, 0.23 m/s below HB1: the fourth
+/// orbit, the ninth since orbits from a Hopf point start a quarter period
+/// later, measured; `--max-points 12` is the budget that ends the run soon after,
 /// since its branch goes on into non-smooth geometry, docs/status.md). At
 /// a fold of cycles a second Floquet multiplier is 1 besides the trivial
 /// one: both within 1e-4 (the located fold's distance in V, 1e-8, moves
@@ -441,7 +442,7 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
 #[test]
 fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
     let dir = tempfile::tempdir().unwrap();
-    let out = common::vehicle_branches(dir.path(), "wheelset", "1:200", "8");
+    let out = common::vehicle_branches(dir.path(), "wheelset", "1:200", "12");
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let branch: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("po.json")).unwrap())
@@ -461,6 +462,58 @@ fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
         .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
         .count();
     assert_eq!(near_one, 2, "{}", fold["multipliers"]);
+}
+
+/// The KERF variants without the spin degree of freedom and on the moving
+/// track continue from HB1 at default settings to a fold of cycles below
+/// it within 45 orbits (about a minute each on a 2-core machine; measured
+/// 2026-12-20: no-spin LPC1 33.2475 m/s, track LPC1 149.6746 m/s with
+/// LPC2 149.7539 just above it, the narrow S next to its HB1 at 151.37 that
+/// coarser tolerances stepped over). The truth a fold has to meet is its
+/// own: a second Floquet multiplier at 1 besides the trivial one (both
+/// within 1e-4, as for the wheelset), and the stability changing across it.
+#[test]
+fn kerf_variants_reach_a_fold_with_default_settings() {
+    for name in ["kerf-half-car-no-spin", "kerf-half-car-track"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = common::vehicle_branches(dir.path(), name, "5:200", "45");
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        let read = |file: &str| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(file)).unwrap()).unwrap()
+        };
+        let hopf = read("eq.json")["special"][0]["par"].as_f64().unwrap();
+        let branch = read("po.json");
+        let fold = branch["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["label"] == "LPC1")
+            .unwrap_or_else(|| panic!("{name}: no LPC1: {}", String::from_utf8_lossy(&out.stdout)))
+            .clone();
+        let v = fold["par"].as_f64().unwrap();
+        assert!(v < hopf, "{name}: LPC1 {v} above HB1 {hopf}");
+        let near_one = fold["multipliers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
+            .count();
+        assert_eq!(near_one, 2, "{name}: {}", fold["multipliers"]);
+        let points = branch["points"].as_array().unwrap();
+        let stable = |p: &serde_json::Value| p["stable"].as_bool().unwrap();
+        // A special point's index is that of the orbit before it.
+        let before = points.iter().find(|p| p["index"] == fold["index"]);
+        let after = points
+            .iter()
+            .find(|p| p["index"].as_u64() > fold["index"].as_u64());
+        if let (Some(before), Some(after)) = (before, after) {
+            assert_ne!(
+                stable(before),
+                stable(after),
+                "{name}: no change of stability at LPC1"
+            );
+        }
+    }
 }
 
 /// The file of a run without its timings and thread count.

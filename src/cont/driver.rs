@@ -277,6 +277,12 @@ pub trait ContinuationProblem {
         false
     }
 
+    /// Move the located end point `y` of a branch that ends there (see
+    /// [`Self::ends_at`]) onto the end itself where the problem can place
+    /// it more exactly than the location along the branch (a periodic
+    /// branch's Hopf point, on the equilibria). Default: as located.
+    fn refine_end(&mut self, _kind: SpecialKind, _y: &mut [f64]) {}
+
     /// `F_y(y) v`, exactly, for a problem whose `evaluate` gives only an
     /// approximate Jacobian (Newton–Picard shooting: the monodromy exact
     /// on its dominant subspace only); `None` when the Jacobian is exact.
@@ -1279,9 +1285,12 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             newton_iterations: corrected.iterations,
         };
         self.summary.newton_iterations += corrected.iterations;
-        for special in self.specials_before(&point) {
+        for mut special in self.specials_before(&point) {
             self.summary.special_points += 1;
             let end = self.problem.ends_at(special.kind);
+            if end {
+                self.problem.refine_end(special.kind, &mut special.point.y);
+            }
             let (kind, located) = (special.kind, special.point.clone());
             self.pending.push_back(BranchEvent::Special(special));
             if end {

@@ -948,6 +948,37 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
     fn ends_at(&self, kind: SpecialKind) -> bool {
         kind == SpecialKind::Hopf
     }
+
+    /// The Hopf end as the equilibria place it: every segment start at the
+    /// equilibrium, the period 2π/ω, the parameter of the Hopf point (the
+    /// located orbit is only good to about the last step's size², since
+    /// orbits of zero size at nearby parameters solve the shooting
+    /// equations too).
+    fn refine_end(&mut self, kind: SpecialKind, y: &mut [f64]) {
+        if kind != SpecialKind::Hopf {
+            return;
+        }
+        let (n, m) = (self.dimension(), self.settings.segments);
+        let p = y[y.len() - 1];
+        let omega = 2.0 * std::f64::consts::PI / self.period(y);
+        let step = self.accepted_parameter - p;
+        let found = hopf_point_near(
+            self.system,
+            &self.parameters,
+            self.index,
+            &y[..n],
+            p,
+            omega,
+            step,
+        );
+        if let Some(hopf) = found {
+            for i in 0..m {
+                y[i * n..(i + 1) * n].copy_from_slice(&hopf.state);
+            }
+            y[m * n] = 2.0 * std::f64::consts::PI / hopf.omega;
+            y[m * n + 1] = hopf.parameter;
+        }
+    }
 }
 
 /// States at `count` equally spaced times `0, Δ, 2Δ, …` along the trajectory
