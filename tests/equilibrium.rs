@@ -166,3 +166,51 @@ fn transcritical_branch_point() {
         bp.point.parameter()
     );
 }
+
+/// Two Hopf normal forms side by side, losing stability at μ = 1 (ω = 2)
+/// and μ = 1.001 (ω = 5): both crossings fall inside one default step.
+const NEAR_HOPF_PAIR: &str = r#"{"format": "bifur.problem/1", "name": "near-hopf-pair",
+ "model": {"kind": "ode", "states": ["x1", "y1", "x2", "y2"],
+           "definitions": {"r1": "x1^2 + y1^2", "r2": "x2^2 + y2^2"},
+           "equations": {"x1": "(mu - 1)*x1 - 2*y1 - x1*r1", "y1": "2*x1 + (mu - 1)*y1 - y1*r1",
+                         "x2": "(mu - 1.001)*x2 - 5*y2 - x2*r2", "y2": "5*x2 + (mu - 1.001)*y2 - y2*r2"}},
+ "parameters": {"mu": 0}, "initial_state": {"x1": 0, "y1": 0, "x2": 0, "y2": 0}}"#;
+
+#[test]
+fn two_hopf_points_inside_one_step_are_both_found() {
+    // At the default steps (1/400 of the range: 5e-3, growing to 5e-2) both
+    // pairs cross between two points, the parity test function does not
+    // change sign, and `eq` reported "no Hopf point" (measured before the
+    // fix). The driver now retries a step across which more than one
+    // eigenvalue crossing happened. Bounds: the Hopf points to 1e-8 (the
+    // locator's tolerance), the frequencies to 1e-8 (the eigenvalues of
+    // the exact Jacobian).
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("pair.json"), NEAR_HOPF_PAIR).unwrap();
+    common::succeed(
+        dir.path(),
+        &[
+            "eq",
+            "pair.json",
+            "--par",
+            "mu",
+            "--range",
+            "0:2",
+            "-o",
+            "eq.json",
+        ],
+    );
+    let branch = common::read(dir.path(), "eq.json");
+    let hopf: Vec<(f64, f64)> = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "HB")
+        .map(|s| (s["par"].as_f64().unwrap(), s["omega"].as_f64().unwrap()))
+        .collect();
+    assert_eq!(hopf.len(), 2, "{hopf:?}");
+    for ((mu, omega), (mu_true, omega_true)) in hopf.iter().zip([(1.0, 2.0), (1.001, 5.0)]) {
+        assert!((mu - mu_true).abs() < 1e-8, "{hopf:?}");
+        assert!((omega - omega_true).abs() < 1e-8, "{hopf:?}");
+    }
+}

@@ -190,6 +190,12 @@ pub struct PointAnalysis {
     /// When the spectrum holds only the dominant multipliers (Newton–Picard
     /// shooting): every one left out is smaller than this in modulus.
     pub spectrum_bound: Option<f64>,
+    /// Equilibria: how many real eigenvalues and how many complex pairs
+    /// have a positive real part. Where they change by more than one
+    /// between two points, two crossings (two Hopf points, or a Hopf point
+    /// and a fold) fell in one step and a test function's sign sees only
+    /// their parity: the driver retries the step shorter.
+    pub unstable_count: Option<(usize, usize)>,
 }
 
 /// Why a continuation step or start failed.
@@ -1278,6 +1284,20 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         let analysis = self
             .problem
             .analyse(&corrected.y, &corrected.jacobian, &new_tangent)?;
+        if let (Some(before), Some(after)) = (
+            self.previous.analysis.unstable_count,
+            analysis.unstable_count,
+        ) {
+            let crossings = before.0.abs_diff(after.0) + before.1.abs_diff(after.1);
+            let ds = self.step.ds;
+            if crossings > 1 {
+                if self.step.failed() {
+                    return Ok(());
+                }
+                // At the shortest step already: take the point as it is.
+                self.step.ds = ds;
+            }
+        }
         let point = BranchPoint {
             y: corrected.y,
             tangent: new_tangent,

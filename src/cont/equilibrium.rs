@@ -144,6 +144,10 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             .iter()
             .filter(|z| is_complex(**z) && z[1] > 0.0 && z[0] > 0.0)
             .count();
+        let unstable_reals = spectrum
+            .iter()
+            .filter(|z| !is_complex(**z) && z[0] > 0.0)
+            .count();
         // Parity times the distance of the nearest pair from the axis: its
         // sign flips when a pair crosses, and it passes through zero there,
         // so the locator converges superlinearly.
@@ -179,6 +183,7 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             reliable: true,
             measures: CurveMeasures::None,
             spectrum_bound: None,
+            unstable_count: Some((unstable_reals, unstable_pairs)),
         })
     }
 

@@ -704,6 +704,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
                 reliable: true,
                 measures: self.measures(),
                 spectrum_bound: None,
+                unstable_count: None,
             });
         }
         let last = self
@@ -734,6 +735,7 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
             reliable: self.kind != CycleCurveKind::Fold || last.quadratic.is_finite(),
             measures: self.measures(),
             spectrum_bound: None,
+            unstable_count: None,
         })
     }
 

@@ -216,6 +216,7 @@ impl<S: System + ?Sized> ContinuationProblem for HopfCurveProblem<'_, S> {
             reliable: l1.is_some() && omega > 0.0,
             measures: CurveMeasures::Hopf { first_lyapunov: l1 },
             spectrum_bound: None,
+            unstable_count: None,
         })
     }
 

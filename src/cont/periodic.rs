@@ -851,6 +851,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             reliable: accuracy <= self.settings.trivial_multiplier_threshold,
             measures: CurveMeasures::None,
             spectrum_bound: self.subspace.as_ref().map(DominantSubspace::bound),
+            unstable_count: None,
         })
     }
 
