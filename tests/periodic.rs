@@ -642,47 +642,11 @@ fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
     // step's size² (zero-size orbits at nearby μ solve the shooting
     // equations too: 1.8e-5, then 2.4e-4 measured), the secant on the
     // equilibria's critical real part to 1e-12 (1e-9 allowed: the
-    // equilibrium is solved to Newton's 1e-9).
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("two-hopf.json"), TWO_HOPF).unwrap();
-    common::succeed(
-        dir.path(),
-        &[
-            "eq",
-            "two-hopf.json",
-            "--par",
-            "mu",
-            "--range",
-            "-2:2",
-            "-o",
-            "eq.json",
-        ],
-    );
-    let out = common::succeed(
-        dir.path(),
-        &[
-            "continue",
-            "two-hopf.json",
-            "--par",
-            "mu",
-            "--range",
-            "-2:2",
-            "--from",
-            "eq.json",
-            "--point",
-            "HB1",
-            "-o",
-            "po.json",
-        ],
-    );
-    let branch = common::read(dir.path(), "po.json");
-    let stop = branch["stop_reason"].as_str().unwrap();
-    assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
-    let points = branch["points"].as_array().unwrap();
+    // equilibrium is solved to Newton's 1e-9). Every orbit on its circle
+    // r = sqrt(1 − μ²) to 1e-3.
+    let points = branch_between_hopf_points(TWO_HOPF, 1e-3);
     assert!(points.len() < 100, "{} points", points.len());
     let last = points.last().unwrap();
-    let mu = last["par"].as_f64().unwrap();
-    assert!((mu - 1.0).abs() < 1e-9, "ends at μ = {mu}");
     let size = last["max"]["x"].as_f64().unwrap();
     assert!(size < 1e-9, "the last orbit's size {size}");
     let period = last["period"].as_f64().unwrap();
@@ -690,16 +654,47 @@ fn a_periodic_branch_ends_at_the_hopf_point_it_shrinks_onto() {
         (period - std::f64::consts::TAU).abs() < 1e-9,
         "period {period}"
     );
-    // Every orbit on the way lies on its circle r = sqrt(1 − μ²).
-    for point in points {
+}
+
+/// The orbits of `problem` (x ∈ ±sqrt(1 − μ²) between Hopf points at
+/// μ = ∓1) continued from HB1 over μ ∈ [−2, 2] at default settings: the
+/// branch must end at the Hopf point μ = 1 (to 1e-9) with every orbit's
+/// largest x within `tolerance` of sqrt(1 − μ²). Its points.
+fn branch_between_hopf_points(problem: &str, tolerance: f64) -> Vec<serde_json::Value> {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("problem.json"), problem).unwrap();
+    let range = ["--par", "mu", "--range", "-2:2"];
+    let mut eq = vec!["eq", "problem.json", "-o", "eq.json"];
+    eq.extend(range);
+    common::succeed(dir.path(), &eq);
+    let mut run = vec![
+        "continue",
+        "problem.json",
+        "--from",
+        "eq.json",
+        "--point",
+        "HB1",
+        "-o",
+        "po.json",
+    ];
+    run.extend(range);
+    let out = common::succeed(dir.path(), &run);
+    let branch = common::read(dir.path(), "po.json");
+    let stop = branch["stop_reason"].as_str().unwrap();
+    assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
+    let points = branch["points"].as_array().unwrap().clone();
+    let end = points.last().unwrap()["par"].as_f64().unwrap();
+    assert!((end - 1.0).abs() < 1e-9, "ends at μ = {end}");
+    for point in &points {
         let mu = point["par"].as_f64().unwrap();
-        let radius = point["max"]["x"].as_f64().unwrap();
+        let half_width = point["max"]["x"].as_f64().unwrap();
         let expected = (1.0 - mu * mu).max(0.0).sqrt();
         assert!(
-            (radius - expected).abs() < 1e-3,
-            "μ = {mu}: {radius} against {expected}"
+            (half_width - expected).abs() < tolerance,
+            "μ = {mu}: {half_width} against {expected}"
         );
     }
+    points
 }
 
 /// TWO_HOPF with its second state scaled by 30: the same orbits as
@@ -719,37 +714,5 @@ fn eccentric_orbits_run_from_one_hopf_point_to_the_other() {
     // equilibrium it stays there. Tolerances: every orbit on x = sqrt(1 −
     // μ²) to 1e-5 (1.1e-6 measured; the shooting's integration tolerance
     // is 1e-9), the end at μ = 1 to 1e-9 as in the circular case.
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("ellipses.json"), TWO_HOPF_ELLIPSES).unwrap();
-    let range = ["--par", "mu", "--range", "-2:2"];
-    let mut eq = vec!["eq", "ellipses.json", "-o", "eq.json"];
-    eq.extend(range);
-    common::succeed(dir.path(), &eq);
-    let mut run = vec![
-        "continue",
-        "ellipses.json",
-        "--from",
-        "eq.json",
-        "--point",
-        "HB1",
-        "-o",
-        "po.json",
-    ];
-    run.extend(range);
-    let out = common::succeed(dir.path(), &run);
-    let branch = common::read(dir.path(), "po.json");
-    let stop = branch["stop_reason"].as_str().unwrap();
-    assert!(stop.contains("ended at a HB point"), "{stop}\n{out}");
-    let points = branch["points"].as_array().unwrap();
-    let last = points.last().unwrap()["par"].as_f64().unwrap();
-    assert!((last - 1.0).abs() < 1e-9, "ends at μ = {last}");
-    for point in points {
-        let mu = point["par"].as_f64().unwrap();
-        let half_width = point["max"]["x"].as_f64().unwrap();
-        let expected = (1.0 - mu * mu).max(0.0).sqrt();
-        assert!(
-            (half_width - expected).abs() < 1e-5,
-            "μ = {mu}: {half_width} against {expected}"
-        );
-    }
+    branch_between_hopf_points(TWO_HOPF_ELLIPSES, 1e-5);
 }

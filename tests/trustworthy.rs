@@ -455,13 +455,17 @@ fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
         .unwrap_or_else(|| panic!("no LPC1: {}", String::from_utf8_lossy(&out.stdout)));
     let v = fold["par"].as_f64().unwrap();
     assert!((70.0..71.107).contains(&v), "LPC1 at {v}");
-    let near_one = fold["multipliers"]
+    assert_eq!(multipliers_at_one(fold), 2, "{}", fold["multipliers"]);
+}
+
+/// How many of a special point's Floquet multipliers lie within 1e-4 of 1.
+fn multipliers_at_one(special: &serde_json::Value) -> usize {
+    special["multipliers"]
         .as_array()
         .unwrap()
         .iter()
         .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
-        .count();
-    assert_eq!(near_one, 2, "{}", fold["multipliers"]);
+        .count()
 }
 
 /// The KERF variants without the spin degree of freedom and on the moving
@@ -492,13 +496,12 @@ fn kerf_variants_reach_a_fold_with_default_settings() {
             .clone();
         let v = fold["par"].as_f64().unwrap();
         assert!(v < hopf, "{name}: LPC1 {v} above HB1 {hopf}");
-        let near_one = fold["multipliers"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
-            .count();
-        assert_eq!(near_one, 2, "{name}: {}", fold["multipliers"]);
+        assert_eq!(
+            multipliers_at_one(&fold),
+            2,
+            "{name}: {}",
+            fold["multipliers"]
+        );
         let points = branch["points"].as_array().unwrap();
         let stable = |p: &serde_json::Value| p["stable"].as_bool().unwrap();
         // A special point's index is that of the orbit before it.

@@ -25,7 +25,7 @@ use super::driver::{
     TestValue,
 };
 use super::floquet::{product, product_eigenvalues, real_eigenvector};
-use super::hopf_end::hopf_point_near;
+use super::hopf_end::{hopf_point_near, NearbyHopf};
 use super::newton_picard::DominantSubspace;
 use crate::linalg::{dot, norm, Complex};
 use crate::ode::{
@@ -343,9 +343,17 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
         if y.is_empty() || self.last_size.is_nan() || self.last_size >= 0.5 * self.accepted_size {
             return false;
         }
+        let p = y[y.len() - 1];
+        let window = (p - self.accepted_parameter).abs();
+        self.hopf_point_next_to(y)
+            .is_some_and(|hopf| (hopf.parameter - p).abs() <= 2.0 * window + 1e-9 * (1.0 + p.abs()))
+    }
+
+    /// The Hopf point of the equilibria next to the orbit `y`, at its
+    /// frequency, searched from its start towards the last accepted orbit.
+    fn hopf_point_next_to(&self, y: &[f64]) -> Option<NearbyHopf> {
         let (p, n) = (y[y.len() - 1], self.dimension());
         let omega = 2.0 * std::f64::consts::PI / self.period(y);
-        let window = (p - self.accepted_parameter).abs();
         let step = self.accepted_parameter - p;
         hopf_point_near(
             self.system,
@@ -356,7 +364,6 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             omega,
             step,
         )
-        .is_some_and(|hopf| (hopf.parameter - p).abs() <= 2.0 * window + 1e-9 * (1.0 + p.abs()))
     }
 
     /// State dimension `n`.
@@ -960,19 +967,7 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
             return;
         }
         let (n, m) = (self.dimension(), self.settings.segments);
-        let p = y[y.len() - 1];
-        let omega = 2.0 * std::f64::consts::PI / self.period(y);
-        let step = self.accepted_parameter - p;
-        let found = hopf_point_near(
-            self.system,
-            &self.parameters,
-            self.index,
-            &y[..n],
-            p,
-            omega,
-            step,
-        );
-        if let Some(hopf) = found {
+        if let Some(hopf) = self.hopf_point_next_to(y) {
             for i in 0..m {
                 y[i * n..(i + 1) * n].copy_from_slice(&hopf.state);
             }
