@@ -11,7 +11,7 @@ use super::{command_line, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{bail, Context, Result};
 use bifur::analysis::critical_map::{critical_changes, critical_values_over, CriticalGrid};
 use bifur::cont::critical::{CriticalSettings, CriticalValues};
-use bifur::cont::periodic::ShootingSettings;
+use bifur::cont::periodic::{ShootingSettings, SHOOTING_ATOL, SHOOTING_RTOL};
 use bifur::cont::ContinuationParams;
 use bifur::io::curve::{CriticalChange, CriticalRecord, CriticalStats, CurveHeader};
 use bifur::io::results::ResultFile;
@@ -56,11 +56,12 @@ pub struct CriticalArgs {
     /// Amplitude of the first orbit off a Hopf, PD or BPC point.
     #[arg(value_parser = finite_number, long, default_value_t = 1e-3)]
     pub amplitude: f64,
-    /// Relative tolerance of the shooting integrations.
-    #[arg(value_parser = finite_number, long, default_value_t = 1e-10)]
+    /// Relative tolerance of the shooting integrations (the shooting
+    /// default, as for `continue`).
+    #[arg(value_parser = finite_number, long, default_value_t = SHOOTING_RTOL)]
     pub rtol: f64,
     /// Absolute tolerance of the shooting integrations.
-    #[arg(value_parser = finite_number, long, default_value_t = 1e-12)]
+    #[arg(value_parser = finite_number, long, default_value_t = SHOOTING_ATOL)]
     pub atol: f64,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
