@@ -59,6 +59,7 @@ impl ConicalContact {
     pub(crate) fn forces<S: Scalar>(
         &self,
         values: &[f64],
+        wheel_load: Option<usize>,
         speed: f64,
         q: &[S; SLOTS],
         v: &[S; SLOTS],
@@ -90,7 +91,7 @@ impl ConicalContact {
             let (tx, ty) = (-(xi_x * f11), -(xi_y * f22));
             match self.saturation {
                 Some((mu, load)) => {
-                    let limit = S::constant(values[mu] * values[load]);
+                    let limit = S::constant(values[mu] * values[wheel_load.unwrap_or(load)]);
                     let factor = saturation_factor(tx.hypot(ty), limit);
                     (tx * factor, ty * factor)
                 }

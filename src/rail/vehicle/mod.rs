@@ -113,6 +113,9 @@ pub(crate) struct Body {
     /// The moving track's body under a wheelset (no curve loads: it does
     /// not travel).
     pub is_track: bool,
+    /// A wheelset's own static wheel load (quantity id) [N]; `None`: the
+    /// contact's.
+    pub wheel_load: Option<usize>,
 }
 
 /// A linear spring–damper between two bodies (None: the track).
@@ -354,7 +357,7 @@ impl RailwayVehicle {
         state: &impl Fn(usize) -> S,
     ) -> Option<WheelsetForces<S>> {
         let (q, v, position) = self.wheelset_on_rails(t, values, b, frames, state)?;
-        self.contact_on_rails(values, &q, &v, &position)
+        self.contact_on_rails(values, b, &q, &v, &position)
     }
 
     /// The wheel/rail forces on a wheelset with coordinates `q` and
@@ -362,14 +365,16 @@ impl RailwayVehicle {
     fn contact_on_rails<S: Scalar>(
         &self,
         values: &[f64],
+        b: usize,
         q: &[S; SLOTS],
         v: &[S; SLOTS],
         position: &RailPosition<S>,
     ) -> Option<WheelsetForces<S>> {
         let speed = values[self.speed];
+        let load = self.bodies[b].wheel_load;
         match &self.contact {
-            Contact::Conical(c) => Some(c.forces(values, speed, q, v, position)),
-            Contact::Table(c) => c.forces(values, speed, q, v, position),
+            Contact::Conical(c) => Some(c.forces(values, load, speed, q, v, position)),
+            Contact::Table(c) => c.forces(values, load, speed, q, v, position),
         }
     }
 
@@ -433,7 +438,7 @@ impl RailwayVehicle {
                     return Some(format!("wheelset {name}: {why}"));
                 }
             }
-            match self.contact_on_rails(values, &q, &v, &position) {
+            match self.contact_on_rails(values, b, &q, &v, &position) {
                 None => {
                     return Some(format!(
                         "the creep forces on wheelset {name} cannot be evaluated"

@@ -152,6 +152,12 @@ pub struct BodySpec {
     /// swaps the two bodies.
     #[serde(default)]
     pub mirror: bool,
+    /// For a wheelset: the static load on each of its wheels [N], where the
+    /// vehicle's axles carry different loads (a train of unlike cars);
+    /// default the contact's `wheel_load` (table) or `saturation.wheel_load`
+    /// (conical).
+    #[serde(default)]
+    pub wheel_load: Option<Quantity>,
 }
 
 /// `"link": {"to": "car", "at": [x, y, z]}`: the host body and the link

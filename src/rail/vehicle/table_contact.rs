@@ -145,8 +145,7 @@ impl TableContact {
     /// added by Newton's method from the one-patch drop, which lies above
     /// the root of this convex, increasing function, so the iteration
     /// descends to it monotonically.
-    fn static_sink(&self, law: NormalLaw, values: &[f64]) -> f64 {
-        let load = values[self.wheel_load];
+    fn static_sink(&self, law: NormalLaw, values: &[f64], load: f64) -> f64 {
         let main = &self.centre_patches[0];
         let cos = main.contact_angle.cos();
         let normal = load / cos;
@@ -249,12 +248,14 @@ impl TableContact {
     pub(crate) fn forces<S: Scalar>(
         &self,
         values: &[f64],
+        wheel_load: Option<usize>,
         speed: f64,
         q: &[S; SLOTS],
         v: &[S; SLOTS],
         rails: &RailPosition<S>,
     ) -> Option<WheelsetForces<S>> {
         let zero = S::constant(0.0);
+        let load = values[wheel_load.unwrap_or(self.wheel_load)];
         let lateral = Dof::Lateral.slot();
         // Right and left table coordinates; the left wheel is looked up as the
         // right one at minus its coordinate.
@@ -276,17 +277,17 @@ impl TableContact {
         let mut wheelset = [zero; SLOTS];
         let phi_dot = match self.normal {
             Some(law) => {
-                normals = self.elastic_normals(law, values, q, rails, &rigid, &patches);
+                normals = self.elastic_normals(law, values, load, q, rails, &rigid, &patches);
                 // The static axle load: the wheelset's weight and the
                 // suspension's preload, constant (displacements are from the
                 // static equilibrium).
-                wheelset[Dof::Vertical.slot()] += S::constant(2.0 * values[self.wheel_load]);
+                wheelset[Dof::Vertical.slot()] += S::constant(2.0 * load);
                 v[Dof::Roll.slot()]
             }
             None => {
                 let y = (y_side[0] + y_side[1]) * 0.5;
                 let y_dot = (y_dot_side[0] + y_dot_side[1]) * 0.5;
-                self.quasi_static_normals(values, y, y_dot, &rigid, &mut normals)?
+                self.quasi_static_normals(load, y, y_dot, &rigid, &mut normals)?
             }
         };
         let omega = v[Dof::Spin.slot()] - speed / self.centre.rolling_radius;
@@ -337,7 +338,7 @@ impl TableContact {
         }
         Some(WheelsetForces {
             wheelset,
-            track: [-on_rails[0], -(on_rails[1] + 2.0 * values[self.wheel_load])],
+            track: [-on_rails[0], -(on_rails[1] + 2.0 * load)],
             rail_lateral: Some(lateral_on_wheels.map(|f| -f)),
             // The whole normal force (the beams carry the moving wheel load).
             rail_vertical: Some(vertical_on_wheels.map(|f| -f)),
@@ -376,10 +377,12 @@ impl TableContact {
     /// Elastic normal forces of every patch (thesis eqs. 3.10–3.13): z and
     /// φ are states; the left wheel is the right one mirrored (state
     /// (−y, z, −φ)).
+    #[allow(clippy::too_many_arguments)]
     fn elastic_normals<S: Scalar>(
         &self,
         law: NormalLaw,
         values: &[f64],
+        load: f64,
         q: &[S; SLOTS],
         rails: &RailPosition<S>,
         rigid: &[SideGeometry<S>; 2],
@@ -391,7 +394,7 @@ impl TableContact {
         // The sink is measured from the rigid contact position of the
         // centred wheelset as the interpolant gives it (with the rows half a
         // step off the centre, not exactly the table's 0).
-        let sink = self.static_sink(law, values) - self.centre.height;
+        let sink = self.static_sink(law, values, load) - self.centre.height;
         for s in 0..2 {
             for (patch, normal) in patches[s].iter().zip(&mut normals[s]) {
                 if let Some(patch) = patch {
@@ -409,7 +412,7 @@ impl TableContact {
     /// balance is singular.
     fn quasi_static_normals<S: Scalar>(
         &self,
-        values: &[f64],
+        wheel_load: f64,
         y: S,
         y_dot: S,
         rigid: &[SideGeometry<S>; 2],
@@ -420,7 +423,7 @@ impl TableContact {
         // wheel, i.e. thesis φ = −roll); its slope is even in y, taken as
         // the mean of the slopes at ±y so the mirror symmetry is exact.
         let roll_slope = (self.roll_slope(y) + self.roll_slope(-y)) * 0.5;
-        let axle_load = 2.0 * values[self.wheel_load];
+        let axle_load = 2.0 * wheel_load;
         let (sin_r, cos_r) = right.contact_angle.sin_cos();
         let (sin_l, cos_l) = left.contact_angle.sin_cos();
         let arm_right = right.lateral_distance * cos_r - right.rolling_radius * sin_r;

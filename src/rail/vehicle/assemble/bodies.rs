@@ -144,6 +144,20 @@ impl Assembly<'_> {
                 "a linked body is where its link point is; remove x",
             ));
         }
+        let wheel_load = match (&body.wheel_load, body.kind) {
+            (None, _) => None,
+            (Some(load), BodyKind::Wheelset) => Some(self.checked(
+                load,
+                format!("{field}.wheel_load"),
+                Requirement::Positive,
+            )?),
+            (Some(_), _) => {
+                return Err(FieldError::new(
+                    format!("{field}.wheel_load"),
+                    "only a wheelset has a wheel load",
+                ))
+            }
+        };
         Ok(Body {
             name: body.name.clone(),
             is_wheelset: body.kind == BodyKind::Wheelset,
@@ -153,6 +167,7 @@ impl Assembly<'_> {
             link: None,
             x,
             is_track: false,
+            wheel_load,
         })
     }
 }

@@ -19,7 +19,21 @@ impl Assembly<'_> {
         files: &mut VehicleFiles,
     ) -> Result<Contact, FieldError> {
         Ok(match spec {
-            ContactSpec::Conical(c) => Contact::Conical(self.conical(c)?),
+            ContactSpec::Conical(c) => {
+                if c.saturation.is_none() {
+                    if let Some(body) = self.bodies.iter().find(|b| b.wheel_load.is_some()) {
+                        return Err(FieldError::new(
+                            "model.bodies",
+                            format!(
+                                "wheelset '{}' has a wheel_load, which only a table contact or \
+                                 a saturated conical contact uses",
+                                body.name
+                            ),
+                        ));
+                    }
+                }
+                Contact::Conical(self.conical(c)?)
+            }
             ContactSpec::Table(t) => {
                 let normal = self.normal_law(t)?;
                 let wheel_load = self.checked(

@@ -58,6 +58,7 @@ impl Assembly<'_> {
                 link: None,
                 x,
                 is_track: true,
+                wheel_load: None,
             });
             rails.push(None);
             self.mirror_pairs
