@@ -134,11 +134,15 @@ fn print_critical_values(args: &EqArgs, labels: &[Labelled]) {
     for l in labels {
         match l.omega {
             Some(w) => println!(
-                "  {}: {} = {:.10} (omega = {w:.8}, period {:.8})",
+                "  {}: {} = {:.10} (omega = {w:.8}, period {:.8}){}",
                 l.label,
                 args.par,
                 l.parameter,
-                2.0 * std::f64::consts::PI / w
+                2.0 * std::f64::consts::PI / w,
+                l.mode
+                    .as_ref()
+                    .map(|m| format!("; mode: {m}"))
+                    .unwrap_or_default()
             ),
             None => println!("  {}: {} = {:.10}", l.label, args.par, l.parameter),
         }

@@ -91,6 +91,7 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
             stable: s.stable.unwrap_or(false),
             index: raw["index"].as_u64().unwrap_or(0) as usize,
             omega: None,
+            mode: None,
         })
         .collect();
     Ok(Resumed {

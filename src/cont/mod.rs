@@ -11,6 +11,7 @@ pub mod fold_curve;
 pub mod hopf_curve;
 pub mod hopf_end;
 pub mod hopf_normal_form;
+pub mod mode_shares;
 pub mod newton_picard;
 pub mod orbit_start;
 pub mod periodic;

@@ -189,6 +189,11 @@ pub struct EquilibriumSpecial {
     pub bracket: [f64; 2],
     /// The eigenvalues of the Jacobian [1/s].
     pub eigenvalues: Vec<Complex>,
+    /// Hopf points: which state groups (bodies of a vehicle) move in the
+    /// critical mode, as shares of its displacements summing to 1, largest
+    /// first ([`crate::cont::mode_shares`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode_shares: Option<UniqueMap<f64>>,
     /// What the point carries for a start from it.
     #[serde(flatten)]
     pub data: SpecialFields,

@@ -7,6 +7,7 @@ use super::branch::{
     BranchWriter, EquilibriumPoint, EquilibriumSpecial, Orbit, OrbitPoint, OrbitSpecial,
     SpecialFields,
 };
+use crate::cont::mode_shares::{describe_shares, mode_shares};
 use crate::cont::periodic::{orbit_profile, OrbitSymmetry};
 use crate::cont::{BranchPoint, ContinuationObserver, SpecialPoint};
 use crate::field::UniqueMap;
@@ -28,7 +29,13 @@ pub struct Labelled {
     pub index: usize,
     /// The Hopf frequency [rad/s], for Hopf points.
     pub omega: Option<f64>,
+    /// Hopf points: the state groups that move in the critical mode, with
+    /// their shares (`kerf 41 %, ws1 38 %`).
+    pub mode: Option<String>,
 }
+
+/// The smallest share of a mode that a Hopf point's description names.
+const MODE_SHARE_SHOWN: f64 = 0.05;
 
 /// Writes an equilibrium branch: one run of the driver (`run` counts the
 /// directions traced from the same start; the second skips its start).
@@ -83,8 +90,18 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
             state: special.point.y[..n].to_vec(),
             bracket: [special.bracket.0, special.bracket.1],
             eigenvalues: special.point.analysis.spectrum.clone(),
+            mode_shares: None,
             data: SpecialFields::from(&special.data),
         };
+        let mut record = record;
+        let mut mode = None;
+        if let (Some(re), Some(im)) = (&record.data.eigenvector_re, &record.data.eigenvector_im) {
+            let shares = mode_shares(&self.system.state_names(), re, im);
+            if !shares.is_empty() {
+                mode = Some(describe_shares(&shares, MODE_SHARE_SHOWN));
+                record.mode_shares = Some(UniqueMap(shares));
+            }
+        }
         let (index, omega) = (record.index, record.data.omega);
         record_special(
             self.writer,
@@ -92,10 +109,16 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
             &mut self.error,
             special,
             &record,
-            index,
-            omega,
+            LabelDetails { index, omega, mode },
         );
     }
+}
+
+/// What a special point's label carries besides the point.
+struct LabelDetails {
+    index: usize,
+    omega: Option<f64>,
+    mode: Option<String>,
 }
 
 /// Write `record` of `special` and keep its label (or the write error).
@@ -105,16 +128,16 @@ fn record_special<T: serde::Serialize>(
     error: &mut Option<std::io::Error>,
     special: &SpecialPoint,
     record: &T,
-    index: usize,
-    omega: Option<f64>,
+    details: LabelDetails,
 ) {
     match writer.push_special(special.kind.label(), record) {
         Ok(label) => labels.push(Labelled {
             label,
             parameter: special.point.parameter(),
             stable: special.point.analysis.stable,
-            index,
-            omega,
+            index: details.index,
+            omega: details.omega,
+            mode: details.mode,
         }),
         Err(e) => *error = Some(e),
     }
@@ -255,8 +278,11 @@ impl ContinuationObserver for OrbitRecorder<'_> {
             &mut self.error,
             special,
             &record,
-            index,
-            None,
+            LabelDetails {
+                index,
+                omega: None,
+                mode: None,
+            },
         );
     }
 }
@@ -407,6 +433,13 @@ fn replay_run(
                 stable: record["stable"].as_bool().unwrap_or(false),
                 index: record["index"].as_u64().unwrap_or(0) as usize,
                 omega: record["omega"].as_f64(),
+                mode: record["mode_shares"].as_object().map(|shares| {
+                    let shares: Vec<(String, f64)> = shares
+                        .iter()
+                        .map(|(k, v)| (k.clone(), v.as_f64().unwrap_or(0.0)))
+                        .collect();
+                    describe_shares(&shares, MODE_SHARE_SHOWN)
+                }),
             }),
     );
     Ok(())

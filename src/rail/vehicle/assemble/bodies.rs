@@ -146,11 +146,9 @@ impl Assembly<'_> {
         }
         let wheel_load = match (&body.wheel_load, body.kind) {
             (None, _) => None,
-            (Some(load), BodyKind::Wheelset) => Some(self.checked(
-                load,
-                format!("{field}.wheel_load"),
-                Requirement::Positive,
-            )?),
+            (Some(load), BodyKind::Wheelset) => {
+                Some(self.checked(load, format!("{field}.wheel_load"), Requirement::Positive)?)
+            }
             (Some(_), _) => {
                 return Err(FieldError::new(
                     format!("{field}.wheel_load"),

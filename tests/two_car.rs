@@ -1,0 +1,311 @@
+//! The two-car test train of thesis chapter 8 (problems/two-car-test-vehicle*.json):
+//! its 121 equations and symmetry, the mechanical steering's gear worked
+//! out by hand, the variants, and the per-wheelset wheel load it needs.
+
+mod common;
+use common::{bundled, bundled_spec, succeed, write_problem};
+
+use bifur::models::load_problem;
+use bifur::problem::Problem;
+use std::path::Path;
+
+fn load(name: &str) -> Problem {
+    load_problem(Path::new(&bundled(name))).unwrap()
+}
+
+fn rates(problem: &Problem, x: &[f64], parameters: &[f64]) -> Vec<f64> {
+    let system = problem.system.as_ref();
+    let mut f = vec![0.0; system.dimension()];
+    system.rhs(0.0, x, parameters, &mut f);
+    f
+}
+
+#[test]
+fn the_train_has_the_thesis_121_equations_rests_in_its_static_equilibrium_and_is_symmetric() {
+    // Thesis §8.1: "a system of 121 first order nonlinear differential
+    // equations" on rigid track. Ours: 7 wheelsets × 9 (y, z, φ, ψ with
+    // rates, ϑ), 4 frames × 8, 2 cars × 8, the coupling rod 4, the angle
+    // rods 2 × 2, the KERF yaw dampers' series nodes 2.
+    let problem = load("two-car-test-vehicle");
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    assert_eq!(n, 121);
+    let names = system.state_names();
+    let count = |prefix: &str| names.iter().filter(|s| s.starts_with(prefix)).count();
+    for ws in 1..=7 {
+        assert_eq!(count(&format!("ws{ws}.")), 9, "ws{ws}");
+    }
+    for body in ["kerf.", "bogie2.", "bogie3.", "bogie4.", "car1.", "car2."] {
+        assert_eq!(count(body), 8, "{body}");
+    }
+    assert_eq!(count("steering_rod."), 4);
+    assert_eq!(count("angle_rod_"), 4);
+    assert_eq!(count("kerf_yaw_damper_"), 2);
+    // At rest on straight track every rate vanishes without creep (μ → 0):
+    // displacements are from the static equilibrium, each wheelset carrying
+    // its own static load. With creep the spin creep forces' vertical
+    // components (opposite lateral spin forces on wheels tilted by ±δ0) push
+    // each wheelset down by tens of newtons (75 N on ws1, 0.058 m/s²; the
+    // half car's equilibrium sits 3e-8 m below rest for that reason), and
+    // nothing else moves.
+    let mut frictionless = problem.parameters.clone();
+    frictionless[system.parameter_index("mu").unwrap()] = 1e-300;
+    let f = rates(&problem, &vec![0.0; n], &frictionless);
+    for (name, rate) in names.iter().zip(&f) {
+        assert!(rate.abs() < 1e-9, "{name} without creep: {rate}");
+    }
+    let f = rates(&problem, &vec![0.0; n], &problem.parameters);
+    for (name, rate) in names.iter().zip(&f) {
+        let bound = if name.ends_with(".z_dot") { 0.1 } else { 1e-9 };
+        assert!(rate.abs() < bound, "{name}: {rate}");
+    }
+    // f(S x) = S f(x) on random states of ±2 mm and ±2 mrad (1e-9 relative
+    // to the largest rate, as for the half car).
+    let s = system.symmetry().expect("a symmetric train");
+    let mut rng = bifur::util::SplitMix64::new(11);
+    for _ in 0..10 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.002, 0.002)).collect();
+        let f = rates(&problem, &x, &problem.parameters);
+        let g = rates(&problem, &s.applied(&x), &problem.parameters);
+        let expected = s.applied(&f);
+        let scale = f.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        for i in 0..n {
+            assert!(
+                (g[i] - expected[i]).abs() <= 1e-9 * scale,
+                "{}: {} vs {}",
+                names[i],
+                g[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+/// The state of the train kinked at the coupler as in a right-hand curve:
+/// car1 straight, car2 turned by −ε (so car1 is turned right by ε against
+/// it) and shifted so that the coupler points meet; the coupling rod and the
+/// angle rods where the gear puts them with every rod spring unstretched,
+/// worked out by hand from the positions in scripts/two_car_problem.py;
+/// the KERF frame turned by `kerf_yaw`.
+fn kinked_train(problem: &Problem, epsilon: f64, kerf_yaw: f64) -> Vec<f64> {
+    let system = problem.system.as_ref();
+    let mut x = vec![0.0; system.dimension()];
+    let mut set = |name: &str, value: f64| x[system.state_index(name).unwrap()] = value;
+    // Coupler 10.5 m behind car1's centre and 10.5 m ahead of car2's.
+    set("car2.psi", -epsilon);
+    set("car2.y", 10.5 * epsilon);
+    // The rod is held at x = 0 by car1 (at rest) and at x = −11 m by car2,
+    // whose point there is 10 m ahead of its centre: 10.5 ε − 10 ε.
+    let rod_yaw = (0.0 - 0.5 * epsilon) / (0.0 - (-11.0));
+    set("steering_rod.psi", rod_yaw);
+    set("steering_rod.y", -1.5 * rod_yaw); // its centre at x = −1.5 m
+                                           // The angle rods' input arm (0.3 m behind their pivots at x = 8.5 m)
+                                           // follows the rod's lateral motion at x = 8.2 m.
+    let angle_yaw = 8.2 * rod_yaw / -0.3;
+    set("angle_rod_r.psi", angle_yaw);
+    set("angle_rod_l.psi", angle_yaw);
+    set("kerf.psi", kerf_yaw);
+    x
+}
+
+/// The KERF frame's yaw at which the steering springs are unstretched, per
+/// radian of the cars' relative yaw: the angle rods' output arm (0.35 m)
+/// moves its end 0.35 ψ_a along x, which the frame's point 1.25 m off the
+/// centre line matches by turning.
+fn steered_yaw_per_relative_yaw() -> f64 {
+    let rod_yaw = -0.5 / 11.0;
+    let angle_yaw = 8.2 * rod_yaw / -0.3;
+    0.35 * angle_yaw / 1.25
+}
+
+#[test]
+fn the_steering_turns_the_kerf_bogie_radially_with_the_cars_relative_yaw() {
+    // Thesis §8.1 (fig. 8.2): the cars' relative yaw turns the coupling rod,
+    // which turns the angle rods, which push the bogie through c_steering.
+    // Radial steering of a bogie 7 m ahead of a car whose neighbour's centre
+    // is 21 m behind would turn it by 7/21 = 1/3 of the relative yaw; our
+    // gear gives 0.348. At that bogie yaw every steering and rod spring is
+    // unstretched, so no rate depends on c_steering (to rounding); with the
+    // bogie straight the springs turn it to the right (positive ψ) with the
+    // moment 2 c (0.35 ψ_a)(1.25) of the two springs, to 1e-9 relative (the
+    // elements are linear in the displacements).
+    let problem = load("two-car-test-vehicle");
+    let system = problem.system.as_ref();
+    let c = system.parameter_index("c_steering").unwrap();
+    let (mut soft, mut stiff) = (problem.parameters.clone(), problem.parameters.clone());
+    soft[c] = 3.0e5;
+    stiff[c] = 1.0e6;
+    let epsilon = 1e-3;
+    let gear = steered_yaw_per_relative_yaw();
+    assert!((gear - 0.348).abs() < 1e-3, "gear {gear}");
+    let steered = kinked_train(&problem, epsilon, gear * epsilon);
+    let (f_soft, f_stiff) = (
+        rates(&problem, &steered, &soft),
+        rates(&problem, &steered, &stiff),
+    );
+    let names = system.state_names();
+    for i in 0..names.len() {
+        // Rounding of the unstretched springs' forces: 1e-11 absolute.
+        assert!(
+            (f_soft[i] - f_stiff[i]).abs() <= 1e-9 * f_soft[i].abs() + 1e-11,
+            "{}: {} vs {}",
+            names[i],
+            f_soft[i],
+            f_stiff[i]
+        );
+    }
+    for rod in ["steering_rod.y_dot", "steering_rod.psi_dot"] {
+        let i = system.state_index(rod).unwrap();
+        assert!(f_soft[i].abs() < 1e-9, "{rod}: {}", f_soft[i]);
+    }
+    let straight = kinked_train(&problem, epsilon, 0.0);
+    let yaw = system.state_index("kerf.psi_dot").unwrap();
+    let change = rates(&problem, &straight, &stiff)[yaw] - rates(&problem, &straight, &soft)[yaw];
+    let expected = 2.0 * (1.0e6 - 3.0e5) * (gear * 1.25 * epsilon) * 1.25 / 1100.0;
+    assert!(
+        (change / expected - 1.0).abs() < 1e-9,
+        "steering moment {change} rad/s² against {expected}"
+    );
+}
+
+#[test]
+fn the_variants_load_and_the_trailing_train_is_the_leading_one_turned_round() {
+    // The curve variant checks that every element's two ends meet along the
+    // vehicle (curves need it); the trailing variant mirrors every
+    // longitudinal position, so at rest its Jacobian equals the leading
+    // train's after the map x → −x: lateral states and rolls keep their
+    // sign, yaws and the yaw dampers' longitudinal nodes change it (ψ → −ψ
+    // and w_x → −w_x with x → −x, y unchanged). The
+    // creepages' dependence on V is not symmetric under x → −x (the train
+    // still runs forward), so the check is on the suspension alone: μ → 0
+    // and the rows of the bodies without contact.
+    let curve = load("two-car-test-vehicle-curve");
+    assert_eq!(curve.system.dimension(), 121);
+    let leading = load("two-car-test-vehicle");
+    let trailing = load("two-car-test-vehicle-trailing");
+    let system = leading.system.as_ref();
+    let n = system.dimension();
+    let names = system.state_names();
+    assert_eq!(trailing.system.state_names(), names);
+    let mut p = leading.parameters.clone();
+    p[system.parameter_index("mu").unwrap()] = 1e-300;
+    let sign: Vec<f64> = names
+        .iter()
+        .map(|s| {
+            if s.contains(".psi") || s.ends_with(".w_x") {
+                -1.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut rng = bifur::util::SplitMix64::new(3);
+    let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.002, 0.002)).collect();
+    let turned: Vec<f64> = x.iter().zip(&sign).map(|(v, s)| v * s).collect();
+    let f = rates(&leading, &x, &p);
+    let g = rates(&trailing, &turned, &p);
+    for i in 0..n {
+        let free_body = !names[i].starts_with("ws");
+        if free_body {
+            assert!(
+                (g[i] - sign[i] * f[i]).abs() <= 1e-9 * f[i].abs().max(1e-3),
+                "{}: {} vs {}",
+                names[i],
+                g[i],
+                sign[i] * f[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_wheelsets_own_wheel_load_acts_as_the_contact_wheel_load() {
+    // bodies[].wheel_load replaces the contact's wheel_load for that
+    // wheelset: with quasi-static (wheelset) and elastic (kerf-half-car)
+    // normal contact, moving the load from the contact to the wheelset gives
+    // the same rates bit for bit; a load on another body, or on a conical
+    // contact that does not use one, is refused naming the field.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, wheelset) in [("wheelset", "ws"), ("kerf-half-car", "ws")] {
+        let spec = bundled_spec(name);
+        let mut moved = spec.clone();
+        let load = spec["model"]["contact"]["wheel_load"].clone();
+        moved["model"]["contact"]["wheel_load"] = serde_json::json!(1.0);
+        for body in moved["model"]["bodies"].as_array_mut().unwrap() {
+            if body["name"] == wheelset {
+                body["wheel_load"] = load.clone();
+            }
+        }
+        let original = write_problem(dir.path(), &format!("{name}.json"), &spec);
+        let moved = write_problem(dir.path(), &format!("{name}-moved.json"), &moved);
+        let n = original.system.dimension();
+        let mut rng = bifur::util::SplitMix64::new(7);
+        for _ in 0..5 {
+            let x: Vec<f64> = (0..n).map(|_| rng.uniform(-0.002, 0.002)).collect();
+            assert_eq!(
+                rates(&original, &x, &original.parameters),
+                rates(&moved, &x, &moved.parameters),
+                "{name}"
+            );
+        }
+    }
+    let mut on_frame = bundled_spec("kerf-half-car");
+    on_frame["model"]["bodies"][1]["wheel_load"] = serde_json::json!(1000.0);
+    let path = dir.path().join("on-frame.json");
+    std::fs::write(&path, on_frame.to_string()).unwrap();
+    let message = load_problem(&path).err().unwrap().to_string();
+    assert!(
+        message.contains("model.bodies[1].wheel_load") && message.contains("only a wheelset"),
+        "{message}"
+    );
+    let mut conical = bundled_spec("wheelset-conical");
+    conical["model"]["contact"]
+        .as_object_mut()
+        .unwrap()
+        .remove("saturation");
+    conical["model"]["bodies"][0]["wheel_load"] = serde_json::json!(1000.0);
+    let path = dir.path().join("conical.json");
+    std::fs::write(&path, conical.to_string()).unwrap();
+    let message = load_problem(&path).err().unwrap().to_string();
+    assert!(message.contains("wheel_load"), "{message}");
+}
+
+#[test]
+fn the_linear_critical_speed_names_the_bogie_that_hunts() {
+    // `bifur eq` over 5–150 m/s at the defaults finds Hopf points whose
+    // critical modes are named by body: the lowest one a two-axle bogie
+    // (our two-axle bogies have no yaw dampers), and among the others the
+    // KERF bogie's own mode (frame and ws1 together well over half of it).
+    let dir = tempfile::tempdir().unwrap();
+    let out = succeed(
+        dir.path(),
+        &[
+            "eq",
+            &bundled("two-car-test-vehicle"),
+            "--par",
+            "V",
+            "--range",
+            "5:150",
+            "-o",
+            "eq.json",
+        ],
+    );
+    let hopf: Vec<&str> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("HB"))
+        .collect();
+    assert!(hopf.len() >= 2, "{out}");
+    assert!(
+        hopf[0].contains("mode: ws") && hopf[0].contains("bogie"),
+        "{out}"
+    );
+    assert!(
+        hopf.iter().any(|l| l.contains("mode: kerf")),
+        "no KERF mode among the Hopf points: {out}"
+    );
+    let branch = common::read(dir.path(), "eq.json");
+    let special = branch["special"].as_array().unwrap();
+    let shares = special[0]["mode_shares"].as_object().unwrap();
+    let total: f64 = shares.values().map(|v| v.as_f64().unwrap()).sum();
+    assert!((total - 1.0).abs() < 1e-12, "shares sum to {total}");
+}
