@@ -22,7 +22,7 @@ pub fn mode_shares(names: &[String], re: &[f64], im: &[f64]) -> Vec<(String, f64
         }
     }
     let total: f64 = shares.iter().map(|(_, s)| s).sum();
-    if !(total > 0.0) || !total.is_finite() {
+    if total <= 0.0 || !total.is_finite() {
         return Vec::new();
     }
     for (_, s) in &mut shares {

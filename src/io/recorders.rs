@@ -96,7 +96,7 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
         let mut record = record;
         let mut mode = None;
         if let (Some(re), Some(im)) = (&record.data.eigenvector_re, &record.data.eigenvector_im) {
-            let shares = mode_shares(&self.system.state_names(), re, im);
+            let shares = mode_shares(self.system.state_names(), re, im);
             if !shares.is_empty() {
                 mode = Some(describe_shares(&shares, MODE_SHARE_SHOWN));
                 record.mode_shares = Some(UniqueMap(shares));
