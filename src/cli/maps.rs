@@ -36,6 +36,9 @@ pub struct GridArgs {
     /// Steps along it: STEPS + 1 values from MIN to MAX.
     #[arg(long, default_value_t = 20)]
     pub steps: usize,
+    /// Space the first parameter's values geometrically (a log axis; MIN > 0).
+    #[arg(long)]
+    pub log: bool,
     /// Second grid parameter (the y axis).
     #[arg(long)]
     pub par2: String,
@@ -45,6 +48,9 @@ pub struct GridArgs {
     /// Steps along it: STEPS2 + 1 values.
     #[arg(long, default_value_t = 20)]
     pub steps2: usize,
+    /// Space the second parameter's values geometrically (a log axis; MIN > 0).
+    #[arg(long)]
+    pub log2: bool,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -92,13 +98,26 @@ struct Grid {
     values: [Vec<f64>; 2],
 }
 
-fn grid_values(range: &str, steps: usize, option: &str) -> Result<Vec<f64>> {
+/// STEPS + 1 values over `range`, evenly spaced or (`log`) geometrically.
+fn grid_values(range: &str, steps: usize, log: bool, option: &str) -> Result<Vec<f64>> {
     let (low, high) = parse_range(range, option)?;
     if steps == 0 || steps > 10_000 {
         bail!("{option}: the steps must lie in 1..=10000 (got {steps})");
     }
+    if log && low <= 0.0 {
+        bail!("{option}: a log axis needs MIN > 0 (got {low})");
+    }
     Ok((0..=steps)
-        .map(|k| low + (high - low) * k as f64 / steps as f64)
+        .map(|k| {
+            let fraction = k as f64 / steps as f64;
+            match (log, k) {
+                // The ends exactly as given.
+                (true, 0) => low,
+                (true, k) if k == steps => high,
+                (true, _) => low * (high / low).powf(fraction),
+                (false, _) => low + (high - low) * fraction,
+            }
+        })
         .collect())
 }
 
@@ -116,8 +135,8 @@ impl GridArgs {
         }
         Ok(Grid {
             values: [
-                grid_values(&self.range, self.steps, "--range")?,
-                grid_values(&self.range2, self.steps2, "--range2")?,
+                grid_values(&self.range, self.steps, self.log, "--range")?,
+                grid_values(&self.range2, self.steps2, self.log2, "--range2")?,
             ],
             indices: [first, second],
             problem,
@@ -132,6 +151,7 @@ impl GridArgs {
             kind: kind.into(),
             parameters: [self.par.clone(), self.par2.clone()],
             values: grid.values.clone(),
+            log_axes: [self.log, self.log2],
             states: system.state_names().to_vec(),
             fixed: fixed_parameters(system, &grid.problem.parameters, &grid.indices),
             observe: None,

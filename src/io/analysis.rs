@@ -217,6 +217,10 @@ pub struct MapHeader {
     pub parameters: [String; 2],
     /// The grid's values of each parameter.
     pub values: [Vec<f64>; 2],
+    /// Whether each parameter's values are spaced geometrically (a log
+    /// axis: stiffnesses over decades, thesis figs. 8.7–8.14).
+    #[serde(default, skip_serializing_if = "no_log_axis")]
+    pub log_axes: [bool; 2],
     /// Names of all states, in file order.
     pub states: Vec<String>,
     /// The other parameters' values.
@@ -227,6 +231,10 @@ pub struct MapHeader {
     /// `transient`: how each cell is disturbed and integrated.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<TransientSettingsRecord>,
+}
+
+fn no_log_axis(axes: &[bool; 2]) -> bool {
+    !axes[0] && !axes[1]
 }
 
 /// How a transient map disturbs and integrates each cell.

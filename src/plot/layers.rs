@@ -431,24 +431,41 @@ fn map(path: &Path, file: &MapFile, axes: &Axes) -> Result<FileLayers, FileError
             _ => None,
         }
     };
+    // A log axis is drawn as log10 of the values, evenly spaced.
+    let axis = |k: usize, v: f64| if header.log_axes[k] { v.log10() } else { v };
     let cells = file
         .points
         .iter()
-        .filter_map(|c| Some((c.par[0], c.par[1], value(&c.result)?)))
+        .filter_map(|c| Some((axis(0, c.par[0]), axis(1, c.par[1]), value(&c.result)?)))
         .collect();
+    let drawn = |k: usize| -> Vec<f64> { header.values[k].iter().map(|&v| axis(k, v)).collect() };
     let mut layers = vec![Layer::Cells {
         cells,
-        half_width: (
-            spacing(&header.values[0]) / 2.0,
-            spacing(&header.values[1]) / 2.0,
-        ),
+        half_width: (spacing(&drawn(0)) / 2.0, spacing(&drawn(1)) / 2.0),
         legend: legend.clone(),
     }];
     rescale(&mut layers, 1.0, 1.0, value_unit.factor);
-    let [x, y] = [&header.parameters[0], &header.parameters[1]];
+    let names = [0, 1].map(|k| {
+        let name = &header.parameters[k];
+        if header.log_axes[k] {
+            // No display factor on a logarithm; the unit named in the text.
+            let unit = units
+                .get(name)
+                .map(|u| format!(" [{u}]"))
+                .unwrap_or_default();
+            (format!("log10 {name}"), format!("log10 {name}{unit}"))
+        } else {
+            (name.clone(), name.clone())
+        }
+    });
     Ok(FileLayers {
         legend,
-        ..displayed(layers, units, (x, x), (y, y))
+        ..displayed(
+            layers,
+            units,
+            (&names[0].0, &names[0].1),
+            (&names[1].0, &names[1].1),
+        )
     })
 }
 

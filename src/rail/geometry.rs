@@ -184,6 +184,34 @@ struct Pair<'a> {
     inclination: f64,
     datum: f64,
     radius: f64,
+    /// The lateral positions [m] (relative to the rail offset) where a
+    /// vertical line may meet the placed rail more than once: `None` when
+    /// the rail does not overhang.
+    overhang: Option<(f64, f64)>,
+}
+
+/// Where the rail turned by `inclination` overhangs: the range of lateral
+/// positions (from the rail's origin) swept by the knot intervals along
+/// which the lateral coordinate does not rise, i.e. where a vertical line
+/// can meet the rail more than once; `None` when it rises everywhere.
+fn rail_overhang(rail: &Profile, inclination: f64) -> Option<(f64, f64)> {
+    let (sb, cb) = inclination.sin_cos();
+    let knots: Vec<(f64, f64, f64)> = rail
+        .knots()
+        .map(|(s, d)| (s, s * cb + d * sb, cb + rail.evaluate(s).1 * sb))
+        .collect();
+    let mut range: Option<(f64, f64)> = None;
+    for pair in knots.windows(2) {
+        let [(_, y0, rise0), (_, y1, rise1)] = [pair[0], pair[1]];
+        if y1 <= y0 || rise0 <= 0.0 || rise1 <= 0.0 {
+            let (lo, hi) = (y0.min(y1), y0.max(y1));
+            range = Some(match range {
+                None => (lo, hi),
+                Some((a, b)) => (a.min(lo), b.max(hi)),
+            });
+        }
+    }
+    range
 }
 
 /// Vertical gap samples of one side: `(wheel s, gap)` per sample, and the
@@ -208,6 +236,7 @@ impl<'a> Pair<'a> {
             inclination: setup.inclination,
             datum: setup.datum_position(),
             radius: setup.nominal_radius,
+            overhang: rail_overhang(rail, setup.inclination),
         })
     }
 
@@ -222,21 +251,64 @@ impl<'a> Pair<'a> {
         (y, z, slope)
     }
 
-    /// The rail coordinate at track position `Y`, if the rail is there.
+    /// The rail coordinate at track position `Y`, if the rail is there:
+    /// where a vertical line at `Y` meets the rail's surface, and where a
+    /// turned rail overhangs (a UIC60 head's lower gauge face, slope −54,
+    /// turned past 1:54 more than its file — the Manchester rail, canted
+    /// 1:40, set to 1:20) and the line meets it more than once, the highest
+    /// of those points, the one a wheel coming down touches. Newton's method
+    /// from the untilted guess serves the usual single crossing; where its
+    /// slope `dY/ds` is not positive or it does not land on `Y`, every knot
+    /// interval of the profile that spans `Y` is solved by Brent's method.
     fn rail_at(&self, target: f64) -> Option<f64> {
         let (lo, hi) = self.rail.range();
         let (sb, cb) = self.inclination.sin_cos();
+        let across = |s: f64| {
+            let (d, d1, _) = self.rail.evaluate(s);
+            (self.rail_offset + s * cb + d * sb - target, cb + d1 * sb)
+        };
         let start = ((target - self.rail_offset) / cb).clamp(lo, hi);
         let stop = roots::NewtonStop {
             absolute: 1e-13,
             relative: 0.0,
             max_iterations: 30,
         };
-        let s = roots::newton(start, None, stop, |s| {
-            let (d, d1, _) = self.rail.evaluate(s);
-            (self.rail_offset + s * cb + d * sb - target, cb + d1 * sb)
-        });
-        (s >= lo - 1e-12 && s <= hi + 1e-12).then_some(s)
+        let s = roots::newton(start, None, stop, across);
+        let (miss, slope) = across(s);
+        let inside = s >= lo - 1e-12 && s <= hi + 1e-12;
+        let single = match self.overhang {
+            None => true,
+            Some((a, b)) => {
+                let y = target - self.rail_offset;
+                // A margin for the spline's bulge between knots.
+                y < a - 1e-4 || y > b + 1e-4
+            }
+        };
+        if inside && miss.abs() <= 1e-10 && slope > 0.0 && single {
+            return Some(s);
+        }
+        self.highest_crossing(&across)
+    }
+
+    /// The highest crossing of the vertical line at Y with the rail,
+    /// from every knot interval whose ends lie on both sides of it;
+    /// `across(s)` is `(Y(s) − target, dY/ds)`.
+    fn highest_crossing(&self, across: &impl Fn(f64) -> (f64, f64)) -> Option<f64> {
+        let knots: Vec<f64> = self.rail.knots().map(|(s, _)| s).collect();
+        let mut best: Option<(f64, f64)> = None;
+        for pair in knots.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let (fa, fb) = (across(a).0, across(b).0);
+            if fa * fb > 0.0 {
+                continue;
+            }
+            let s = roots::brent(a, b, fa, fb, |s| across(s).0);
+            let (_, z, _) = self.rail_point(s);
+            if best.is_none_or(|(_, top)| z > top) {
+                best = Some((s, z));
+            }
+        }
+        best.map(|(s, _)| s)
     }
 
     /// Wheel surface point in track axes for wheelset `(y, φ)` (z = 0), with
@@ -407,6 +479,7 @@ fn rail_offset(rail: &Profile, setup: &TrackSetup) -> Result<f64, GeometryError>
                 inclination: setup.inclination,
                 datum: 0.0,
                 radius: 0.0,
+                overhang: rail_overhang(rail, setup.inclination),
             };
             let (lo, hi) = rail.range();
             let count = 4000;
@@ -646,4 +719,82 @@ pub fn contact_section(
         wheel: wheel_points,
         rail: rail_points,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rail::profile::ProfileKind;
+
+    /// A rail head whose gauge face (s < 0) drops with slope −54 (as the
+    /// lower gauge face of UIC60 does) below a crown of radius 0.3 m.
+    fn steep_faced_rail() -> Profile {
+        let points: Vec<(f64, f64)> = (0..=400)
+            .map(|k| {
+                let s = -0.012 + 0.040 * k as f64 / 400.0;
+                let depth = if s < -0.01 {
+                    s * s / 0.6 - 54.0 * (s + 0.01)
+                } else {
+                    s * s / 0.6
+                };
+                (s, depth)
+            })
+            .collect();
+        Profile::from_points(points, ProfileKind::Rail, 0.0).unwrap()
+    }
+
+    #[test]
+    fn a_vertical_line_meets_an_overhanging_rail_at_its_highest_point() {
+        // Turned by 0.03 rad the face overhangs (1 − 54 · 0.03 < 0): lines
+        // over it meet the rail three times. `rail_at` must return the
+        // highest of them, found here by dense sampling of the profile
+        // (1e5 points, interpolated linearly at the crossing: good to about
+        // 1e-9 m); not
+        // turned, the rail rises everywhere and Newton's single crossing
+        // stands.
+        let rail = steep_faced_rail();
+        for (inclination, overhangs) in [(0.0, false), (0.03, true)] {
+            let pair = Pair {
+                wheel: &rail,
+                rail: &rail,
+                rail_offset: 0.0,
+                inclination,
+                datum: 0.0,
+                radius: 0.0,
+                overhang: rail_overhang(&rail, inclination),
+            };
+            assert_eq!(
+                pair.overhang.is_some(),
+                overhangs,
+                "inclination {inclination}"
+            );
+            let (lo, hi) = rail.range();
+            let dense: Vec<(f64, f64)> = (0..=100_000)
+                .map(|k| {
+                    let (y, z, _) = pair.rail_point(lo + (hi - lo) * k as f64 / 1e5);
+                    (y, z)
+                })
+                .collect();
+            for target in [-0.0118, -0.0112, -0.0105, -0.009, 0.0, 0.015] {
+                let highest = dense
+                    .windows(2)
+                    .filter(|w| (w[0].0 - target) * (w[1].0 - target) <= 0.0)
+                    .map(|w| {
+                        let t = (target - w[0].0) / (w[1].0 - w[0].0);
+                        w[0].1 + t * (w[1].1 - w[0].1)
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let Some(s) = pair.rail_at(target) else {
+                    assert!(highest == f64::NEG_INFINITY, "{target}: no crossing found");
+                    continue;
+                };
+                let (y, z, _) = pair.rail_point(s);
+                assert!((y - target).abs() < 1e-12, "{inclination} {target}: Y {y}");
+                assert!(
+                    (z - highest).abs() < 1e-8,
+                    "{inclination} {target}: Z {z} against the highest {highest}"
+                );
+            }
+        }
+    }
 }
