@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Write problems/two-car-test-vehicle*.json: the two-car test train of
 Slivsgaard (1995) chapter 8 (section 8.1, fig. 8.2) with the mechanically
-steered single-axle (KERF) bogie, in three variants (UIC60 at 1:40; the KERF bogie leading or
-trailing; a steady curve).
+steered single-axle (KERF) bogie, in four variants (UIC60 at 1:40 and 1:20; the KERF bogie
+leading or trailing; a steady curve).
 
 The problem files are what users start from and edit; this script keeps
 their many positions consistent (every element's two ends meet along the
@@ -13,6 +13,7 @@ chosen in the files' descriptions; nothing is tuned to a result.
 Usage: python3 scripts/two_car_problem.py   (from the project root)
 """
 import json
+import math
 import os
 
 G = 9.81
@@ -181,17 +182,23 @@ def dump(o, ind=0):
     return json.dumps(o)
 
 problem["source"] = SOURCE
+# The bundled rail is already canted 1:40 (problems/profiles/README.md): 1:20
+# turns it by the difference.
+TO_1_20 = r(math.atan(1 / 20) - math.atan(1 / 40))
 variants = [
     variant("two-car-test-vehicle", "inclined 1:40", 0.0, ""),
+    variant("two-car-test-vehicle-1-20", "inclined 1:20", TO_1_20,
+            " This variant: the rails at 1:20 (the bundled 1:40 profile turned by atan(1/20) - atan(1/40); "
+            "its lower gauge face then overhangs, which the contact search handles), the thesis's inclination "
+            "for figs 8.3-8.6 and 8.16-8.22."),
     variant("two-car-test-vehicle-trailing", "inclined 1:40", 0.0,
             " This variant: the train runs the other way (every longitudinal position mirrored), so the KERF "
             "bogie trails at the rear of car1; the wheelsets keep their names (ws1 is still the KERF wheelset).",
             trailing=True),
-    variant("two-car-test-vehicle-curve", "inclined 1:40", 0.0,
+    variant("two-car-test-vehicle-curve", "inclined 1:20", TO_1_20,
             " This variant: a steady right-hand curve of radius R (default 500 m) with 150 mm cant at 30 m/s "
-            "(a cant deficiency of about 125 mm, thesis fig. 8.20; the thesis has the rails at 1:20, which "
-            "bifur's contact search does not yet handle for these profiles, see docs/thesis-chapter8.md); "
-            "`bifur eq` finds the quasi-static position by simulating first.",
+            "(a cant deficiency of about 125 mm) on rails at 1:20, as thesis fig. 8.20; the quasi-static "
+            "position by `bifur simulate` (see docs/thesis-chapter8.md for what `eq` does here).",
             curve={"radius": "R", "cant": 0.15},
             parameters={"V": (30.0, "m/s"), "R": (500.0, "m, positive for a right-hand curve")}),
 ]
