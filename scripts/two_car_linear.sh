@@ -34,7 +34,8 @@ bifur plot "$out/two-car-1-20-eigmap.json" -o "$out/two-car-1-20-eigmap.png" \
   --title "two-car train, UIC60 1:20: largest real part of the eigenvalues"
 bifur transient two-car-test-vehicle --par c_steering --range 1e4:1e7 --log --steps 8 \
   --par2 V --range2 10:120 --steps2 11 --disturb kerf.y=0.004 --t 3 --window 1 \
-  --observe ws1.y,car1.y --rtol 1e-6 --atol 1e-9 -o "$out/two-car-transient.json"
+  --observe ws1.y,car1.y --rtol 1e-6 --atol 1e-9 -o "$out/two-car-transient.json" \
+  || [ $? -eq 3 ]   # exit 3: some cells failed (wheelsets leaving the table at 120 m/s)
 for state in ws1.y car1.y; do
   bifur plot "$out/two-car-transient.json" --y "$state" -o "$out/two-car-transient-$state.png" \
     --title "two-car train, UIC60 1:40: max |$state| 3-4 s after 4 mm of kerf.y"

@@ -300,7 +300,7 @@ pub trait ContinuationProblem {
         None
     }
 
-    /// Relative error of [`Self::exact_product`] against `‖F_y‖ ‖z‖` (its
+    /// Relative error of [`Self::exact_product`] against `|F_y| |z|` (its
     /// integration's tolerance, with a margin): the floor below which the
     /// driver does not refine a residual.
     fn product_noise(&self) -> f64 {
@@ -680,12 +680,23 @@ impl Workspace {
         let mut first = product?;
         first.push(dot(row, &z));
         let r0: Vec<f64> = b.iter().zip(&first).map(|(a, c)| a - c).collect();
-        // The exact products carry the integration's error, relative to
-        // ‖F_y‖ ‖z‖: below that floor a residual is as small as it gets.
-        let matrix_norm = (0..=n)
-            .map(|i| (0..=n).map(|j| self.bordered[(i, j)].abs()).sum::<f64>())
-            .fold(0.0f64, f64::max);
-        let floor = problem.product_noise() * matrix_norm * norm(&z);
+        // The exact products carry the integration's error, relative to the
+        // size of what is integrated, |F_y| |z| component by component (each
+        // column's part of the product is integrated to the tolerance of its
+        // own size): below that floor a residual is as small as it gets.
+        // Not ‖F_y‖ ‖z‖: a period or parameter column with large entries
+        // (a vehicle's contact accelerations) would set the floor of every
+        // solve, above the right-hand side itself on the two-car train, and
+        // Newton's steps would be the subspace's approximate ones
+        // (converging at the rate of the largest left-out multiplier).
+        let sizes: Vec<f64> = (0..=n)
+            .map(|i| {
+                (0..=n)
+                    .map(|j| (self.bordered[(i, j)] * z[j]).abs())
+                    .sum::<f64>()
+            })
+            .collect();
+        let floor = problem.product_noise() * norm(&sizes);
         let target = (tolerance * norm(&b)).max(floor);
         let beta = norm(&r0);
         if beta <= target {
