@@ -403,3 +403,55 @@ fn bad_analysis_input_is_refused_with_a_reason() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("bad.csv line 3"), "{stderr}");
 }
+
+#[test]
+fn a_log_axis_spaces_the_grid_geometrically_and_plots_as_log10() {
+    // `--log2` over β ∈ [0.001, 10] in 4 steps: exactly 0.001, 0.01, 0.1,
+    // 1, 10 (ratios 10 to 1e-12, the ends as typed); the map records
+    // `log_axes` and still has max Re λ = μ in every cell (the Bautin
+    // origin's eigenvalues μ ± i do not depend on β); the plot draws it.
+    // A log axis over a range through zero is refused naming the option.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("bautin");
+    succeed(
+        d,
+        &[
+            "eigmap", &problem, "--par", "mu", "--range", "-0.5:0.5", "--steps", "2", "--par2",
+            "beta", "--range2", "0.001:10", "--steps2", "4", "--log2", "-o", "e.json",
+        ],
+    );
+    let map = read(d, "e.json");
+    assert_eq!(map["log_axes"], serde_json::json!([false, true]));
+    let betas = numbers(&map["values"][1]);
+    assert_eq!(betas.first(), Some(&0.001));
+    assert_eq!(betas.last(), Some(&10.0));
+    for (k, pair) in betas.windows(2).enumerate() {
+        assert!(
+            (pair[1] / pair[0] - 10.0).abs() < 1e-12,
+            "step {k}: {pair:?}"
+        );
+    }
+    for c in map["points"].as_array().unwrap() {
+        let mu = c["par"][0].as_f64().unwrap();
+        assert!((c["max_real"].as_f64().unwrap() - mu).abs() < 1e-9);
+    }
+    succeed(d, &["plot", "e.json", "-o", "e.svg"]);
+    let svg = std::fs::read_to_string(d.join("e.svg")).unwrap();
+    assert!(
+        svg.contains("log10 beta"),
+        "the axis is not labelled as log10"
+    );
+    let out = bifur(
+        d,
+        &[
+            "eigmap", &problem, "--par", "mu", "--range", "-0.5:0.5", "--log", "--par2", "beta",
+            "--range2", "0.1:1", "-o", "f.json",
+        ],
+    );
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && message.contains("--range") && message.contains("MIN > 0"),
+        "{message}"
+    );
+}
