@@ -45,9 +45,30 @@ def el(name, a, b, at, at2, **kw):
     e.update(kw); susp.append(e)
 WS = ["y", "z", "phi", "psi", "theta"]; FR = ["y", "z", "phi", "psi"]
 # the front (driving trailer) car with the KERF single-axle bogie in front
-load_kerf = f"9.81 * ({M_KERF_WS:g} + {M_KERF_FRAME:g} + {M_CAR1/2:g}) / 2"
-load_trailer = f"9.81 * ({M_TRAILER_WS:g} + {M_TRAILER_FRAME/2:g} + {M_CAR1/4:g}) / 2"
-load_motor = f"9.81 * ({M_MOTOR_WS:g} + {M_MOTOR_FRAME/2:g} + {M_CAR2/4:g}) / 2"
+# Static axle loads: each car body on its two bogie centres (the coupler
+# carries no static load), the steering parts' weight shared by the supports
+# that hold them (the coupling rod by car1 at x = 0 and car2 at x = -11 m;
+# the angle rods on car1 at x = 8.5 m), so that the wheel loads sum to the
+# train's weight.
+M_ANGLE_RODS = 2 * 30.0
+ROD_ON_CAR1 = M_ROD * (X_ROD - ROD_REAR) / (0.0 - ROD_REAR)
+ROD_ON_CAR2 = M_ROD - ROD_ON_CAR1
+def share(at, front, rear):
+    """The fractions of a load at `at` carried at `front` and `rear`."""
+    f = (at - rear) / (front - rear)
+    return f, 1.0 - f
+kerf_share, bogie2_share = share(X_ANGLE, X_KERF, X_BOGIE2)
+car2_front, car2_rear = share(ROD_REAR, X_BOGIE3, X_BOGIE4)
+CAR1_ON_KERF = M_CAR1 / 2 + ROD_ON_CAR1 / 2 + M_ANGLE_RODS * kerf_share
+CAR1_ON_BOGIE2 = M_CAR1 / 2 + ROD_ON_CAR1 / 2 + M_ANGLE_RODS * bogie2_share
+CAR2_ON_BOGIE3 = M_CAR2 / 2 + ROD_ON_CAR2 * car2_front
+CAR2_ON_BOGIE4 = M_CAR2 / 2 + ROD_ON_CAR2 * car2_rear
+def wheel_load(wheelset, frame_share, body_share):
+    return f"9.81 * ({wheelset:g} + {frame_share:g} + {r(body_share)!r}) / 2"
+load_kerf = wheel_load(M_KERF_WS, M_KERF_FRAME, CAR1_ON_KERF)
+load_trailer = wheel_load(M_TRAILER_WS, M_TRAILER_FRAME / 2, CAR1_ON_BOGIE2 / 2)
+load_motor_front = wheel_load(M_MOTOR_WS, M_MOTOR_FRAME / 2, CAR2_ON_BOGIE3 / 2)
+load_motor_rear = wheel_load(M_MOTOR_WS, M_MOTOR_FRAME / 2, CAR2_ON_BOGIE4 / 2)
 body("ws1", "wheelset", X_KERF, M_KERF_WS, {"x": 750, "y": 120, "z": 750}, WS, wheel_load=load_kerf)
 body("kerf", "frame", X_KERF, M_KERF_FRAME, {"x": 900, "z": 1100}, FR)
 for i, (xb, name) in enumerate([(X_BOGIE2, "bogie2"), (X_BOGIE3, "bogie3"), (X_BOGIE4, "bogie4")]):
@@ -55,7 +76,8 @@ for i, (xb, name) in enumerate([(X_BOGIE2, "bogie2"), (X_BOGIE3, "bogie3"), (X_B
     for j, dx in enumerate([HALF_BASE, -HALF_BASE]):
         wsn = f"ws{2 + 2*i + j}"
         if motor:
-            body(wsn, "wheelset", xb + dx, M_MOTOR_WS, {"x": 1000, "y": 200, "z": 1000}, WS, wheel_load=load_motor)
+            load = load_motor_front if name == "bogie3" else load_motor_rear
+            body(wsn, "wheelset", xb + dx, M_MOTOR_WS, {"x": 1000, "y": 200, "z": 1000}, WS, wheel_load=load)
         else:
             body(wsn, "wheelset", xb + dx, M_TRAILER_WS, {"x": 750, "y": 120, "z": 750}, WS, wheel_load=load_trailer)
     if motor:

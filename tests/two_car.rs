@@ -218,6 +218,48 @@ fn the_variants_load_and_the_trailing_train_is_the_leading_one_turned_round() {
     }
 }
 
+/// The mass [kg] in a wheel load written as `9.81 * (a + b + c) / 2`,
+/// per axle.
+fn axle_mass(load: &str) -> f64 {
+    let inner = load
+        .strip_prefix("9.81 * (")
+        .and_then(|rest| rest.strip_suffix(") / 2"))
+        .unwrap_or_else(|| panic!("unexpected wheel load '{load}'"));
+    inner
+        .split('+')
+        .map(|t| t.trim().parse::<f64>().unwrap())
+        .sum()
+}
+
+#[test]
+fn the_static_wheel_loads_carry_the_trains_weight() {
+    // The seven axle loads (each car on its bogie centres, the steering
+    // parts shared by what holds them) add up to the mass of every body,
+    // the mirrored angle rods counted twice (1e-9 relative: the shares are
+    // written to 1e-6 kg).
+    for name in ["two-car-test-vehicle", "two-car-test-vehicle-trailing"] {
+        let spec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(bundled(name)).unwrap()).unwrap();
+        let bodies = spec["model"]["bodies"].as_array().unwrap();
+        let total: f64 = bodies
+            .iter()
+            .map(|b| {
+                let copies = if b["mirror"] == true { 2.0 } else { 1.0 };
+                copies * b["mass"].as_f64().unwrap()
+            })
+            .sum();
+        let carried: f64 = bodies
+            .iter()
+            .filter(|b| b["kind"] == "wheelset")
+            .map(|b| axle_mass(b["wheel_load"].as_str().unwrap()))
+            .sum();
+        assert!(
+            (carried / total - 1.0).abs() < 1e-9,
+            "{name}: axles carry {carried} kg of {total} kg"
+        );
+    }
+}
+
 #[test]
 fn a_wheelsets_own_wheel_load_acts_as_the_contact_wheel_load() {
     // bodies[].wheel_load replaces the contact's wheel_load for that

@@ -175,7 +175,7 @@ pub struct GeometryTable {
 }
 
 /// Wheel and rail of one side, placed.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Pair<'a> {
     wheel: &'a Profile,
     rail: &'a Profile,
@@ -188,6 +188,22 @@ struct Pair<'a> {
     /// vertical line may meet the placed rail more than once: `None` when
     /// the rail does not overhang.
     overhang: Option<(f64, f64)>,
+    /// The rail's knots `(s, Y − rail offset)` as placed, for the search of
+    /// every crossing where it overhangs (empty when it does not).
+    knots: Vec<(f64, f64)>,
+}
+
+/// The placed rail's knots `(s, Y − rail offset)` when it overhangs.
+fn overhang_knots(
+    rail: &Profile,
+    inclination: f64,
+    overhang: Option<(f64, f64)>,
+) -> Vec<(f64, f64)> {
+    let (sb, cb) = inclination.sin_cos();
+    match overhang {
+        None => Vec::new(),
+        Some(_) => rail.knots().map(|(s, d)| (s, s * cb + d * sb)).collect(),
+    }
 }
 
 /// Where the rail turned by `inclination` overhangs: the range of lateral
@@ -237,6 +253,11 @@ impl<'a> Pair<'a> {
             datum: setup.datum_position(),
             radius: setup.nominal_radius,
             overhang: rail_overhang(rail, setup.inclination),
+            knots: overhang_knots(
+                rail,
+                setup.inclination,
+                rail_overhang(rail, setup.inclination),
+            ),
         })
     }
 
@@ -287,17 +308,29 @@ impl<'a> Pair<'a> {
         if inside && miss.abs() <= 1e-10 && slope > 0.0 && single {
             return Some(s);
         }
-        self.highest_crossing(&across)
+        self.highest_crossing(target, &across)
     }
 
-    /// The highest crossing of the vertical line at Y with the rail,
-    /// from every knot interval whose ends lie on both sides of it;
-    /// `across(s)` is `(Y(s) − target, dY/ds)`.
-    fn highest_crossing(&self, across: &impl Fn(f64) -> (f64, f64)) -> Option<f64> {
-        let knots: Vec<f64> = self.rail.knots().map(|(s, _)| s).collect();
+    /// The highest crossing of the vertical line at `target` with the
+    /// rail, from every knot interval whose ends lie on both sides of it
+    /// (scanned on the stored knots, or on the profile's where the rail
+    /// does not overhang and Newton's method failed), solved by Brent's
+    /// method in each; `across(s)` is `(Y(s) − target, dY/ds)`.
+    fn highest_crossing(&self, target: f64, across: &impl Fn(f64) -> (f64, f64)) -> Option<f64> {
+        let computed;
+        let knots: &[(f64, f64)] = if self.knots.is_empty() {
+            computed = overhang_knots(self.rail, self.inclination, Some((0.0, 0.0)));
+            &computed
+        } else {
+            &self.knots
+        };
+        let level = target - self.rail_offset;
         let mut best: Option<(f64, f64)> = None;
         for pair in knots.windows(2) {
-            let (a, b) = (pair[0], pair[1]);
+            let [(a, ya), (b, yb)] = [pair[0], pair[1]];
+            if (ya - level) * (yb - level) > 0.0 {
+                continue;
+            }
             let (fa, fb) = (across(a).0, across(b).0);
             if fa * fb > 0.0 {
                 continue;
@@ -479,7 +512,8 @@ fn rail_offset(rail: &Profile, setup: &TrackSetup) -> Result<f64, GeometryError>
                 inclination: setup.inclination,
                 datum: 0.0,
                 radius: 0.0,
-                overhang: rail_overhang(rail, setup.inclination),
+                overhang: None,
+                knots: Vec::new(),
             };
             let (lo, hi) = rail.range();
             let count = 4000;
@@ -577,7 +611,7 @@ pub fn geometry_table(
         return Err(GeometryError("the range and step must be positive".into()));
     }
     let right = Pair::placed(wheel, rail, setup)?;
-    let left = right;
+    let left = right.clone();
     let count = (params.range / params.step).round() as usize;
     let centre = solve_row(&right, &left, 0.0, 0.0, params).ok_or_else(|| {
         GeometryError(
@@ -762,6 +796,7 @@ mod tests {
                 datum: 0.0,
                 radius: 0.0,
                 overhang: rail_overhang(&rail, inclination),
+                knots: overhang_knots(&rail, inclination, rail_overhang(&rail, inclination)),
             };
             assert_eq!(
                 pair.overhang.is_some(),
