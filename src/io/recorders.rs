@@ -83,7 +83,7 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
 
     fn on_special(&mut self, special: &SpecialPoint) {
         let n = self.system.dimension();
-        let record = EquilibriumSpecial {
+        let mut record = EquilibriumSpecial {
             index: self.offset + special.after_index,
             run: self.run,
             par: special.point.parameter(),
@@ -93,7 +93,6 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
             mode_shares: None,
             data: SpecialFields::from(&special.data),
         };
-        let mut record = record;
         let mut mode = None;
         if let (Some(re), Some(im)) = (&record.data.eigenvector_re, &record.data.eigenvector_im) {
             let shares = mode_shares(self.system.state_names(), re, im);

@@ -189,37 +189,27 @@ struct Pair<'a> {
     /// the rail does not overhang.
     overhang: Option<(f64, f64)>,
     /// The rail's knots `(s, Y − rail offset)` as placed, for the search of
-    /// every crossing where it overhangs (empty when it does not).
+    /// every crossing where Newton's method does not serve.
     knots: Vec<(f64, f64)>,
 }
 
-/// The placed rail's knots `(s, Y − rail offset)` when it overhangs.
-fn overhang_knots(
-    rail: &Profile,
-    inclination: f64,
-    overhang: Option<(f64, f64)>,
-) -> Vec<(f64, f64)> {
+/// The rail turned by `inclination`: its knots `(s, Y − rail offset)`, and
+/// where it overhangs — the range of lateral positions (from the rail's
+/// origin) swept by the knot intervals along which the lateral coordinate
+/// does not rise, i.e. where a vertical line can meet the rail more than
+/// once; `None` when it rises everywhere.
+#[allow(clippy::type_complexity)]
+fn placed_rail(rail: &Profile, inclination: f64) -> (Vec<(f64, f64)>, Option<(f64, f64)>) {
     let (sb, cb) = inclination.sin_cos();
-    match overhang {
-        None => Vec::new(),
-        Some(_) => rail.knots().map(|(s, d)| (s, s * cb + d * sb)).collect(),
-    }
-}
-
-/// Where the rail turned by `inclination` overhangs: the range of lateral
-/// positions (from the rail's origin) swept by the knot intervals along
-/// which the lateral coordinate does not rise, i.e. where a vertical line
-/// can meet the rail more than once; `None` when it rises everywhere.
-fn rail_overhang(rail: &Profile, inclination: f64) -> Option<(f64, f64)> {
-    let (sb, cb) = inclination.sin_cos();
-    let knots: Vec<(f64, f64, f64)> = rail
-        .knots()
-        .map(|(s, d)| (s, s * cb + d * sb, cb + rail.evaluate(s).1 * sb))
+    let knots: Vec<(f64, f64)> = rail.knots().map(|(s, d)| (s, s * cb + d * sb)).collect();
+    let rises: Vec<bool> = knots
+        .iter()
+        .map(|&(s, _)| cb + rail.evaluate(s).1 * sb > 0.0)
         .collect();
     let mut range: Option<(f64, f64)> = None;
-    for pair in knots.windows(2) {
-        let [(_, y0, rise0), (_, y1, rise1)] = [pair[0], pair[1]];
-        if y1 <= y0 || rise0 <= 0.0 || rise1 <= 0.0 {
+    for (k, pair) in knots.windows(2).enumerate() {
+        let [(_, y0), (_, y1)] = [pair[0], pair[1]];
+        if y1 <= y0 || !rises[k] || !rises[k + 1] {
             let (lo, hi) = (y0.min(y1), y0.max(y1));
             range = Some(match range {
                 None => (lo, hi),
@@ -227,7 +217,7 @@ fn rail_overhang(rail: &Profile, inclination: f64) -> Option<(f64, f64)> {
             });
         }
     }
-    range
+    (knots, range)
 }
 
 /// Vertical gap samples of one side: `(wheel s, gap)` per sample, and the
@@ -245,6 +235,7 @@ impl<'a> Pair<'a> {
         rail: &'a Profile,
         setup: &TrackSetup,
     ) -> Result<Self, GeometryError> {
+        let (knots, overhang) = placed_rail(rail, setup.inclination);
         Ok(Pair {
             wheel,
             rail,
@@ -252,12 +243,8 @@ impl<'a> Pair<'a> {
             inclination: setup.inclination,
             datum: setup.datum_position(),
             radius: setup.nominal_radius,
-            overhang: rail_overhang(rail, setup.inclination),
-            knots: overhang_knots(
-                rail,
-                setup.inclination,
-                rail_overhang(rail, setup.inclination),
-            ),
+            overhang,
+            knots,
         })
     }
 
@@ -313,20 +300,12 @@ impl<'a> Pair<'a> {
 
     /// The highest crossing of the vertical line at `target` with the
     /// rail, from every knot interval whose ends lie on both sides of it
-    /// (scanned on the stored knots, or on the profile's where the rail
-    /// does not overhang and Newton's method failed), solved by Brent's
-    /// method in each; `across(s)` is `(Y(s) − target, dY/ds)`.
+    /// (scanned on the stored knots), solved by Brent's method in each;
+    /// `across(s)` is `(Y(s) − target, dY/ds)`.
     fn highest_crossing(&self, target: f64, across: &impl Fn(f64) -> (f64, f64)) -> Option<f64> {
-        let computed;
-        let knots: &[(f64, f64)] = if self.knots.is_empty() {
-            computed = overhang_knots(self.rail, self.inclination, Some((0.0, 0.0)));
-            &computed
-        } else {
-            &self.knots
-        };
         let level = target - self.rail_offset;
         let mut best: Option<(f64, f64)> = None;
-        for pair in knots.windows(2) {
+        for pair in self.knots.windows(2) {
             let [(a, ya), (b, yb)] = [pair[0], pair[1]];
             if (ya - level) * (yb - level) > 0.0 {
                 continue;
@@ -788,6 +767,7 @@ mod tests {
         // stands.
         let rail = steep_faced_rail();
         for (inclination, overhangs) in [(0.0, false), (0.03, true)] {
+            let (knots, overhang) = placed_rail(&rail, inclination);
             let pair = Pair {
                 wheel: &rail,
                 rail: &rail,
@@ -795,8 +775,8 @@ mod tests {
                 inclination,
                 datum: 0.0,
                 radius: 0.0,
-                overhang: rail_overhang(&rail, inclination),
-                knots: overhang_knots(&rail, inclination, rail_overhang(&rail, inclination)),
+                overhang,
+                knots,
             };
             assert_eq!(
                 pair.overhang.is_some(),
