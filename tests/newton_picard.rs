@@ -27,6 +27,15 @@ const RATES: [f64; 12] = [0.02, 0.05, 0.3, 0.6, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.
 /// The bundled problem `name` with slaved states of damping `rates`
 /// (expressions, so they may depend on parameters), driven by its first state.
 fn augmented(name: &str, rates: &[String]) -> Problem {
+    problem_from_text(
+        &augmented_spec(name, rates).to_string(),
+        Path::new(&format!("{name}-augmented.json")),
+    )
+    .unwrap()
+}
+
+/// The problem file of [`augmented`].
+fn augmented_spec(name: &str, rates: &[String]) -> serde_json::Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.json"));
     let mut spec: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -43,11 +52,7 @@ fn augmented(name: &str, rates: &[String]) -> Problem {
             symmetry[&state] = state.clone().into();
         }
     }
-    problem_from_text(
-        &spec.to_string(),
-        Path::new(&format!("{name}-augmented.json")),
-    )
-    .unwrap()
+    spec
 }
 
 fn fixed_rates() -> Vec<String> {
@@ -59,6 +64,7 @@ fn settings(system: &dyn System, newton_picard: bool) -> ShootingSettings {
     if newton_picard {
         settings.method = ShootingMethod::NewtonPicard {
             bound: NEWTON_PICARD_BOUND,
+            dense_beyond: None,
         };
     }
     settings
@@ -327,6 +333,144 @@ fn the_subspace_follows_multipliers_across_the_bound() {
             (expected + 1..=expected + 2).contains(&above),
             "μ = {mu}: {above} above the bound, {expected} slaved expected: {:?}",
             point.analysis.spectrum
+        );
+    }
+}
+
+#[test]
+fn newton_picard_gives_way_to_dense_shooting_where_the_subspace_outgrows_its_limit() {
+    // The problem of the test above: the subspace grows along the branch.
+    // With a limit below its largest size, the branch goes on densely from
+    // the first orbit past the limit (each orbit's spectrum is then
+    // complete), records where, and finds the fold where dense does.
+    let mut rates: Vec<String> = (0..3)
+        .map(|j| format!("{} + 0.2*mu", 0.20 + 0.01 * f64::from(j)))
+        .collect();
+    rates.extend([2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0].map(|a| a.to_string()));
+    let problem = augmented("bautin", &rates);
+    let n = problem.system.dimension();
+    let params = params(-0.5, 0.5, 0.01);
+    let start = bautin_start(&problem);
+    let limited = |dense_beyond: Option<usize>| {
+        let mut settings = settings(problem.system.as_ref(), true);
+        settings.method = ShootingMethod::NewtonPicard {
+            bound: NEWTON_PICARD_BOUND,
+            dense_beyond,
+        };
+        let start = start(&settings);
+        common::trace_orbits(&problem, 0, &start, settings, &params)
+    };
+    let (free, free_problem) = limited(None);
+    assert_eq!(free_problem.dense_from, None);
+    let sizes: Vec<usize> = free
+        .points
+        .iter()
+        .map(|p| p.analysis.spectrum.len())
+        .collect();
+    let largest = *sizes.iter().max().unwrap();
+    assert!(largest < n);
+    let limit = largest - 1;
+    let (adaptive, adaptive_problem) = limited(Some(limit));
+    let first_dense = adaptive
+        .points
+        .iter()
+        .position(|p| p.analysis.spectrum.len() == n)
+        .expect("a switch to dense shooting");
+    assert_eq!(
+        adaptive_problem.dense_from,
+        Some(adaptive.points[first_dense].parameter())
+    );
+    for (k, point) in adaptive.points.iter().enumerate() {
+        let dense = point.analysis.spectrum_bound.is_none();
+        assert_eq!(dense, k >= first_dense, "orbit {k}");
+        if !dense {
+            assert!(point.analysis.spectrum.len() <= limit, "orbit {k}");
+        }
+    }
+    let dense = branch(&problem, bautin_start(&problem), false, &params);
+    let (a, b) = (
+        only(&dense, SpecialKind::FoldOfCycles),
+        only(&adaptive, SpecialKind::FoldOfCycles),
+    );
+    // 1e-8 as in the tests above: both locate the same zero exactly.
+    assert!((a.point.parameter() - b.point.parameter()).abs() < 1e-8);
+}
+
+#[test]
+fn continue_chooses_newton_picard_by_size_and_gives_way_to_dense_on_a_wide_subspace() {
+    // 42 states (Bautin and 40 slaved ones), twelve of them slow enough
+    // that their eigenvalues of the half-period map, exp(−a π), lie above
+    // 0.5: with the radial and trivial ones the dominant subspace needs more
+    // than 42/4 directions, so the default (Newton–Picard from 40 states)
+    // gives way to dense shooting at the first orbit. The file says so, the
+    // fold is Bautin's, and a resumed branch is the uninterrupted one.
+    let mut rates: Vec<String> = (0..12)
+        .map(|j| format!("{}", 0.01 * f64::from(j + 1)))
+        .collect();
+    rates.extend((0..28).map(|j| format!("{}", 2.0 + 0.5 * f64::from(j))));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wide.json");
+    std::fs::write(&path, augmented_spec("bautin", &rates).to_string()).unwrap();
+    let problem = path.to_str().unwrap();
+    common::succeed(
+        dir.path(),
+        &[
+            "eq", problem, "--par", "mu", "--range", "-0.5:0.5", "-o", "eq.json",
+        ],
+    );
+    let orbits = |extra: &[&str]| {
+        let mut args = vec!["continue", problem, "--par", "mu", "--range", "-0.5:0.5"];
+        args.extend_from_slice(extra);
+        common::succeed(dir.path(), &args)
+    };
+    let report = orbits(&["--from", "eq.json", "--point", "HB1", "-o", "full.json"]);
+    assert!(
+        report.contains("gave way to dense") && report.contains("more than 11 of 42"),
+        "{report}"
+    );
+    let full = common::read(dir.path(), "full.json");
+    assert_eq!(full["shooting"]["newton"], "newton-picard");
+    assert_eq!(full["shooting"]["dense_beyond"], 11);
+    let points = full["points"].as_array().unwrap();
+    assert_eq!(full["stats"]["dense_from"], points[0]["par"]);
+    for point in points {
+        assert!(point.get("unlisted_multipliers_below").is_none());
+        assert_eq!(point["multipliers"].as_array().unwrap().len(), 42);
+    }
+    let fold = full["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["type"] == "LPC")
+        .unwrap();
+    // Bautin's fold of cycles at μ = −β²/4 = −0.25; 1e-6 as in the
+    // library tests (the locator's tolerance is far tighter).
+    assert!(
+        (fold["par"].as_f64().unwrap() + 0.25).abs() < 1e-6,
+        "{fold}"
+    );
+    orbits(&[
+        "--from",
+        "eq.json",
+        "--point",
+        "HB1",
+        "--max-points",
+        "10",
+        "-o",
+        "part.json",
+    ]);
+    orbits(&["--resume", "part.json", "-o", "resumed.json"]);
+    let resumed = common::read(dir.path(), "resumed.json");
+    let again = resumed["points"].as_array().unwrap();
+    assert_eq!(points.len(), again.len());
+    assert_eq!(resumed["stats"]["dense_from"], full["stats"]["dense_from"]);
+    for (k, (p, q)) in points.iter().zip(again).enumerate() {
+        // Both runs shoot these orbits densely from the same tracer state:
+        // the same numbers to 1e-10 relative, as for dense branches.
+        let (a, b) = (p["par"].as_f64().unwrap(), q["par"].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-10 * a.abs().max(1e-3),
+            "orbit {k}: {a} against {b}"
         );
     }
 }

@@ -17,8 +17,8 @@ use bifur::cont::orbit_start::{
     HopfPoint, KnownOrbit, OrbitStart,
 };
 use bifur::cont::periodic::{
-    OrbitSymmetry, PeriodicOrbitProblem, ShootingMethod, ShootingSettings, NEWTON_PICARD_BOUND,
-    NEWTON_PICARD_DIMENSION,
+    dense_beyond, OrbitSymmetry, PeriodicOrbitProblem, ShootingMethod, ShootingSettings,
+    NEWTON_PICARD_BOUND, NEWTON_PICARD_DIMENSION,
 };
 use bifur::cont::{BranchPoint, BranchSummary, SpecialKind};
 use bifur::io::branch::{
@@ -107,7 +107,8 @@ pub struct ContinueArgs {
     pub monodromy: Option<Monodromy>,
     /// How Newton's matrix is built: the whole monodromy, or Newton–Picard
     /// on the dominant multipliers (single shooting). Default: Newton–Picard
-    /// from 40 states on, dense below.
+    /// from 40 states on, dense below, and dense from the point where the
+    /// dominant subspace needs more than a quarter of the states.
     #[arg(long, value_enum)]
     pub method: Option<Newton>,
     /// Newton–Picard: every multiplier (of the half-period map, for
@@ -187,7 +188,13 @@ impl ContinueArgs {
                     "--method newton-picard integrates variational equations (not --monodromy ind)"
                 );
             }
-            settings.method = ShootingMethod::NewtonPicard { bound };
+            // Chosen by size, it gives way to dense shooting where the
+            // subspace grows past n/4; chosen by name, it stays.
+            let dense_beyond = self.method.is_none().then(|| dense_beyond(dimension));
+            settings.method = ShootingMethod::NewtonPicard {
+                bound,
+                dense_beyond,
+            };
         }
         if let Some(method) = self.monodromy {
             settings.monodromy = match method {
@@ -213,9 +220,12 @@ impl ContinueArgs {
         settings: &ShootingSettings,
         symmetry: OrbitSymmetry,
     ) -> ShootingRecord {
-        let (newton, multiplier_bound) = match settings.method_for(symmetry) {
-            ShootingMethod::Dense => ("dense", None),
-            ShootingMethod::NewtonPicard { bound } => ("newton-picard", Some(bound)),
+        let (newton, multiplier_bound, dense_beyond) = match settings.method_for(symmetry) {
+            ShootingMethod::Dense => ("dense", None, None),
+            ShootingMethod::NewtonPicard {
+                bound,
+                dense_beyond,
+            } => ("newton-picard", Some(bound), dense_beyond),
         };
         ShootingRecord {
             segments: settings.segments,
@@ -227,6 +237,7 @@ impl ContinueArgs {
             method: "dop853".into(),
             newton: newton.into(),
             multiplier_bound,
+            dense_beyond,
         }
     }
 }
@@ -518,6 +529,14 @@ fn critical_value_reached(
         if (value - parameter).abs() <= 1e-9 * parameter.abs().max(1.0))
 }
 
+/// The subspace size beyond which `settings`' Newton–Picard gives way.
+fn dense_beyond_of(settings: &ShootingSettings) -> Option<usize> {
+    match settings.method {
+        ShootingMethod::NewtonPicard { dense_beyond, .. } => dense_beyond,
+        ShootingMethod::Dense => None,
+    }
+}
+
 /// The branch file with its header.
 fn branch_file(
     args: &ContinueArgs,
@@ -571,14 +590,20 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
     }
     let mut parameters = problem.parameters.clone();
     parameters[index] = p_start;
+    let dense_from = begin.resumed.as_ref().and_then(|r| r.dense_from);
+    let mut shooting = settings.clone();
+    if dense_from.is_some() {
+        shooting.method = ShootingMethod::Dense;
+    }
     let mut orbits = PeriodicOrbitProblem::new(
         system,
         parameters.clone(),
         index,
-        settings.clone(),
+        shooting,
         begin.symmetry,
         &begin.reference,
     );
+    orbits.dense_from = dense_from;
     let mut progress = DelayedProgress::new("continue", args.steps.max_points(&STEPS) as f64);
     let mut on_progress = |index: usize, point: &BranchPoint| {
         progress.branch_point("orbits", index, point);
@@ -623,6 +648,13 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         labels,
         stability,
     } = run;
+    if let (Some(from), Some(beyond)) = (orbits.dense_from, dense_beyond_of(&settings)) {
+        println!(
+            "Newton–Picard shooting gave way to dense from {} = {from:.10}: the dominant subspace needed more than {beyond} of {} directions",
+            args.par,
+            system.dimension()
+        );
+    }
     print_report(
         &args,
         &summary,

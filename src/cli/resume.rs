@@ -32,6 +32,9 @@ pub struct Resumed {
     pub labels: Vec<Labelled>,
     /// `(parameter, stable)` of every orbit written.
     pub stability: Vec<(f64, bool)>,
+    /// Newton–Picard that gave way to dense shooting: the parameter of the
+    /// file's first orbit shot densely (the run goes on densely).
+    pub dense_from: Option<f64>,
 }
 
 /// Read `path`, a periodic branch of `problem` continued in `parameter`;
@@ -94,7 +97,18 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
             mode: None,
         })
         .collect();
+    // Newton–Picard orbits say how small their unlisted multipliers are;
+    // the first orbit that lists them all was shot densely.
+    let dense_from = if shooting.dense_beyond.is_some() {
+        points
+            .iter()
+            .find(|p| p.get("unlisted_multipliers_below").is_none())
+            .and_then(|p| p["par"].as_f64())
+    } else {
+        None
+    };
     Ok(Resumed {
+        dense_from,
         state,
         shooting,
         symmetry,

@@ -102,8 +102,11 @@ impl DominantSubspace {
         for (theta, re, im) in pairs.iter().take(wanted) {
             residual = residual.max(ritz_residual(&self.basis, image, *theta, re, im));
         }
+        // Every Ritz value above the bound: the subspace is too small to
+        // say how many there are, so it doubles (a vehicle with many
+        // near-critical modes reaches its size in a few iterations).
         let guard = MIN_GUARD.max(wanted / 2);
-        let target = (wanted + guard).min(n);
+        let target = if wanted == p { 2 * p } else { wanted + guard }.min(n);
         // Shrink only a converged subspace: a fresh one's Ritz values do
         // not yet say how many multipliers lie above the bound.
         let keep = if target < p && (p - target < SHRINK_HYSTERESIS || residual > SETTLED) {

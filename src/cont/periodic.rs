@@ -87,6 +87,10 @@ pub enum ShootingMethod {
     NewtonPicard {
         /// `ρ`: every multiplier of larger modulus is computed (0 < ρ < 1).
         bound: f64,
+        /// When the subspace needs more directions than this, the branch
+        /// goes on with [`ShootingMethod::Dense`] (recorded in
+        /// [`PeriodicOrbitProblem::dense_from`]); `None`: never.
+        dense_beyond: Option<usize>,
     },
 }
 
@@ -99,6 +103,21 @@ pub const NEWTON_PICARD_BOUND: f64 = 0.5;
 /// 25 states, has 12 multipliers above 0.14), above it the dense cost
 /// grows as `n³`.
 pub const NEWTON_PICARD_DIMENSION: usize = 40;
+
+/// Fraction of the state dimension beyond which a Newton–Picard subspace
+/// gives way to dense shooting when the method was chosen by size: each
+/// Newton step then integrates `p` columns several times (subspace
+/// iteration, exact products), which costs more than the `n` columns of
+/// one dense shot once `p` passes about `n/4`. Measured: the two-car train
+/// (121 states, p = 60) 343 s against 12.3 s dense; the Bautin ring (128
+/// states, p = 6) 2.6–3× faster than dense.
+pub const DENSE_BEYOND_FRACTION: f64 = 0.25;
+
+/// The subspace size beyond which [`ShootingMethod::NewtonPicard`] gives
+/// way to dense shooting for an `n`-state system chosen by size.
+pub fn dense_beyond(n: usize) -> usize {
+    (DENSE_BEYOND_FRACTION * n as f64).ceil() as usize
+}
 
 /// Ritz residual to which the dominant subspace is iterated before a
 /// Newton matrix is built from it (a coarser one slows the refinement).
@@ -188,6 +207,12 @@ pub struct PeriodicOrbitProblem<'a, S: System + ?Sized> {
     /// left for the exact products.
     subspace: Option<DominantSubspace>,
     evaluated: Option<EvaluatedOrbit>,
+    /// Newton–Picard that gave way to dense shooting: the parameter of the
+    /// first orbit accepted after the subspace passed its `dense_beyond`
+    /// size (every orbit from it on is shot densely).
+    pub dense_from: Option<f64>,
+    /// The switch to dense shooting happened, not yet at an accepted orbit.
+    switched_to_dense: bool,
 }
 
 /// What a Newton–Picard evaluation leaves for [`ContinuationProblem::exact_product`]
@@ -234,6 +259,8 @@ impl<S: System + ?Sized> Clone for PeriodicOrbitProblem<'_, S> {
             accepted_parameter: self.accepted_parameter,
             subspace: self.subspace.clone(),
             evaluated: self.evaluated.clone(),
+            dense_from: self.dense_from,
+            switched_to_dense: self.switched_to_dense,
         }
     }
 }
@@ -279,10 +306,12 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
             last_point: Vec::new(),
             accepted_parameter: f64::NAN,
             subspace: match method {
-                ShootingMethod::NewtonPicard { bound } => Some(DominantSubspace::new(n, bound)),
+                ShootingMethod::NewtonPicard { bound, .. } => Some(DominantSubspace::new(n, bound)),
                 ShootingMethod::Dense => None,
             },
             evaluated: None,
+            dense_from: None,
+            switched_to_dense: false,
         };
         problem.set_reference(x_ref, problem.parameters[index]);
         problem
@@ -506,12 +535,14 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
 
     /// Subspace iterations at `y` until the Ritz pairs above the bound have
     /// a residual below `tolerance`: the last shot and the basis it used.
+    /// `None` when the subspace outgrew its `dense_beyond` size: the problem
+    /// has switched to dense shooting (see [`Self::give_way_to_dense`]).
     fn iterate_subspace(
         &mut self,
         y: &[f64],
         with_parameter: bool,
         tolerance: f64,
-    ) -> Result<(Shot, Mat<f64>, f64), ContError> {
+    ) -> Result<Option<(Shot, Mat<f64>, f64)>, ContError> {
         let mut iterations = 0;
         loop {
             let basis = self
@@ -528,10 +559,38 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
                 .expect("Newton–Picard")
                 .iterate(&shot.image);
             iterations += 1;
+            let size = self
+                .subspace
+                .as_ref()
+                .expect("Newton–Picard")
+                .basis()
+                .ncols();
+            if self.dense_beyond().is_some_and(|largest| size > largest) {
+                self.give_way_to_dense();
+                return Ok(None);
+            }
             if step.residual <= tolerance || iterations >= MAX_SUBSPACE_ITERATIONS {
-                return Ok((shot, basis, step.residual));
+                return Ok(Some((shot, basis, step.residual)));
             }
         }
+    }
+
+    /// The subspace size beyond which this Newton–Picard problem shoots
+    /// densely instead.
+    fn dense_beyond(&self) -> Option<usize> {
+        match self.settings.method {
+            ShootingMethod::NewtonPicard { dense_beyond, .. } => dense_beyond,
+            ShootingMethod::Dense => None,
+        }
+    }
+
+    /// From here on, dense shooting: the subspace is dropped; the next
+    /// accepted orbit's parameter goes to [`Self::dense_from`].
+    fn give_way_to_dense(&mut self) {
+        self.subspace = None;
+        self.evaluated = None;
+        self.settings.method = ShootingMethod::Dense;
+        self.switched_to_dense = true;
     }
 
     /// Newton–Picard's `F(y)` and Newton matrix: the monodromy `W Vᵀ`
@@ -543,8 +602,11 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
         jacobian: &mut Mat<f64>,
     ) -> Result<(), ContError> {
         let n = self.dimension();
-        let (shot, basis, ritz_residual) =
-            self.iterate_subspace(y, true, PRECONDITIONER_RESIDUAL)?;
+        let Some((shot, basis, ritz_residual)) =
+            self.iterate_subspace(y, true, PRECONDITIONER_RESIDUAL)?
+        else {
+            return self.evaluate(y, residual, jacobian);
+        };
         let fraction = self.segment_fraction();
         let monodromy = &shot.image * basis.transpose();
         let sensitivity = shot.sensitivity.expect("asked for");
@@ -618,7 +680,15 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
                 return Ok(());
             }
         }
-        let (shot, basis, ritz_residual) = self.iterate_subspace(y, false, ANALYSIS_RESIDUAL)?;
+        let Some((shot, basis, ritz_residual)) =
+            self.iterate_subspace(y, false, ANALYSIS_RESIDUAL)?
+        else {
+            // Dense from here: its factors come from a dense evaluation.
+            let equations = self.equations();
+            let mut residual = vec![0.0; equations];
+            let mut jacobian = Mat::zeros(equations, equations + 1);
+            return self.evaluate(y, &mut residual, &mut jacobian);
+        };
         self.factors = vec![basis.transpose() * &shot.image];
         // The factor's basis changes; the Newton matrix's columns stay
         // those of the evaluation at `evaluated.y`.
@@ -866,6 +936,9 @@ impl<S: System + ?Sized> ContinuationProblem for PeriodicOrbitProblem<'_, S> {
         let p = y[y.len() - 1];
         self.accepted_size = self.orbit_size(y);
         self.accepted_parameter = p;
+        if self.switched_to_dense && self.dense_from.is_none() {
+            self.dense_from = Some(p);
+        }
         self.set_reference(&y[..self.dimension()], p);
     }
 

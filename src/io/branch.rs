@@ -121,6 +121,11 @@ pub struct ShootingRecord {
     /// orbits) above this modulus were computed; the others are smaller.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub multiplier_bound: Option<f64>,
+    /// Newton–Picard chosen by size: it gave way to dense shooting (for the
+    /// rest of the branch) where the subspace needed more directions than
+    /// this; the closing `stats.dense_from` says where.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dense_beyond: Option<usize>,
 }
 
 fn dense() -> String {
@@ -334,6 +339,10 @@ pub struct BranchStats {
     /// Wall time [s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seconds: Option<f64>,
+    /// Newton–Picard that gave way to dense shooting: the parameter there
+    /// (orbits from it on list every multiplier).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dense_from: Option<f64>,
 }
 
 /// Writes a branch file as points are computed.

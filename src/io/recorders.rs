@@ -609,6 +609,7 @@ pub fn write_periodic_branch<S: System + ?Sized>(
     let mut stats = super::branch::BranchStats {
         integration: Some(problem.stats),
         seconds: Some(started.elapsed().as_secs_f64()),
+        dense_from: problem.dense_from,
         ..Default::default()
     };
     // A first orbit that did not converge leaves the file uncommitted, so
