@@ -686,6 +686,7 @@ fn test_contact() -> bifur::rail::creep::CreepContact {
         b: 4e-3,
         normal_force: 7e4,
         friction: 0.3,
+        coefficient_factors: bifur::rail::creep::KALKER,
     }
 }
 

@@ -94,6 +94,7 @@ fn contact() -> CreepContact {
         b: 4e-3,
         normal_force: 7e4,
         friction: 0.3,
+        coefficient_factors: bifur::rail::creep::KALKER,
     }
 }
 
@@ -138,6 +139,72 @@ fn fastsim_reproduces_linear_theory_at_small_creepage() {
             }
         }
     }
+}
+
+#[test]
+fn creep_coefficient_factors_scale_kalkers_coefficients_in_every_law() {
+    // Truth: eq. 3.17 is linear in C11, C22, C23 (and C33): with factors
+    // (0.5, 2, 3) the linear law's Tx(ξx), Ty(ξy) and Ty(ξsp) scale by
+    // them exactly (rounding: 1e-12 relative), and FASTSIM's small-creepage
+    // limit follows (its flexibilities are Kalker's; 1 % as in the test
+    // above). Non-positive factors are refused.
+    let material = Material::default();
+    let scaled = CreepContact {
+        coefficient_factors: [0.5, 2.0, 3.0],
+        ..contact()
+    };
+    let fastsim = CreepLaw::Fastsim {
+        strips: 40,
+        elements: 40,
+    };
+    let cases = [
+        (
+            Creepages {
+                longitudinal: 1e-6,
+                ..Default::default()
+            },
+            0.5,
+        ),
+        (
+            Creepages {
+                lateral: 1e-6,
+                ..Default::default()
+            },
+            2.0,
+        ),
+        (
+            Creepages {
+                spin: 1e-4,
+                ..Default::default()
+            },
+            3.0,
+        ),
+    ];
+    for (creepages, factor) in cases {
+        for (law, tolerance) in [(CreepLaw::Linear, 1e-12), (fastsim, 0.01)] {
+            let plain = creep_forces(law, &contact(), &creepages, &material).unwrap();
+            let with = creep_forces(law, &scaled, &creepages, &material).unwrap();
+            let (p, w) = if creepages.longitudinal != 0.0 {
+                (plain.longitudinal, with.longitudinal)
+            } else {
+                (plain.lateral, with.lateral)
+            };
+            assert!(
+                (w / (factor * p) - 1.0).abs() < tolerance,
+                "{law:?} {creepages:?}: {w} against {factor} × {p}"
+            );
+        }
+    }
+    let refused = CreepContact {
+        coefficient_factors: [1.0, 0.0, 1.0],
+        ..contact()
+    };
+    let error =
+        creep_forces(CreepLaw::Linear, &refused, &Creepages::default(), &material).unwrap_err();
+    assert!(
+        error.to_string().contains("creep coefficient factors"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -266,6 +333,7 @@ fn kalker_table_interpolation_and_range() {
             b: 2e-2,
             normal_force: 1.0,
             friction: 0.3,
+            coefficient_factors: bifur::rail::creep::KALKER,
         },
         &Creepages::default(),
         &Material::default(),

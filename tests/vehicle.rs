@@ -353,6 +353,28 @@ fn malformed_vehicles_are_refused_naming_the_field() {
                 "1 strips and elements: use 2 to 100",
             ),
             (
+                Box::new(move |f: &mut serde_json::Value| {
+                    // Real profiles: the factors are checked with the
+                    // other quantities, after the table is built.
+                    table(f);
+                    let (wheel, rail) = common::benchmark_profiles();
+                    f["model"]["contact"]["wheel"] = wheel.into();
+                    f["model"]["contact"]["rail"] = rail.into();
+                    f["model"]["contact"]["inclination"] = 0.0.into();
+                    f["model"]["contact"]["creep_factors"] = serde_json::json!({"spin": -0.5});
+                }),
+                "model.contact.creep_factors.spin",
+                "must be positive",
+            ),
+            (
+                Box::new(move |f: &mut serde_json::Value| {
+                    table(f);
+                    f["model"]["contact"]["creep_factors"] = serde_json::json!({"c11": 0.5});
+                }),
+                "model.contact",
+                "unknown field `c11`",
+            ),
+            (
                 Box::new(elastic(serde_json::json!({"law": "constant"}), lateral)),
                 "model.bodies[0].dofs",
                 "needs z and phi",
@@ -1739,6 +1761,120 @@ fn fastsim_creep_raises_the_critical_speed_slightly_as_in_thesis_5_2_2() {
     eprintln!("HB1 SHE {v_she:.3} m/s at {f_she:.3} Hz, FASTSIM {v_fast:.3} m/s at {f_fast:.3} Hz");
     assert!(v_fast > v_she && v_fast < 1.03 * v_she);
     assert!(f_fast > f_she && f_fast < f_she + 0.1);
+}
+
+/// Slopes of (Tx, Ty) against (ξx, ξy, ξsp) at `rest` creepages, by
+/// central differences of `law`.
+fn creep_slopes(
+    law: bifur::rail::creep::CreepLaw,
+    contact: &bifur::rail::creep::CreepContact,
+    rest: bifur::rail::creep::Creepages,
+) -> [f64; 3] {
+    use bifur::rail::creep::{creep_forces, Creepages};
+    let material = bifur::rail::hertz::Material::default();
+    let force = |c: Creepages| creep_forces(law, contact, &c, &material).unwrap();
+    let (h, h_spin) = (1e-7, 1e-4);
+    let along = |dx: f64, dy: f64, ds: f64| Creepages {
+        longitudinal: rest.longitudinal + dx,
+        lateral: rest.lateral + dy,
+        spin: rest.spin + ds,
+    };
+    [
+        (force(along(h, 0.0, 0.0)).longitudinal - force(along(-h, 0.0, 0.0)).longitudinal)
+            / (2.0 * h),
+        (force(along(0.0, h, 0.0)).lateral - force(along(0.0, -h, 0.0)).lateral) / (2.0 * h),
+        (force(along(0.0, 0.0, h_spin)).lateral - force(along(0.0, 0.0, -h_spin)).lateral)
+            / (2.0 * h_spin),
+    ]
+}
+
+#[test]
+fn fastsim_raises_the_kerf_critical_speed_through_the_spin_creepage_at_rest() {
+    // Issue 19 item 3. The thesis (§5.2.2) finds FASTSIM's critical speeds
+    // "slightly bigger" than Shen–Hedrick–Elkins'; the KERF half car's HB1
+    // rises 14 %. The term responsible: the spin creepage at rest,
+    // ξsp = sin δ0 / r0 at each wheel's static contact angle. FASTSIM's
+    // flexibilities reproduce Kalker's slopes without spin (to 1 %, as in
+    // tests/contact.rs), but with the rest spin the spin's traction slips
+    // at the patch's trailing edge and FASTSIM's slope ∂Tx/∂ξx falls by
+    // more than 8 % (measured 11.6 % on the vehicle's 20 × 20 grid), where
+    // SHE's, which saturates only the resultant, falls by less than 3 %
+    // (2.3 %). Put FASTSIM's slopes at rest into SHE as creep coefficient
+    // factors and HB1 moves as FASTSIM moves it: within 3 % of FASTSIM's
+    // HB1 (measured: SHE 97.216, FASTSIM 110.912, SHE with FASTSIM's slopes
+    // 111.903 m/s, 0.9 % apart; what is left is how the slopes change with
+    // y and the spin moment's slopes, which SHE's factors do not match).
+    use bifur::rail::creep::{CreepContact, CreepLaw, Creepages, KALKER};
+    let dir = tempfile::tempdir().unwrap();
+    let (wheel, rail) = common::benchmark_profiles();
+    let spec = bundled_spec("kerf-half-car");
+    // The bundled KERF wheel load (half of 1300 + 1500 + 10000 kg).
+    assert_eq!(
+        spec["model"]["contact"]["wheel_load"],
+        "9.81 * (1300 + 1500 + 10000) / 2"
+    );
+    let load = 9.81 * (1300.0 + 1500.0 + 10000.0) / 2.0;
+    let load_text = load.to_string();
+    let command = common::patch_command(&wheel, &rail, "0", &load_text, "6", "rest.json");
+    common::succeed(dir.path(), &command);
+    let rest = common::read(dir.path(), "rest.json");
+    let contact = CreepContact {
+        a: rest["hertz"]["a"].as_f64().unwrap(),
+        b: rest["hertz"]["b"].as_f64().unwrap(),
+        normal_force: load,
+        friction: 0.3,
+        coefficient_factors: KALKER,
+    };
+    let delta = rest["contact"]["contact_angle"].as_f64().unwrap();
+    let radius = rest["contact"]["rolling_radius"].as_f64().unwrap();
+    let at_rest = Creepages {
+        spin: delta.sin() / radius,
+        ..Default::default()
+    };
+    let fastsim = CreepLaw::Fastsim {
+        strips: 20,
+        elements: 20,
+    };
+    let kalker = creep_slopes(CreepLaw::Linear, &contact, at_rest);
+    let without_spin = creep_slopes(fastsim, &contact, Creepages::default());
+    let she = creep_slopes(CreepLaw::ShenHedrickElkins, &contact, at_rest);
+    let fast = creep_slopes(fastsim, &contact, at_rest);
+    assert!(
+        (without_spin[0] / kalker[0] - 1.0).abs() < 0.01,
+        "{without_spin:?} {kalker:?}"
+    );
+    assert!(
+        fast[0] / kalker[0] < 0.92,
+        "FASTSIM {fast:?} against Kalker {kalker:?}"
+    );
+    assert!(
+        she[0] / kalker[0] > 0.97,
+        "SHE {she:?} against Kalker {kalker:?}"
+    );
+    // The vehicle: SHE, FASTSIM, and SHE with FASTSIM's slopes at rest.
+    let she_problem = write_problem(dir.path(), "she.json", &spec);
+    let mut fast_spec = spec.clone();
+    fast_spec["model"]["contact"]["law"] = "fastsim".into();
+    let fast_problem = write_problem(dir.path(), "fastsim.json", &fast_spec);
+    let mut matched = spec.clone();
+    matched["model"]["contact"]["creep_factors"] = serde_json::json!({
+        "longitudinal": fast[0] / she[0],
+        "lateral": fast[1] / she[1],
+        "spin": fast[2] / she[2],
+    });
+    let matched_problem = write_problem(dir.path(), "matched.json", &matched);
+    let v_she = critical_speed_between(&she_problem, 50.0, 190.0);
+    let v_fast = critical_speed_between(&fast_problem, 50.0, 190.0);
+    let v_matched = critical_speed_between(&matched_problem, 50.0, 190.0);
+    eprintln!(
+        "slopes at rest (Tx/ξx, Ty/ξy, Ty/ξsp): Kalker {kalker:?}, SHE {she:?}, FASTSIM {fast:?}; \
+         HB1 SHE {v_she:.3}, FASTSIM {v_fast:.3}, SHE with FASTSIM's slopes {v_matched:.3} m/s"
+    );
+    assert!(v_fast > 1.05 * v_she, "{v_fast} against {v_she}");
+    assert!(
+        (v_matched / v_fast - 1.0).abs() < 0.03,
+        "{v_matched} against {v_fast}"
+    );
 }
 
 /// A lateral beam track of 40 m (60 modes, sleepers every 0.6 m) whose pads

@@ -5,7 +5,7 @@ use super::common::finite_number;
 use super::ranges::parse_range;
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::io::creep::{CreepSurface, SurfaceContact};
-use bifur::rail::creep::{creep_forces, creep_surface, CreepContact, CreepLaw, Creepages};
+use bifur::rail::creep::{creep_forces, creep_surface, CreepContact, CreepLaw, Creepages, KALKER};
 use bifur::rail::hertz::Material;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -51,6 +51,10 @@ pub struct CreepArgs {
     /// FASTSIM grid: strips across and elements along the ellipse.
     #[arg(long, default_value_t = 20)]
     pub grid: usize,
+    /// Factors on Kalker's coefficients C11, C22 and C23/C33 (positive):
+    /// LONGITUDINAL,LATERAL,SPIN.
+    #[arg(long, default_value = "1,1,1")]
+    pub factors: String,
     /// Young's modulus [Pa].
     #[arg(value_parser = finite_number, long, default_value_t = 2.1e11)]
     pub young: f64,
@@ -80,6 +84,19 @@ pub struct CreepArgs {
     pub output: Option<PathBuf>,
 }
 
+/// `--factors L,T,S`: three positive numbers.
+fn coefficient_factors(text: &str) -> Result<[f64; 3]> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--factors {text}: give three numbers, LONGITUDINAL,LATERAL,SPIN"))?;
+    match values[..] {
+        [l, t, s] if values.iter().all(|v| *v > 0.0 && v.is_finite()) => Ok([l, t, s]),
+        _ => bail!("--factors {text}: give three positive numbers, LONGITUDINAL,LATERAL,SPIN"),
+    }
+}
+
 pub fn run(args: CreepArgs) -> Result<i32> {
     let material = Material {
         young_modulus: args.young,
@@ -93,6 +110,7 @@ pub fn run(args: CreepArgs) -> Result<i32> {
         b: args.b,
         normal_force: args.normal_force,
         friction: args.mu,
+        coefficient_factors: coefficient_factors(&args.factors)?,
     };
     if args.law == Law::Fastsim {
         super::common::check_work(
@@ -137,6 +155,8 @@ pub fn run(args: CreepArgs) -> Result<i32> {
                 b: args.b,
                 normal_force: args.normal_force,
                 friction: args.mu,
+                coefficient_factors: (contact.coefficient_factors != KALKER)
+                    .then_some(contact.coefficient_factors),
             },
             args.spin,
             (xs, ys),

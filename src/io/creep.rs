@@ -19,6 +19,9 @@ pub struct SurfaceContact {
     pub normal_force: f64,
     /// Coefficient of friction [-].
     pub friction: f64,
+    /// Factors on Kalker's C11, C22 and C23/C33, where not 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficient_factors: Option<[f64; 3]>,
 }
 
 /// A creep-force surface.

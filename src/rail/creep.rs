@@ -40,7 +40,16 @@ pub struct CreepContact<T = f64> {
     pub normal_force: T,
     /// Coefficient of friction [-].
     pub friction: f64,
+    /// Factors on Kalker's coefficients: C11 (longitudinal), C22 (lateral),
+    /// C23 and C33 (spin) [-]; [`KALKER`] for Kalker's theory. Vehicle codes
+    /// reduce them for real rails (contamination, roughness); every law
+    /// here uses the scaled coefficients (FASTSIM through its
+    /// flexibilities).
+    pub coefficient_factors: [f64; 3],
 }
+
+/// Kalker's coefficients as tabulated: no factor.
+pub const KALKER: [f64; 3] = [1.0, 1.0, 1.0];
 
 /// Creepages of one contact.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -221,8 +230,19 @@ fn checked_coefficients<S: Scalar>(contact: &CreepContact<S>) -> Result<[S; 4], 
             "need a > 0, b > 0, N >= 0, mu >= 0 (got a = {a}, b = {b}, N = {normal_force}, mu = {friction})"
         )));
     }
-    kalker_coefficients(contact.a / contact.b)
-        .ok_or(CreepError::RatioOutOfTable { a_over_b: a / b })
+    let [longitudinal, lateral, spin] = contact.coefficient_factors;
+    if !contact
+        .coefficient_factors
+        .iter()
+        .all(|f| *f > 0.0 && f.is_finite())
+    {
+        return Err(CreepError::BadInput(format!(
+            "the creep coefficient factors must be positive (got {longitudinal}, {lateral}, {spin})"
+        )));
+    }
+    let [c11, c22, c23, c33] = kalker_coefficients(contact.a / contact.b)
+        .ok_or(CreepError::RatioOutOfTable { a_over_b: a / b })?;
+    Ok([c11 * longitudinal, c22 * lateral, c23 * spin, c33 * spin])
 }
 
 /// Kalker's linear theory (eq. 3.17) and, when `saturate`, its

@@ -393,6 +393,9 @@ pub struct TableSpec {
     /// FASTSIM's strips and elements per strip (default 20).
     #[serde(default)]
     pub fastsim_grid: Option<usize>,
+    /// Factors on Kalker's creep coefficients (default 1 each).
+    #[serde(default)]
+    pub creep_factors: Option<CreepFactorsSpec>,
     /// Elastic normal contact (thesis §3.2.2, eqs. 3.10–3.13): the
     /// wheelsets' z and φ are then degrees of freedom and each normal force
     /// follows from the wheel's penetration into its rail. Absent: the
@@ -405,6 +408,23 @@ pub struct TableSpec {
     /// one patch per wheel.
     #[serde(default)]
     pub two_point_gap: Option<f64>,
+}
+
+/// `"creep_factors": {"longitudinal": 0.9, "lateral": 1, "spin": 1}`:
+/// factors on Kalker's C11, C22 and C23/C33 [-] (numbers or expressions;
+/// positive; each absent one is 1).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CreepFactorsSpec {
+    /// Factor on C11 [-].
+    #[serde(default)]
+    pub longitudinal: Option<Quantity>,
+    /// Factor on C22 [-].
+    #[serde(default)]
+    pub lateral: Option<Quantity>,
+    /// Factor on C23 and C33 [-].
+    #[serde(default)]
+    pub spin: Option<Quantity>,
 }
 
 /// `"normal": {"law": "constant", "stiffness": 1e9}` or `{"law": "hertz"}`.

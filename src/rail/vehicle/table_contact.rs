@@ -53,6 +53,8 @@ pub(crate) struct TableContact {
     /// Quantity ids: static load per wheel [N], μ.
     pub wheel_load: usize,
     pub friction: usize,
+    /// Quantity ids of the factors on Kalker's C11, C22, C23/C33.
+    pub creep_factors: [usize; 3],
     /// Elastic normal contact; `None`: quasi-static normal forces.
     pub normal: Option<NormalLaw>,
     /// Second contact patches in two-point zones (elastic contact only);
@@ -107,6 +109,8 @@ struct WheelMotion<S> {
     y_dot_side: [S; 2],
     /// Coefficient of adhesion μ [-].
     friction: f64,
+    /// Factors on Kalker's C11, C22, C23/C33 [-].
+    creep_factors: [f64; 3],
 }
 
 impl TableContact {
@@ -302,6 +306,7 @@ impl TableContact {
             phi_dot,
             y_dot_side,
             friction: values[self.friction],
+            creep_factors: self.creep_factors.map(|q| values[q]),
         };
         let mut on_rails = [zero; 2];
         let mut lateral_on_wheels = [zero; 2];
@@ -459,6 +464,7 @@ impl TableContact {
             curvature,
             phi_dot,
             friction,
+            creep_factors,
             ..
         } = *motion;
         let (sin, cos) = patch.contact_angle.sin_cos();
@@ -489,6 +495,7 @@ impl TableContact {
             b: c / ratio,
             normal_force: normal,
             friction,
+            coefficient_factors: creep_factors,
         };
         let saturate = match self.law {
             CreepLaw::Linear => false,
@@ -515,6 +522,7 @@ impl TableContact {
                 b: contact.b.value(),
                 normal_force: contact.normal_force.value(),
                 friction: contact.friction,
+                coefficient_factors: contact.coefficient_factors,
             },
             &Creepages {
                 longitudinal: creepages.longitudinal.value(),

@@ -46,8 +46,29 @@ impl Assembly<'_> {
                     format!("{FIELD}.friction"),
                     Requirement::Positive,
                 )?;
+                let factors = t.creep_factors.clone().unwrap_or_default();
+                let one = Quantity::Number(1.0);
+                let mut creep_factors = [0; 3];
+                for (slot, (name, factor)) in creep_factors.iter_mut().zip([
+                    ("longitudinal", &factors.longitudinal),
+                    ("lateral", &factors.lateral),
+                    ("spin", &factors.spin),
+                ]) {
+                    *slot = self.checked(
+                        factor.as_ref().unwrap_or(&one),
+                        format!("{FIELD}.creep_factors.{name}"),
+                        Requirement::Positive,
+                    )?;
+                }
                 Contact::Table(Box::new(super::tables::table_contact(
-                    t, files, wheel_load, friction, normal,
+                    t,
+                    files,
+                    super::tables::Quantities {
+                        wheel_load,
+                        friction,
+                        creep_factors,
+                    },
+                    normal,
                 )?))
             }
         })

@@ -150,14 +150,28 @@ fn geometry(
     Ok((geometry, params))
 }
 
+/// Quantity ids of a table contact's loads and creep settings.
+pub(super) struct Quantities {
+    /// Static load per wheel [N].
+    pub wheel_load: usize,
+    /// Coefficient of adhesion μ [-].
+    pub friction: usize,
+    /// Factors on Kalker's C11, C22, C23/C33 [-].
+    pub creep_factors: [usize; 3],
+}
+
 /// The prepared table contact: geometry, unit contacts, patches.
 pub(super) fn table_contact(
     t: &TableSpec,
     files: &mut VehicleFiles,
-    wheel_load: usize,
-    friction: usize,
+    quantities: Quantities,
     normal: Option<NormalLaw>,
 ) -> Result<TableContact, FieldError> {
+    let Quantities {
+        wheel_load,
+        friction,
+        creep_factors,
+    } = quantities;
     // The cheap fields first: a wrong FASTSIM grid is reported before the
     // geometry table is computed.
     let law = creep_law(t)?;
@@ -194,6 +208,7 @@ pub(super) fn table_contact(
         material,
         wheel_load,
         friction,
+        creep_factors,
         normal,
     };
     // Every patch of the centred wheelset, the main contact first with the
