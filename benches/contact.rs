@@ -1,7 +1,7 @@
 //! Contact-mechanics benchmarks. Run: `cargo bench --bench contact`.
 //! These functions sit in the innermost loop of every vehicle simulation.
 
-use bifur::rail::creep::{creep_forces, CreepContact, CreepLaw, Creepages};
+use bifur::rail::creep::{creep_forces, CreepContact, CreepLaw, Creepages, KALKER};
 use bifur::rail::geometry::{geometry_table, GeometryParams, TrackSetup};
 use bifur::rail::hertz::{hertz_contact, Material};
 use bifur::rail::profile::{Profile, ProfileKind, ProfileOptions};
@@ -81,6 +81,7 @@ fn main() {
         b: 4e-3,
         normal_force: 7e4,
         friction: 0.3,
+        coefficient_factors: KALKER,
     };
     let creepages = |k: usize| Creepages {
         longitudinal: 1e-3 * (k % 5) as f64,
