@@ -833,16 +833,40 @@ fn a_stiff_moving_track_is_the_rigid_one() {
 
 #[test]
 fn track_elasticity_acts_on_the_kerf_half_car_as_thesis_section_7_finds() {
-    // Slivsgaard (1995) §7 (summary of §7.1): with the simple track model
-    // "the vertical elasticity of the track will not have any influence at
-    // all, while a soft stiffness for the lateral elasticity will increase
-    // the critical speeds". On kerf-half-car-track (25 MN/m lateral, 100 MN/m
-    // vertical): a vertical-only elastic track moves the linear critical
-    // speed by less than 1e-4 relative (measured 2e-5), and the lateral one
-    // raises it by more than 10 % (measured 97.24 → 151.37 m/s). Also the
-    // mirror symmetry of the 29-state model (1e-9 relative, as kerf-half-car).
+    // Slivsgaard (1995) §7.1.1–7.1.2 (figs 7.3–7.5): the vertical track
+    // stiffness has no influence; at 20–40 MN/m lateral the critical speed
+    // moves from 62.8 to 62.6 m/s, "a small but unimportant difference". On
+    // our KERF half car (docs/thesis.md, issue 19 item 1):
+    // - a vertical-only elastic track (100 MN/m) moves the linear critical
+    //   speed by less than 1e-4 relative (measured 2e-5);
+    // - the hunting mode of the wheelset (rigid track: its Hopf point at
+    //   151.43 m/s, found above 144 m/s) moves by less than 1 % on the
+    //   bundled 25 MN/m track (measured 151.37): the thesis's finding;
+    // - but the rigid track's HB1 (97.24 m/s) is the onset of a weak
+    //   instability of the frame mode (growth at most 0.46 1/s, a damping
+    //   ratio of −1.1 %, unstable from 97.24 to 143.06 m/s), and a lateral
+    //   track flexibility closes it: at 100 MN/m it starts at 98–110 m/s
+    //   (measured 100.32), at 25 MN/m it is gone and the wheelset mode is
+    //   the first (so HB1 rises 56 %). The rail's lateral velocity enters
+    //   the lateral creepage (f22 ω/(k_y V) ≈ 0.14 at the frame mode), more
+    //   than the mode's damping margin; the thesis's vehicle had no such
+    //   marginal mode;
+    // - at 10 GN/m the rigid track's HB1 comes back to 0.1 % (97.255).
+    // Also the mirror symmetry of the 29-state model (1e-9 relative).
     let dir = tempfile::tempdir().unwrap();
-    let rigid = critical_speed_between(&load("kerf-half-car"), 10.0, 200.0);
+    let rigid_problem = load("kerf-half-car");
+    let rigid = critical_speed_between(&rigid_problem, 10.0, 200.0);
+    let rigid_wheelset_mode = critical_speed_between(&rigid_problem, 144.0, 200.0);
+    let lateral = |stiffness: f64| {
+        let damping = 0.4 * (stiffness * 500.0f64).sqrt();
+        on_track(
+            dir.path(),
+            "kerf-half-car",
+            serde_json::json!({"kind": "moving", "mass": 500,
+                "stiffness": {"y": stiffness, "z": 1.0e8},
+                "damping": {"y": damping, "z": 9.0e4}}),
+        )
+    };
     let vertical_only = on_track(
         dir.path(),
         "kerf-half-car",
@@ -857,7 +881,20 @@ fn track_elasticity_acts_on_the_kerf_half_car_as_thesis_section_7_finds() {
     let track = load("kerf-half-car-track");
     assert_eq!(track.system.dimension(), 29);
     let both = critical_speed_between(&track, 10.0, 200.0);
-    assert!(both > 1.1 * rigid, "{both} vs {rigid}");
+    assert!(
+        (both / rigid_wheelset_mode - 1.0).abs() < 0.01,
+        "{both} vs the rigid track's wheelset mode {rigid_wheelset_mode}"
+    );
+    let stiff = critical_speed_between(&lateral(1e8), 10.0, 200.0);
+    assert!(stiff > 98.0 && stiff < 110.0, "100 MN/m: {stiff}");
+    let very_stiff = critical_speed_between(&lateral(1e10), 10.0, 200.0);
+    assert!(
+        (very_stiff / rigid - 1.0).abs() < 1e-3,
+        "{very_stiff} vs {rigid}"
+    );
+    eprintln!(
+        "rigid {rigid} (wheelset mode {rigid_wheelset_mode}), 25 MN/m {both}, 100 MN/m {stiff}, 10 GN/m {very_stiff}"
+    );
     assert_mirror_symmetric(&track, "kerf-half-car-track", 17, 20, 0.004, |e, f| {
         1e-9 * (1.0 + e.abs()).max(f.iter().fold(0.0f64, |m, v| m.max(v.abs())))
     });
