@@ -16,10 +16,10 @@ bifur continue kerf-half-car --from-simulation --at V=33 --x0 ws.y=0.003 --t-tra
   --rtol 1e-9 --atol 1e-11 --newton-tol 1e-8 -o "$tmp/kerf-po.json"
 bifur fold2 kerf-half-car --from "$tmp/kerf-po.json" --point LPC1 --par V --par2 mu \
   --range2 0.1:0.4 --range 5:150 --newton-tol 5e-8 --rtol 1e-9 --atol 1e-11 \
-  --ds-max 0.5 --max-points 200 -o $out/kerf-fold-vs-mu.json
+  --max-points 200 -o $out/kerf-fold-vs-mu.json
 bifur fold2 kerf-half-car --from "$tmp/kerf-po.json" --point LPC1 --par V --par2 yaw_damping \
   --range2 0.1:2 --range 5:150 --newton-tol 5e-8 --rtol 1e-9 --atol 1e-11 \
-  --ds-max 0.5 --max-points 200 -o $out/kerf-fold-vs-yaw-damping.json
+  --max-points 200 -o $out/kerf-fold-vs-yaw-damping.json
 bifur plot $out/kerf-fold-vs-mu.json -o $out/kerf-fold-vs-mu.png \
   --title "KERF half car: nonlinear critical speed (LPC1) against adhesion"
 bifur plot $out/kerf-fold-vs-yaw-damping.json -o $out/kerf-fold-vs-yaw-damping.png \

@@ -322,6 +322,70 @@ fn hopf_curves_of_bautin_and_brusselator() {
 }
 
 #[test]
+fn fold2_steps_evenly_in_parameters_of_unlike_ranges() {
+    // The Brusselator's Hopf curve B = 1 + A² with B written in thousandths
+    // (Bk = 1000 B, over 1000:12000 against A over 0.5:3): with --range the
+    // arclength counts Bk and the states relative to their ranges, so the
+    // curve takes about as many points as in B's own units (measured 62
+    // against 65; with weights 1 both runs stopped at 300 points with A
+    // within 0.99–1.01) and stays on B = 1 + A² (1e-7, as above).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut spec: Value =
+        serde_json::from_str(&std::fs::read_to_string(bundled("brusselator")).unwrap()).unwrap();
+    spec["model"]["equations"] = serde_json::json!({
+        "x": "A - (Bk/1000 + 1)*x + x^2*y",
+        "y": "Bk/1000*x - x^2*y"
+    });
+    spec["parameters"] = serde_json::json!({"A": 1.0, "Bk": 1500.0});
+    std::fs::write(d.join("kilo.json"), spec.to_string()).unwrap();
+    let curve = |problem: &str, first: &str, range: &str, name: &str| -> Vec<(f64, f64)> {
+        let eq = format!("{name}-eq.json");
+        let out = format!("{name}-hb.json");
+        succeed(
+            d,
+            &["eq", problem, "--par", first, "--range", range, "-o", &eq],
+        );
+        succeed(
+            d,
+            &[
+                "fold2", problem, "--from", &eq, "--point", "HB1", "--par", first, "--range",
+                range, "--par2", "A", "--range2", "0.5:3", "-o", &out,
+            ],
+        );
+        read(d, &out)["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(par)
+            .collect()
+    };
+    let plain = curve(&bundled("brusselator"), "B", "1:12", "plain");
+    let kilo_problem = d.join("kilo.json");
+    let kilo = curve(kilo_problem.to_str().unwrap(), "Bk", "1000:12000", "kilo");
+    assert!(
+        kilo.len() <= plain.len() + plain.len() / 2 + 2,
+        "{} points in thousandths against {}",
+        kilo.len(),
+        plain.len()
+    );
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (bk, a) in &kilo {
+        low = low.min(*a);
+        high = high.max(*a);
+        assert!(
+            (bk / 1000.0 - 1.0 - a * a).abs() < 1e-7,
+            "Bk = {bk} at A = {a}"
+        );
+    }
+    assert!(
+        low < 0.5 + 1e-6 && high > 3.0 - 1e-6,
+        "A over [{low}, {high}]"
+    );
+    eprintln!("points: {} in B, {} in Bk", plain.len(), kilo.len());
+}
+
+#[test]
 fn fold2_refuses_bad_starts_with_reasons() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -531,9 +531,24 @@ pub fn run(args: Fold2Args) -> Result<i32> {
     let (curve, guess) = curve_problem(&args, system, problem.parameters.clone(), special, &start)?;
     let symmetric =
         matches!(&curve, Curve::Fold(f) if f.inner.orbit_symmetry == OrbitSymmetry::HalfPeriod);
-    let params = args
+    let mut params = args
         .steps
         .params(FOLD2_STEPS, range2, args.tolerances.newton_tol, 1.0)?;
+    // The steps scale with --range2; the first parameter and the states
+    // count in the arclength relative to --range, so a step is about the
+    // same fraction of either range (V over 5:200 against a factor over
+    // 0.1:2) and the critical eigenvector or orbit does not hold the steps
+    // short: the two-car train's Hopf curve over yaw damping 0.1:2 took 360
+    // points (cut off at the limit) with both weights 1, 50 with both
+    // (1.9/195)². Ranges alike leave both weights at about 1.
+    if let Some(range) = &args.range {
+        let first = parse_range(range, "--range")?;
+        let (width, width2) = ((first.1 - first.0).abs(), (range2.1 - range2.0).abs());
+        if width.is_finite() && width > 0.0 && width2.is_finite() && width2 > 0.0 {
+            params.parameter_weight = (width2 / width).powi(2);
+            params.state_weight = params.parameter_weight;
+        }
+    }
     let mut file = curve_file(&args, &problem, &start, symmetric)?;
     let layout = CurveLayout::new(n, settings.segments, symmetric, kind);
     let mut writer = CurveWriter {

@@ -352,6 +352,12 @@ pub struct ContinuationParams {
     /// arclength, which the step must shrink to round; `w = 1e6` measures
     /// such states in thousandths.
     pub state_weight: f64,
+    /// Weight of the parameter unknowns other than the continued one (a
+    /// two-parameter curve's first parameter) in the same sum. Default: 1.
+    /// A curve over two parameters of unlike ranges (V over 5–200 m/s
+    /// against a damping factor over 0.1–2) steps evenly in both with the
+    /// squared ratio of their ranges.
+    pub parameter_weight: f64,
 }
 
 impl Default for ContinuationParams {
@@ -367,6 +373,7 @@ impl Default for ContinuationParams {
             max_newton_iterations: 10,
             locate_tolerance: 1e-8,
             state_weight: 1.0,
+            parameter_weight: 1.0,
         }
     }
 }
@@ -379,6 +386,12 @@ impl ContinuationParams {
             return bad(format!(
                 "the state weight must be positive and finite (got {})",
                 self.state_weight
+            ));
+        }
+        if !(self.parameter_weight > 0.0 && self.parameter_weight.is_finite()) {
+            return bad(format!(
+                "the parameter weight must be positive and finite (got {})",
+                self.parameter_weight
             ));
         }
         if !(self.ds > 0.0 && self.ds_min > 0.0 && self.ds_max > 0.0) {
@@ -877,7 +890,7 @@ impl Workspace {
         problem: &mut P,
         corrected: &Corrected,
         reference: &[f64],
-        weight: f64,
+        weights: ArcWeights,
     ) -> Result<Vec<f64>, ContError> {
         let jacobian = &corrected.jacobian;
         let n = jacobian.nrows();
@@ -896,7 +909,7 @@ impl Workspace {
             return Err(singular);
         }
         let mut t: Vec<f64> = (0..=n).map(|k| self.rhs[(k, 0)]).collect();
-        let length = weighted_dot(&t, &t, weight).sqrt();
+        let length = weights.dot(&t, &t).sqrt();
         t.iter_mut().for_each(|v| *v /= length);
         Ok(t)
     }
@@ -918,20 +931,56 @@ pub fn solve_at_fixed_parameter<P: ContinuationProblem + ?Sized>(
     Ok((corrected.y, corrected.jacobian))
 }
 
-/// `v` with every component but the last (the continuation parameter)
-/// times `weight`: the arclength constraint's row for the tangent `v`.
-fn weighted(v: &[f64], weight: f64) -> Vec<f64> {
-    let last = v.len() - 1;
-    v.iter()
-        .enumerate()
-        .map(|(i, x)| if i < last { weight * x } else { *x })
-        .collect()
+/// The arclength's weights: the states by `state`, the parameter unknowns
+/// before the continued one (from index `first_parameter`) by `parameter`,
+/// the continued parameter (the last unknown) by 1.
+#[derive(Clone, Copy, Debug)]
+struct ArcWeights {
+    state: f64,
+    parameter: f64,
+    first_parameter: usize,
 }
 
-/// The arclength's inner product: the states weighted by `weight`.
-fn weighted_dot(a: &[f64], b: &[f64], weight: f64) -> f64 {
-    let last = a.len() - 1;
-    weight * dot(&a[..last], &b[..last]) + a[last] * b[last]
+impl ArcWeights {
+    /// The weights of `params` for `problem`'s unknowns (`unknowns` of them).
+    fn new<P: ContinuationProblem + ?Sized>(
+        params: &ContinuationParams,
+        problem: &P,
+        unknowns: usize,
+    ) -> Self {
+        Self {
+            state: params.state_weight,
+            parameter: params.parameter_weight,
+            first_parameter: unknowns.saturating_sub(problem.parameter_unknowns()),
+        }
+    }
+
+    fn of(&self, i: usize, unknowns: usize) -> f64 {
+        if i + 1 == unknowns {
+            1.0
+        } else if i >= self.first_parameter {
+            self.parameter
+        } else {
+            self.state
+        }
+    }
+
+    /// `v` weighted: the arclength constraint's row for the tangent `v`.
+    fn row(&self, v: &[f64]) -> Vec<f64> {
+        v.iter()
+            .enumerate()
+            .map(|(i, x)| self.of(i, v.len()) * x)
+            .collect()
+    }
+
+    /// The arclength's inner product.
+    fn dot(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .enumerate()
+            .map(|(i, (x, y))| self.of(i, a.len()) * x * y)
+            .sum()
+    }
 }
 
 fn sign(v: f64) -> i8 {
@@ -1048,7 +1097,8 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             0.0,
             params,
         )?;
-        let mut tau = workspace.tangent(problem, &start, start_constraint, params.state_weight)?;
+        let weights = ArcWeights::new(params, problem, guess.len());
+        let mut tau = workspace.tangent(problem, &start, start_constraint, weights)?;
         if dot(&tau, orientation) < 0.0 {
             tau.iter_mut().for_each(|v| *v = -*v);
         }
@@ -1185,20 +1235,20 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     fn attempt(&mut self, ds: f64) -> Result<(Corrected, Vec<f64>), ContError> {
         let predicted = self.predict(ds);
         let previous = &self.previous;
-        let weight = self.params.state_weight;
+        let weights = ArcWeights::new(self.params, &*self.problem, previous.y.len());
         let corrected = self.workspace.correct(
             self.problem,
             predicted.clone(),
-            &weighted(&previous.tangent, weight),
+            &weights.row(&previous.tangent),
             &previous.y,
             ds,
             self.params,
         )?;
         let new_tangent =
             self.workspace
-                .tangent(self.problem, &corrected, &previous.tangent, weight)?;
+                .tangent(self.problem, &corrected, &previous.tangent, weights)?;
         // A sharp turn means the corrector jumped to another branch.
-        if weighted_dot(&new_tangent, &previous.tangent, weight) < 0.8 {
+        if weights.dot(&new_tangent, &previous.tangent) < 0.8 {
             return Err(ContError::Evaluation(
                 "the tangent turned too sharply (possible branch jump)".into(),
             ));
@@ -1215,7 +1265,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             .zip(&predicted)
             .map(|(a, b)| a - b)
             .collect();
-        if weighted_dot(&moved, &moved, weight).sqrt() > 0.75 * ds.abs() {
+        if weights.dot(&moved, &moved).sqrt() > 0.75 * ds.abs() {
             return Err(ContError::Evaluation(
                 "the corrector moved farther than the step (possible branch jump)".into(),
             ));
@@ -1425,7 +1475,8 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             }
             let s = bracket.next();
             let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
-            let constraint = weighted(&a.tangent, params.state_weight);
+            let weights = ArcWeights::new(params, &*self.problem, a.y.len());
+            let constraint = weights.row(&a.tangent);
             let corrected =
                 match self
                     .workspace
@@ -1440,7 +1491,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 };
             let t = self
                 .workspace
-                .tangent(self.problem, &corrected, &a.tangent, params.state_weight)
+                .tangent(self.problem, &corrected, &a.tangent, weights)
                 .ok()?;
             let analysis = self
                 .problem
