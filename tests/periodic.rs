@@ -716,3 +716,78 @@ fn eccentric_orbits_run_from_one_hopf_point_to_the_other() {
     // is 1e-9), the end at μ = 1 to 1e-9 as in the circular case.
     branch_between_hopf_points(TWO_HOPF_ELLIPSES, 1e-5);
 }
+
+#[test]
+fn two_coexisting_cycle_families_and_the_fold_below_a_supercritical_hopf_point() {
+    // Truth (problems/two-cycles.json): r' = r (μ − q(r²)), θ' = 1,
+    // q(s) = s³ − 3s² + 2s. Cycles where μ = q(s), period 2π; multiplier
+    // exp(−4π s q'(s)); folds at μ = ±2/(3√3) (q'(s) = 0 at s = 1 ∓ 1/√3).
+    // From the supercritical HB at μ = 0 the branch runs up to LPC1 =
+    // +0.3849, back down unstable to LPC2 = −0.3849 and up stable again, so
+    // the lowest μ with a stable cycle lies below the Hopf point, at the fold
+    // of the large cycles (thesis §4.2's warning), and `continue` must report
+    // it. Tolerances: the folds to 1e-8 (the locator's 1e-8 in μ), the
+    // period to 1e-7 relative (shooting at rtol 1e-9), the nontrivial
+    // multiplier to 1e-4 relative of exp(−4π s q'(s)) with s from the orbit
+    // (r = max x on a circle), away from the folds where it crosses 1: the
+    // multipliers reach 1e5 on the unstable middle, where the variational
+    // equations' error grows with them (measured at most 1.4e-5).
+    let dir = tempfile::tempdir().unwrap();
+    let problem = common::bundled("two-cycles");
+    common::succeed(
+        dir.path(),
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.6:0.6", "-o", "eq.json",
+        ],
+    );
+    let report = common::succeed(
+        dir.path(),
+        &[
+            "continue", &problem, "--par", "mu", "--range", "-0.6:0.6", "--from", "eq.json",
+            "--point", "HB1", "-o", "po.json",
+        ],
+    );
+    let fold = 2.0 / (3.0 * 3.0f64.sqrt());
+    let branch = common::read(dir.path(), "po.json");
+    let folds: Vec<f64> = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "LPC")
+        .map(|s| s["par"].as_f64().unwrap())
+        .collect();
+    assert_eq!(folds.len(), 2, "{folds:?}");
+    assert!((folds[0] - fold).abs() < 1e-8, "{folds:?}");
+    assert!((folds[1] + fold).abs() < 1e-8, "{folds:?}");
+    assert!(
+        report.contains("nonlinear critical value of mu on this branch (lowest mu with a stable orbit): -0.3849001795 (LPC2)"),
+        "{report}"
+    );
+    let q_slope = |s: f64| 3.0 * s * s - 6.0 * s + 2.0;
+    let mut checked = 0;
+    for point in branch["points"].as_array().unwrap() {
+        let period = point["period"].as_f64().unwrap();
+        assert!((period / (2.0 * PI) - 1.0).abs() < 1e-7, "{point}");
+        let r = point["max"]["x"].as_f64().unwrap();
+        let s = r * r;
+        let slope = q_slope(s);
+        if slope.abs() < 0.05 {
+            continue;
+        }
+        let expected = (-4.0 * PI * s * slope).exp();
+        let multipliers = point["multipliers"].as_array().unwrap();
+        let nontrivial = multipliers
+            .iter()
+            .map(|z| z[0].as_f64().unwrap())
+            .min_by(|a, b| (a - 1.0).abs().total_cmp(&(b - 1.0).abs()).reverse())
+            .unwrap();
+        assert!(
+            (nontrivial / expected - 1.0).abs() < 1e-4,
+            "μ = {}: {nontrivial} against {expected}",
+            point["par"]
+        );
+        assert_eq!(point["stable"].as_bool().unwrap(), slope > 0.0, "{point}");
+        checked += 1;
+    }
+    assert!(checked > 20, "{checked} orbits checked");
+}
