@@ -4,6 +4,7 @@
 //! distant orbits) and cross-check continued branches.
 
 pub mod critical_map;
+pub mod explore;
 pub mod lyapunov;
 pub mod lyapunov_series;
 pub mod maps;

@@ -9,6 +9,7 @@ mod conicity;
 mod creep;
 mod critical;
 mod eq;
+mod explore;
 mod fold2;
 mod geometry;
 mod info;
@@ -63,6 +64,8 @@ enum Command {
     Fold2(fold2::Fold2Args),
     /// Linear and nonlinear critical values against a second parameter.
     Critical(critical::CriticalArgs),
+    /// Attractors from many starts over a parameter range, each continued.
+    Explore(explore::ExploreArgs),
     /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
     Conicity(conicity::ConicityArgs),
     /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM, Polach).
@@ -190,6 +193,7 @@ pub fn run() -> i32 {
         Command::Continue(args) => orbits::run(args),
         Command::Fold2(args) => fold2::run(args),
         Command::Critical(args) => critical::run(args),
+        Command::Explore(args) => explore::run(args),
         Command::Conicity(args) => conicity::run(args),
         Command::Patch(args) => patch::run(args),
         Command::Creep(args) => creep::run(args),

@@ -508,7 +508,7 @@ fn print_report(
 /// above it), or the lower end of the range reached with stable orbits. A
 /// regular orbit the branch stopped at, by failure or by its point budget,
 /// says nothing about what lies below it.
-fn critical_value_reached(
+pub(super) fn critical_value_reached(
     value: f64,
     by: &str,
     stability: &[(f64, bool)],

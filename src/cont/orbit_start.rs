@@ -271,6 +271,29 @@ pub fn start_from_switch<S: System + ?Sized>(
     })
 }
 
+/// Where a simulated motion settles ([`settle`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Settled {
+    /// A periodic orbit: a state on it and its period.
+    Orbit {
+        /// A state on the orbit.
+        state: Vec<f64>,
+        /// The period.
+        period: f64,
+    },
+    /// The motion decays towards an equilibrium (the message says how).
+    Equilibrium {
+        /// What was seen.
+        message: String,
+    },
+    /// The motion does not close on itself within 50 returns (chaos, a
+    /// torus, or not settled yet).
+    NotClosed {
+        /// What was seen.
+        message: String,
+    },
+}
+
 /// Settle on an attractor for `transient` time units, then find its period
 /// from returns to the section through the current point, normal to the
 /// flow. Returns `(x0, T)` once a return closes to within 1e-6 relative; an
@@ -283,6 +306,27 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
     transient: f64,
     params: &IntegratorParams,
 ) -> Result<(Vec<f64>, f64), ContError> {
+    match settle(system, parameters, x_start, transient, params)? {
+        Settled::Orbit { state, period } => Ok((state, period)),
+        Settled::Equilibrium { message } | Settled::NotClosed { message } => {
+            Err(ContError::Evaluation(message))
+        }
+    }
+}
+
+/// Integrate for `transient` time units from `x_start`, then say where the
+/// motion settles: a periodic orbit (a return to the section through the
+/// current point, normal to the flow, closes to within 1e-6 of the
+/// motion's size), an equilibrium (the speed vanishes, or falls at every
+/// return), or neither within 50 returns. An error when the integration
+/// fails.
+pub fn settle<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    x_start: &[f64],
+    transient: f64,
+    params: &IntegratorParams,
+) -> Result<Settled, ContError> {
     let n = system.dimension();
     let ode = SystemOde::new(system, parameters);
     let mut integrator =
@@ -319,12 +363,14 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
         let speed = norm(&velocity);
         speeds.push(speed);
         if speed <= 1e-10 * (1.0 + norm(&x)) && speeds.len() > 1 {
-            return Err(decays(&speeds));
+            return Ok(decays(&speeds));
         }
         if speed <= 1e-10 * (1.0 + norm(&x)) {
-            return Err(ContError::Evaluation(format!(
-                "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
-            )));
+            return Ok(Settled::Equilibrium {
+                message: format!(
+                    "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
+                ),
+            });
         }
         let anchor = x.clone();
         let normal = velocity.clone();
@@ -339,12 +385,22 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
             locator: EventLocator::new(section, Direction::Rising),
             hit: None,
         };
-        integrator
+        let searched = integrator
             .integrate(&ode, t, &x, t + 1e6, &mut returns)
             .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?;
-        let (t_return, x_return) = returns
-            .hit
-            .ok_or_else(|| ContError::Evaluation("no return to the Poincaré section".into()))?;
+        let Some((t_return, x_return)) = returns.hit else {
+            // No return: a motion that died away (a spiral into a focus
+            // underflows the section's test), or one that left for good.
+            let mut end_velocity = vec![0.0; n];
+            system.rhs(searched.t, &searched.x, parameters, &mut end_velocity);
+            speeds.push(norm(&end_velocity));
+            if norm(&end_velocity) < 1e-3 * speeds[0] {
+                return Ok(decays(&speeds));
+            }
+            return Ok(Settled::NotClosed {
+                message: "the simulated motion does not return to the Poincaré section".into(),
+            });
+        };
         let gap = x_return
             .iter()
             .zip(&x)
@@ -355,31 +411,36 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
         // motion decayed to 1e-9 an orbit.
         let amplitude = speed * (t_return - t) / (2.0 * std::f64::consts::PI);
         if gap <= CLOSURE * amplitude {
-            return Ok((x_return, t_return - t));
+            return Ok(Settled::Orbit {
+                state: x_return,
+                period: t_return - t,
+            });
         }
         x = x_return;
         t = t_return;
     }
     let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
     if speeds.windows(2).all(|w| w[1] < w[0]) && last < 0.5 * first {
-        return Err(decays(&speeds));
+        return Ok(decays(&speeds));
     }
-    Err(ContError::Evaluation(
-        "the simulated motion does not close on itself within 50 returns (not periodic, or not settled: \
+    Ok(Settled::NotClosed {
+        message: "the simulated motion does not close on itself within 50 returns (not periodic, or not settled: \
          raise --t-transient)"
             .into(),
-    ))
+    })
 }
 
-/// The error of a simulated motion whose speed fell at every return.
-fn decays(speeds: &[f64]) -> ContError {
-    ContError::Evaluation(format!(
-        "the simulated motion decays towards an equilibrium (its speed fell from {:e} to {:e} \
-         over {} returns to the section): no periodic orbit to start from",
-        speeds[0],
-        speeds[speeds.len() - 1],
-        speeds.len()
-    ))
+/// A simulated motion whose speed fell at every return.
+fn decays(speeds: &[f64]) -> Settled {
+    Settled::Equilibrium {
+        message: format!(
+            "the simulated motion decays towards an equilibrium (its speed fell from {:e} to {:e} \
+             over {} returns to the section): no periodic orbit to start from",
+            speeds[0],
+            speeds[speeds.len() - 1],
+            speeds.len()
+        ),
+    }
 }
 
 /// A simulated return closes the orbit when it comes back within this

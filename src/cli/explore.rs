@@ -1,0 +1,517 @@
+//! `bifur explore`: the attractors over a parameter range from many starts,
+//! each periodic one not yet on a branch continued towards lower values,
+//! and the nonlinear critical value as the lowest over every branch.
+
+use super::common::duration;
+use super::orbits::{critical_value_reached, ContinueArgs};
+use super::progress::DelayedProgress;
+use super::ranges::parse_range;
+use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
+use anyhow::{anyhow, bail, Context, Result};
+use bifur::analysis::explore::{
+    distinct_orbits, explore_cells, on_branch, Attractor, Cell, ExploreSettings,
+};
+use bifur::cont::critical::lowest_stable_parameter;
+use bifur::cont::periodic::OrbitSymmetry;
+use bifur::io::branch::read_branch_with_fields;
+use bifur::ode::IntegratorParams;
+use clap::{Args, Parser};
+use serde::Serialize;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct ExploreArgs {
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// The explored parameter.
+    #[arg(long)]
+    pub par: String,
+    /// Parameter range MIN:MAX (negative values allowed).
+    #[arg(long, allow_hyphen_values = true)]
+    pub range: String,
+    /// Parameter values simulated, equally spaced over the range (ends
+    /// included).
+    #[arg(long, default_value_t = 9)]
+    pub values: usize,
+    /// Starts: STATE=A1,A2,... sets that state of the initial state to each
+    /// amplitude in turn (e.g. ws.y=0.5e-3,3e-3,8e-3: from small to flange
+    /// contact); the other states as the problem (and --x0) give them.
+    #[arg(long, allow_hyphen_values = true)]
+    pub perturb: String,
+    /// State whose largest |value| over an orbit measures it (default: the
+    /// perturbed one).
+    #[arg(long)]
+    pub observe: Option<String>,
+    /// Time integrated before a motion is examined [s].
+    #[arg(value_parser = duration, long = "t-transient", default_value_t = 200.0)]
+    pub t_transient: f64,
+    /// Orbits per branch continued from an attractor.
+    #[arg(long = "max-points", default_value_t = 100)]
+    pub max_points: usize,
+    /// Output summary (bifur.explore/1); the branches go beside it as
+    /// STEM-branchK.json.
+    #[arg(short, long, default_value = "explore.json")]
+    pub output: PathBuf,
+}
+
+/// A `continue` command line parsed as `bifur continue` parses it.
+#[derive(Parser)]
+struct ContinueLine {
+    #[command(flatten)]
+    args: ContinueArgs,
+}
+
+/// The simulations of explore and of the `continue --from-simulation` runs
+/// it starts, alike, so a branch starts on the attractor the cell found.
+fn simulation() -> IntegratorParams {
+    IntegratorParams {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
+/// One cell as the summary file records it.
+#[derive(Serialize)]
+struct CellRecord {
+    par: f64,
+    start: f64,
+    attractor: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    period: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    size: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    symmetric: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    message: Option<String>,
+    /// The branch file the orbit lies on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    branch: Option<String>,
+}
+
+/// One continued branch.
+#[derive(Serialize)]
+struct BranchRecord {
+    file: String,
+    /// Where it started: the attractor's parameter and start amplitude.
+    from_par: f64,
+    from_start: f64,
+    stop_reason: String,
+    folds: Vec<(String, f64)>,
+    /// The lowest parameter with a stable orbit on it, and what sets it,
+    /// where the branch reached it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lowest_stable: Option<(f64, String)>,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    format: &'static str,
+    problem: String,
+    command: String,
+    version: &'static str,
+    parameter: String,
+    observed: String,
+    perturbed: String,
+    values: Vec<f64>,
+    starts: Vec<f64>,
+    t_transient: f64,
+    cells: Vec<CellRecord>,
+    branches: Vec<BranchRecord>,
+    /// The lowest stable parameter over every branch, with its branch file
+    /// and what sets it; absent when no branch reached one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nonlinear_critical: Option<(f64, String, String)>,
+}
+
+pub fn run(args: ExploreArgs) -> Result<i32> {
+    let problem = args.problem.load_autonomous("explore")?;
+    let system = problem.system.as_ref();
+    let range = parse_range(&args.range, "--range")?;
+    if args.values < 2 {
+        bail!("--values {}: give at least 2", args.values);
+    }
+    let index = super::common::problem_parameter(&problem, &args.par)?;
+    let (perturbed, amplitudes) = parse_perturb(&args.perturb)?;
+    let state_index = |name: &str, option: &str| {
+        system
+            .state_names()
+            .iter()
+            .position(|s| s == name)
+            .ok_or_else(|| anyhow!("{option}: '{name}' is not a state of {}", problem.name))
+    };
+    let perturbed_index = state_index(&perturbed, "--perturb")?;
+    let observed = args.observe.clone().unwrap_or_else(|| perturbed.clone());
+    let observed_index = state_index(&observed, "--observe")?;
+    let values: Vec<f64> = (0..args.values)
+        .map(|k| range.0 + (range.1 - range.0) * k as f64 / (args.values - 1) as f64)
+        .collect();
+    let starts: Vec<Vec<f64>> = amplitudes
+        .iter()
+        .map(|&a| {
+            let mut x = problem.initial_state.clone();
+            x[perturbed_index] = a;
+            x
+        })
+        .collect();
+    super::common::check_work(
+        &format!(
+            "{} simulations of {} s",
+            values.len() * starts.len(),
+            args.t_transient
+        ),
+        (values.len() * starts.len()) as f64,
+        10_000.0,
+        "cells",
+        "use fewer --values or starts",
+    )?;
+    let integrator = simulation();
+    let settings = ExploreSettings {
+        index,
+        values: &values,
+        starts: &starts,
+        transient: args.t_transient,
+        integrator: &integrator,
+        observed: observed_index,
+    };
+    eprintln!(
+        "explore: {} values × {} starts, {} s each",
+        values.len(),
+        starts.len(),
+        args.t_transient
+    );
+    let cells = explore_cells(system, &problem.parameters, &settings);
+    let mut records: Vec<CellRecord> = cells.iter().map(|c| cell_record(c, &amplitudes)).collect();
+    let (branches, traced) = trace_attractors(&args, &cells, &amplitudes, &perturbed, &observed)?;
+    // Which branch each periodic cell lies on.
+    for (cell, record) in cells.iter().zip(records.iter_mut()) {
+        if let Attractor::Periodic(orbit) = &cell.attractor {
+            record.branch = traced
+                .iter()
+                .find(|t| on_branch(&t.orbits, cell.parameter, orbit, ON_BRANCH))
+                .map(|t| t.file.clone());
+        }
+    }
+    let nonlinear_critical = branches
+        .iter()
+        .filter_map(|b| {
+            b.lowest_stable
+                .as_ref()
+                .map(|(v, by)| (*v, by.clone(), b.file.clone()))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let summary = Summary {
+        format: "bifur.explore/1",
+        problem: problem.name.clone(),
+        command: command_line(),
+        version: bifur::VERSION,
+        parameter: args.par.clone(),
+        observed,
+        perturbed,
+        values,
+        starts: amplitudes,
+        t_transient: args.t_transient,
+        cells: records,
+        branches,
+        nonlinear_critical,
+    };
+    let text = serde_json::to_string_pretty(&summary)?;
+    bifur::io::partial::write_file(&args.output, |file| {
+        use std::io::Write;
+        file.write_all(text.as_bytes())
+    })
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    report(&args, &summary);
+    Ok(if summary.nonlinear_critical.is_some() {
+        0
+    } else {
+        EXIT_PARTIAL
+    })
+}
+
+/// A branch (continued towards lower values) from each periodic attractor
+/// that no earlier branch passes, highest parameter first; the records and
+/// each branch's orbits as `(parameter, period, size)`.
+fn trace_attractors(
+    args: &ExploreArgs,
+    cells: &[Cell],
+    amplitudes: &[f64],
+    perturbed: &str,
+    observed: &str,
+) -> Result<(Vec<BranchRecord>, Vec<Traced>)> {
+    let stem = args
+        .output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "explore".into());
+    let directory = args.output.parent().unwrap_or(Path::new(""));
+    let mut branches: Vec<BranchRecord> = Vec::new();
+    let mut traced: Vec<Traced> = Vec::new();
+    // From the highest parameter down: each branch then passes the
+    // attractors below it on its way, and they need no branch of their own.
+    let mut distinct = distinct_orbits(cells);
+    distinct.sort_by(|a, b| b.parameter.total_cmp(&a.parameter));
+    let mut progress = DelayedProgress::new("explore", distinct.len() as f64);
+    for (k, cell) in distinct.iter().enumerate() {
+        progress.update(k as f64, || {
+            format!("attractor {} of {}", k + 1, distinct.len())
+        });
+        let Attractor::Periodic(orbit) = &cell.attractor else {
+            continue;
+        };
+        if traced
+            .iter()
+            .any(|t| on_branch(&t.orbits, cell.parameter, orbit, ON_BRANCH))
+        {
+            continue;
+        }
+        let file = directory.join(format!("{stem}-branch{}.json", branches.len() + 1));
+        let line = continue_line(
+            args,
+            perturbed,
+            amplitudes[cell.start],
+            cell.parameter,
+            &file,
+        );
+        let parsed = ContinueLine::try_parse_from(&line)
+            .map_err(|e| anyhow!("explore's continue line {line:?}: {e}"))?;
+        println!(
+            "branch {} from {} = {} (start {perturbed} = {}):",
+            branches.len() + 1,
+            args.par,
+            cell.parameter,
+            amplitudes[cell.start]
+        );
+        if let Err(e) = super::orbits::run(parsed.args) {
+            println!("  not continued: {e:#}");
+            continue;
+        }
+        let (record, points) = branch_record(&file, cell, amplitudes[cell.start], observed)?;
+        traced.push(Traced {
+            file: record.file.clone(),
+            orbits: points,
+        });
+        branches.push(record);
+    }
+    progress.finish();
+    Ok((branches, traced))
+}
+
+/// A branch's orbits as `(parameter, period, size of the observed state)`.
+type BranchOrbits = Vec<(f64, f64, f64)>;
+
+/// A continued branch: its file and orbits.
+struct Traced {
+    file: String,
+    orbits: BranchOrbits,
+}
+
+/// Relative tolerance within which a simulated orbit lies on a continued
+/// branch (period and size interpolated between its orbits): the branch's
+/// steps are far finer than 2 % of either.
+const ON_BRANCH: f64 = 0.02;
+
+/// `--perturb STATE=A1,A2,...`.
+fn parse_perturb(text: &str) -> Result<(String, Vec<f64>)> {
+    let (name, list) = text
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--perturb {text}: give STATE=A1,A2,..."))?;
+    let amplitudes: Vec<f64> = list
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--perturb {text}: the amplitudes must be numbers"))?;
+    if amplitudes.is_empty() || amplitudes.iter().any(|a| !a.is_finite()) {
+        bail!("--perturb {text}: give at least one finite amplitude");
+    }
+    let _ = parse_assignment(&format!("{name}={}", amplitudes[0]), "--perturb")?;
+    Ok((name.to_string(), amplitudes))
+}
+
+/// The `continue --from-simulation` command line for the attractor of the
+/// start `amplitude` at `value`, towards lower values, into `file`.
+fn continue_line(
+    args: &ExploreArgs,
+    perturbed: &str,
+    amplitude: f64,
+    value: f64,
+    file: &Path,
+) -> Vec<String> {
+    let mut line: Vec<String> = vec!["continue".into(), args.problem.problem.clone()];
+    for set in &args.problem.set {
+        line.extend(["--set".into(), set.clone()]);
+    }
+    for x0 in &args.problem.x0 {
+        line.extend(["--x0".into(), x0.clone()]);
+    }
+    line.extend([
+        "--x0".into(),
+        format!("{perturbed}={amplitude:e}"),
+        "--par".into(),
+        args.par.clone(),
+        "--range".into(),
+        args.range.clone(),
+        "--from-simulation".into(),
+        "--at".into(),
+        format!("{}={value:e}", args.par),
+        "--t-transient".into(),
+        args.t_transient.to_string(),
+        "--direction".into(),
+        "down".into(),
+        "--max-points".into(),
+        args.max_points.to_string(),
+        "-o".into(),
+        file.display().to_string(),
+    ]);
+    line
+}
+
+fn cell_record(cell: &Cell, amplitudes: &[f64]) -> CellRecord {
+    let mut record = CellRecord {
+        par: cell.parameter,
+        start: amplitudes[cell.start],
+        attractor: "",
+        period: None,
+        size: None,
+        symmetric: None,
+        message: None,
+        branch: None,
+    };
+    match &cell.attractor {
+        Attractor::Equilibrium => record.attractor = "equilibrium",
+        Attractor::NotClosed => record.attractor = "not closed",
+        Attractor::Failed(message) => {
+            record.attractor = "failed";
+            record.message = Some(message.clone());
+        }
+        Attractor::Periodic(orbit) => {
+            record.attractor = "periodic";
+            record.period = Some(orbit.period);
+            record.size = Some(orbit.size);
+            record.symmetric = Some(orbit.symmetry == OrbitSymmetry::HalfPeriod);
+        }
+    }
+    record
+}
+
+/// The record of a branch file just written, and its orbits as
+/// `(parameter, period, size of the observed state)`.
+fn branch_record(
+    file: &Path,
+    cell: &Cell,
+    amplitude: f64,
+    observed: &str,
+) -> Result<(BranchRecord, BranchOrbits)> {
+    let (_, raw) = read_branch_with_fields(file)?;
+    let list = |name: &str| raw[name].as_array().cloned().unwrap_or_default();
+    let size = |p: &Value| -> f64 {
+        let max = p["max"][observed].as_f64().unwrap_or(f64::NAN).abs();
+        let min = p["min"][observed].as_f64().unwrap_or(f64::NAN).abs();
+        max.max(min)
+    };
+    let points = list("points");
+    let orbits: Vec<(f64, f64, f64)> = points
+        .iter()
+        .map(|p| {
+            (
+                p["par"].as_f64().unwrap_or(f64::NAN),
+                p["period"].as_f64().unwrap_or(f64::NAN),
+                size(p),
+            )
+        })
+        .collect();
+    let stability: Vec<(f64, bool)> = points
+        .iter()
+        .map(|p| {
+            (
+                p["par"].as_f64().unwrap_or(f64::NAN),
+                p["stable"].as_bool().unwrap_or(false),
+            )
+        })
+        .collect();
+    let special: Vec<(f64, String, usize)> = list("special")
+        .iter()
+        .map(|s| {
+            (
+                s["par"].as_f64().unwrap_or(f64::NAN),
+                s["label"].as_str().unwrap_or("").to_string(),
+                s["index"].as_u64().unwrap_or(0) as usize,
+            )
+        })
+        .collect();
+    let folds = special
+        .iter()
+        .filter(|(_, label, _)| label.starts_with("LPC"))
+        .map(|(v, label, _)| (label.clone(), *v))
+        .collect();
+    let stop_reason = raw["stop_reason"].as_str().unwrap_or("").to_string();
+    let start = (cell.parameter, "the start");
+    let stop = stop_of(&raw);
+    let lowest_stable = lowest_stable_parameter(&stability, &special, start)
+        .filter(|(value, by)| critical_value_reached(*value, by, &stability, start, &stop));
+    Ok((
+        BranchRecord {
+            file: file.display().to_string(),
+            from_par: cell.parameter,
+            from_start: amplitude,
+            stop_reason,
+            folds,
+            lowest_stable,
+        },
+        orbits,
+    ))
+}
+
+/// The stop of a branch file as the report's test needs it: leaving the
+/// range at its low end counts (a stable branch down to the range's end).
+fn stop_of(raw: &Value) -> bifur::cont::StopReason {
+    let reason = raw["stop_reason"].as_str().unwrap_or("");
+    match reason
+        .strip_prefix("reached the end of the parameter range at ")
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        Some(parameter) => bifur::cont::StopReason::LeftRange { parameter },
+        None => bifur::cont::StopReason::MaxPoints,
+    }
+}
+
+fn report(args: &ExploreArgs, summary: &Summary) {
+    let count = |kind: &str| summary.cells.iter().filter(|c| c.attractor == kind).count();
+    println!(
+        "{} cells: {} equilibrium, {} periodic, {} not closed, {} failed; {} branches; summary in {}",
+        summary.cells.len(),
+        count("equilibrium"),
+        count("periodic"),
+        count("not closed"),
+        count("failed"),
+        summary.branches.len(),
+        args.output.display()
+    );
+    for b in &summary.branches {
+        let folds: Vec<String> = b
+            .folds
+            .iter()
+            .map(|(l, v)| format!("{l} {v:.10}"))
+            .collect();
+        println!(
+            "  {}: from {} = {}, folds [{}], {}",
+            b.file,
+            args.par,
+            b.from_par,
+            folds.join(", "),
+            b.stop_reason
+        );
+    }
+    match &summary.nonlinear_critical {
+        Some((value, by, file)) => println!(
+            "nonlinear critical value of {} (lowest {} with a stable orbit over every branch): {value:.10} ({by} of {file})",
+            args.par, args.par
+        ),
+        None => println!(
+            "nonlinear critical value of {} not determined: no branch reached a fold or the range's end with stable orbits",
+            args.par
+        ),
+    }
+}
