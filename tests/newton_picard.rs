@@ -55,6 +55,16 @@ fn augmented_spec(name: &str, rates: &[String]) -> serde_json::Value {
     spec
 }
 
+/// Three slaved states whose damping grows with μ (crossing ρ = 0.5 along
+/// the Bautin branch) and nine fast ones.
+fn crossing_rates() -> Vec<String> {
+    let mut rates: Vec<String> = (0..3)
+        .map(|j| format!("{} + 0.2*mu", 0.20 + 0.01 * f64::from(j)))
+        .collect();
+    rates.extend([2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0].map(|a| a.to_string()));
+    rates
+}
+
 fn fixed_rates() -> Vec<String> {
     RATES.iter().map(|a| a.to_string()).collect()
 }
@@ -282,11 +292,7 @@ fn the_subspace_follows_multipliers_across_the_bound() {
     // (μ from 0 to the fold at −0.25) and again on its stable part (up to
     // 0.5). The subspace must grow and shrink with them while the fold stays
     // where the dense method finds it, with no spurious special point.
-    let mut rates: Vec<String> = (0..3)
-        .map(|j| format!("{} + 0.2*mu", 0.20 + 0.01 * f64::from(j)))
-        .collect();
-    rates.extend([2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0].map(|a| a.to_string()));
-    let problem = augmented("bautin", &rates);
+    let problem = augmented("bautin", &crossing_rates());
     let params = params(-0.5, 0.5, 0.01);
     let dense = branch(&problem, bautin_start(&problem), false, &params);
     let reduced = branch(&problem, bautin_start(&problem), true, &params);
@@ -343,11 +349,7 @@ fn newton_picard_gives_way_to_dense_shooting_where_the_subspace_outgrows_its_lim
     // With a limit below its largest size, the branch goes on densely from
     // the first orbit past the limit (each orbit's spectrum is then
     // complete), records where, and finds the fold where dense does.
-    let mut rates: Vec<String> = (0..3)
-        .map(|j| format!("{} + 0.2*mu", 0.20 + 0.01 * f64::from(j)))
-        .collect();
-    rates.extend([2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0].map(|a| a.to_string()));
-    let problem = augmented("bautin", &rates);
+    let problem = augmented("bautin", &crossing_rates());
     let n = problem.system.dimension();
     let params = params(-0.5, 0.5, 0.01);
     let start = bautin_start(&problem);
