@@ -318,8 +318,9 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
 /// motion settles: a periodic orbit (a return to the section through the
 /// current point, normal to the flow, closes to within 1e-6 of the
 /// motion's size), an equilibrium (the speed vanishes, or falls at every
-/// return), or neither within 50 returns. An error when the integration
-/// fails.
+/// return, or dies away before a return), or neither within 50 returns
+/// (each looked for over at most `max(transient, 100)`). An error when the
+/// integration fails.
 pub fn settle<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
@@ -385,8 +386,12 @@ pub fn settle<S: System + ?Sized>(
             locator: EventLocator::new(section, Direction::Rising),
             hit: None,
         };
+        // A return is looked for over one more transient at most: a motion
+        // that takes longer has not settled on an orbit of this time scale,
+        // and an unbounded search of a decaying motion spends the step
+        // budget (measured: a million steps on the KERF half car at 20 m/s).
         let searched = integrator
-            .integrate(&ode, t, &x, t + 1e6, &mut returns)
+            .integrate(&ode, t, &x, t + transient.max(RETURN_HORIZON), &mut returns)
             .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?;
         let Some((t_return, x_return)) = returns.hit else {
             // No return: a motion that died away (a spiral into a focus
@@ -446,3 +451,7 @@ fn decays(speeds: &[f64]) -> Settled {
 /// A simulated return closes the orbit when it comes back within this
 /// fraction of the motion's size.
 const CLOSURE: f64 = 1e-6;
+
+/// The shortest time a return to the section is looked for (time units of
+/// the system), for transients shorter than this.
+const RETURN_HORIZON: f64 = 100.0;
