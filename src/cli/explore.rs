@@ -480,13 +480,14 @@ fn stop_of(raw: &Value) -> bifur::cont::StopReason {
 fn report(args: &ExploreArgs, summary: &Summary) {
     let count = |kind: &str| summary.cells.iter().filter(|c| c.attractor == kind).count();
     println!(
-        "{} cells: {} equilibrium, {} periodic, {} not closed, {} failed; {} branches; summary in {}",
+        "{} cells: {} equilibrium, {} periodic, {} not closed, {} failed; {} continued {}; summary in {}",
         summary.cells.len(),
         count("equilibrium"),
         count("periodic"),
         count("not closed"),
         count("failed"),
         summary.branches.len(),
+        if summary.branches.len() == 1 { "branch" } else { "branches" },
         args.output.display()
     );
     for b in &summary.branches {
