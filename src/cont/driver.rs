@@ -973,13 +973,15 @@ impl ArcWeights {
             .collect()
     }
 
-    /// The arclength's inner product.
+    /// The arclength's inner product, summed by group (states, the other
+    /// parameters, the continued one), so a one-parameter branch sums as
+    /// `w Σ states + dp²` to the last bit.
     fn dot(&self, a: &[f64], b: &[f64]) -> f64 {
-        a.iter()
-            .zip(b)
-            .enumerate()
-            .map(|(i, (x, y))| self.of(i, a.len()) * x * y)
-            .sum()
+        let last = a.len() - 1;
+        let first = self.first_parameter.min(last);
+        self.state * dot(&a[..first], &b[..first])
+            + self.parameter * dot(&a[first..last], &b[first..last])
+            + a[last] * b[last]
     }
 }
 
