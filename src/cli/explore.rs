@@ -3,7 +3,7 @@
 //! and the nonlinear critical value as the lowest over every branch.
 
 use super::common::duration;
-use super::orbits::{critical_value_reached, ContinueArgs};
+use super::orbits::{critical_value_reached, simulation_integrator, ContinueArgs};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
@@ -13,11 +13,10 @@ use bifur::analysis::explore::{
 };
 use bifur::cont::critical::lowest_stable_parameter;
 use bifur::cont::periodic::OrbitSymmetry;
+use bifur::field::UniqueMap;
 use bifur::io::branch::read_branch_with_fields;
-use bifur::ode::IntegratorParams;
 use clap::{Args, Parser};
 use serde::Serialize;
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -60,16 +59,6 @@ pub struct ExploreArgs {
 struct ContinueLine {
     #[command(flatten)]
     args: ContinueArgs,
-}
-
-/// The simulations of explore and of the `continue --from-simulation` runs
-/// it starts, alike, so a branch starts on the attractor the cell found.
-fn simulation() -> IntegratorParams {
-    IntegratorParams {
-        rtol: 1e-10,
-        atol: 1e-12,
-        ..Default::default()
-    }
 }
 
 /// One cell as the summary file records it.
@@ -167,7 +156,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         "cells",
         "use fewer --values or starts",
     )?;
-    let integrator = simulation();
+    let integrator = simulation_integrator();
     let settings = ExploreSettings {
         index,
         values: &values,
@@ -404,42 +393,33 @@ fn branch_record(
     amplitude: f64,
     observed: &str,
 ) -> Result<(BranchRecord, BranchOrbits)> {
-    let (_, raw) = read_branch_with_fields(file)?;
-    let list = |name: &str| raw[name].as_array().cloned().unwrap_or_default();
-    let size = |p: &Value| -> f64 {
-        let max = p["max"][observed].as_f64().unwrap_or(f64::NAN).abs();
-        let min = p["min"][observed].as_f64().unwrap_or(f64::NAN).abs();
-        max.max(min)
-    };
-    let points = list("points");
-    let orbits: Vec<(f64, f64, f64)> = points
+    let (branch, raw) = read_branch_with_fields(file)?;
+    let mut orbits: BranchOrbits = Vec::with_capacity(branch.points.len());
+    for (k, p) in branch.points.iter().enumerate() {
+        let period = p
+            .period
+            .ok_or_else(|| anyhow!("{}: orbit {k} has no period", file.display()))?;
+        let extreme = |values: &Option<UniqueMap<f64>>| {
+            values
+                .as_ref()
+                .and_then(|m| m.get(observed))
+                .map(|v| v.abs())
+        };
+        // An orbit whose profile could not be computed (the file says why
+        // in its `profile_error`) cannot be matched: it is left out.
+        if let Some((max, min)) = extreme(&p.max).zip(extreme(&p.min)) {
+            orbits.push((p.par, period, max.max(min)));
+        }
+    }
+    let stability: Vec<(f64, bool)> = branch
+        .points
         .iter()
-        .map(|p| {
-            (
-                p["par"].as_f64().unwrap_or(f64::NAN),
-                p["period"].as_f64().unwrap_or(f64::NAN),
-                size(p),
-            )
-        })
+        .map(|p| (p.par, p.stable.unwrap_or(false)))
         .collect();
-    let stability: Vec<(f64, bool)> = points
+    let special: Vec<(f64, String, usize)> = branch
+        .special
         .iter()
-        .map(|p| {
-            (
-                p["par"].as_f64().unwrap_or(f64::NAN),
-                p["stable"].as_bool().unwrap_or(false),
-            )
-        })
-        .collect();
-    let special: Vec<(f64, String, usize)> = list("special")
-        .iter()
-        .map(|s| {
-            (
-                s["par"].as_f64().unwrap_or(f64::NAN),
-                s["label"].as_str().unwrap_or("").to_string(),
-                s["index"].as_u64().unwrap_or(0) as usize,
-            )
-        })
+        .map(|s| (s.par, s.label.clone(), s.index.unwrap_or(0)))
         .collect();
     let folds = special
         .iter()
@@ -448,7 +428,7 @@ fn branch_record(
         .collect();
     let stop_reason = raw["stop_reason"].as_str().unwrap_or("").to_string();
     let start = (cell.parameter, "the start");
-    let stop = stop_of(&raw);
+    let stop = stop_of(&stop_reason);
     let lowest_stable = lowest_stable_parameter(&stability, &special, start)
         .filter(|(value, by)| critical_value_reached(*value, by, &stability, start, &stop));
     Ok((
@@ -466,8 +446,7 @@ fn branch_record(
 
 /// The stop of a branch file as the report's test needs it: leaving the
 /// range at its low end counts (a stable branch down to the range's end).
-fn stop_of(raw: &Value) -> bifur::cont::StopReason {
-    let reason = raw["stop_reason"].as_str().unwrap_or("");
+fn stop_of(reason: &str) -> bifur::cont::StopReason {
     match reason
         .strip_prefix("reached the end of the parameter range at ")
         .and_then(|v| v.parse::<f64>().ok())

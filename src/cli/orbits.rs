@@ -402,6 +402,17 @@ fn start_from_file(
     })
 }
 
+/// The integrator of the simulations a start settles by (`--from-simulation`
+/// here, every cell of `bifur explore`, so that its branches start on the
+/// attractors its cells found).
+pub(super) fn simulation_integrator() -> IntegratorParams {
+    IntegratorParams {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
 /// A start on the orbit a simulation at `--at` settles on, and the record
 /// of it for the file.
 fn start_from_simulated(
@@ -422,17 +433,12 @@ fn start_from_simulated(
         .set_parameter(name, value)
         .map_err(|e| anyhow!("--at {at}: {e}"))?;
     let system = problem.system.as_ref();
-    let integration = IntegratorParams {
-        rtol: 1e-10,
-        atol: 1e-12,
-        ..Default::default()
-    };
     let (x0, period) = orbit_from_simulation(
         system,
         &problem.parameters,
         &problem.initial_state,
         args.t_transient,
-        &integration,
+        &simulation_integrator(),
     )
     .map_err(|e| anyhow!("--from-simulation at {at}: {e}"))?;
     let parameters = &problem.parameters;
@@ -527,14 +533,6 @@ pub(super) fn critical_value_reached(
     // Left the range where the lowest stable orbit is: at its lower end.
     matches!(stop, bifur::cont::StopReason::LeftRange { parameter }
         if (value - parameter).abs() <= 1e-9 * parameter.abs().max(1.0))
-}
-
-/// The subspace size beyond which `settings`' Newton–Picard gives way.
-fn dense_beyond_of(settings: &ShootingSettings) -> Option<usize> {
-    match settings.method {
-        ShootingMethod::NewtonPicard { dense_beyond, .. } => dense_beyond,
-        ShootingMethod::Dense => None,
-    }
 }
 
 /// The branch file with its header.
@@ -648,7 +646,7 @@ pub fn run(args: ContinueArgs) -> Result<i32> {
         labels,
         stability,
     } = run;
-    if let (Some(from), Some(beyond)) = (orbits.dense_from, dense_beyond_of(&settings)) {
+    if let (Some(from), Some(beyond)) = (orbits.dense_from, settings.dense_limit()) {
         println!(
             "Newton–Picard shooting gave way to dense from {} = {from:.10}: the dominant subspace needed more than {beyond} of {} directions",
             args.par,

@@ -87,12 +87,11 @@ pub fn read_resumed(path: &Path, problem: &mut Problem, parameter: &str) -> Resu
     let labels = branch
         .special
         .iter()
-        .zip(&special)
-        .map(|(s, raw)| Labelled {
+        .map(|s| Labelled {
             label: s.label.clone(),
             parameter: s.par,
             stable: s.stable.unwrap_or(false),
-            index: raw["index"].as_u64().unwrap_or(0) as usize,
+            index: s.index.unwrap_or(0),
             omega: None,
             mode: None,
         })

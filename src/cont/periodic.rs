@@ -155,6 +155,15 @@ impl ShootingSettings {
         }
     }
 
+    /// The subspace size beyond which Newton–Picard gives way to dense
+    /// shooting (`None`: dense shooting, or Newton–Picard chosen by name).
+    pub fn dense_limit(&self) -> Option<usize> {
+        match self.method {
+            ShootingMethod::NewtonPicard { dense_beyond, .. } => dense_beyond,
+            ShootingMethod::Dense => None,
+        }
+    }
+
     /// Defaults for `system`.
     pub fn for_system<S: System + ?Sized>(_system: &S) -> Self {
         Self {
@@ -565,22 +574,17 @@ impl<S: System + ?Sized> PeriodicOrbitProblem<'_, S> {
                 .expect("Newton–Picard")
                 .basis()
                 .ncols();
-            if self.dense_beyond().is_some_and(|largest| size > largest) {
+            if self
+                .settings
+                .dense_limit()
+                .is_some_and(|largest| size > largest)
+            {
                 self.give_way_to_dense();
                 return Ok(None);
             }
             if step.residual <= tolerance || iterations >= MAX_SUBSPACE_ITERATIONS {
                 return Ok(Some((shot, basis, step.residual)));
             }
-        }
-    }
-
-    /// The subspace size beyond which this Newton–Picard problem shoots
-    /// densely instead.
-    fn dense_beyond(&self) -> Option<usize> {
-        match self.settings.method {
-            ShootingMethod::NewtonPicard { dense_beyond, .. } => dense_beyond,
-            ShootingMethod::Dense => None,
         }
     }
 

@@ -463,6 +463,9 @@ pub struct PointRead {
     /// Periodic branches: smallest value of each state.
     #[serde(default)]
     pub min: Option<UniqueMap<f64>>,
+    /// Periodic branches: the period [s].
+    #[serde(default)]
+    pub period: Option<f64>,
 }
 
 /// A special point of a branch file as a start needs it.
@@ -470,6 +473,9 @@ pub struct PointRead {
 pub struct SpecialRead {
     /// The label (`HB1`).
     pub label: String,
+    /// Number of the regular point before it.
+    #[serde(default)]
+    pub index: Option<usize>,
     /// The type (`HB`, `LP`, `PD`, ...).
     #[serde(rename = "type")]
     pub kind: String,
