@@ -394,13 +394,7 @@ fn a_branch_through_its_hopf_point_reports_no_false_fold() {
     let branch: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("down.json")).unwrap())
             .unwrap();
-    let folds: Vec<f64> = branch["special"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["type"] == "LPC")
-        .map(|s| s["par"].as_f64().unwrap())
-        .collect();
+    let folds: Vec<f64> = common::fold_parameters(&branch);
     assert!(!folds.is_empty());
     for mu in folds {
         assert!((mu + 0.25).abs() < 1e-8, "LPC at {mu}");

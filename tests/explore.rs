@@ -98,13 +98,7 @@ fn explore_finds_both_cycle_families_and_the_lower_fold() {
         "{critical}"
     );
     let branch = read(d, critical[2].as_str().unwrap());
-    let folds: Vec<f64> = branch["special"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["type"] == "LPC")
-        .map(|s| s["par"].as_f64().unwrap())
-        .collect();
+    let folds: Vec<f64> = common::fold_parameters(&branch);
     assert!(folds.iter().any(|f| (f - fold).abs() < 1e-8), "{folds:?}");
     assert!(report.contains("nonlinear critical value of mu (lowest mu with a stable orbit over every branch): -0.3849001795"), "{report}");
 }

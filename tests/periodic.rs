@@ -749,13 +749,7 @@ fn two_coexisting_cycle_families_and_the_fold_below_a_supercritical_hopf_point()
     );
     let fold = 2.0 / (3.0 * 3.0f64.sqrt());
     let branch = common::read(dir.path(), "po.json");
-    let folds: Vec<f64> = branch["special"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["type"] == "LPC")
-        .map(|s| s["par"].as_f64().unwrap())
-        .collect();
+    let folds: Vec<f64> = common::fold_parameters(&branch);
     assert_eq!(folds.len(), 2, "{folds:?}");
     assert!((folds[0] - fold).abs() < 1e-8, "{folds:?}");
     assert!((folds[1] + fold).abs() < 1e-8, "{folds:?}");

@@ -42,6 +42,17 @@ pub fn bundled(name: &str) -> String {
         .to_string()
 }
 
+/// The parameters of a branch file's folds of cycles (LPC), in file order.
+pub fn fold_parameters(branch: &Value) -> Vec<f64> {
+    branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "LPC")
+        .map(|s| s["par"].as_f64().unwrap())
+        .collect()
+}
+
 /// A result file in `dir`, parsed.
 pub fn read(dir: &Path, name: &str) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
