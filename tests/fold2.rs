@@ -327,8 +327,9 @@ fn fold2_steps_evenly_in_parameters_of_unlike_ranges() {
     // (Bk = 1000 B, over 1000:12000 against A over 0.5:3): with --range the
     // arclength counts Bk and the states relative to their ranges, so the
     // curve takes about as many points as in B's own units (measured 62
-    // against 65; with weights 1 both runs stopped at 300 points with A
-    // within 0.99–1.01) and stays on B = 1 + A² (1e-7, as above).
+    // against 65; with weights 1 the run in thousandths stopped at 300
+    // points each way with A within 0.99–1.01) and stays on B = 1 + A²
+    // (1e-7, as above).
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let mut spec: Value =
