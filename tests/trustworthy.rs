@@ -437,8 +437,7 @@ fn bundled_vehicles_reach_their_fold_or_range_end_with_default_settings() {
 /// later, measured; `--max-points 12` is the budget that ends the run soon after,
 /// since its branch goes on into non-smooth geometry, docs/status.md). At
 /// a fold of cycles a second Floquet multiplier is 1 besides the trivial
-/// one: both within 1e-4 (the located fold's distance in V, 1e-8, moves
-/// the multiplier by far less).
+/// one, a Jordan pair (`double_multiplier_at_one` says how close).
 #[test]
 fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
     let dir = tempfile::tempdir().unwrap();
@@ -455,17 +454,32 @@ fn the_profile_wheelset_reaches_its_first_fold_with_default_settings() {
         .unwrap_or_else(|| panic!("no LPC1: {}", String::from_utf8_lossy(&out.stdout)));
     let v = fold["par"].as_f64().unwrap();
     assert!((70.0..71.107).contains(&v), "LPC1 at {v}");
-    assert_eq!(multipliers_at_one(fold), 2, "{}", fold["multipliers"]);
+    assert!(double_multiplier_at_one(fold), "{}", fold["multipliers"]);
 }
 
-/// How many of a special point's Floquet multipliers lie within 1e-4 of 1.
-fn multipliers_at_one(special: &serde_json::Value) -> usize {
-    special["multipliers"]
+/// Whether a special point's Floquet multipliers hold exactly one double
+/// multiplier at 1 (the trivial one and the fold's, a Jordan pair at a
+/// fold of cycles). A Jordan pair perturbed by ε (the monodromy's
+/// rounding and the fold's location error) splits into 1 ± √ε around a
+/// mean that moves by O(ε) only: so the test is the pair's mean within
+/// 1e-6 of 1 and its spread within 2√1e-6 = 2e-3, and every other
+/// multiplier farther than 2e-3 from 1. (A window of 1e-4 on each
+/// multiplier failed when a rounding-level change split a KERF pair to
+/// 1 ± 2.3e-4; the train's LPC1 in results/ has mean 4.8e-7, spread
+/// 1.6e-3.)
+fn double_multiplier_at_one(special: &serde_json::Value) -> bool {
+    let mut multipliers: Vec<(f64, f64)> = special["multipliers"]
         .as_array()
         .unwrap()
         .iter()
-        .filter(|z| (z[0].as_f64().unwrap() - 1.0).hypot(z[1].as_f64().unwrap()) < 1e-4)
-        .count()
+        .map(|z| (z[0].as_f64().unwrap(), z[1].as_f64().unwrap()))
+        .collect();
+    let distance = |z: &(f64, f64)| (z.0 - 1.0).hypot(z.1);
+    multipliers.sort_by(|a, b| distance(a).total_cmp(&distance(b)));
+    let [a, b] = [multipliers[0], multipliers[1]];
+    let mean = ((a.0 + b.0) / 2.0 - 1.0).hypot((a.1 + b.1) / 2.0);
+    let spread = (a.0 - b.0).hypot(a.1 - b.1);
+    mean < 1e-6 && spread < 2e-3 && multipliers.get(2).is_none_or(|z| distance(z) > 2e-3)
 }
 
 /// The KERF variants without the spin degree of freedom and on the moving
@@ -474,8 +488,8 @@ fn multipliers_at_one(special: &serde_json::Value) -> usize {
 /// 2026-12-20: no-spin LPC1 33.2475 m/s, track LPC1 149.6746 m/s with
 /// LPC2 149.7539 just above it, the narrow S next to its HB1 at 151.37 that
 /// coarser tolerances stepped over). The truth a fold has to meet is its
-/// own: a second Floquet multiplier at 1 besides the trivial one (both
-/// within 1e-4, as for the wheelset), and the stability changing across it.
+/// own: a second Floquet multiplier at 1 besides the trivial one (as for
+/// the wheelset), and the stability changing across it.
 #[test]
 fn kerf_variants_reach_a_fold_with_default_settings() {
     for name in ["kerf-half-car-no-spin", "kerf-half-car-track"] {
@@ -496,9 +510,8 @@ fn kerf_variants_reach_a_fold_with_default_settings() {
             .clone();
         let v = fold["par"].as_f64().unwrap();
         assert!(v < hopf, "{name}: LPC1 {v} above HB1 {hopf}");
-        assert_eq!(
-            multipliers_at_one(&fold),
-            2,
+        assert!(
+            double_multiplier_at_one(&fold),
             "{name}: {}",
             fold["multipliers"]
         );
@@ -942,7 +955,12 @@ fn a_wheelset_outside_its_geometry_table_is_named_with_the_range() {
 /// does not converge from rest, so `eq` simulates a second at a time until
 /// it does, says so, and traces the branch. Truth: the same Hopf point as
 /// with the tuned options of scripts/curve_examples.sh (`--t-transient 5`,
-/// default steps): HB1 at V = 40.26949 m/s, to the locator's 1e-8.
+/// default steps): HB1 at V = 40.27130 m/s. The record's eigenvalues and
+/// its ω come from the same Jacobian, the one at the point: the pair on
+/// the axis is the pair whose frequency the record names (the Jacobian
+/// jumps at the geometry table's knots, and eigenvalues taken at Newton's
+/// last iterate once named a 3.88 rad/s pair crossing where the 93.3 rad/s
+/// one was on the axis).
 #[test]
 fn equilibria_in_a_curve_start_at_default_settings() {
     let dir = tempfile::tempdir().unwrap();
@@ -981,7 +999,21 @@ fn equilibria_in_a_curve_start_at_default_settings() {
             .unwrap()
     };
     assert!((hopf(&out) - hopf(&tuned)).abs() < 1e-6, "{out}\n{tuned}");
-    assert!((hopf(&out) - 40.26949).abs() < 1e-4, "{out}");
+    assert!((hopf(&out) - 40.27130).abs() < 1e-4, "{out}");
+    let record = common::read(dir.path(), "eq.json");
+    for special in record["special"].as_array().unwrap() {
+        let omega = special["omega"].as_f64().unwrap();
+        let nearest = special["eigenvalues"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|z| (z[0].as_f64().unwrap(), z[1].as_f64().unwrap()))
+            .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+            .unwrap();
+        // The locator's tolerance leaves the real part at 1e-6 of ω.
+        assert!(nearest.0.abs() < 1e-6 * omega, "{special}");
+        assert!((nearest.1.abs() - omega).abs() < 1e-9 * omega, "{special}");
+    }
 }
 
 /// A series written one row per step (no --dt) stops at the size limit

@@ -338,7 +338,11 @@ pub struct ContinuationParams {
     pub parameter_min: f64,
     /// Stop when the parameter exceeds this value.
     pub parameter_max: f64,
-    /// Newton stops when `‖Δy‖∞ ≤ tol·(1 + ‖y‖∞)`. Default: 1e-9.
+    /// Newton stops when the step in the states is at most
+    /// `tol·(1 + ‖x‖∞)` and the step in the parameters at most
+    /// `tol·(1 + ‖p‖∞)`, each measured on its own (a stiffness of 3e5 N/m
+    /// must not loosen the test on displacements of millimetres).
+    /// Default: 1e-9.
     pub newton_tolerance: f64,
     /// Newton iterations per correction. Default: 10.
     pub max_newton_iterations: usize,
@@ -615,6 +619,11 @@ pub const TANGENT_REFINEMENT: f64 = 1e-11;
 /// problem that does not say ([`ContinuationProblem::product_noise`]).
 const DEFAULT_PRODUCT_NOISE: f64 = 1e-10;
 
+/// Trials a special point's search may back off from when the branch's end
+/// degenerates its system ([`BranchTracer::locate`]): each halves the
+/// distance to the converged end, so 12 reach 2.4e-4 of the bracket.
+const MAX_END_BACK_OFFS: usize = 12;
+
 /// GMRES iterations before a solve that does not converge is an error.
 const MAX_REFINEMENTS: usize = 60;
 
@@ -855,15 +864,20 @@ impl Workspace {
                 *yi += self.rhs[(k, 0)];
             }
             let step = (0..=n).fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
-            let scale = 1.0 + y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let parameter_step = (n + 1 - problem.parameter_unknowns()..=n)
-                .fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
-            parameters_settled = parameter_step <= params.newton_tolerance * scale;
+            let first_parameter = n + 1 - problem.parameter_unknowns();
+            let largest = |range: std::ops::Range<usize>, of: &dyn Fn(usize) -> f64| {
+                range.fold(0.0f64, |m, k| m.max(of(k).abs()))
+            };
+            let state_step = largest(0..first_parameter, &|k| self.rhs[(k, 0)]);
+            let parameter_step = largest(first_parameter..n + 1, &|k| self.rhs[(k, 0)]);
+            let state_scale = 1.0 + largest(0..first_parameter, &|k| y[k]);
+            let parameter_scale = 1.0 + largest(first_parameter..n + 1, &|k| y[k]);
+            parameters_settled = parameter_step <= params.newton_tolerance * parameter_scale;
             if approximate && step > 0.5 * last_step {
                 approximate = false;
             }
             last_step = step;
-            if step <= params.newton_tolerance * scale {
+            if parameters_settled && state_step <= params.newton_tolerance * state_scale {
                 return Ok(Corrected {
                     y,
                     jacobian: self.jacobian.clone(),
@@ -1447,6 +1461,30 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         found
     }
 
+    /// The branch point at arclength `s` from `a` along its tangent:
+    /// predicted, corrected, with its tangent and analysis.
+    fn point_at(&mut self, a: &BranchPoint, s: f64) -> Result<BranchPoint, ContError> {
+        let params = self.params;
+        let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
+        let weights = ArcWeights::new(params, &*self.problem, a.y.len());
+        let constraint = weights.row(&a.tangent);
+        let corrected =
+            self.workspace
+                .correct(self.problem, predicted, &constraint, &a.y, s, params)?;
+        let tangent = self
+            .workspace
+            .tangent(self.problem, &corrected, &a.tangent, weights)?;
+        let analysis = self
+            .problem
+            .analyse(&corrected.y, &corrected.jacobian, &tangent)?;
+        Ok(BranchPoint {
+            y: corrected.y,
+            tangent,
+            analysis,
+            newton_iterations: corrected.iterations,
+        })
+    }
+
     /// Locate the zero of test function `k` between `a` and `b` (the
     /// current step apart along the arclength from `a`).
     fn locate(
@@ -1468,6 +1506,15 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         );
         let mut lo = a.clone();
         let mut hi = b.clone();
+        // A branch's end point may be where its system degenerates (a fold
+        // curve's Bautin point, where the orbit vanishes): Newton, the
+        // tangent or the analysis fail in a neighbourhood of it. The
+        // search then backs off from a failed trial towards the bracket's
+        // end nearer the zero, halving the distance, and goes on from
+        // what converged: the end is the bracket's end nearest the zero
+        // that still solves.
+        let tries_end = self.problem.ends_at(kind);
+        let mut failures = 0;
         for _ in 0..80 {
             let slope = lo.tangent[n].abs().max(hi.tangent[n].abs());
             if bracket.width() * slope <= params.locate_tolerance
@@ -1475,37 +1522,30 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
             {
                 break;
             }
-            let s = bracket.next();
-            let predicted: Vec<f64> = a.y.iter().zip(&a.tangent).map(|(y, t)| y + s * t).collect();
-            let weights = ArcWeights::new(params, &*self.problem, a.y.len());
-            let constraint = weights.row(&a.tangent);
-            let corrected =
-                match self
-                    .workspace
-                    .correct(self.problem, predicted, &constraint, &a.y, s, params)
+            let mut s = bracket.next();
+            let mut attempt = self.point_at(a, s);
+            if tries_end {
+                let s_near = if lo.analysis.tests[k].value.abs() <= hi.analysis.tests[k].value.abs()
                 {
-                    Ok(corrected) => corrected,
-                    // A branch's end point may be where its system degenerates
-                    // (a fold curve's Bautin point, where the orbit vanishes):
-                    // the nearest end of the bracket that converged is it.
-                    Err(_) if self.problem.ends_at(kind) => break,
-                    Err(_) => return None,
+                    bracket.s_lo
+                } else {
+                    bracket.s_hi
                 };
-            let t = self
-                .workspace
-                .tangent(self.problem, &corrected, &a.tangent, weights)
-                .ok()?;
-            let analysis = self
-                .problem
-                .analyse(&corrected.y, &corrected.jacobian, &t)
-                .ok()?;
-            let v = analysis.tests[k].value;
-            let point = BranchPoint {
-                y: corrected.y,
-                tangent: t,
-                analysis,
-                newton_iterations: corrected.iterations,
+                while attempt.is_err() && failures < MAX_END_BACK_OFFS {
+                    failures += 1;
+                    s = 0.5 * (s + s_near);
+                    attempt = self.point_at(a, s);
+                }
+                // Backed off all the way: the converged end is as close as
+                // the system solves.
+                if attempt.is_err() || (s - s_near).abs() <= 1e-14 * (1.0 + ds) {
+                    break;
+                }
+            }
+            let Ok(point) = attempt else {
+                return None;
             };
+            let v = point.analysis.tests[k].value;
             if v == 0.0 {
                 lo = point.clone();
                 hi = point;

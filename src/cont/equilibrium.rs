@@ -122,11 +122,20 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
 
     fn analyse(
         &mut self,
-        _y: &[f64],
-        jacobian: &Mat<f64>,
+        y: &[f64],
+        _last_iterate_jacobian: &Mat<f64>,
         tangent: &[f64],
     ) -> Result<PointAnalysis, ContError> {
         let n = self.system.dimension();
+        // The eigenvalues and the Hopf data ([`Self::special_data`]) both
+        // come from the Jacobian at the point itself, not at Newton's last
+        // iterate: a vehicle's Jacobian jumps at its geometry tables' knots
+        // (it holds second derivatives of C1 interpolants), and a record
+        // whose eigenvalues came from one side of a knot and ω from the
+        // other named a pair on the axis that was not the one crossing.
+        let mut residual = vec![0.0; n];
+        let mut jacobian = Mat::zeros(n, n + 1);
+        self.evaluate(y, &mut residual, &mut jacobian)?;
         let jx = Mat::from_fn(n, n, |i, j| jacobian[(i, j)]);
         let spectrum = eigenvalues(&jx)
             .ok_or_else(|| ContError::Evaluation("the eigenvalue solver failed".into()))?;
