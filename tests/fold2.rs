@@ -3,9 +3,7 @@
 //! curve against one-parameter continuations at fixed second parameter.
 
 mod common;
-use common::{
-    bautin_branches, bifur, bundled, numbers, read, succeed, wheelset_branches, RAILWAY_ORBIT_STEPS,
-};
+use common::{bautin_branches, bifur, bundled, numbers, read, succeed, wheelset_branches};
 
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
 use bifur::cont::periodic::sample_trajectory;
@@ -567,6 +565,48 @@ fn critical_values_of_the_bautin_family() {
     assert_eq!(changes[0]["between"], serde_json::json!([0.0, 0.25]));
 }
 
+/// `critical` with the steps of `eq` and `continue`: a budget of points
+/// that ends the equilibria before the range's end is reported with each
+/// value (a linear value of "none" holds only up to where they stopped),
+/// and the default budget covers the Bautin family's range.
+#[test]
+fn critical_says_where_its_equilibria_stopped_short_of_the_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = [
+        "critical",
+        &bundled("bautin"),
+        "--par",
+        "mu",
+        "--range",
+        "-0.5:0.5",
+        "--par2",
+        "beta",
+        "--range2",
+        "0.5:1",
+        "--steps",
+        "1",
+    ];
+    let mut short = args.to_vec();
+    short.extend(["--max-points", "5", "-o", "short.json"]);
+    succeed(d, &short);
+    for p in read(d, "short.json")["points"].as_array().unwrap() {
+        assert!(p["linear"].is_null(), "{p}");
+        let warning = p["warnings"][0].as_str().unwrap();
+        assert!(
+            warning.contains("the equilibria stopped at") && warning.contains("maximum number"),
+            "{warning}"
+        );
+    }
+    let mut whole = args.to_vec();
+    whole.extend(["-o", "whole.json"]);
+    succeed(d, &whole);
+    for p in read(d, "whole.json")["points"].as_array().unwrap() {
+        assert!(p["linear"].as_f64().unwrap().abs() < 1e-8, "{p}");
+        assert!(p["warnings"].as_array().unwrap().is_empty(), "{p}");
+    }
+}
+
 #[test]
 fn neimark_sacker_curve_of_the_torus_problem() {
     // Truth (problems/torus.json): the cycle's multipliers are
@@ -752,26 +792,8 @@ fn fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
     succeed(
         d,
         &[
-            "fold2",
-            &problem,
-            "--from",
-            "po.json",
-            "--point",
-            "LPC1",
-            "--par",
-            "V",
-            "--par2",
-            par2,
-            "--range2",
-            &range2,
-            "--range",
-            "20:200",
-            "--newton-tol",
-            "1e-8",
-            "--mark",
-            &mark_list,
-            "-o",
-            "lpc.json",
+            "fold2", &problem, "--from", "po.json", "--point", "LPC1", "--par", "V", "--par2",
+            par2, "--range2", &range2, "--range", "20:200", "--mark", &mark_list, "-o", "lpc.json",
         ],
     );
     let curve = read(d, "lpc.json");
@@ -788,7 +810,7 @@ fn fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
         low < range.0 + 1e-6 && high > range.1 - 1e-6,
         "{low}..{high}"
     );
-    let mut args = vec![
+    let args = vec![
         "critical",
         &problem,
         "--par",
@@ -804,7 +826,6 @@ fn fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
         "-o",
         "c.json",
     ];
-    args.extend_from_slice(&RAILWAY_ORBIT_STEPS);
     succeed(d, &args);
     let slow = read(d, "c.json");
     let marks: Vec<(f64, f64)> = curve["special"]

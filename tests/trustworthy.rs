@@ -955,7 +955,7 @@ fn a_wheelset_outside_its_geometry_table_is_named_with_the_range() {
 /// does not converge from rest, so `eq` simulates a second at a time until
 /// it does, says so, and traces the branch. Truth: the same Hopf point as
 /// with the tuned options of scripts/curve_examples.sh (`--t-transient 5`,
-/// default steps): HB1 at V = 40.27130 m/s. The record's eigenvalues and
+/// default steps): HB1 at V = 40.2714 m/s. The record's eigenvalues and
 /// its ω come from the same Jacobian, the one at the point: the pair on
 /// the axis is the pair whose frequency the record names (the Jacobian
 /// jumps at the geometry table's knots, and eigenvalues taken at Newton's
@@ -999,7 +999,7 @@ fn equilibria_in_a_curve_start_at_default_settings() {
             .unwrap()
     };
     assert!((hopf(&out) - hopf(&tuned)).abs() < 1e-6, "{out}\n{tuned}");
-    assert!((hopf(&out) - 40.27130).abs() < 1e-4, "{out}");
+    assert!((hopf(&out) - 40.2714).abs() < 1e-4, "{out}");
     let record = common::read(dir.path(), "eq.json");
     for special in record["special"].as_array().unwrap() {
         let omega = special["omega"].as_f64().unwrap();

@@ -187,11 +187,17 @@ pub struct StepDefaults {
     pub max_points: usize,
 }
 
-/// The defaults of `eq`, `continue` and `critical`.
+/// The defaults of `continue` and of `critical`'s orbit branches.
 pub const STEPS: StepDefaults = StepDefaults {
     ds: 0.01,
     ds_max: 0.1,
     max_points: 300,
+};
+
+/// The defaults of `eq` and of `critical`'s equilibrium branch.
+pub const EQ_STEPS: StepDefaults = StepDefaults {
+    max_points: 500,
+    ..STEPS
 };
 
 impl StepArgs {

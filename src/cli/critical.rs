@@ -3,8 +3,7 @@
 //! second parameter run in parallel; a `bifur.curve/1` file of type
 //! `critical`, written as the values finish.
 
-use super::common::finite_number;
-use super::common::parameter_index;
+use super::common::{finite_number, parameter_index, StepArgs, EQ_STEPS, STEPS};
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -12,7 +11,6 @@ use anyhow::{bail, Context, Result};
 use bifur::analysis::critical_map::{critical_changes, critical_values_over, CriticalGrid};
 use bifur::cont::critical::{CriticalSettings, CriticalValues};
 use bifur::cont::periodic::{ShootingSettings, SHOOTING_ATOL, SHOOTING_RTOL};
-use bifur::cont::ContinuationParams;
 use bifur::io::curve::{CriticalChange, CriticalRecord, CriticalStats, CurveHeader};
 use bifur::io::results::ResultFile;
 use bifur::ode::IntegratorParams;
@@ -44,15 +42,10 @@ pub struct CriticalArgs {
     /// Steps over the second parameter: STEPS + 1 values.
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// Most points per branch.
-    #[arg(long = "max-points", default_value_t = 300)]
-    pub max_points: usize,
-    /// First arclength step.
-    #[arg(value_parser = finite_number, long, default_value_t = 0.01)]
-    pub ds: f64,
-    /// Largest arclength step.
-    #[arg(value_parser = finite_number, long = "ds-max", default_value_t = 0.1)]
-    pub ds_max: f64,
+    /// The arclength steps and the point budget of every branch, as for
+    /// `eq` (the equilibria) and `continue` (the orbits).
+    #[command(flatten)]
+    pub arclength: StepArgs,
     /// Amplitude of the first orbit off a Hopf, PD or BPC point.
     #[arg(value_parser = finite_number, long, default_value_t = 1e-3)]
     pub amplitude: f64,
@@ -149,16 +142,16 @@ fn critical_settings(
         ..shooting.integrator
     };
     shooting.integrator.validate()?;
-    let continuation = ContinuationParams {
-        ds: args.ds,
-        ds_max: args.ds_max,
-        max_points: args.max_points,
-        ..Default::default()
-    };
-    continuation.validate()?;
+    // The same defaults as `eq` and `continue`: steps from the range, the
+    // orbits' states weighed in the model's state scale.
+    let equilibria = args.arclength.params(EQ_STEPS, range, 1e-9, 1.0)?;
+    let orbits = args
+        .arclength
+        .params(STEPS, range, 1e-9, system.arclength_scale().powi(-2))?;
     Ok(CriticalSettings {
         range,
-        continuation,
+        equilibria,
+        orbits,
         shooting,
         amplitude: args.amplitude,
     })

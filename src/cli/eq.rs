@@ -3,7 +3,7 @@
 
 use super::common::duration;
 use super::common::{
-    fixed_parameters, print_special_points, problem_parameter, StepArgs, StepDefaults, STEPS,
+    fixed_parameters, print_special_points, problem_parameter, StepArgs, EQ_STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -177,11 +177,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
             args.par
         );
     }
-    let defaults = StepDefaults {
-        max_points: 500,
-        ..STEPS
-    };
-    let params = args.steps.params(defaults, (low, high), 1e-9, 1.0)?;
+    let params = args.steps.params(EQ_STEPS, (low, high), 1e-9, 1.0)?;
     let header = BranchHeader::new(
         BranchKind::Equilibrium,
         &problem,

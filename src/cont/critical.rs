@@ -25,8 +25,12 @@ use crate::system::System;
 pub struct CriticalSettings {
     /// Parameter range `[min, max]` searched.
     pub range: (f64, f64),
-    /// Continuation settings of every branch (the range is set from `range`).
-    pub continuation: ContinuationParams,
+    /// Continuation settings of the equilibrium branch (`eq`'s defaults;
+    /// the range is set from `range`).
+    pub equilibria: ContinuationParams,
+    /// Continuation settings of every orbit branch (`continue`'s defaults,
+    /// with the model's state weight; the range is set from `range`).
+    pub orbits: ContinuationParams,
     /// Shooting settings of the periodic-orbit branches.
     pub shooting: ShootingSettings,
     /// Amplitude of the first orbit off a Hopf, PD or BPC point [state units].
@@ -174,7 +178,7 @@ fn trace_orbits<S: System + ?Sized>(
         &start.guess,
         &start.constraint,
         &start.orientation,
-        &continuation(settings),
+        &within_range(&settings.orbits, settings),
         &mut collect,
     )?;
     if let StopReason::LeftRange { parameter } = summary.stop {
@@ -183,11 +187,11 @@ fn trace_orbits<S: System + ?Sized>(
     Ok(collect)
 }
 
-fn continuation(settings: &CriticalSettings) -> ContinuationParams {
+fn within_range(params: &ContinuationParams, settings: &CriticalSettings) -> ContinuationParams {
     ContinuationParams {
         parameter_min: settings.range.0,
         parameter_max: settings.range.1,
-        ..settings.continuation.clone()
+        ..params.clone()
     }
 }
 
@@ -209,12 +213,12 @@ pub fn critical_values<S: System + ?Sized>(
     let mut constraint = vec![0.0; n + 1];
     constraint[n] = 1.0;
     let mut collect = Collect::default();
-    trace_branch(
+    let summary = trace_branch(
         &mut equilibria,
         &guess,
         &constraint,
         &constraint,
-        &continuation(settings),
+        &within_range(&settings.equilibria, settings),
         &mut collect,
     )?;
     let mut hopf: Vec<&SpecialPoint> = collect
@@ -232,6 +236,19 @@ pub fn critical_values<S: System + ?Sized>(
         branches: 0,
         warnings: Vec::new(),
     };
+    // The linear value is "none" only over the part of the range the
+    // equilibria covered: say where they stopped short of its end.
+    if !matches!(summary.stop, StopReason::LeftRange { .. }) {
+        let last = collect
+            .points
+            .last()
+            .map_or(settings.range.0, |p| p.parameter());
+        result.warnings.push(format!(
+            "the equilibria stopped at {last} before the end of the range ({}): \
+             a Hopf point above it is not seen",
+            summary.stop
+        ));
+    }
     let offer = |value: f64, kind: String, branch: String, result: &mut CriticalValues| {
         if result.nonlinear.is_none_or(|v| value < v) {
             result.nonlinear = Some(value);

@@ -119,29 +119,23 @@ pub fn vehicle_branches(dir: &Path, name: &str, range: &str, max_points: &str) -
 }
 
 /// In `dir`: the conical wheelset's equilibria `eq.json` and its orbit
-/// branch `po.json` from HB1 over V ∈ [1, 150] m/s, with the railway
-/// settings of docs/cli.md.
+/// branch `po.json` from HB1 over V ∈ [1, 150] m/s, at default settings.
 pub fn wheelset_branches(dir: &Path) {
     let problem = bundled("wheelset-conical");
     succeed(
         dir,
         &[
-            "eq", &problem, "--par", "V", "--range", "1:150", "--ds", "0.5", "--ds-max", "5", "-o",
-            "eq.json",
+            "eq", &problem, "--par", "V", "--range", "1:150", "-o", "eq.json",
         ],
     );
-    let mut args = vec![
-        "continue", &problem, "--par", "V", "--range", "1:150", "--from", "eq.json", "--point",
-        "HB1", "-o", "po.json",
-    ];
-    args.extend_from_slice(&RAILWAY_ORBIT_STEPS);
-    succeed(dir, &args);
+    succeed(
+        dir,
+        &[
+            "continue", &problem, "--par", "V", "--range", "1:150", "--from", "eq.json", "--point",
+            "HB1", "-o", "po.json",
+        ],
+    );
 }
-
-/// The arclength steps and first amplitude for orbits of railway vehicles
-/// (docs/cli.md, railway problems).
-pub const RAILWAY_ORBIT_STEPS: [&str; 6] =
-    ["--ds", "1e-3", "--ds-max", "0.5", "--amplitude", "1e-4"];
 
 /// A bundled problem's JSON with its profile paths made absolute, so an
 /// edited copy can live in a temporary directory.
