@@ -3,23 +3,21 @@
 # the KERF half car's nonlinear critical speed (its fold of cycles LPC1)
 # followed against the adhesion mu over [0.1, 0.4] and against the yaw
 # damping (fraction of nominal) over [0.1, 2]. First the README's simulated
-# start reaches LPC1 (28.99 m/s at mu = 0.3, about 1.5 min); then fold2
-# follows it (a few seconds per point with the exact vehicle Jacobian;
-# --newton-tol 5e-8: the shooting map is accurate to about its integration
-# tolerance, rtol 1e-9). Run from the project root; takes about 10 minutes.
+# start reaches LPC1 (28.99 m/s at mu = 0.3, under a minute); then fold2
+# follows it (a few seconds per point with the exact vehicle Jacobian).
+# Every run at default settings (`--max-points 35` is a budget: it ends the
+# first branch some orbits past its fold). Run from the project root;
+# takes about 6 minutes.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 out=results
 tmp=$(mktemp -d)
 bifur continue kerf-half-car --from-simulation --at V=33 --x0 ws.y=0.003 --t-transient 20 \
-  --direction down --par V --range 5:150 --ds 1e-2 --ds-max 0.3 --max-points 35 \
-  --rtol 1e-9 --atol 1e-11 --newton-tol 1e-8 -o "$tmp/kerf-po.json"
+  --direction down --par V --range 5:150 --max-points 35 -o "$tmp/kerf-po.json"
 bifur fold2 kerf-half-car --from "$tmp/kerf-po.json" --point LPC1 --par V --par2 mu \
-  --range2 0.1:0.4 --range 5:150 --newton-tol 5e-8 --rtol 1e-9 --atol 1e-11 \
-  --max-points 200 -o $out/kerf-fold-vs-mu.json
+  --range2 0.1:0.4 --range 5:150 -o $out/kerf-fold-vs-mu.json
 bifur fold2 kerf-half-car --from "$tmp/kerf-po.json" --point LPC1 --par V --par2 yaw_damping \
-  --range2 0.1:2 --range 5:150 --newton-tol 5e-8 --rtol 1e-9 --atol 1e-11 \
-  --max-points 200 -o $out/kerf-fold-vs-yaw-damping.json
+  --range2 0.1:2 --range 5:150 -o $out/kerf-fold-vs-yaw-damping.json
 bifur plot $out/kerf-fold-vs-mu.json -o $out/kerf-fold-vs-mu.png \
   --title "KERF half car: nonlinear critical speed (LPC1) against adhesion"
 bifur plot $out/kerf-fold-vs-yaw-damping.json -o $out/kerf-fold-vs-yaw-damping.png \

@@ -1,5 +1,6 @@
 //! `bifur explore` against a problem with two coexisting stable cycle
-//! families and known folds (problems/two-cycles.json).
+//! families and known folds (problems/two-cycles.json), and its classes of
+//! motions that do not close: chaos (Lorenz) and a torus (problems/torus.json).
 
 mod common;
 use common::{bifur, bundled, read, succeed};
@@ -49,15 +50,24 @@ fn explore_finds_both_cycle_families_and_the_lower_fold() {
         ],
     );
     let summary = read(d, "ex.json");
-    assert_eq!(summary["format"], "bifur.explore/1");
+    assert_eq!(summary["format"], "bifur.explore/2");
     let cells = summary["cells"].as_array().unwrap();
     assert_eq!(cells.len(), 14);
+    // The start with x = `start` (an index into `starts`).
+    let start_index = |start: f64| {
+        summary["starts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|s| s["x"].as_f64() == Some(start))
+            .unwrap()
+    };
     let cell = |mu: f64, start: f64| {
         cells
             .iter()
             .find(|c| {
                 (c["par"].as_f64().unwrap() - mu).abs() < 1e-9
-                    && (c["start"].as_f64().unwrap() - start).abs() < 1e-12
+                    && c["start"].as_u64() == Some(start_index(start) as u64)
             })
             .unwrap()
     };
@@ -101,6 +111,204 @@ fn explore_finds_both_cycle_families_and_the_lower_fold() {
     let folds: Vec<f64> = common::fold_parameters(&branch);
     assert!(folds.iter().any(|f| (f - fold).abs() < 1e-8), "{folds:?}");
     assert!(report.contains("nonlinear critical value of mu (lowest mu with a stable orbit over every branch): -0.3849001795"), "{report}");
+}
+
+/// The cells of an explore summary as `(parameter, attractor, largest
+/// exponent, mean return)`.
+fn cells(summary: &serde_json::Value) -> Vec<(f64, String, Option<f64>, Option<f64>)> {
+    summary["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["par"].as_f64().unwrap(),
+                c["attractor"].as_str().unwrap().to_string(),
+                c["largest_exponent"].as_f64(),
+                c["mean_return"].as_f64(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn explore_classes_motions_that_do_not_close_by_their_largest_lyapunov_exponent() {
+    // Lorenz (σ = 10, b = 8/3): at r = 10 the motion settles on C±; at
+    // r = 28 it is chaotic with largest exponent 0.9056 (Viswanath 2004).
+    // Over the default 500 returns (about 980 time units) the finite-time
+    // estimate is within 0.03 of it (measured 0.9087). The torus problem at
+    // α = 0.1 with ω = 0.3√2 (irrational): a quasi-periodic motion on
+    // ρ² + z² = α whose largest exponent is zero; a regular motion's
+    // finite-time exponent over N returns is below ln(N)/N per return, so
+    // |λ|·t_return < 0.012 must hold (measured 1e-4 · 6.26). At α = −0.1
+    // the cycle of period 2π is periodic, found as such.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // No periodic attractor, so no nonlinear critical value: exit 3.
+    let out = bifur(
+        d,
+        &[
+            "explore",
+            &bundled("lorenz"),
+            "--par",
+            "r",
+            "--range",
+            "10:28",
+            "--values",
+            "2",
+            "--perturb",
+            "x=1",
+            "-o",
+            "lorenz.json",
+        ],
+    );
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{report}");
+    assert!(report.contains("chaotic at r = 28"), "{report}");
+    let lorenz = cells(&read(d, "lorenz.json"));
+    assert_eq!(lorenz[0].1, "equilibrium", "{lorenz:?}");
+    assert_eq!(lorenz[1].1, "chaotic", "{lorenz:?}");
+    let exponent = lorenz[1].2.unwrap();
+    assert!((exponent - 0.9056).abs() < 0.03, "{exponent}");
+    succeed(
+        d,
+        &[
+            "explore",
+            &bundled("torus"),
+            "--par",
+            "alpha",
+            "--range",
+            "-0.1:0.1",
+            "--values",
+            "2",
+            "--perturb",
+            "z=0.01",
+            "--set",
+            "omega=0.42426406871192851",
+            "-o",
+            "torus.json",
+        ],
+    );
+    let summary = read(d, "torus.json");
+    let torus = cells(&summary);
+    assert_eq!(torus[0].1, "periodic", "{torus:?}");
+    let period = summary["cells"][0]["period"].as_f64().unwrap();
+    assert!((period - std::f64::consts::TAU).abs() < 1e-6, "{period}");
+    assert_eq!(torus[1].1, "quasi-periodic", "{torus:?}");
+    let (exponent, mean_return) = (torus[1].2.unwrap(), torus[1].3.unwrap());
+    assert!(
+        exponent.abs() * mean_return < 0.012,
+        "{exponent} {mean_return}"
+    );
+    // The cycle at α = −0.1 lies on the range's lower end: its branch down
+    // ends there, with no orbit outside the range (before: one at −0.11),
+    // and that end is the lowest stable value.
+    let branch = &summary["branches"][0];
+    let stop = branch["stop_reason"].as_str().unwrap();
+    assert!(stop.ends_with("range at -0.1"), "{stop}");
+    assert_eq!(summary["nonlinear_critical"][0].as_f64(), Some(-0.1));
+    // `--lyapunov-returns 0` leaves such a motion "not closed".
+    succeed(
+        d,
+        &[
+            "explore",
+            &bundled("torus"),
+            "--par",
+            "alpha",
+            "--range",
+            "-0.1:0.1",
+            "--values",
+            "2",
+            "--perturb",
+            "z=0.01",
+            "--set",
+            "omega=0.42426406871192851",
+            "--lyapunov-returns",
+            "0",
+            "-o",
+            "plain.json",
+        ],
+    );
+    let plain = cells(&read(d, "plain.json"));
+    assert_eq!(plain[1].1, "not closed", "{plain:?}");
+    assert!(plain[1].2.is_none());
+}
+
+/// Starts from two perturbed states and seeded random ones: each listed
+/// amplitude alone, then `--random` starts with every perturbed state
+/// within ± its largest listed |amplitude|; the same seed gives the same
+/// file, another seed other random starts.
+#[test]
+fn explore_takes_starts_of_several_states_and_seeded_random_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("two-cycles");
+    let run = |seed: &str, output: &str| {
+        succeed(
+            d,
+            &[
+                "explore",
+                &problem,
+                "--par",
+                "mu",
+                "--range",
+                "0.1:0.2",
+                "--values",
+                "2",
+                "--perturb",
+                "x=0.3,1.3",
+                "--perturb",
+                "y=1.4",
+                "--random",
+                "4",
+                "--seed",
+                seed,
+                "--t-transient",
+                "50",
+                "-o",
+                output,
+            ],
+        );
+        read(d, output)
+    };
+    let first = run("7", "a.json");
+    let starts = first["starts"].as_array().unwrap();
+    assert_eq!(starts.len(), 3 + 4, "{starts:?}");
+    assert_eq!(starts[2], serde_json::json!({"y": 1.4}));
+    for random in &starts[3..] {
+        let (x, y) = (random["x"].as_f64().unwrap(), random["y"].as_f64().unwrap());
+        assert!(x.abs() <= 1.3 && y.abs() <= 1.4, "{random}");
+    }
+    assert_eq!(first["cells"].as_array().unwrap().len(), 2 * 7);
+    assert_eq!(first["perturbed"], serde_json::json!(["x", "y"]));
+    let again = run("7", "b.json");
+    assert_eq!(first["starts"], again["starts"]);
+    // The same cells, but for the branch files' names (a-…, b-…).
+    let renamed = |summary: &serde_json::Value, stem: &str| {
+        summary["cells"]
+            .to_string()
+            .replace(&format!("\"{stem}-branch"), "\"branch")
+    };
+    assert_eq!(renamed(&first, "a"), renamed(&again, "b"));
+    // Both families are found: the listed starts x = 0.3 and 1.3 reach the
+    // small and the large cycle, and so do random ones.
+    let sizes: Vec<f64> = first["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["par"] == 0.2)
+        .map(|c| c["size"].as_f64().unwrap())
+        .collect();
+    assert!(
+        (sizes[0] / cycle_radius(0.2, 0.1) - 1.0).abs() < 1e-6,
+        "{sizes:?}"
+    );
+    assert!(
+        (sizes[1] / cycle_radius(0.2, 2.0) - 1.0).abs() < 1e-6,
+        "{sizes:?}"
+    );
+    let other = run("8", "c.json");
+    assert_ne!(first["starts"][3], other["starts"][3]);
 }
 
 #[test]

@@ -10,6 +10,7 @@
 //! them seed continuations, and how the branches are written, is the
 //! caller's.
 
+use crate::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
 use crate::cont::orbit_start::{classify_symmetry, settle, Settled};
 use crate::cont::periodic::{orbit_profile, OrbitSymmetry};
 use crate::ode::IntegratorParams;
@@ -23,8 +24,15 @@ pub enum Attractor {
     Equilibrium,
     /// A periodic orbit.
     Periodic(PeriodicAttractor),
-    /// The motion does not close within 50 returns (chaos, a torus, or a
-    /// transient too short).
+    /// The motion does not close within 50 returns and its largest
+    /// Lyapunov exponent is near zero: a torus (or an orbit that closes
+    /// only after several returns).
+    QuasiPeriodic(IrregularMotion),
+    /// The motion does not close and its largest Lyapunov exponent is
+    /// positive: chaos.
+    Chaotic(IrregularMotion),
+    /// The motion does not close within 50 returns, and its exponent was
+    /// not computed (no return to measure it by, or not asked for).
     NotClosed,
     /// The integration or the measurement failed (the message says why).
     Failed(String),
@@ -42,6 +50,26 @@ pub struct PeriodicAttractor {
     /// How the orbit lies to the system's symmetry.
     pub symmetry: OrbitSymmetry,
 }
+
+/// A motion that does not close on itself, measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IrregularMotion {
+    /// Its largest Lyapunov exponent [1/time unit].
+    pub largest_exponent: f64,
+    /// The mean time between its returns to a Poincaré section [time
+    /// units].
+    pub mean_return: f64,
+}
+
+/// Largest Lyapunov exponent, per mean return time, above which a motion
+/// that does not close is chaotic and below whose negative it is decaying.
+/// A regular motion's tangent vectors grow at most polynomially (the
+/// shear along a torus), so its finite-time exponent over N returns is
+/// about ln(N)/N per return: 0.012 over the default 500 returns, a
+/// quarter of this bound. Chaos growing by less than 5 % per return is
+/// classed quasi-periodic (documented). The thesis's chaotic KERF motion
+/// (λ ≈ 0.43 1/s at 2–5 Hz, §5.3) grows by 9–20 % per return.
+pub const CHAOTIC_GROWTH_PER_RETURN: f64 = 0.05;
 
 /// One cell of the exploration.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,6 +98,10 @@ pub struct ExploreSettings<'a> {
     pub integrator: &'a IntegratorParams,
     /// State whose largest |value| measures an orbit.
     pub observed: usize,
+    /// Returns over which the largest Lyapunov exponent of a motion that
+    /// does not close is averaged (0: not computed, the cell stays
+    /// [`Attractor::NotClosed`]).
+    pub lyapunov_returns: usize,
 }
 
 /// Every cell (value × start), computed in parallel and returned in grid
@@ -114,6 +146,11 @@ fn attractor<S: System + ?Sized>(
     };
     match settled {
         Settled::Equilibrium { .. } => Attractor::Equilibrium,
+        Settled::NotClosed {
+            state,
+            mean_return: Some(mean_return),
+            ..
+        } if settings.lyapunov_returns > 0 => irregular(system, p, &state, mean_return, settings),
         Settled::NotClosed { .. } => Attractor::NotClosed,
         Settled::Orbit { state, period } => {
             match orbit_profile(system, p, &state, period, settings.integrator) {
@@ -128,6 +165,42 @@ fn attractor<S: System + ?Sized>(
                 Err(e) => Attractor::Failed(e.to_string()),
             }
         }
+    }
+}
+
+/// A motion that does not close, classified by its largest Lyapunov
+/// exponent over `settings.lyapunov_returns` mean return times from
+/// `state` (renormalised once per return).
+fn irregular<S: System + ?Sized>(
+    system: &S,
+    p: &[f64],
+    state: &[f64],
+    mean_return: f64,
+    settings: &ExploreSettings,
+) -> Attractor {
+    let lyapunov = LyapunovSettings {
+        exponents: 1,
+        duration: settings.lyapunov_returns as f64 * mean_return,
+        transient: 0.0,
+        interval: mean_return,
+        integrator: settings.integrator.clone(),
+    };
+    let result = match lyapunov_exponents(system, p, state, &lyapunov, &mut |_| {}) {
+        Ok(result) => result,
+        Err(e) => return Attractor::Failed(e.describe(system.state_names())),
+    };
+    let motion = IrregularMotion {
+        largest_exponent: result.exponents[0],
+        mean_return,
+    };
+    let growth = motion.largest_exponent * mean_return;
+    if growth > CHAOTIC_GROWTH_PER_RETURN {
+        Attractor::Chaotic(motion)
+    } else if growth < -CHAOTIC_GROWTH_PER_RETURN {
+        // Still decaying: a slow approach to an equilibrium.
+        Attractor::Equilibrium
+    } else {
+        Attractor::QuasiPeriodic(motion)
     }
 }
 

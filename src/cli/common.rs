@@ -260,9 +260,11 @@ pub struct ShootingTolerances {
     #[arg(value_parser = finite_number, long = "sensitivity-tol")]
     pub sensitivity_tol: Option<f64>,
     /// Newton's tolerance on each corrected point: it stops when the
-    /// update is below tol·(1 + the largest unknown). Raise it (e.g. 1e-8)
-    /// when the shooting map of a stiff model is accurate only to about its
-    /// integration tolerance and Newton stagnates just above 1e-9.
+    /// update of the states is below tol·(1 + the largest state) and that
+    /// of the parameters below tol·(1 + the largest parameter). Raise it
+    /// (e.g. 1e-8) when the shooting map of a stiff model is accurate only
+    /// to about its integration tolerance and Newton stagnates just above
+    /// 1e-9.
     #[arg(value_parser = finite_number, long = "newton-tol", default_value_t = 1e-9)]
     pub newton_tol: f64,
 }

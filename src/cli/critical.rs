@@ -143,11 +143,10 @@ fn critical_settings(
     };
     shooting.integrator.validate()?;
     // The same defaults as `eq` and `continue`: steps from the range, the
-    // orbits' states weighed in the model's state scale.
-    let equilibria = args.arclength.params(EQ_STEPS, range, 1e-9, 1.0)?;
-    let orbits = args
-        .arclength
-        .params(STEPS, range, 1e-9, system.arclength_scale().powi(-2))?;
+    // states weighed in the model's state scale.
+    let state_weight = system.arclength_scale().powi(-2);
+    let equilibria = args.arclength.params(EQ_STEPS, range, 1e-9, state_weight)?;
+    let orbits = args.arclength.params(STEPS, range, 1e-9, state_weight)?;
     Ok(CriticalSettings {
         range,
         equilibria,

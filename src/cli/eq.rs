@@ -177,7 +177,11 @@ pub fn run(args: EqArgs) -> Result<i32> {
             args.par
         );
     }
-    let params = args.steps.params(EQ_STEPS, (low, high), 1e-9, 1.0)?;
+    // The states weighed in the model's state scale, as for `continue`.
+    let state_weight = system.arclength_scale().powi(-2);
+    let params = args
+        .steps
+        .params(EQ_STEPS, (low, high), 1e-9, state_weight)?;
     let header = BranchHeader::new(
         BranchKind::Equilibrium,
         &problem,

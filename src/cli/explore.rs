@@ -36,10 +36,18 @@ pub struct ExploreArgs {
     /// Starts: STATE=A1,A2,... sets that state of the initial state to each
     /// amplitude in turn (e.g. ws.y=0.5e-3,3e-3,8e-3: from small to flange
     /// contact); the other states as the problem (and --x0) give them.
-    #[arg(long, allow_hyphen_values = true)]
-    pub perturb: String,
+    /// Repeat it for other states (ws.psi=...): each gives its own starts.
+    #[arg(long, allow_hyphen_values = true, required = true)]
+    pub perturb: Vec<String>,
+    /// Random starts added to the listed ones: every perturbed state drawn
+    /// uniformly within ± its largest listed |amplitude|, all at once.
+    #[arg(long, default_value_t = 0)]
+    pub random: usize,
+    /// Seed of the random starts (the same seed, the same starts).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// State whose largest |value| over an orbit measures it (default: the
-    /// perturbed one).
+    /// first perturbed one).
     #[arg(long)]
     pub observe: Option<String>,
     /// Time integrated before a motion is examined [s].
@@ -48,6 +56,11 @@ pub struct ExploreArgs {
     /// Orbits per branch continued from an attractor.
     #[arg(long = "max-points", default_value_t = 100)]
     pub max_points: usize,
+    /// Returns to a Poincaré section over which the largest Lyapunov
+    /// exponent of a motion that does not close is averaged, to class it
+    /// quasi-periodic or chaotic (0: leave it "not closed").
+    #[arg(long = "lyapunov-returns", default_value_t = 500)]
+    pub lyapunov_returns: usize,
     /// Output summary (bifur.explore/1); the branches go beside it as
     /// STEM-branchK.json.
     #[arg(short, long, default_value = "explore.json")]
@@ -61,11 +74,15 @@ struct ContinueLine {
     args: ContinueArgs,
 }
 
+/// The states a start sets, by name, in the order given.
+type Start = Vec<(String, f64)>;
+
 /// One cell as the summary file records it.
 #[derive(Serialize)]
 struct CellRecord {
     par: f64,
-    start: f64,
+    /// Index into the summary's `starts`.
+    start: usize,
     attractor: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     period: Option<f64>,
@@ -73,6 +90,12 @@ struct CellRecord {
     size: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     symmetric: Option<bool>,
+    /// Motions that do not close: their largest Lyapunov exponent [1/s]
+    /// and mean return time [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    largest_exponent: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mean_return: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     message: Option<String>,
     /// The branch file the orbit lies on.
@@ -84,9 +107,10 @@ struct CellRecord {
 #[derive(Serialize)]
 struct BranchRecord {
     file: String,
-    /// Where it started: the attractor's parameter and start amplitude.
+    /// Where it started: the attractor's parameter and start (index into
+    /// the summary's `starts`).
     from_par: f64,
-    from_start: f64,
+    from_start: usize,
     stop_reason: String,
     folds: Vec<(String, f64)>,
     /// The lowest parameter with a stable orbit on it, and what sets it,
@@ -103,9 +127,10 @@ struct Summary {
     version: &'static str,
     parameter: String,
     observed: String,
-    perturbed: String,
+    perturbed: Vec<String>,
     values: Vec<f64>,
-    starts: Vec<f64>,
+    /// Each start's set states, `{name: value}`.
+    starts: Vec<serde_json::Map<String, serde_json::Value>>,
     t_transient: f64,
     cells: Vec<CellRecord>,
     branches: Vec<BranchRecord>,
@@ -123,7 +148,11 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         bail!("--values {}: give at least 2", args.values);
     }
     let index = super::common::problem_parameter(&problem, &args.par)?;
-    let (perturbed, amplitudes) = parse_perturb(&args.perturb)?;
+    let perturbations = args
+        .perturb
+        .iter()
+        .map(|text| parse_perturb(text))
+        .collect::<Result<Vec<_>>>()?;
     let state_index = |name: &str, option: &str| {
         system
             .state_names()
@@ -131,17 +160,25 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
             .position(|s| s == name)
             .ok_or_else(|| anyhow!("{option}: '{name}' is not a state of {}", problem.name))
     };
-    let perturbed_index = state_index(&perturbed, "--perturb")?;
-    let observed = args.observe.clone().unwrap_or_else(|| perturbed.clone());
+    for (name, _) in &perturbations {
+        state_index(name, "--perturb")?;
+    }
+    let perturbed: Vec<String> = perturbations.iter().map(|(name, _)| name.clone()).collect();
+    let observed = args.observe.clone().unwrap_or_else(|| perturbed[0].clone());
     let observed_index = state_index(&observed, "--observe")?;
     let values: Vec<f64> = (0..args.values)
         .map(|k| range.0 + (range.1 - range.0) * k as f64 / (args.values - 1) as f64)
         .collect();
-    let starts: Vec<Vec<f64>> = amplitudes
+    let start_list = starts_of(&perturbations, args.random, args.seed);
+    let starts: Vec<Vec<f64>> = start_list
         .iter()
-        .map(|&a| {
+        .map(|start| {
             let mut x = problem.initial_state.clone();
-            x[perturbed_index] = a;
+            for (name, value) in start {
+                if let Ok(i) = state_index(name, "--perturb") {
+                    x[i] = *value;
+                }
+            }
             x
         })
         .collect();
@@ -164,6 +201,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         transient: args.t_transient,
         integrator: &integrator,
         observed: observed_index,
+        lyapunov_returns: args.lyapunov_returns,
     };
     eprintln!(
         "explore: {} values × {} starts, {} s each",
@@ -172,8 +210,8 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         args.t_transient
     );
     let cells = explore_cells(system, &problem.parameters, &settings);
-    let mut records: Vec<CellRecord> = cells.iter().map(|c| cell_record(c, &amplitudes)).collect();
-    let (branches, traced) = trace_attractors(&args, &cells, &amplitudes, &perturbed, &observed)?;
+    let mut records: Vec<CellRecord> = cells.iter().map(cell_record).collect();
+    let (branches, traced) = trace_attractors(&args, &cells, &start_list, &observed)?;
     // Which branch each periodic cell lies on.
     for (cell, record) in cells.iter().zip(records.iter_mut()) {
         if let Attractor::Periodic(orbit) = &cell.attractor {
@@ -192,7 +230,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         })
         .min_by(|a, b| a.0.total_cmp(&b.0));
     let summary = Summary {
-        format: "bifur.explore/1",
+        format: "bifur.explore/2",
         problem: problem.name.clone(),
         command: command_line(),
         version: bifur::VERSION,
@@ -200,7 +238,15 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         observed,
         perturbed,
         values,
-        starts: amplitudes,
+        starts: start_list
+            .iter()
+            .map(|start| {
+                start
+                    .iter()
+                    .map(|(name, value)| (name.clone(), serde_json::json!(value)))
+                    .collect()
+            })
+            .collect(),
         t_transient: args.t_transient,
         cells: records,
         branches,
@@ -226,8 +272,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
 fn trace_attractors(
     args: &ExploreArgs,
     cells: &[Cell],
-    amplitudes: &[f64],
-    perturbed: &str,
+    starts: &[Start],
     observed: &str,
 ) -> Result<(Vec<BranchRecord>, Vec<Traced>)> {
     let stem = args
@@ -257,27 +302,22 @@ fn trace_attractors(
             continue;
         }
         let file = directory.join(format!("{stem}-branch{}.json", branches.len() + 1));
-        let line = continue_line(
-            args,
-            perturbed,
-            amplitudes[cell.start],
-            cell.parameter,
-            &file,
-        );
+        let start = &starts[cell.start];
+        let line = continue_line(args, start, cell.parameter, &file);
         let parsed = ContinueLine::try_parse_from(&line)
             .map_err(|e| anyhow!("explore's continue line {line:?}: {e}"))?;
         println!(
-            "branch {} from {} = {} (start {perturbed} = {}):",
+            "branch {} from {} = {} (start {}):",
             branches.len() + 1,
             args.par,
             cell.parameter,
-            amplitudes[cell.start]
+            describe_start(start)
         );
         if let Err(e) = super::orbits::run(parsed.args) {
             println!("  not continued: {e:#}");
             continue;
         }
-        let (record, points) = branch_record(&file, cell, amplitudes[cell.start], observed)?;
+        let (record, points) = branch_record(&file, cell, observed)?;
         traced.push(Traced {
             file: record.file.clone(),
             orbits: points,
@@ -319,15 +359,41 @@ fn parse_perturb(text: &str) -> Result<(String, Vec<f64>)> {
     Ok((name.to_string(), amplitudes))
 }
 
-/// The `continue --from-simulation` command line for the attractor of the
-/// start `amplitude` at `value`, towards lower values, into `file`.
-fn continue_line(
-    args: &ExploreArgs,
-    perturbed: &str,
-    amplitude: f64,
-    value: f64,
-    file: &Path,
-) -> Vec<String> {
+/// The starts: each listed amplitude of each perturbed state alone, then
+/// `random` starts with every perturbed state drawn uniformly within ± its
+/// largest listed |amplitude| (seeded, so a run repeats).
+fn starts_of(perturbations: &[(String, Vec<f64>)], random: usize, seed: u64) -> Vec<Start> {
+    let mut starts: Vec<Start> = perturbations
+        .iter()
+        .flat_map(|(name, amplitudes)| amplitudes.iter().map(|a| vec![(name.clone(), *a)]))
+        .collect();
+    let mut rng = bifur::util::SplitMix64::new(seed);
+    for _ in 0..random {
+        starts.push(
+            perturbations
+                .iter()
+                .map(|(name, amplitudes)| {
+                    let bound = amplitudes.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+                    (name.clone(), rng.uniform(-bound, bound))
+                })
+                .collect(),
+        );
+    }
+    starts
+}
+
+/// `ws.y = 0.003, ws.psi = -0.001`.
+fn describe_start(start: &Start) -> String {
+    start
+        .iter()
+        .map(|(name, value)| format!("{name} = {value}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The `continue --from-simulation` command line for the attractor of
+/// `start` at `value`, towards lower values, into `file`.
+fn continue_line(args: &ExploreArgs, start: &Start, value: f64, file: &Path) -> Vec<String> {
     let mut line: Vec<String> = vec!["continue".into(), args.problem.problem.clone()];
     for set in &args.problem.set {
         line.extend(["--set".into(), set.clone()]);
@@ -335,9 +401,10 @@ fn continue_line(
     for x0 in &args.problem.x0 {
         line.extend(["--x0".into(), x0.clone()]);
     }
+    for (name, value) in start {
+        line.extend(["--x0".into(), format!("{name}={value:e}")]);
+    }
     line.extend([
-        "--x0".into(),
-        format!("{perturbed}={amplitude:e}"),
         "--par".into(),
         args.par.clone(),
         "--range".into(),
@@ -357,20 +424,31 @@ fn continue_line(
     line
 }
 
-fn cell_record(cell: &Cell, amplitudes: &[f64]) -> CellRecord {
+fn cell_record(cell: &Cell) -> CellRecord {
     let mut record = CellRecord {
         par: cell.parameter,
-        start: amplitudes[cell.start],
+        start: cell.start,
         attractor: "",
         period: None,
         size: None,
         symmetric: None,
+        largest_exponent: None,
+        mean_return: None,
         message: None,
         branch: None,
     };
     match &cell.attractor {
         Attractor::Equilibrium => record.attractor = "equilibrium",
         Attractor::NotClosed => record.attractor = "not closed",
+        Attractor::QuasiPeriodic(motion) | Attractor::Chaotic(motion) => {
+            record.attractor = if matches!(cell.attractor, Attractor::Chaotic(_)) {
+                "chaotic"
+            } else {
+                "quasi-periodic"
+            };
+            record.largest_exponent = Some(motion.largest_exponent);
+            record.mean_return = Some(motion.mean_return);
+        }
         Attractor::Failed(message) => {
             record.attractor = "failed";
             record.message = Some(message.clone());
@@ -387,12 +465,7 @@ fn cell_record(cell: &Cell, amplitudes: &[f64]) -> CellRecord {
 
 /// The record of a branch file just written, and its orbits as
 /// `(parameter, period, size of the observed state)`.
-fn branch_record(
-    file: &Path,
-    cell: &Cell,
-    amplitude: f64,
-    observed: &str,
-) -> Result<(BranchRecord, BranchOrbits)> {
+fn branch_record(file: &Path, cell: &Cell, observed: &str) -> Result<(BranchRecord, BranchOrbits)> {
     let (branch, raw) = read_branch_with_fields(file)?;
     let mut orbits: BranchOrbits = Vec::with_capacity(branch.points.len());
     for (k, p) in branch.points.iter().enumerate() {
@@ -435,7 +508,7 @@ fn branch_record(
         BranchRecord {
             file: file.display().to_string(),
             from_par: cell.parameter,
-            from_start: amplitude,
+            from_start: cell.start,
             stop_reason,
             folds,
             lowest_stable,
@@ -459,16 +532,32 @@ fn stop_of(reason: &str) -> bifur::cont::StopReason {
 fn report(args: &ExploreArgs, summary: &Summary) {
     let count = |kind: &str| summary.cells.iter().filter(|c| c.attractor == kind).count();
     println!(
-        "{} cells: {} equilibrium, {} periodic, {} not closed, {} failed; {} continued {}; summary in {}",
+        "{} cells: {} equilibrium, {} periodic, {} quasi-periodic, {} chaotic, {} not closed, \
+         {} failed; {} continued {}; summary in {}",
         summary.cells.len(),
         count("equilibrium"),
         count("periodic"),
+        count("quasi-periodic"),
+        count("chaotic"),
         count("not closed"),
         count("failed"),
         summary.branches.len(),
-        if summary.branches.len() == 1 { "branch" } else { "branches" },
+        if summary.branches.len() == 1 {
+            "branch"
+        } else {
+            "branches"
+        },
         args.output.display()
     );
+    for c in summary.cells.iter().filter(|c| c.attractor == "chaotic") {
+        println!(
+            "  chaotic at {} = {} (start {}): largest Lyapunov exponent {:.4} 1/s",
+            args.par,
+            c.par,
+            c.start,
+            c.largest_exponent.unwrap_or(f64::NAN)
+        );
+    }
     for b in &summary.branches {
         let folds: Vec<String> = b
             .folds

@@ -524,15 +524,20 @@ pub(super) fn critical_value_reached(
     if by.starts_with("LPC") {
         return true;
     }
+    // Left the range where the lowest stable orbit is: at its lower end
+    // (also a start on the range's end).
+    if matches!(stop, bifur::cont::StopReason::LeftRange { parameter }
+        if (value - parameter).abs() <= 1e-9 * parameter.abs().max(1.0))
+    {
+        return true;
+    }
     if by == start.1 {
         // The orbits after the start must exist above it and be stable.
         return stability
             .get(1..3)
             .is_some_and(|next| next.iter().all(|&(p, stable)| stable && p > start.0));
     }
-    // Left the range where the lowest stable orbit is: at its lower end.
-    matches!(stop, bifur::cont::StopReason::LeftRange { parameter }
-        if (value - parameter).abs() <= 1e-9 * parameter.abs().max(1.0))
+    false
 }
 
 /// The branch file with its header.

@@ -195,19 +195,18 @@ fn within_range(params: &ContinuationParams, settings: &CriticalSettings) -> Con
     }
 }
 
-/// Both critical values of parameter `index` from the equilibrium near
-/// `x0` (at the low end of the range).
-pub fn critical_values<S: System + ?Sized>(
+/// The Hopf points of the equilibria from `x0` up from the low end of the
+/// range, in ascending order, and a warning when the equilibria stopped
+/// before the range's end (a linear value of "none" holds only up to there).
+fn hopf_points<S: System + ?Sized>(
     system: &S,
-    parameters: &[f64],
+    p: &[f64],
     index: usize,
     x0: &[f64],
     settings: &CriticalSettings,
-) -> Result<CriticalValues, ContError> {
+) -> Result<(Vec<SpecialPoint>, Option<String>), ContError> {
     let n = system.dimension();
-    let mut p = parameters.to_vec();
-    p[index] = settings.range.0;
-    let mut equilibria = EquilibriumProblem::new(system, p.clone(), index);
+    let mut equilibria = EquilibriumProblem::new(system, p.to_vec(), index);
     let mut guess = x0.to_vec();
     guess.push(settings.range.0);
     let mut constraint = vec![0.0; n + 1];
@@ -221,34 +220,48 @@ pub fn critical_values<S: System + ?Sized>(
         &within_range(&settings.equilibria, settings),
         &mut collect,
     )?;
-    let mut hopf: Vec<&SpecialPoint> = collect
+    let mut hopf: Vec<SpecialPoint> = collect
         .special
-        .iter()
+        .into_iter()
         .map(|(s, _)| s)
         .filter(|s| s.kind == SpecialKind::Hopf)
         .collect();
     hopf.sort_by(|a, b| a.point.parameter().total_cmp(&b.point.parameter()));
+    let short = (!matches!(summary.stop, StopReason::LeftRange { .. })).then(|| {
+        let last = collect
+            .points
+            .last()
+            .map_or(settings.range.0, |p| p.parameter());
+        format!(
+            "the equilibria stopped at {last} before the end of the range ({}): \
+             a Hopf point above it is not seen",
+            summary.stop
+        )
+    });
+    Ok((hopf, short))
+}
+
+/// Both critical values of parameter `index` from the equilibrium near
+/// `x0` (at the low end of the range).
+pub fn critical_values<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    index: usize,
+    x0: &[f64],
+    settings: &CriticalSettings,
+) -> Result<CriticalValues, ContError> {
+    let n = system.dimension();
+    let mut p = parameters.to_vec();
+    p[index] = settings.range.0;
+    let (hopf, short) = hopf_points(system, &p, index, x0, settings)?;
     let mut result = CriticalValues {
         linear: hopf.first().map(|s| s.point.parameter()),
         nonlinear: None,
         source: None,
         hopf_points: hopf.iter().map(|s| s.point.parameter()).collect(),
         branches: 0,
-        warnings: Vec::new(),
+        warnings: short.into_iter().collect(),
     };
-    // The linear value is "none" only over the part of the range the
-    // equilibria covered: say where they stopped short of its end.
-    if !matches!(summary.stop, StopReason::LeftRange { .. }) {
-        let last = collect
-            .points
-            .last()
-            .map_or(settings.range.0, |p| p.parameter());
-        result.warnings.push(format!(
-            "the equilibria stopped at {last} before the end of the range ({}): \
-             a Hopf point above it is not seen",
-            summary.stop
-        ));
-    }
     let offer = |value: f64, kind: String, branch: String, result: &mut CriticalValues| {
         if result.nonlinear.is_none_or(|v| value < v) {
             result.nonlinear = Some(value);

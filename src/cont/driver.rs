@@ -1356,6 +1356,14 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
         let n = self.problem.equations();
         let last = !self.in_range(corrected.y[n]);
         if last {
+            // A branch that starts on the bound and steps out of the range
+            // has nothing inside it to add: it ends where it is.
+            let p_old = self.previous.parameter();
+            let on_bound = |bound: f64| (p_old - bound).abs() <= 1e-9 * (1.0 + bound.abs());
+            if on_bound(self.params.parameter_min) || on_bound(self.params.parameter_max) {
+                self.end(StopReason::LeftRange { parameter: p_old });
+                return Ok(());
+            }
             self.land_on_bound(&mut corrected, &mut new_tangent);
         }
         let analysis = self

@@ -291,6 +291,11 @@ pub enum Settled {
     NotClosed {
         /// What was seen.
         message: String,
+        /// Where the motion was last (after the transient and the returns).
+        state: Vec<f64>,
+        /// The mean time between its returns to the section [time units],
+        /// where it returned at all.
+        mean_return: Option<f64>,
     },
 }
 
@@ -308,7 +313,7 @@ pub fn orbit_from_simulation<S: System + ?Sized>(
 ) -> Result<(Vec<f64>, f64), ContError> {
     match settle(system, parameters, x_start, transient, params)? {
         Settled::Orbit { state, period } => Ok((state, period)),
-        Settled::Equilibrium { message } | Settled::NotClosed { message } => {
+        Settled::Equilibrium { message } | Settled::NotClosed { message, .. } => {
             Err(ContError::Evaluation(message))
         }
     }
@@ -358,6 +363,7 @@ pub fn settle<S: System + ?Sized>(
     // The speed at each return to the section: a motion whose speed keeps
     // falling decays towards an equilibrium, however small its gap.
     let mut speeds: Vec<f64> = Vec::new();
+    let mut returns_seen = 0usize;
     for _ in 0..50 {
         let mut velocity = vec![0.0; n];
         system.rhs(t, &x, parameters, &mut velocity);
@@ -404,6 +410,8 @@ pub fn settle<S: System + ?Sized>(
             }
             return Ok(Settled::NotClosed {
                 message: "the simulated motion does not return to the Poincaré section".into(),
+                state: searched.x,
+                mean_return: (t > transient).then(|| (t - transient) / returns_seen as f64),
             });
         };
         let gap = x_return
@@ -423,6 +431,7 @@ pub fn settle<S: System + ?Sized>(
         }
         x = x_return;
         t = t_return;
+        returns_seen += 1;
     }
     let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
     if speeds.windows(2).all(|w| w[1] < w[0]) && last < 0.5 * first {
@@ -432,6 +441,8 @@ pub fn settle<S: System + ?Sized>(
         message: "the simulated motion does not close on itself within 50 returns (not periodic, or not settled: \
          raise --t-transient)"
             .into(),
+        mean_return: Some((t - transient) / returns_seen as f64),
+        state: x,
     })
 }
 
