@@ -2,13 +2,15 @@
 # Reproduces results/kerf-explore*: the KERF half car's attractors over
 # 20-200 m/s from ws.y = 0.5, 3 and 5.5 mm (below the flange at 6.2 mm;
 # a start in flange contact with the wheelset's z and phi at rest is a
-# violent kick that leaves the table), 30 s transients, each periodic
+# violent kick that leaves the table), from a yaw of 3 mrad, and from three
+# random combinations of the two (seed 1); 30 s transients, each periodic
 # attractor not yet on a branch continued downwards (60 orbits). Run from
-# the project root; takes about 6 minutes on two cores.
+# the project root; takes about 20 minutes on two cores.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 bifur explore kerf-half-car --par V --range 20:200 --values 10 \
-  --perturb ws.y=0.5e-3,3e-3,5.5e-3 --t-transient 30 --max-points 60 \
+  --perturb ws.y=0.5e-3,3e-3,5.5e-3 --perturb ws.psi=3e-3 --random 3 \
+  --t-transient 30 --max-points 60 \
   -o results/kerf-explore.json
 bifur plot results/kerf-eq.json results/kerf-explore-branch*.json --y ws.y \
   -o results/kerf-explore.png \

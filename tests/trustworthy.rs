@@ -1016,6 +1016,74 @@ fn equilibria_in_a_curve_start_at_default_settings() {
     }
 }
 
+/// `eq` at a parameter value with no equilibrium starts the branch where
+/// the range has one. x' = p − x² has equilibria x = ±√p for p ≥ 0 only;
+/// at the problem's p = −1 Newton fails and the simulation from x = 1 runs
+/// off to −∞, so `eq` tries the range's quarter points nearest −1 first
+/// and starts at p = 0.5 (at −0.5 none exists; at 0 Newton meets the fold's
+/// singular Jacobian). Truth: the fold (LP) at p = 0 to the locator's 1e-8,
+/// both halves of the parabola covered to p = 1.
+#[test]
+fn equilibria_start_where_the_range_has_one() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("fold.json"),
+        r#"{"format": "bifur.problem/1", "name": "fold",
+            "model": {"kind": "ode", "states": ["x"], "equations": {"x": "p - x^2"}},
+            "parameters": {"p": -1}, "initial_state": {"x": 1}}"#,
+    )
+    .unwrap();
+    let out = succeed(
+        dir.path(),
+        &[
+            "eq",
+            "fold.json",
+            "--par",
+            "p",
+            "--range",
+            "-1:1",
+            "-o",
+            "eq.json",
+        ],
+    );
+    assert!(
+        out.contains("no equilibrium found at p = -1") && out.contains("starts at p = 0.5"),
+        "{out}"
+    );
+    let branch = common::read(dir.path(), "eq.json");
+    let fold = branch["special"][0]["par"].as_f64().unwrap();
+    assert_eq!(branch["special"][0]["type"], "LP");
+    assert!(fold.abs() < 1e-8, "{fold}");
+    let states: Vec<f64> = branch["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| (p["par"].as_f64().unwrap() - 1.0).abs() < 1e-6)
+        .map(|p| p["state"][0].as_f64().unwrap())
+        .collect();
+    assert!(states.iter().any(|x| (x - 1.0).abs() < 1e-8), "{states:?}");
+    assert!(states.iter().any(|x| (x + 1.0).abs() < 1e-8), "{states:?}");
+    // With one direction the branch has to start at the problem's value:
+    // the error says why.
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq",
+            "fold.json",
+            "--par",
+            "p",
+            "--range",
+            "-1:1",
+            "--direction",
+            "up",
+            "-o",
+            "up.json",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("no equilibrium near the initial state at p = -1"));
+}
+
 /// A series written one row per step (no --dt) stops at the size limit
 /// with what to do, keeps its whole rows, and runs on with --force; a stiff
 /// problem says so and why. The limit (1 GiB) is lowered to 100 kB here

@@ -351,3 +351,49 @@ fn the_linear_critical_speed_names_the_bogie_that_hunts() {
     let total: f64 = shares.values().map(|v| v.as_f64().unwrap()).sum();
     assert!((total - 1.0).abs() < 1e-12, "shares sum to {total}");
 }
+
+/// `eq` on the train in its curve at default settings (issue 16's
+/// defaults): at the problem's 30 m/s, above the straight-track nonlinear
+/// critical speed (29.54 m/s), the simulation from rest hunts and climbs
+/// the flange, so no equilibrium is found there; the branch starts at the
+/// nearest quarter point of the range where one is, 18.75 m/s. Truth: the
+/// first point is an equilibrium (every rate below 1e-6 in SI units, where
+/// rest in the curve has rates of g·sin(cant) ≈ 1 m/s²).
+#[test]
+fn the_curve_variant_starts_its_equilibria_at_default_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem_file = bundled("two-car-test-vehicle-curve");
+    let out = succeed(
+        dir.path(),
+        &[
+            "eq",
+            &problem_file,
+            "--par",
+            "V",
+            "--range",
+            "5:60",
+            "--max-points",
+            "5",
+            "-o",
+            "eq.json",
+        ],
+    );
+    assert!(out.contains("the branch starts at V = 18.75"), "{out}");
+    let branch = common::read(dir.path(), "eq.json");
+    let first = &branch["points"][0];
+    assert_eq!(first["par"].as_f64(), Some(18.75));
+    let problem = load("two-car-test-vehicle-curve");
+    let x: Vec<f64> = common::numbers(&first["state"]);
+    let mut parameters = problem.parameters.clone();
+    let v = problem
+        .system
+        .parameter_names()
+        .iter()
+        .position(|p| p == "V")
+        .unwrap();
+    parameters[v] = 18.75;
+    let worst = rates(&problem, &x, &parameters)
+        .iter()
+        .fold(0.0f64, |m, r| m.max(r.abs()));
+    assert!(worst < 1e-6, "largest rate {worst}");
+}

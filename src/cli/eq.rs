@@ -91,13 +91,49 @@ const SETTLING_LIMIT: f64 = 20.0;
 /// does — a stable equilibrium far from the initial state, as in a curve.
 /// Says so when it simulated; when nothing converges, the initial state,
 /// whose branch then fails with Newton's own error.
-fn start_state(
+/// Where the branch starts when the problem's own value of the parameter
+/// gives no equilibrium, neither from the initial state nor from where a
+/// simulation settles (a vehicle in a curve above its nonlinear critical
+/// speed hunts and climbs the flange in the transient): the first of the
+/// range's ends and quarter points, nearest the problem's value first,
+/// where one does. Returns the state and the parameter value, or `None`.
+fn start_elsewhere(
     system: &dyn System,
     parameters: &[f64],
     index: usize,
     initial: &[f64],
     params: &ContinuationParams,
-) -> Result<Vec<f64>> {
+) -> Option<(Vec<f64>, f64)> {
+    let (low, high, p0) = (
+        params.parameter_min,
+        params.parameter_max,
+        parameters[index],
+    );
+    let mut candidates: Vec<f64> = (0..=4)
+        .map(|k| low + (high - low) * k as f64 / 4.0)
+        .filter(|q| (q - p0).abs() > 1e-9 * (1.0 + p0.abs()))
+        .collect();
+    candidates.sort_by(|a, b| (a - p0).abs().total_cmp(&(b - p0).abs()));
+    candidates.into_iter().find_map(|q| {
+        let mut at = parameters.to_vec();
+        at[index] = q;
+        system.check_parameters(&at).ok()?;
+        let (state, _) = settled_start(system, &at, index, initial, params)?;
+        Some((state, q))
+    })
+}
+
+/// The state Newton's method converges from at `parameters` and the time
+/// simulated to reach it: the initial state (0 s), or where a simulation
+/// of up to [`SETTLING_LIMIT`] seconds settled (checked every
+/// [`SETTLING_CHUNK`]); `None` when neither.
+fn settled_start(
+    system: &dyn System,
+    parameters: &[f64],
+    index: usize,
+    initial: &[f64],
+    params: &ContinuationParams,
+) -> Option<(Vec<f64>, f64)> {
     let converges = |state: &[f64]| {
         let mut problem = EquilibriumProblem::new(system, parameters.to_vec(), index);
         let mut guess = state.to_vec();
@@ -105,27 +141,18 @@ fn start_state(
         solve_at_fixed_parameter(&mut problem, &guess, params).is_ok()
     };
     if converges(initial) {
-        return Ok(initial.to_vec());
+        return Some((initial.to_vec(), 0.0));
     }
     let mut state = initial.to_vec();
     let mut time = 0.0;
     while time < SETTLING_LIMIT {
-        state = match settled_state(system, parameters, &state, SETTLING_CHUNK) {
-            Ok(state) => state,
-            // The error of the first Newton attempt says more than a
-            // simulation that left the model's domain.
-            Err(_) => break,
-        };
+        state = settled_state(system, parameters, &state, SETTLING_CHUNK).ok()?;
         time += SETTLING_CHUNK;
         if converges(&state) {
-            println!(
-                "Newton's method did not converge from the initial state; it started from \
-                 the state after {time:.0} s of simulation (--t-transient to choose)"
-            );
-            return Ok(state);
+            return Some((state, time));
         }
     }
-    Ok(initial.to_vec())
+    None
 }
 
 /// Each special point, and the lowest Hopf point as the linear critical
@@ -192,14 +219,43 @@ pub fn run(args: EqArgs) -> Result<i32> {
     );
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let mut start = p0;
     let mut guess = match args.t_transient {
         None if earlier.is_empty() => {
-            start_state(system, &parameters, index, &problem.initial_state, &params)?
+            match settled_start(system, &parameters, index, &problem.initial_state, &params) {
+                Some((state, time)) => {
+                    if time > 0.0 {
+                        println!(
+                            "Newton's method did not converge from the initial state; it started \
+                             from the state after {time:.0} s of simulation (--t-transient to choose)"
+                        );
+                    }
+                    state
+                }
+                // No equilibrium at the problem's value: with both
+                // directions the branch may start anywhere in the range
+                // and still cover it.
+                None => match (
+                    &args.direction,
+                    start_elsewhere(system, &parameters, index, &problem.initial_state, &params),
+                ) {
+                    (Direction::Both, Some((state, q))) => {
+                        println!(
+                            "no equilibrium found at {} = {p0} (from the initial state, nor after \
+                             simulating {SETTLING_LIMIT:.0} s); the branch starts at {} = {q}, where one was",
+                            args.par, args.par
+                        );
+                        start = q;
+                        state
+                    }
+                    _ => problem.initial_state.clone(),
+                },
+            }
         }
         None => problem.initial_state.clone(),
         Some(t) => settled_state(system, &parameters, &problem.initial_state, t)?,
     };
-    guess.push(p0);
+    guess.push(start);
     let directions: &[f64] = match args.direction {
         Direction::Up => &[1.0],
         Direction::Down => &[-1.0],
