@@ -170,11 +170,11 @@ fn explore_classes_motions_that_do_not_close_by_their_largest_lyapunov_exponent(
     assert_eq!(lorenz[1].1, "chaotic", "{lorenz:?}");
     let exponent = lorenz[1].2.unwrap();
     assert!((exponent - 0.9056).abs() < 0.03, "{exponent}");
-    succeed(
-        d,
-        &[
+    let torus_problem = bundled("torus");
+    let torus_run = |extra: &[&str], output: &str| {
+        let mut args = vec![
             "explore",
-            &bundled("torus"),
+            &torus_problem,
             "--par",
             "alpha",
             "--range",
@@ -186,10 +186,13 @@ fn explore_classes_motions_that_do_not_close_by_their_largest_lyapunov_exponent(
             "--set",
             "omega=0.42426406871192851",
             "-o",
-            "torus.json",
-        ],
-    );
-    let summary = read(d, "torus.json");
+            output,
+        ];
+        args.extend_from_slice(extra);
+        succeed(d, &args);
+        read(d, output)
+    };
+    let summary = torus_run(&[], "torus.json");
     let torus = cells(&summary);
     assert_eq!(torus[0].1, "periodic", "{torus:?}");
     let period = summary["cells"][0]["period"].as_f64().unwrap();
@@ -208,28 +211,7 @@ fn explore_classes_motions_that_do_not_close_by_their_largest_lyapunov_exponent(
     assert!(stop.ends_with("range at -0.1"), "{stop}");
     assert_eq!(summary["nonlinear_critical"][0].as_f64(), Some(-0.1));
     // `--lyapunov-returns 0` leaves such a motion "not closed".
-    succeed(
-        d,
-        &[
-            "explore",
-            &bundled("torus"),
-            "--par",
-            "alpha",
-            "--range",
-            "-0.1:0.1",
-            "--values",
-            "2",
-            "--perturb",
-            "z=0.01",
-            "--set",
-            "omega=0.42426406871192851",
-            "--lyapunov-returns",
-            "0",
-            "-o",
-            "plain.json",
-        ],
-    );
-    let plain = cells(&read(d, "plain.json"));
+    let plain = cells(&torus_run(&["--lyapunov-returns", "0"], "plain.json"));
     assert_eq!(plain[1].1, "not closed", "{plain:?}");
     assert!(plain[1].2.is_none());
 }

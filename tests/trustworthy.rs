@@ -494,27 +494,7 @@ fn double_multiplier_at_one(special: &serde_json::Value) -> bool {
 fn kerf_variants_reach_a_fold_with_default_settings() {
     for name in ["kerf-half-car-no-spin", "kerf-half-car-track"] {
         let dir = tempfile::tempdir().unwrap();
-        let out = common::vehicle_branches(dir.path(), name, "5:200", "45");
-        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
-        let read = |file: &str| -> serde_json::Value {
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join(file)).unwrap()).unwrap()
-        };
-        let hopf = read("eq.json")["special"][0]["par"].as_f64().unwrap();
-        let branch = read("po.json");
-        let fold = branch["special"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|s| s["label"] == "LPC1")
-            .unwrap_or_else(|| panic!("{name}: no LPC1: {}", String::from_utf8_lossy(&out.stdout)))
-            .clone();
-        let v = fold["par"].as_f64().unwrap();
-        assert!(v < hopf, "{name}: LPC1 {v} above HB1 {hopf}");
-        assert!(
-            double_multiplier_at_one(&fold),
-            "{name}: {}",
-            fold["multipliers"]
-        );
+        let (branch, fold) = first_fold_below_hb1(dir.path(), name, "45");
         let points = branch["points"].as_array().unwrap();
         let stable = |p: &serde_json::Value| p["stable"].as_bool().unwrap();
         // A special point's index is that of the orbit before it.
@@ -530,6 +510,50 @@ fn kerf_variants_reach_a_fold_with_default_settings() {
             );
         }
     }
+}
+
+/// The two-car train (121 states) from its HB1 at default settings to its
+/// first fold of cycles (LPC1 84.49991 m/s, the 11th orbit, in
+/// results/two-car-hb1-po.json): about 8 minutes on a 2-core machine, too
+/// long for CI's suite, so it runs on demand (`cargo test --release --
+/// --ignored`). The truth a fold has to meet, as above: the Jordan pair at
+/// 1, below HB1.
+#[test]
+#[ignore = "8 minutes: the 121-state train's branch to its first fold"]
+fn the_two_car_train_reaches_its_first_fold_with_default_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    first_fold_below_hb1(dir.path(), "two-car-test-vehicle", "12");
+}
+
+/// The bundled vehicle `name`'s branch from HB1 over 5–200 m/s at default
+/// settings (`max_points` orbits) and its LPC1, checked to lie below HB1
+/// with the Jordan pair of multipliers at 1.
+fn first_fold_below_hb1(
+    dir: &Path,
+    name: &str,
+    max_points: &str,
+) -> (serde_json::Value, serde_json::Value) {
+    let out = common::vehicle_branches(dir, name, "5:200", max_points);
+    assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+    let hopf = common::read(dir, "eq.json")["special"][0]["par"]
+        .as_f64()
+        .unwrap();
+    let branch = common::read(dir, "po.json");
+    let fold = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["label"] == "LPC1")
+        .unwrap_or_else(|| panic!("{name}: no LPC1: {}", String::from_utf8_lossy(&out.stdout)))
+        .clone();
+    let v = fold["par"].as_f64().unwrap();
+    assert!(v < hopf, "{name}: LPC1 {v} above HB1 {hopf}");
+    assert!(
+        double_multiplier_at_one(&fold),
+        "{name}: {}",
+        fold["multipliers"]
+    );
+    (branch, fold)
 }
 
 /// The file of a run without its timings and thread count.
