@@ -293,6 +293,59 @@ fn explore_takes_starts_of_several_states_and_seeded_random_ones() {
     assert_ne!(first["starts"][3], other["starts"][3]);
 }
 
+/// Branches both ways from each attractor (the default): on `two-cycles`
+/// over μ ∈ [−0.3, 0.6] the large cycle at 0.6 is continued first; the
+/// small cycle at 0.3 lies on no branch yet, so it gets its own, down to
+/// the Hopf point at 0 and up over the small family's fold μ = 2/(3√3)
+/// (1e-8) onto the unstable middle family, which leaves the range at −0.3.
+/// With `--direction down` that fold is not seen.
+#[test]
+fn explore_continues_each_attractor_both_ways() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("two-cycles");
+    let args = [
+        "explore",
+        problem.as_str(),
+        "--par",
+        "mu",
+        "--range",
+        "-0.3:0.6",
+        "--values",
+        "4",
+        "--perturb",
+        "x=0.3,1.3",
+        "--t-transient",
+        "50",
+    ];
+    let run = |extra: &[&str], output: &str| {
+        let mut line = args.to_vec();
+        line.extend_from_slice(extra);
+        line.extend(["-o", output]);
+        succeed(d, &line);
+        read(d, output)
+    };
+    let fold = 2.0 / (3.0 * 3.0f64.sqrt());
+    let both = run(&[], "both.json");
+    let branches = both["branches"].as_array().unwrap();
+    let up: Vec<&serde_json::Value> = branches.iter().filter(|b| b["direction"] == "up").collect();
+    assert_eq!(up.len(), 2, "{branches:?}");
+    assert!(up[1]["file"]
+        .as_str()
+        .unwrap()
+        .ends_with("both-branch2-up.json"));
+    let upper_fold = up[1]["folds"][0][1].as_f64().unwrap();
+    assert!((upper_fold - fold).abs() < 1e-8, "{upper_fold}");
+    let down = run(&["--direction", "down"], "down.json");
+    let folds: Vec<&serde_json::Value> = down["branches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|b| b["folds"].as_array().unwrap())
+        .collect();
+    assert!(folds.is_empty(), "{folds:?}");
+}
+
 #[test]
 fn explore_refuses_bad_starts_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();

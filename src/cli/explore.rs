@@ -56,6 +56,11 @@ pub struct ExploreArgs {
     /// Orbits per branch continued from an attractor.
     #[arg(long = "max-points", default_value_t = 100)]
     pub max_points: usize,
+    /// Which way each attractor's branch is continued: `down` (towards the
+    /// nonlinear critical value) or `both` (also up, a second file
+    /// STEM-branchK-up.json: the whole family, its upper folds too).
+    #[arg(long, value_enum, default_value_t = Ways::Both)]
+    pub direction: Ways,
     /// Returns to a Poincaré section over which the largest Lyapunov
     /// exponent of a motion that does not close is averaged, to class it
     /// quasi-periodic or chaotic (0: leave it "not closed").
@@ -72,6 +77,13 @@ pub struct ExploreArgs {
 struct ContinueLine {
     #[command(flatten)]
     args: ContinueArgs,
+}
+
+/// Which ways an attractor's branch goes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum Ways {
+    Down,
+    Both,
 }
 
 /// The states a start sets, by name, in the order given.
@@ -107,6 +119,8 @@ struct CellRecord {
 #[derive(Serialize)]
 struct BranchRecord {
     file: String,
+    /// `down` or `up` from the attractor.
+    direction: &'static str,
     /// Where it started: the attractor's parameter and start (index into
     /// the summary's `starts`).
     from_par: f64,
@@ -288,6 +302,7 @@ fn trace_attractors(
     let mut distinct = distinct_orbits(cells);
     distinct.sort_by(|a, b| b.parameter.total_cmp(&a.parameter));
     let mut progress = DelayedProgress::new("explore", distinct.len() as f64);
+    let mut number = 0;
     for (k, cell) in distinct.iter().enumerate() {
         progress.update(k as f64, || {
             format!("attractor {} of {}", k + 1, distinct.len())
@@ -301,28 +316,35 @@ fn trace_attractors(
         {
             continue;
         }
-        let file = directory.join(format!("{stem}-branch{}.json", branches.len() + 1));
+        number += 1;
         let start = &starts[cell.start];
-        let line = continue_line(args, start, cell.parameter, &file);
-        let parsed = ContinueLine::try_parse_from(&line)
-            .map_err(|e| anyhow!("explore's continue line {line:?}: {e}"))?;
         println!(
-            "branch {} from {} = {} (start {}):",
-            branches.len() + 1,
+            "branch {number} from {} = {} (start {}):",
             args.par,
             cell.parameter,
             describe_start(start)
         );
-        if let Err(e) = super::orbits::run(parsed.args) {
-            println!("  not continued: {e:#}");
-            continue;
+        let ways: &[&'static str] = match args.direction {
+            Ways::Down => &["down"],
+            Ways::Both => &["down", "up"],
+        };
+        for &way in ways {
+            let suffix = if way == "up" { "-up" } else { "" };
+            let file = directory.join(format!("{stem}-branch{number}{suffix}.json"));
+            let line = continue_line(args, start, cell.parameter, way, &file);
+            let parsed = ContinueLine::try_parse_from(&line)
+                .map_err(|e| anyhow!("explore's continue line {line:?}: {e}"))?;
+            if let Err(e) = super::orbits::run(parsed.args) {
+                println!("  not continued {way}: {e:#}");
+                continue;
+            }
+            let (record, points) = branch_record(&file, cell, observed, way)?;
+            traced.push(Traced {
+                file: record.file.clone(),
+                orbits: points,
+            });
+            branches.push(record);
         }
-        let (record, points) = branch_record(&file, cell, observed)?;
-        traced.push(Traced {
-            file: record.file.clone(),
-            orbits: points,
-        });
-        branches.push(record);
     }
     progress.finish();
     Ok((branches, traced))
@@ -393,7 +415,13 @@ fn describe_start(start: &Start) -> String {
 
 /// The `continue --from-simulation` command line for the attractor of
 /// `start` at `value`, towards lower values, into `file`.
-fn continue_line(args: &ExploreArgs, start: &Start, value: f64, file: &Path) -> Vec<String> {
+fn continue_line(
+    args: &ExploreArgs,
+    start: &Start,
+    value: f64,
+    way: &str,
+    file: &Path,
+) -> Vec<String> {
     let mut line: Vec<String> = vec!["continue".into(), args.problem.problem.clone()];
     for set in &args.problem.set {
         line.extend(["--set".into(), set.clone()]);
@@ -415,7 +443,7 @@ fn continue_line(args: &ExploreArgs, start: &Start, value: f64, file: &Path) -> 
         "--t-transient".into(),
         args.t_transient.to_string(),
         "--direction".into(),
-        "down".into(),
+        way.into(),
         "--max-points".into(),
         args.max_points.to_string(),
         "-o".into(),
@@ -465,7 +493,12 @@ fn cell_record(cell: &Cell) -> CellRecord {
 
 /// The record of a branch file just written, and its orbits as
 /// `(parameter, period, size of the observed state)`.
-fn branch_record(file: &Path, cell: &Cell, observed: &str) -> Result<(BranchRecord, BranchOrbits)> {
+fn branch_record(
+    file: &Path,
+    cell: &Cell,
+    observed: &str,
+    way: &'static str,
+) -> Result<(BranchRecord, BranchOrbits)> {
     let (branch, raw) = read_branch_with_fields(file)?;
     let mut orbits: BranchOrbits = Vec::with_capacity(branch.points.len());
     for (k, p) in branch.points.iter().enumerate() {
@@ -502,11 +535,15 @@ fn branch_record(file: &Path, cell: &Cell, observed: &str) -> Result<(BranchReco
     let stop_reason = raw["stop_reason"].as_str().unwrap_or("").to_string();
     let start = (cell.parameter, "the start");
     let stop = stop_of(&stop_reason);
+    // A branch continued up from a stable attractor starts at its lowest
+    // stable orbit without having looked below it: only its folds count.
     let lowest_stable = lowest_stable_parameter(&stability, &special, start)
-        .filter(|(value, by)| critical_value_reached(*value, by, &stability, start, &stop));
+        .filter(|(value, by)| critical_value_reached(*value, by, &stability, start, &stop))
+        .filter(|(_, by)| way == "down" || by.starts_with("LPC"));
     Ok((
         BranchRecord {
             file: file.display().to_string(),
+            direction: way,
             from_par: cell.parameter,
             from_start: cell.start,
             stop_reason,
