@@ -346,6 +346,63 @@ fn explore_continues_each_attractor_both_ways() {
     assert!(folds.is_empty(), "{folds:?}");
 }
 
+/// SIGTERM during the cells' simulations: the cells not yet simulated are
+/// left out with the reason, no branch is started, the summary says
+/// `complete: false`, `stop_reason: "interrupted"`, and the exit is 3.
+/// 200 Lorenz cells of 5000 returns each take about 20 s on two cores;
+/// the signal comes after 0.5 s.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_explore_writes_what_it_has_and_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .current_dir(dir.path())
+        .args([
+            "explore",
+            &bundled("lorenz"),
+            "--par",
+            "r",
+            "--range",
+            "20:30",
+            "--values",
+            "200",
+            "--perturb",
+            "x=1",
+            "--lyapunov-returns",
+            "5000",
+            "-o",
+            "lz.json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let summary = read(dir.path(), "lz.json");
+    assert_eq!(summary["complete"], false);
+    assert_eq!(summary["stop_reason"], "interrupted");
+    let cells = summary["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 200);
+    let left_out = cells
+        .iter()
+        .filter(|c| {
+            c["message"]
+                .as_str()
+                .is_some_and(|m| m.contains("interrupted"))
+        })
+        .count();
+    assert!(left_out > 100, "{left_out} cells left out");
+    assert!(summary["branches"].as_array().unwrap().is_empty());
+}
+
 #[test]
 fn explore_refuses_bad_starts_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();

@@ -121,10 +121,16 @@ pub fn explore_cells<S: System + ?Sized + Sync>(
         .map(|&(value, start)| {
             let mut p = parameters.to_vec();
             p[settings.index] = value;
+            // An interrupted run leaves its remaining cells out, said so.
+            let attractor = if crate::util::interrupted() {
+                Attractor::Failed("not computed: the run was interrupted".into())
+            } else {
+                attractor(system, &p, &settings.starts[start], settings)
+            };
             Cell {
                 parameter: value,
                 start,
-                attractor: attractor(system, &p, &settings.starts[start], settings),
+                attractor,
             }
         })
         .collect()

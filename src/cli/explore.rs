@@ -152,6 +152,11 @@ struct Summary {
     /// and what sets it; absent when no branch reached one.
     #[serde(skip_serializing_if = "Option::is_none")]
     nonlinear_critical: Option<(f64, String, String)>,
+    /// False when the run was interrupted (SIGINT, SIGTERM): the cells not
+    /// simulated say so, and no further branch was started.
+    complete: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stop_reason: Option<&'static str>,
 }
 
 pub fn run(args: ExploreArgs) -> Result<i32> {
@@ -265,6 +270,8 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         cells: records,
         branches,
         nonlinear_critical,
+        complete: !bifur::util::interrupted(),
+        stop_reason: bifur::util::interrupted().then_some("interrupted"),
     };
     let text = serde_json::to_string_pretty(&summary)?;
     bifur::io::partial::write_file(&args.output, |file| {
@@ -273,11 +280,13 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
     })
     .with_context(|| format!("cannot write {}", args.output.display()))?;
     report(&args, &summary);
-    Ok(if summary.nonlinear_critical.is_some() {
-        0
-    } else {
-        EXIT_PARTIAL
-    })
+    Ok(
+        if summary.nonlinear_critical.is_some() && summary.complete {
+            0
+        } else {
+            EXIT_PARTIAL
+        },
+    )
 }
 
 /// A branch (continued towards lower values) from each periodic attractor
@@ -307,6 +316,10 @@ fn trace_attractors(
         progress.update(k as f64, || {
             format!("attractor {} of {}", k + 1, distinct.len())
         });
+        if bifur::util::interrupted() {
+            println!("interrupted: no further branch started");
+            break;
+        }
         let Attractor::Periodic(orbit) = &cell.attractor else {
             continue;
         };
@@ -329,6 +342,9 @@ fn trace_attractors(
             Ways::Both => &["down", "up"],
         };
         for &way in ways {
+            if bifur::util::interrupted() {
+                break;
+            }
             let suffix = if way == "up" { "-up" } else { "" };
             let file = directory.join(format!("{stem}-branch{number}{suffix}.json"));
             let line = continue_line(args, start, cell.parameter, way, &file);
