@@ -61,15 +61,21 @@ pub struct IrregularMotion {
     pub mean_return: f64,
 }
 
-/// Largest Lyapunov exponent, per mean return time, above which a motion
-/// that does not close is chaotic and below whose negative it is decaying.
-/// A regular motion's tangent vectors grow at most polynomially (the
-/// shear along a torus), so its finite-time exponent over N returns is
-/// about ln(N)/N per return: 0.012 over the default 500 returns, a
-/// quarter of this bound. Chaos growing by less than 5 % per return is
-/// classed quasi-periodic (documented). The thesis's chaotic KERF motion
-/// (λ ≈ 0.43 1/s at 2–5 Hz, §5.3) grows by 9–20 % per return.
-pub const CHAOTIC_GROWTH_PER_RETURN: f64 = 0.05;
+/// The largest finite-time Lyapunov exponent, per mean return time, of a
+/// regular motion followed over `returns` returns: its tangent vectors
+/// grow at most polynomially (the shear along a torus), so the estimate
+/// is about ln(N)/N per return (0.012 over the default 500 returns). A
+/// motion that does not close is chaotic above 4 ln(N)/N per return
+/// (0.05 for 500; the thesis's chaotic KERF motion, λ ≈ 0.43 1/s at
+/// 2–5 Hz, §5.3, grows by 9–20 % per return) and still decaying below
+/// −2 ln(N)/N (a regular motion's estimate does not fall below zero by
+/// more than its noise; the KERF half car at 20 m/s decays at −0.043 per
+/// return, λ = −0.46 1/s). Chaos growing by less than the bound is classed
+/// quasi-periodic (documented).
+pub fn regular_growth_per_return(returns: usize) -> f64 {
+    let n = returns.max(2) as f64;
+    n.ln() / n
+}
 
 /// One cell of the exploration.
 #[derive(Clone, Debug, PartialEq)]
@@ -200,9 +206,10 @@ fn irregular<S: System + ?Sized>(
         mean_return,
     };
     let growth = motion.largest_exponent * mean_return;
-    if growth > CHAOTIC_GROWTH_PER_RETURN {
+    let regular = regular_growth_per_return(settings.lyapunov_returns);
+    if growth > 4.0 * regular {
         Attractor::Chaotic(motion)
-    } else if growth < -CHAOTIC_GROWTH_PER_RETURN {
+    } else if growth < -2.0 * regular {
         // Still decaying: a slow approach to an equilibrium.
         Attractor::Equilibrium
     } else {
