@@ -244,12 +244,7 @@ fn a_killed_simulation_leaves_the_old_output_untouched() {
 fn sigterm_finishes_the_file_with_whole_rows_and_exits_3() {
     let dir = tempfile::tempdir().unwrap();
     let child = long_simulation(dir.path());
-    let pid = child.id().to_string();
-    assert!(std::process::Command::new("kill")
-        .args(["-TERM", &pid])
-        .status()
-        .unwrap()
-        .success());
+    common::terminate(&child);
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
@@ -1057,19 +1052,9 @@ fn equilibria_start_where_the_range_has_one() {
             "parameters": {"p": -1}, "initial_state": {"x": 1}}"#,
     )
     .unwrap();
-    let out = succeed(
-        dir.path(),
-        &[
-            "eq",
-            "fold.json",
-            "--par",
-            "p",
-            "--range",
-            "-1:1",
-            "-o",
-            "eq.json",
-        ],
-    );
+    let eq = ["eq", "fold.json", "--par", "p", "--range", "-1:1"];
+    let with = |extra: &[&'static str]| [&eq[..], extra].concat();
+    let out = succeed(dir.path(), &with(&["-o", "eq.json"]));
     assert!(
         out.contains("no equilibrium found at p = -1") && out.contains("starts at p = 0.5"),
         "{out}"
@@ -1089,21 +1074,7 @@ fn equilibria_start_where_the_range_has_one() {
     assert!(states.iter().any(|x| (x + 1.0).abs() < 1e-8), "{states:?}");
     // With one direction the branch has to start at the problem's value:
     // the error says why.
-    let out = bifur(
-        dir.path(),
-        &[
-            "eq",
-            "fold.json",
-            "--par",
-            "p",
-            "--range",
-            "-1:1",
-            "--direction",
-            "up",
-            "-o",
-            "up.json",
-        ],
-    );
+    let out = bifur(dir.path(), &with(&["--direction", "up", "-o", "up.json"]));
     assert!(!out.status.success());
     assert!(stderr(&out).contains("no equilibrium near the initial state at p = -1"));
 }

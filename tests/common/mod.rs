@@ -251,3 +251,15 @@ pub fn trace_orbits<'a>(
     .unwrap();
     (collect, orbits)
 }
+
+/// Send SIGTERM to a running `bifur` (it finishes the current point, writes
+/// its file and exits 3).
+#[cfg(unix)]
+pub fn terminate(child: &std::process::Child) {
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+}
