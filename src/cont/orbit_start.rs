@@ -337,6 +337,9 @@ pub fn settle<S: System + ?Sized>(
     let ode = SystemOde::new(system, parameters);
     let mut integrator =
         Integrator::new(params.clone(), n).map_err(|e| ContError::Evaluation(e.to_string()))?;
+    let mut start_velocity = vec![0.0; n];
+    system.rhs(0.0, x_start, parameters, &mut start_velocity);
+    let start_speed = norm(&start_velocity);
     let mut x = integrator
         .integrate(&ode, 0.0, x_start, transient, &mut NoObserver)
         .map_err(|e| ContError::Evaluation(e.describe(system.state_names())))?
@@ -369,10 +372,15 @@ pub fn settle<S: System + ?Sized>(
         system.rhs(t, &x, parameters, &mut velocity);
         let speed = norm(&velocity);
         speeds.push(speed);
-        if speed <= 1e-10 * (1.0 + norm(&x)) && speeds.len() > 1 {
+        // At rest: the rates at the integration's noise, or a motion whose
+        // speed fell by DECAYED from the start's (a model's rates at its
+        // equilibrium carry noise of about 1e-8: a return through that
+        // noise once closed "to 1e-6" and was taken for an orbit).
+        let at_rest = speed <= 1e-10 * (1.0 + norm(&x)) || speed <= DECAYED * start_speed;
+        if at_rest && speeds.len() > 1 {
             return Ok(decays(&speeds));
         }
-        if speed <= 1e-10 * (1.0 + norm(&x)) {
+        if at_rest {
             return Ok(Settled::Equilibrium {
                 message: format!(
                     "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
@@ -462,6 +470,12 @@ fn decays(speeds: &[f64]) -> Settled {
 /// A simulated return closes the orbit when it comes back within this
 /// fraction of the motion's size.
 const CLOSURE: f64 = 1e-6;
+
+/// A motion whose speed has fallen to this fraction of its start's has
+/// decayed: an orbit reached from a start far off keeps a speed within a
+/// few orders of magnitude of the start's, a motion at rest falls to the
+/// rates' noise (1e-8 on the KERF half car at 20 m/s, measured).
+const DECAYED: f64 = 1e-6;
 
 /// The shortest time a return to the section is looked for (time units of
 /// the system), for transients shorter than this.
