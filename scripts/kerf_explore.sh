@@ -5,7 +5,7 @@
 # violent kick that leaves the table), from a yaw of 3 mrad, and from three
 # random combinations of the two (seed 1); 30 s transients, each periodic
 # attractor not yet on a branch continued downwards (60 orbits). Run from
-# the project root; takes about 20 minutes on two cores.
+# the project root; takes about 11 minutes on two cores.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 bifur explore kerf-half-car --par V --range 20:200 --values 10 \
