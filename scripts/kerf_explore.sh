@@ -5,13 +5,17 @@
 # violent kick that leaves the table), from a yaw of 3 mrad, and from three
 # random combinations of the two (seed 1); 30 s transients, each periodic
 # attractor not yet on a branch continued downwards (60 orbits). Run from
-# the project root; takes about 11 minutes on two cores.
+# the project root; takes about 15 minutes on two cores.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 bifur explore kerf-half-car --par V --range 20:200 --values 10 \
   --perturb ws.y=0.5e-3,3e-3,5.5e-3 --perturb ws.psi=3e-3 --random 3 \
   --t-transient 30 --max-points 60 \
   -o results/kerf-explore.json
+# The wheelset family's upward branch ends its 60 orbits just past its fold
+# back at 108.96 m/s (5.3 mm, the flange band): take it up to 100 orbits.
+bifur continue kerf-half-car --par V --range 20:200 --max-points 100 \
+  --resume results/kerf-explore-branch1-up.json -o results/kerf-explore-branch1-up-resumed.json
 bifur plot results/kerf-eq.json results/kerf-explore-branch*.json --y ws.y \
   -o results/kerf-explore.png \
   --title "KERF half car: the branches explore continued from simulated attractors"
