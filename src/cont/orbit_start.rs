@@ -376,11 +376,21 @@ pub fn settle<S: System + ?Sized>(
         // speed fell by DECAYED from the start's (a model's rates at its
         // equilibrium carry noise of about 1e-8: a return through that
         // noise once closed "to 1e-6" and was taken for an orbit).
-        let at_rest = speed <= 1e-10 * (1.0 + norm(&x)) || speed <= DECAYED * start_speed;
-        if at_rest && speeds.len() > 1 {
+        let at_noise = speed <= 1e-10 * (1.0 + norm(&x));
+        let decayed = speed <= DECAYED * start_speed;
+        if (at_noise || decayed) && speeds.len() > 1 {
             return Ok(decays(&speeds));
         }
-        if at_rest {
+        if decayed && !at_noise {
+            return Ok(Settled::Equilibrium {
+                message: format!(
+                    "the simulated motion decays towards an equilibrium (its speed fell from \
+                     {start_speed:e} at the start to {speed:e} after {transient} s): no periodic \
+                     orbit to start from"
+                ),
+            });
+        }
+        if at_noise {
             return Ok(Settled::Equilibrium {
                 message: format!(
                     "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
