@@ -85,12 +85,6 @@ fn settled_state(
 const SETTLING_CHUNK: f64 = 1.0;
 const SETTLING_LIMIT: f64 = 20.0;
 
-/// Where Newton's method starts by default: the initial state when Newton
-/// converges from it at the starting parameters; otherwise the state after
-/// simulating one more second at a time (up to [`SETTLING_LIMIT`]) until it
-/// does — a stable equilibrium far from the initial state, as in a curve.
-/// Says so when it simulated; when nothing converges, the initial state,
-/// whose branch then fails with Newton's own error.
 /// Where the branch starts when the problem's own value of the parameter
 /// gives no equilibrium, neither from the initial state nor from where a
 /// simulation settles (a vehicle in a curve above its nonlinear critical
@@ -123,10 +117,11 @@ fn start_elsewhere(
     })
 }
 
-/// The state Newton's method converges from at `parameters` and the time
-/// simulated to reach it: the initial state (0 s), or where a simulation
-/// of up to [`SETTLING_LIMIT`] seconds settled (checked every
-/// [`SETTLING_CHUNK`]); `None` when neither.
+/// Where Newton's method starts at `parameters`, and the time simulated to
+/// reach it: the initial state (0 s) when Newton converges from it;
+/// otherwise the state after simulating one more second at a time (up to
+/// [`SETTLING_LIMIT`]) until it does — a stable equilibrium far from the
+/// initial state, as in a curve; `None` when nothing converges.
 fn settled_start(
     system: &dyn System,
     parameters: &[f64],
@@ -153,6 +148,43 @@ fn settled_start(
         }
     }
     None
+}
+
+/// The state and parameter value a new branch starts from: where Newton
+/// converges at the problem's value ([`settled_start`], said when it
+/// simulated); else, with both directions (the branch may then start
+/// anywhere in the range and still cover it), where the range has an
+/// equilibrium ([`start_elsewhere`], said); else the initial state, whose
+/// branch then fails with Newton's own error.
+fn fresh_start(
+    args: &EqArgs,
+    system: &dyn System,
+    parameters: &[f64],
+    index: usize,
+    initial: &[f64],
+    params: &ContinuationParams,
+) -> (Vec<f64>, f64) {
+    let p0 = parameters[index];
+    if let Some((state, time)) = settled_start(system, parameters, index, initial, params) {
+        if time > 0.0 {
+            println!(
+                "Newton's method did not converge from the initial state; it started \
+                 from the state after {time:.0} s of simulation (--t-transient to choose)"
+            );
+        }
+        return (state, p0);
+    }
+    if matches!(args.direction, Direction::Both) {
+        if let Some((state, q)) = start_elsewhere(system, parameters, index, initial, params) {
+            println!(
+                "no equilibrium found at {} = {p0} (from the initial state, nor after \
+                 simulating {SETTLING_LIMIT:.0} s); the branch starts at {} = {q}, where one was",
+                args.par, args.par
+            );
+            return (state, q);
+        }
+    }
+    (initial.to_vec(), p0)
 }
 
 /// Each special point, and the lowest Hopf point as the linear critical
@@ -219,41 +251,20 @@ pub fn run(args: EqArgs) -> Result<i32> {
     );
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let mut start = p0;
-    let mut guess = match args.t_transient {
-        None if earlier.is_empty() => {
-            match settled_start(system, &parameters, index, &problem.initial_state, &params) {
-                Some((state, time)) => {
-                    if time > 0.0 {
-                        println!(
-                            "Newton's method did not converge from the initial state; it started \
-                             from the state after {time:.0} s of simulation (--t-transient to choose)"
-                        );
-                    }
-                    state
-                }
-                // No equilibrium at the problem's value: with both
-                // directions the branch may start anywhere in the range
-                // and still cover it.
-                None => match (
-                    &args.direction,
-                    start_elsewhere(system, &parameters, index, &problem.initial_state, &params),
-                ) {
-                    (Direction::Both, Some((state, q))) => {
-                        println!(
-                            "no equilibrium found at {} = {p0} (from the initial state, nor after \
-                             simulating {SETTLING_LIMIT:.0} s); the branch starts at {} = {q}, where one was",
-                            args.par, args.par
-                        );
-                        start = q;
-                        state
-                    }
-                    _ => problem.initial_state.clone(),
-                },
-            }
-        }
-        None => problem.initial_state.clone(),
-        Some(t) => settled_state(system, &parameters, &problem.initial_state, t)?,
+    let (mut guess, start) = match args.t_transient {
+        None if earlier.is_empty() => fresh_start(
+            &args,
+            system,
+            &parameters,
+            index,
+            &problem.initial_state,
+            &params,
+        ),
+        None => (problem.initial_state.clone(), p0),
+        Some(t) => (
+            settled_state(system, &parameters, &problem.initial_state, t)?,
+            p0,
+        ),
     };
     guess.push(start);
     let directions: &[f64] = match args.direction {

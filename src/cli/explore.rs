@@ -1,6 +1,7 @@
 //! `bifur explore`: the attractors over a parameter range from many starts,
-//! each periodic one not yet on a branch continued towards lower values,
-//! and the nonlinear critical value as the lowest over every branch.
+//! each periodic one not yet on a branch continued towards lower values
+//! (and higher ones, with `--direction both`), and the nonlinear critical
+//! value as the lowest over every branch.
 
 use super::common::duration;
 use super::orbits::{critical_value_reached, simulation_integrator, ContinueArgs};
@@ -66,8 +67,8 @@ pub struct ExploreArgs {
     /// quasi-periodic or chaotic (0: leave it "not closed").
     #[arg(long = "lyapunov-returns", default_value_t = 500)]
     pub lyapunov_returns: usize,
-    /// Output summary (bifur.explore/1); the branches go beside it as
-    /// STEM-branchK.json.
+    /// Output summary (bifur.explore/2); the branches go beside it as
+    /// STEM-branchK.json (and STEM-branchK-up.json).
     #[arg(short, long, default_value = "explore.json")]
     pub output: PathBuf,
 }

@@ -863,15 +863,16 @@ impl Workspace {
             for (k, yi) in y.iter_mut().enumerate() {
                 *yi += self.rhs[(k, 0)];
             }
-            let step = (0..=n).fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()));
             let first_parameter = n + 1 - problem.parameter_unknowns();
-            let largest = |range: std::ops::Range<usize>, of: &dyn Fn(usize) -> f64| {
-                range.fold(0.0f64, |m, k| m.max(of(k).abs()))
+            let largest_step = |range: std::ops::Range<usize>| {
+                range.fold(0.0f64, |m, k| m.max(self.rhs[(k, 0)].abs()))
             };
-            let state_step = largest(0..first_parameter, &|k| self.rhs[(k, 0)]);
-            let parameter_step = largest(first_parameter..n + 1, &|k| self.rhs[(k, 0)]);
-            let state_scale = 1.0 + largest(0..first_parameter, &|k| y[k]);
-            let parameter_scale = 1.0 + largest(first_parameter..n + 1, &|k| y[k]);
+            let largest = |values: &[f64]| values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let state_step = largest_step(0..first_parameter);
+            let parameter_step = largest_step(first_parameter..n + 1);
+            let step = state_step.max(parameter_step);
+            let state_scale = 1.0 + largest(&y[..first_parameter]);
+            let parameter_scale = 1.0 + largest(&y[first_parameter..]);
             parameters_settled = parameter_step <= params.newton_tolerance * parameter_scale;
             if approximate && step > 0.5 * last_step {
                 approximate = false;

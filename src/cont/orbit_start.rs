@@ -378,23 +378,23 @@ pub fn settle<S: System + ?Sized>(
         // noise once closed "to 1e-6" and was taken for an orbit).
         let at_noise = speed <= 1e-10 * (1.0 + norm(&x));
         let decayed = speed <= DECAYED * start_speed;
-        if (at_noise || decayed) && speeds.len() > 1 {
-            return Ok(decays(&speeds));
-        }
-        if decayed && !at_noise {
-            return Ok(Settled::Equilibrium {
-                message: format!(
-                    "the simulated motion decays towards an equilibrium (its speed fell from \
-                     {start_speed:e} at the start to {speed:e} after {transient} s): no periodic \
-                     orbit to start from"
-                ),
-            });
-        }
-        if at_noise {
-            return Ok(Settled::Equilibrium {
-                message: format!(
-                    "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
-                ),
+        if at_noise || decayed {
+            return Ok(if speeds.len() > 1 {
+                decays(&speeds)
+            } else if at_noise {
+                Settled::Equilibrium {
+                    message: format!(
+                        "the motion settled to an equilibrium (|f| = {speed:e}); no periodic orbit to start from"
+                    ),
+                }
+            } else {
+                Settled::Equilibrium {
+                    message: format!(
+                        "the simulated motion decays towards an equilibrium (its speed fell from \
+                         {start_speed:e} at the start to {speed:e} after {transient} s): no \
+                         periodic orbit to start from"
+                    ),
+                }
             });
         }
         let anchor = x.clone();
