@@ -149,3 +149,120 @@ pub fn content_hash(text: &str) -> String {
     });
     format!("{hash:016x}")
 }
+
+/// A number of a vehicle description made a parameter, for sensitivities:
+/// the field now reads `VALUE * PARAMETER` with `PARAMETER = 1`, so a
+/// derivative with respect to the parameter is one with respect to the
+/// number's relative change.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExposedNumber {
+    /// Where the number stands, by element names where the file gives them
+    /// (`suspension.yaw_damper.damping.x`, `bodies.ws.mass`).
+    pub field: String,
+    /// Its value in the file, in the field's SI unit.
+    pub value: f64,
+    /// The parameter it was made (`number_1`, …).
+    pub parameter: String,
+}
+
+/// The problem of `path` with every non-zero number of its railway
+/// vehicle that may be an expression (masses, inertias, stiffnesses,
+/// dampings, loads, adhesion, contact stiffness; not positions, profile
+/// files or table settings, which are fixed geometry) made a parameter of
+/// value 1 (see [`ExposedNumber`]). The problem's own parameters keep their
+/// names and come first; an `ode` problem gains none.
+pub fn load_with_numbers_as_parameters(
+    path: &Path,
+) -> Result<(Problem, Vec<ExposedNumber>), ProblemError> {
+    let text = crate::io::input::read_text(path, crate::io::input::DESCRIPTION_LIMIT)
+        .map_err(|e| ProblemError::unreadable(path, &e))?;
+    // Checked as written first, so a fault is reported against the file.
+    problem_from_text(&text, path)?;
+    let mut file: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ProblemError::in_field(path, FieldError::new(".", e.to_string())))?;
+    if file["model"]["kind"] != "railway" {
+        let problem = problem_from_text(&text, path)?;
+        return Ok((problem, Vec::new()));
+    }
+    let taken: Vec<String> = file["parameters"]
+        .as_object()
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default();
+    let mut leaves = Vec::new();
+    number_leaves(&file["model"], &mut Vec::new(), &mut leaves);
+    let mut exposed = Vec::new();
+    let mut counter = 0;
+    for (pointer, field, value) in leaves {
+        let mut trial = file["model"].clone();
+        let name = loop {
+            counter += 1;
+            let name = format!("number_{counter}");
+            if !taken.contains(&name) {
+                break name;
+            }
+        };
+        *trial.pointer_mut(&pointer).expect("a leaf found there") =
+            format!("{value:?} * {name}").into();
+        if serde_json::from_value::<ModelSpec>(trial).is_ok() {
+            let leaf = file["model"]
+                .pointer_mut(&pointer)
+                .expect("a leaf found there");
+            *leaf = format!("{value:?} * {name}").into();
+            exposed.push(ExposedNumber {
+                field,
+                value,
+                parameter: name,
+            });
+        }
+    }
+    if let Some(parameters) = file["parameters"].as_object_mut() {
+        for number in &exposed {
+            parameters.insert(number.parameter.clone(), 1.0.into());
+        }
+    } else {
+        let parameters: serde_json::Map<String, serde_json::Value> = exposed
+            .iter()
+            .map(|n| (n.parameter.clone(), 1.0.into()))
+            .collect();
+        file["parameters"] = parameters.into();
+    }
+    let problem = problem_from_text(&file.to_string(), path)?;
+    Ok((problem, exposed))
+}
+
+/// Every finite, non-zero number under `value`: its JSON pointer, its
+/// readable field name (array members by their `name` where they have
+/// one) and its value.
+fn number_leaves(
+    value: &serde_json::Value,
+    path: &mut Vec<(String, String)>,
+    out: &mut Vec<(String, String, f64)>,
+) {
+    match value {
+        serde_json::Value::Number(number) => {
+            if let Some(v) = number.as_f64().filter(|v| v.is_finite() && *v != 0.0) {
+                let pointer: String = path.iter().map(|(p, _)| format!("/{p}")).collect();
+                let field: Vec<&str> = path.iter().map(|(_, f)| f.as_str()).collect();
+                out.push((pointer, field.join("."), v));
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (key, member) in map {
+                path.push((key.replace('~', "~0").replace('/', "~1"), key.clone()));
+                number_leaves(member, path, out);
+                path.pop();
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                let label = item["name"]
+                    .as_str()
+                    .map_or_else(|| i.to_string(), str::to_string);
+                path.push((i.to_string(), label));
+                number_leaves(item, path, out);
+                path.pop();
+            }
+        }
+        _ => {}
+    }
+}

@@ -23,6 +23,7 @@ mod profile;
 mod progress;
 mod ranges;
 mod resume;
+mod sensitivity;
 mod simulate;
 mod sweep;
 
@@ -66,6 +67,8 @@ enum Command {
     Critical(critical::CriticalArgs),
     /// Attractors from many starts over a parameter range, each continued.
     Explore(explore::ExploreArgs),
+    /// How an HB or LPC point moves with every parameter and vehicle number, ranked.
+    Sensitivity(sensitivity::SensitivityArgs),
     /// Equivalent conicity against amplitude from a Δr(y) function (EN 15302).
     Conicity(conicity::ConicityArgs),
     /// Creep forces of one contact (linear, Shen–Hedrick–Elkins, FASTSIM, Polach).
@@ -194,6 +197,7 @@ pub fn run() -> i32 {
         Command::Fold2(args) => fold2::run(args),
         Command::Critical(args) => critical::run(args),
         Command::Explore(args) => explore::run(args),
+        Command::Sensitivity(args) => sensitivity::run(args),
         Command::Conicity(args) => conicity::run(args),
         Command::Patch(args) => patch::run(args),
         Command::Creep(args) => creep::run(args),

@@ -98,6 +98,33 @@ impl<'a, S: System + ?Sized> HopfCurveProblem<'a, S> {
         p
     }
 
+    /// `∂G/∂p_k` at `y` for any parameter `k` (one of the two continued
+    /// ones or a fixed one), by the central difference of the residual: two
+    /// evaluations of `f` and `J`. What the sensitivities of a Hopf point
+    /// need per parameter.
+    pub fn parameter_column(&self, y: &[f64], k: usize) -> Vec<f64> {
+        let m = self.equations();
+        let slot = if k == self.first {
+            Some(y.len() - 2)
+        } else if k == self.second {
+            Some(y.len() - 1)
+        } else {
+            None
+        };
+        let centre = slot.map_or(self.parameters[k], |s| y[s]);
+        let mut shifted = self.clone();
+        let mut at = y.to_vec();
+        let (mut plus, mut minus, mut column) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        difference::central(centre, 1.0, &mut plus, &mut minus, &mut column, |v, out| {
+            match slot {
+                Some(s) => at[s] = v,
+                None => shifted.parameters[k] = v,
+            }
+            shifted.residual_at(&at, out);
+        });
+        column
+    }
+
     fn residual_at(&self, y: &[f64], out: &mut [f64]) {
         let n = self.system.dimension();
         let (x, a, b, omega) = (&y[..n], &y[n..2 * n], &y[2 * n..3 * n], y[3 * n]);

@@ -15,6 +15,7 @@ pub mod mode_shares;
 pub mod newton_picard;
 pub mod orbit_start;
 pub mod periodic;
+pub mod sensitivity;
 
 pub use driver::{
     solve_at_fixed_parameter, trace_branch, BranchEvent, BranchPoint, BranchSummary, BranchTracer,

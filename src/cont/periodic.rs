@@ -442,6 +442,43 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
         &self.factors
     }
 
+    /// `∂F/∂p_k` at `y` for any parameter `k` (continued or not): the
+    /// parameter sensitivity of each segment's flow (the last one through
+    /// `S` for a half-period orbit), and 0 in the phase condition's row. One
+    /// integration of `2n` states per segment, not the monodromy's `n(n+1)`:
+    /// what the sensitivities of a fold need per parameter.
+    pub fn parameter_column(&self, y: &[f64], k: usize) -> Result<Vec<f64>, ContError> {
+        let n = self.dimension();
+        let m = self.settings.segments;
+        let parameters = self.parameters_at(y);
+        let duration = self.period(y) * self.segment_fraction();
+        let none = Mat::zeros(n, 0);
+        let mut column = vec![0.0; m * n + 1];
+        for i in 0..m {
+            let span = FlowSpan {
+                t0: 0.0,
+                x0: &y[i * n..(i + 1) * n],
+                duration,
+            };
+            let flow = flow_along_directions(
+                self.system,
+                &parameters,
+                Some(k),
+                &span,
+                &self.settings.integrator,
+                &none,
+            )
+            .map_err(|e| ContError::Evaluation(e.describe(self.system.state_names())))?;
+            let mut sensitivity = flow.parameter_sensitivity.expect("asked for");
+            if i + 1 == m && self.orbit_symmetry == OrbitSymmetry::HalfPeriod {
+                let s = self.symmetry.as_ref().expect("half-period orbits need S");
+                sensitivity = s.applied(&sensitivity);
+            }
+            column[i * n..(i + 1) * n].copy_from_slice(&sensitivity);
+        }
+        Ok(column)
+    }
+
     /// Eigenvector for a switch at a PD (`M`, eigenvalue −1) or BPC (`H`,
     /// eigenvalue −1; antisymmetric `M` block, eigenvalue +1) point: the
     /// displacement of `x_0`.

@@ -17,6 +17,7 @@ pub mod partial;
 pub mod patch;
 pub mod recorders;
 pub mod results;
+pub mod sensitivity;
 pub mod series;
 pub mod stream;
 

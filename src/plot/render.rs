@@ -133,7 +133,7 @@ fn value_range(files: &[FileLayers]) -> Option<(f64, f64, String)> {
     Some((range.0, range.1, legend))
 }
 
-fn failed<E: std::fmt::Display>(e: E) -> PlotError {
+pub(crate) fn failed<E: std::fmt::Display>(e: E) -> PlotError {
     PlotError::Drawing(e.to_string())
 }
 
@@ -346,12 +346,45 @@ where
     root.present().map_err(failed)
 }
 
+/// A figure that draws itself on any plotters backend.
+pub(crate) trait Figure {
+    /// Draw on `root` (the whole figure).
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Overlaid layers of result files, styled.
+struct Overlay<'a> {
+    files: &'a [FileLayers],
+    style: &'a FigureStyle,
+}
+
+impl Figure for Overlay<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self.files, self.style)
+    }
+}
+
 /// Draw `files` (overlaid, in order) to `output`: SVG for `.svg`, PNG for
 /// `.png`. Axis labels default to the first file's.
 pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Result<(), PlotError> {
     if files.is_empty() {
         return Err(PlotError::NoFiles);
     }
+    render_figure(&Overlay { files, style }, output, style.size)
+}
+
+/// Draw `figure` to `output` (`size` pixels or SVG units): SVG for
+/// `.svg`, PNG for `.png`.
+pub(crate) fn render_figure<F: Figure>(
+    figure: &F,
+    output: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
     register_font();
     let extension = output
         .extension()
@@ -361,16 +394,8 @@ pub fn render(files: &[FileLayers], output: &Path, style: &FigureStyle) -> Resul
     // a failed plot leaves an existing figure as it was.
     let partial = begin(output).map_err(|e| PlotError::Output(e.to_string()))?;
     let drawn = match extension.as_str() {
-        "svg" => draw(
-            SVGBackend::new(&partial, style.size).into_drawing_area(),
-            files,
-            style,
-        ),
-        "png" => draw(
-            BitMapBackend::new(&partial, style.size).into_drawing_area(),
-            files,
-            style,
-        ),
+        "svg" => figure.draw(SVGBackend::new(&partial, size).into_drawing_area()),
+        "png" => figure.draw(BitMapBackend::new(&partial, size).into_drawing_area()),
         _ => return Err(PlotError::Extension(output.to_path_buf())),
     };
     match drawn {
