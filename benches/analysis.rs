@@ -156,6 +156,7 @@ fn main() {
             &first,
             &second,
             threads,
+            &|_| true,
             |mu, beta| {
                 let mut p = chain.parameters.clone();
                 p[0] = mu;

@@ -21,6 +21,8 @@ pub struct CriticalGrid<'a> {
     pub values: &'a [f64],
     /// State the equilibrium search starts from (state units).
     pub initial_state: &'a [f64],
+    /// Which indices of `values` to compute (a shard; all when `None`).
+    pub selected: Option<&'a (dyn Fn(usize) -> bool + Sync)>,
 }
 
 /// The critical values at one value of the second parameter, or why they
@@ -49,13 +51,16 @@ pub fn critical_values_over<S: System + ?Sized + Sync>(
         second,
         values,
         initial_state,
+        selected,
     } = *grid;
     let mut results = Vec::new();
+    let all = |_: usize| true;
     // A one-dimensional grid: the second axis is a single dummy value.
     run_grid(
         values,
         &[0.0],
         threads,
+        selected.unwrap_or(&all),
         |q, _| {
             let mut at = parameters.to_vec();
             at[second] = q;

@@ -179,11 +179,14 @@ pub struct GridCell<T> {
 /// on the calling thread in grid order (`i` then `j`), each as soon as the
 /// cells before it are done (to write files and drive a progress bar), and
 /// may stop the rest by returning false. An interrupt
-/// ([`crate::util::interrupted`]) stops the rest too.
+/// ([`crate::util::interrupted`]) stops the rest too. Only the cells whose
+/// grid index `i·len(second) + j` is `selected` are computed (a shard of
+/// the grid; `&|_| true` for all).
 pub fn run_grid<T: Send>(
     first: &[f64],
     second: &[f64],
     threads: usize,
+    selected: &(dyn Fn(usize) -> bool + Sync),
     cell: impl Fn(f64, f64) -> T + Sync,
     on_cell: &mut dyn FnMut(GridCell<T>) -> bool,
 ) -> Result<(), MapError> {
@@ -194,8 +197,10 @@ pub fn run_grid<T: Send>(
             threads,
             message: e.to_string(),
         })?;
+    let columns = second.len();
     let jobs: Vec<(usize, usize)> = (0..first.len())
-        .flat_map(|i| (0..second.len()).map(move |j| (i, j)))
+        .flat_map(|i| (0..columns).map(move |j| (i, j)))
+        .filter(|&(i, j)| selected(i * columns + j))
         .collect();
     let stop = AtomicBool::new(false);
     let (sender, receiver) = std::sync::mpsc::channel();
@@ -220,7 +225,6 @@ pub fn run_grid<T: Send>(
         // while the pool computes them, and hands them on in grid order
         // (row by row), whatever the thread count, so files are the same
         // on 1 and on 2 threads.
-        let columns = second.len();
         let mut waiting = std::collections::BTreeMap::new();
         let mut next = 0;
         let mut deliver = |finished: GridCell<T>| {
@@ -230,7 +234,10 @@ pub fn run_grid<T: Send>(
         };
         for finished in receiver {
             waiting.insert(finished.i * columns + finished.j, finished);
-            while let Some(ready) = waiting.remove(&next) {
+            while let Some(ready) = jobs
+                .get(next)
+                .and_then(|&(i, j)| waiting.remove(&(i * columns + j)))
+            {
                 deliver(ready);
                 next += 1;
             }

@@ -132,14 +132,16 @@ pub struct Ramp {
 /// Every ramp swept in parallel (rayon), each point handed to `on_point`
 /// with its ramp's index on the calling thread in ramp order: all of ramp
 /// 0, then ramp 1, ... (a later ramp's points wait until the ramps before
-/// it are done), so files are the same whatever the thread count. Returns
-/// per ramp where it failed, if it did.
+/// it are done), so files are the same whatever the thread count. Only the
+/// ramps whose index is `selected` run (a shard; the others are skipped
+/// and report no failure). Returns per ramp where it failed, if it did.
 pub fn sweep_ramps<S: System + ?Sized>(
     system: &S,
     parameters: &[f64],
     index: usize,
     ramps: &[Ramp],
     settings: &SweepSettings,
+    selected: &(dyn Fn(usize) -> bool + Sync),
     on_point: &mut dyn FnMut(usize, &SweepPoint),
 ) -> Vec<Option<(f64, OdeError)>> {
     use rayon::prelude::*;
@@ -151,6 +153,10 @@ pub fn sweep_ramps<S: System + ?Sized>(
                 .par_iter()
                 .enumerate()
                 .map_with(sender, |sender, (k, ramp)| {
+                    if !selected(k) {
+                        let _ = sender.send((k, None));
+                        return None;
+                    }
                     let failure = sweep(
                         system,
                         parameters,

@@ -375,6 +375,11 @@ pub fn finite_number(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A `--shard K/N` option.
+pub fn shard(text: &str) -> Result<bifur::io::shard::Shard, String> {
+    bifur::io::shard::Shard::parse(text)
+}
+
 /// A duration option [s]: a finite number, not negative.
 pub fn duration(text: &str) -> Result<f64, String> {
     let value = finite_number(text)?;

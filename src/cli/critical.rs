@@ -60,6 +60,11 @@ pub struct CriticalArgs {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Output file (bifur.curve/1, type critical).
+    /// Compute only shard K of N (`K/N`: every N-th value of the second
+    /// parameter, from the K-th) into a self-contained file; `bifur merge`
+    /// joins the N files into the whole run's.
+    #[arg(long, value_parser = super::common::shard)]
+    pub shard: Option<bifur::io::shard::Shard>,
     #[arg(short, long, default_value = "critical.json")]
     pub output: PathBuf,
 }
@@ -187,10 +192,17 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     header.units = problem.unit_map();
     header.values = Some(values.clone());
     header.range = Some([range.0, range.1]);
+    header.shard = args.shard.map(|shard| bifur::io::shard::Shard {
+        items: values.len(),
+        ..shard
+    });
+    let shard = args.shard;
+    let selected = |i: usize| bifur::io::shard::owned(shard, i);
+    let computed = (0..values.len()).filter(|&i| selected(i)).count();
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let threads = super::common::worker_threads(args.threads);
-    let mut progress = DelayedProgress::new("critical", values.len() as f64);
+    let mut progress = DelayedProgress::new("critical", computed as f64);
     let mut write_error = None;
     let started = std::time::Instant::now();
     let mut done = 0;
@@ -201,7 +213,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         }
         done += 1;
         progress.update(done as f64, || {
-            format!("{done}/{} values of {}", values.len(), args.par2)
+            format!("{done}/{computed} values of {}", args.par2)
         });
         true
     };
@@ -211,6 +223,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
         second,
         values: &values,
         initial_state: &problem.initial_state,
+        selected: Some(&selected),
     };
     let results = critical_values_over(system, &grid, &settings, threads, &mut on_value)?;
     progress.finish();

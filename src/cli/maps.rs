@@ -18,6 +18,7 @@ use bifur::io::analysis::{CellResult, MapCell, MapHeader, MapStats, TransientSet
 use bifur::io::formats;
 use bifur::io::results::ResultFile;
 use bifur::io::results::ResultHeader;
+use bifur::io::shard::owned;
 use bifur::problem::Problem;
 use clap::Args;
 use std::path::PathBuf;
@@ -54,6 +55,11 @@ pub struct GridArgs {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Compute only shard K of N (`K/N`: every N-th cell in grid order,
+    /// from the K-th) into a self-contained file; `bifur merge` joins the N
+    /// files into the whole map's.
+    #[arg(long, value_parser = super::common::shard)]
+    pub shard: Option<bifur::io::shard::Shard>,
     /// Output file (bifur.map/1).
     #[arg(short, long, default_value = "map.json")]
     pub output: PathBuf,
@@ -156,6 +162,10 @@ impl GridArgs {
             fixed: fixed_parameters(system, &grid.problem.parameters, &grid.indices),
             observe: None,
             settings: None,
+            shard: self.shard.map(|shard| bifur::io::shard::Shard {
+                items: grid.values[0].len() * grid.values[1].len(),
+                ..shard
+            }),
         }
     }
 }
@@ -170,7 +180,9 @@ fn write_map(
 ) -> Result<i32> {
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let total = grid.values[0].len() * grid.values[1].len();
+    let cells = grid.values[0].len() * grid.values[1].len();
+    let shard = args.shard;
+    let total = (0..cells).filter(|&c| owned(shard, c)).count();
     let mut progress = DelayedProgress::new(label, total as f64);
     let started = std::time::Instant::now();
     let mut write_error = None;
@@ -182,6 +194,7 @@ fn write_map(
         &grid.values[0],
         &grid.values[1],
         threads,
+        &|c| owned(shard, c),
         |p, q| {
             let mut parameters = base.clone();
             parameters[indices[0]] = p;

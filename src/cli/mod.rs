@@ -15,6 +15,7 @@ mod geometry;
 mod info;
 mod lyapunov;
 mod maps;
+mod merge;
 mod orbits;
 mod patch;
 mod plot;
@@ -91,6 +92,8 @@ enum Command {
     Eigmap(maps::EigmapArgs),
     /// Plot result files (overlaid) to SVG or PNG.
     Plot(plot::PlotArgs),
+    /// Join the files of a run cut by --shard K/N into the whole run's file.
+    Merge(merge::MergeArgs),
 }
 
 /// The problem and the overrides every subcommand takes.
@@ -209,6 +212,7 @@ pub fn run() -> i32 {
         Command::Transient(args) => maps::run_transient(args),
         Command::Eigmap(args) => maps::run_eigmap(args),
         Command::Plot(args) => plot::run(args),
+        Command::Merge(args) => merge::run(args),
     };
     match result {
         Ok(code) => code,

@@ -44,6 +44,11 @@ pub struct SensitivityArgs {
     /// output with .svg].
     #[arg(long)]
     pub chart: Option<PathBuf>,
+    /// Differentiate only shard K of N (`K/N`: every N-th quantity, from the
+    /// K-th; each shard refines the point itself) into a self-contained
+    /// file; `bifur merge` joins the N files into the whole run's.
+    #[arg(long, value_parser = super::common::shard)]
+    pub shard: Option<bifur::io::shard::Shard>,
 }
 
 /// What is differentiated: the problem's parameters, then the vehicle's
@@ -174,11 +179,22 @@ fn entries(
             }
         })
         .collect();
-    entries.sort_by(|a, b| b.elasticity.abs().total_cmp(&a.elasticity.abs()));
+    rank(&mut entries);
+    entries
+}
+
+/// Order `entries` by |elasticity|, largest first, ties by name, and
+/// number their ranks from 1 (also what `bifur merge` does to shards).
+pub fn rank(entries: &mut [SensitivityEntry]) {
+    entries.sort_by(|a, b| {
+        b.elasticity
+            .abs()
+            .total_cmp(&a.elasticity.abs())
+            .then_with(|| a.name.cmp(&b.name))
+    });
     for (rank, entry) in entries.iter_mut().enumerate() {
         entry.rank = rank + 1;
     }
-    entries
 }
 
 pub fn run(args: SensitivityArgs) -> Result<i32> {
@@ -198,10 +214,17 @@ pub fn run(args: SensitivityArgs) -> Result<i32> {
             branch.parameter
         )
     })?;
-    let asked: Vec<usize> = (0..system.parameter_names().len())
+    let quantities_all: Vec<usize> = (0..system.parameter_names().len())
         .filter(|&k| k != first)
         .collect();
-    if asked.is_empty() {
+    let items = quantities_all.len();
+    let asked: Vec<usize> = quantities_all
+        .into_iter()
+        .enumerate()
+        .filter(|(position, _)| bifur::io::shard::owned(args.shard, *position))
+        .map(|(_, k)| k)
+        .collect();
+    if items == 0 {
         bail!(
             "problem '{}' has no parameter besides '{}' and no vehicle numbers: nothing to differentiate",
             problem.name,
@@ -234,6 +257,9 @@ pub fn run(args: SensitivityArgs) -> Result<i32> {
         unit: unit.clone(),
         defect: sensitivities.defect,
         note: NOTE.into(),
+        shard: args
+            .shard
+            .map(|shard| bifur::io::shard::Shard { items, ..shard }),
         entries,
     };
     write_file(&args.output, |out| -> std::io::Result<()> {
@@ -272,6 +298,10 @@ fn report(args: &SensitivityArgs, file: &SensitivityFile, seconds: f64) -> Resul
         );
     }
     println!("wrote {}", args.output.display());
+    if file.shard.is_some() {
+        // A shard's largest are not the run's: `bifur merge`, then plot.
+        return Ok(());
+    }
     let chart = args
         .chart
         .clone()

@@ -18,6 +18,7 @@ use bifur::io::analysis::{
 use bifur::io::formats;
 use bifur::io::results::ResultFile;
 use bifur::io::results::ResultHeader;
+use bifur::io::shard::owned;
 use bifur::system::System;
 use clap::Args;
 use std::path::PathBuf;
@@ -69,12 +70,21 @@ pub struct SweepArgs {
     pub both: bool,
     #[command(flatten)]
     pub integrator: IntegratorArgs,
+    /// Run only shard K of N (`K/N`: every N-th ramp, from the K-th) into a
+    /// self-contained file; `bifur merge` joins the N files into the whole
+    /// sweep's.
+    #[arg(long, value_parser = super::common::shard)]
+    pub shard: Option<bifur::io::shard::Shard>,
     /// Output file (bifur.sweep/1).
     #[arg(short, long, default_value = "sweep.json")]
     pub output: PathBuf,
 }
 
 /// The file's record of one point of ramp `ramp`.
+/// The trailer of a sharded sweep with each failed ramp's `[ramp,
+/// message]`, which `bifur merge` joins into the whole sweep's stop reason.
+pub const RAMP_FAILURES: &str = "ramp_failures";
+
 fn point_record(ramp: usize, point: &SweepPoint, names: &[String]) -> SweepPointRecord {
     let by_name = |lists: &[Vec<f64>]| -> UniqueMap<Vec<f64>> {
         names.iter().cloned().zip(lists.iter().cloned()).collect()
@@ -180,6 +190,10 @@ fn sweep_header(
             rtol: args.integrator.rtol,
             atol: args.integrator.atol,
         },
+        shard: args.shard.map(|shard| bifur::io::shard::Shard {
+            items: ramps.len(),
+            ..shard
+        }),
     }
 }
 
@@ -215,7 +229,13 @@ pub fn run(args: SweepArgs) -> Result<i32> {
     let header = sweep_header(&args, &problem, index, &ramps, &settings);
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let total: usize = ramps.iter().map(|r| r.values.len()).sum();
+    let shard = args.shard;
+    let total: usize = ramps
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| owned(shard, *k))
+        .map(|(_, r)| r.values.len())
+        .sum();
     let started = std::time::Instant::now();
     let mut progress = DelayedProgress::new("sweep", total as f64);
     let mut write_error = None;
@@ -234,20 +254,28 @@ pub fn run(args: SweepArgs) -> Result<i32> {
         index,
         &ramps,
         &settings,
+        &|k| owned(shard, k),
         &mut on_point,
     );
     progress.finish();
     if let Some(e) = write_error {
         eprintln!("error: writing {} failed: {e}", args.output.display());
     }
-    let failures: Vec<Option<String>> = failures
+    let failures: Vec<(usize, String)> = failures
         .into_iter()
         .enumerate()
-        .map(|(k, f)| {
-            f.map(|(p, e)| format!("ramp {k} at {} = {p}: {}", args.par, e.describe(names)))
+        .filter_map(|(k, f)| {
+            f.map(|(p, e)| {
+                let message = format!("ramp {k} at {} = {p}: {}", args.par, e.describe(names));
+                (k, message)
+            })
         })
         .collect();
-    let errors: Vec<String> = failures.into_iter().flatten().collect();
+    if shard.is_some() {
+        // For `bifur merge`: each failed ramp's message, by ramp.
+        file.set_trailer(RAMP_FAILURES, &failures)?;
+    }
+    let errors: Vec<String> = failures.into_iter().map(|(_, e)| e).collect();
     let stats = PointStats {
         points: file.len(),
         seconds: Some(started.elapsed().as_secs_f64()),

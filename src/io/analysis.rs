@@ -25,6 +25,9 @@ pub struct SweepHeader {
     pub ramps: Vec<RampRecord>,
     /// Integration settings.
     pub settings: SweepSettingsRecord,
+    /// The shard this file holds (`--shard`), absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<super::shard::Shard>,
 }
 
 /// One ramp of a sweep.
@@ -231,6 +234,9 @@ pub struct MapHeader {
     /// `transient`: how each cell is disturbed and integrated.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<TransientSettingsRecord>,
+    /// The shard this file holds (`--shard`), absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<super::shard::Shard>,
 }
 
 fn no_log_axis(axes: &[bool; 2]) -> bool {

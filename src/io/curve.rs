@@ -52,6 +52,10 @@ pub struct CurveHeader {
     /// `fold2` of cycles: how the orbits were shot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shooting: Option<CurveShooting>,
+    /// `critical`: the shard this file holds (`--shard`), absent for a
+    /// whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<super::shard::Shard>,
 }
 
 impl CurveHeader {
@@ -78,6 +82,7 @@ impl CurveHeader {
             units: UniqueMap::default(),
             start: None,
             shooting: None,
+            shard: None,
         }
     }
 }

@@ -19,6 +19,7 @@ pub mod recorders;
 pub mod results;
 pub mod sensitivity;
 pub mod series;
+pub mod shard;
 pub mod stream;
 
 use std::path::PathBuf;

@@ -38,7 +38,11 @@ pub struct SensitivityFile {
     pub defect: f64,
     /// What was and was not differentiated, in words.
     pub note: String,
-    /// One entry per parameter or number, largest |elasticity| first.
+    /// The shard this file holds (`--shard`), absent for a whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<super::shard::Shard>,
+    /// One entry per parameter or number, largest |elasticity| first (ties
+    /// by name).
     pub entries: Vec<SensitivityEntry>,
 }
 
