@@ -187,6 +187,16 @@ fn the_conical_wheelsets_nonlinear_critical_speed_moves_as_fold2_finds() {
         "yaw damping: {derivative} against fold2's {slope}"
     );
 
+    // A parameter of large magnitude: the longitudinal primary stiffness,
+    // 1e6 N/m (measured 1.4e-5 from fold2).
+    let stiffness = entry(&file, "k_x");
+    let slope = fold2_slope(d, &problem, "k_x", 1e6);
+    let derivative = number(stiffness, "derivative");
+    assert!(
+        (derivative - slope).abs() < 1e-4 * slope.abs(),
+        "k_x: {derivative} against fold2's {slope}"
+    );
+
     // A number of the vehicle: the wheelset's mass. fold2 needs it as a
     // parameter, so a copy of the problem writes it as 1500·m_ws.
     let mass = entry(&file, "bodies.ws.mass");
@@ -315,6 +325,66 @@ fn the_kerf_half_cars_linear_critical_speed_moves_as_its_hopf_curve() {
     let numbers = entries.iter().filter(|e| e["kind"] == "number").count();
     assert_eq!(numbers, 25, "{}", file["entries"]);
     assert_eq!(entries.len(), 28);
+}
+
+#[test]
+fn the_kerf_half_cars_nonlinear_critical_speed_moves_with_the_steering_as_fold2_finds() {
+    // Truth: fold2's folds at c_steering = 300 kN/m ± 0.1 % from the
+    // committed LPC1 (results/kerf-explore-branch2.json, 28.99218 m/s).
+    // c_steering is large in its unit: the orbit moves by about 1e-9 m
+    // per N/m, at the shooting's absolute tolerance, so an absolute
+    // parameter sensitivity came out 1.7e-4 off; integrated for a relative
+    // change it agrees to 6e-6. Bound 3e-5.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("kerf-half-car");
+    let branch = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("results/kerf-explore-branch2.json")
+        .display()
+        .to_string();
+    succeed(
+        d,
+        &[
+            "sensitivity",
+            &problem,
+            "--from",
+            &branch,
+            "--point",
+            "LPC1",
+            "-o",
+            "s.json",
+        ],
+    );
+    let file = read(d, "s.json");
+    let derivative = number(entry(&file, "c_steering"), "derivative");
+    succeed(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            &branch,
+            "--point",
+            "LPC1",
+            "--par",
+            "V",
+            "--par2",
+            "c_steering",
+            "--range2",
+            "299400:300600",
+            "--mark",
+            "299700,300300",
+            "-o",
+            "f.json",
+        ],
+    );
+    let speeds = marked_speeds(d, "f.json");
+    assert_eq!(speeds.len(), 2, "{speeds:?}");
+    let slope = (speeds[1].1 - speeds[0].1) / (speeds[1].0 - speeds[0].0);
+    assert!(
+        (derivative - slope).abs() < 3e-5 * slope.abs(),
+        "{derivative} against fold2's {slope} m/s per N/m"
+    );
 }
 
 #[test]

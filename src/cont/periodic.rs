@@ -29,9 +29,9 @@ use super::hopf_end::{hopf_point_near, NearbyHopf};
 use super::newton_picard::DominantSubspace;
 use crate::linalg::{dot, norm, Complex};
 use crate::ode::{
-    flow_along_directions, flow_with_sensitivities, interior_extremum, Control, FlowSpan,
-    IntegrationStats, Integrator, IntegratorParams, MonodromyMethod, NoObserver, Step,
-    StepObserver, SystemOde,
+    flow_along_directions, flow_parameter_sensitivity, flow_with_sensitivities, interior_extremum,
+    Control, FlowSpan, IntegrationStats, Integrator, IntegratorParams, MonodromyMethod, NoObserver,
+    Step, StepObserver, SystemOde,
 };
 use crate::system::{Symmetry, System};
 use faer::Mat;
@@ -452,7 +452,6 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
         let m = self.settings.segments;
         let parameters = self.parameters_at(y);
         let duration = self.period(y) * self.segment_fraction();
-        let none = Mat::zeros(n, 0);
         let mut column = vec![0.0; m * n + 1];
         for i in 0..m {
             let span = FlowSpan {
@@ -460,13 +459,12 @@ impl<'a, S: System + ?Sized> PeriodicOrbitProblem<'a, S> {
                 x0: &y[i * n..(i + 1) * n],
                 duration,
             };
-            let flow = flow_along_directions(
+            let flow = flow_parameter_sensitivity(
                 self.system,
                 &parameters,
-                Some(k),
+                k,
                 &span,
                 &self.settings.integrator,
-                &none,
             )
             .map_err(|e| ContError::Evaluation(e.describe(self.system.state_names())))?;
             let mut sensitivity = flow.parameter_sensitivity.expect("asked for");

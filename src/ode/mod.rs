@@ -17,8 +17,8 @@ pub use integrator::{
     Step, StepControl, StepObserver, STIFF_ADVICE,
 };
 pub use monodromy::{
-    flow_along_directions, flow_with_monodromy, flow_with_sensitivities, DirectionalFlow, Flow,
-    FlowSpan, MonodromyMethod,
+    flow_along_directions, flow_parameter_sensitivity, flow_with_monodromy,
+    flow_with_sensitivities, DirectionalFlow, Flow, FlowSpan, MonodromyMethod,
 };
 
 use crate::system::{BoundSystem, System};

@@ -302,6 +302,53 @@ pub fn flow_along_directions<S: System + ?Sized>(
     params: &IntegratorParams,
     directions: &Mat<f64>,
 ) -> Result<DirectionalFlow, OdeError> {
+    let perturbed = parameter.map(|index| perturbed_parameters(parameters, index));
+    integrate_variational(system, parameters, perturbed, span, params, directions)
+}
+
+/// `φ(t0 + duration, x0)` and `∂φ/∂p_k` alone (no direction columns). The
+/// variational equation is integrated for `max(|p_k|, 1)·∂φ/∂p_k`, the
+/// derivative for a relative change of a large parameter, so that the
+/// absolute tolerance bears on a sensitivity of the states' own size
+/// whatever the parameter's unit: a stiffness of 3e5 N/m moves a
+/// millimetre orbit by about 1e-9 m per N/m, the size of the default
+/// absolute tolerance (measured: 0.65 % off on the two-car train's fold
+/// before). Returns the unscaled `∂φ/∂p_k` in `parameter_sensitivity`.
+pub fn flow_parameter_sensitivity<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    k: usize,
+    span: &FlowSpan,
+    params: &IntegratorParams,
+) -> Result<DirectionalFlow, OdeError> {
+    let scale = parameters[k].abs().max(1.0);
+    let (plus, minus, width) = perturbed_parameters(parameters, k);
+    let none = Mat::zeros(system.dimension(), 0);
+    let mut flow = integrate_variational(
+        system,
+        parameters,
+        Some((plus, minus, width / scale)),
+        span,
+        params,
+        &none,
+    )?;
+    if let Some(sensitivity) = flow.parameter_sensitivity.as_mut() {
+        sensitivity.iter_mut().for_each(|v| *v /= scale);
+    }
+    Ok(flow)
+}
+
+/// The variational equations along `directions` and, with `perturbed`
+/// (`p ± h e_k` and the width the difference divides by), the parameter
+/// sensitivity.
+fn integrate_variational<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    perturbed: Option<(Vec<f64>, Vec<f64>, f64)>,
+    span: &FlowSpan,
+    params: &IntegratorParams,
+    directions: &Mat<f64>,
+) -> Result<DirectionalFlow, OdeError> {
     if params.method.is_implicit() {
         return Err(OdeError::InvalidParams(format!(
             "the variational equations are integrated by an explicit method (dop853 or \
@@ -312,7 +359,6 @@ pub fn flow_along_directions<S: System + ?Sized>(
     }
     let n = system.dimension();
     let k = directions.ncols();
-    let perturbed = parameter.map(|index| perturbed_parameters(parameters, index));
     let extra = if perturbed.is_some() { n } else { 0 };
     let mut z0 = vec![0.0; n + n * k + extra];
     z0[..n].copy_from_slice(span.x0);
