@@ -170,14 +170,14 @@ pub struct ExposedNumber {
 /// dampings, loads, adhesion, contact stiffness; not positions, profile
 /// files or table settings, which are fixed geometry) made a parameter of
 /// value 1 (see [`ExposedNumber`]). The problem's own parameters keep their
-/// names and come first; an `ode` problem gains none.
+/// names and come first; an `ode` problem gains none. Load the problem as
+/// written first ([`load_problem`]), so that a fault is reported against
+/// the file as the user wrote it.
 pub fn load_with_numbers_as_parameters(
     path: &Path,
 ) -> Result<(Problem, Vec<ExposedNumber>), ProblemError> {
     let text = crate::io::input::read_text(path, crate::io::input::DESCRIPTION_LIMIT)
         .map_err(|e| ProblemError::unreadable(path, &e))?;
-    // Checked as written first, so a fault is reported against the file.
-    problem_from_text(&text, path)?;
     let mut file: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| ProblemError::in_field(path, FieldError::new(".", e.to_string())))?;
     if file["model"]["kind"] != "railway" {
