@@ -84,16 +84,26 @@ pub type CriticalChangeAt = (f64, f64, Option<String>, Option<String>);
 /// Where the kind of point setting the nonlinear critical value changes
 /// between neighbouring values of the second parameter.
 pub fn critical_changes(results: &CriticalResults) -> Vec<CriticalChangeAt> {
-    let kind = |r: &Result<CriticalValues, String>| {
-        r.as_ref()
-            .ok()
-            .and_then(|v| v.source.as_ref().map(|s| s.kind.clone()))
-    };
-    results
-        .windows(2)
-        .filter_map(|pair| {
-            let (a, b) = (kind(&pair[0].1), kind(&pair[1].1));
-            (a != b).then_some((pair[0].0, pair[1].0, a, b))
+    let kinds: Vec<(f64, Option<String>)> = results
+        .iter()
+        .map(|(q, r)| {
+            let kind = r
+                .as_ref()
+                .ok()
+                .and_then(|v| v.source.as_ref().map(|s| s.kind.clone()));
+            (*q, kind)
         })
+        .collect();
+    kind_changes(&kinds)
+}
+
+/// Where the kind changes between neighbours of `(q, kind)` (in the order
+/// of q): what [`critical_changes`] reports, from the kinds alone (as a
+/// merge of shards reads them back).
+pub fn kind_changes(kinds: &[(f64, Option<String>)]) -> Vec<CriticalChangeAt> {
+    kinds
+        .windows(2)
+        .filter(|pair| pair[0].1 != pair[1].1)
+        .map(|pair| (pair[0].0, pair[1].0, pair[0].1.clone(), pair[1].1.clone()))
         .collect()
 }

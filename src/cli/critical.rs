@@ -242,11 +242,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();
     let seconds = started.elapsed().as_secs_f64();
     file.finish(
-        &if failed == 0 {
-            "all values computed".to_string()
-        } else {
-            format!("{failed} values failed (see their 'error' fields)")
-        },
+        &bifur::io::curve::critical_stop_reason(failed),
         failed == 0,
         &CriticalStats {
             values: results.len(),

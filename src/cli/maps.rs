@@ -235,11 +235,7 @@ fn write_map(
     };
     let complete = failed == 0;
     file.finish(
-        &if complete {
-            "grid complete".to_string()
-        } else {
-            format!("{failed} of {total} cells failed (see their 'error' fields)")
-        },
+        &bifur::io::analysis::map_stop_reason(failed, total),
         complete,
         &stats,
     )?;

@@ -7,6 +7,7 @@
 use super::sensitivity::rank;
 use super::sweep::RAMP_FAILURES;
 use anyhow::{anyhow, bail, Context, Result};
+use bifur::analysis::critical_map::kind_changes;
 use bifur::io::analysis::{MapStats, PointStats};
 use bifur::io::curve::{CriticalChange, CriticalStats};
 use bifur::io::formats;
@@ -248,11 +249,7 @@ fn merge_map(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
     let total_seconds = seconds(files);
     let complete = failed == 0;
     file.finish(
-        &if complete {
-            "grid complete".to_string()
-        } else {
-            format!("{failed} of {items} cells failed (see their 'error' fields)")
-        },
+        &bifur::io::analysis::map_stop_reason(failed, items),
         complete,
         &MapStats {
             cells: records.len(),
@@ -277,17 +274,19 @@ fn merge_critical(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
         let q = |r: &Value| r["par2"].as_f64().unwrap_or(f64::NAN);
         q(a).total_cmp(&q(b))
     });
-    let kind = |r: &Value| r["set_by"].as_str().map(str::to_string);
-    let changes: Vec<CriticalChange> = by_value
-        .windows(2)
-        .filter(|pair| kind(pair[0]) != kind(pair[1]))
-        .map(|pair| CriticalChange {
-            between: [
-                pair[0]["par2"].as_f64().unwrap_or(f64::NAN),
-                pair[1]["par2"].as_f64().unwrap_or(f64::NAN),
-            ],
-            from: kind(pair[0]),
-            to: kind(pair[1]),
+    let kinds: Vec<(f64, Option<String>)> = by_value
+        .iter()
+        .map(|r| {
+            let q = r["par2"].as_f64().unwrap_or(f64::NAN);
+            (q, r["set_by"].as_str().map(str::to_string))
+        })
+        .collect();
+    let changes: Vec<CriticalChange> = kind_changes(&kinds)
+        .into_iter()
+        .map(|(qa, qb, from, to)| CriticalChange {
+            between: [qa, qb],
+            from,
+            to,
         })
         .collect();
     let mut file = ResultFile::create(output, &header(&files[0], output), "points")?;
@@ -296,11 +295,7 @@ fn merge_critical(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
     }
     file.set_trailer("changes", &changes)?;
     file.finish(
-        &if failed == 0 {
-            "all values computed".to_string()
-        } else {
-            format!("{failed} values failed (see their 'error' fields)")
-        },
+        &bifur::io::curve::critical_stop_reason(failed),
         failed == 0,
         &CriticalStats {
             values: records.len(),
@@ -349,11 +344,7 @@ fn merge_sweep(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
     }
     let total_seconds = seconds(files);
     file.finish(
-        &if errors.is_empty() {
-            "ramp complete".to_string()
-        } else {
-            errors.join("; ")
-        },
+        &bifur::io::analysis::sweep_stop_reason(&errors),
         complete,
         &PointStats {
             points: records.len(),

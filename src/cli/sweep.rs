@@ -282,12 +282,7 @@ pub fn run(args: SweepArgs) -> Result<i32> {
     };
     let complete = errors.is_empty() && file.len() == total;
     file.finish(
-        if errors.is_empty() {
-            "ramp complete".to_string()
-        } else {
-            errors.join("; ")
-        }
-        .as_str(),
+        &bifur::io::analysis::sweep_stop_reason(&errors),
         complete,
         &stats,
     )?;

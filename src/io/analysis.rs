@@ -314,6 +314,25 @@ pub struct MapStats {
     pub threads: usize,
 }
 
+/// The stop reason of a map of `total` cells with `failed` failed.
+pub fn map_stop_reason(failed: usize, total: usize) -> String {
+    if failed == 0 {
+        "grid complete".to_string()
+    } else {
+        format!("{failed} of {total} cells failed (see their 'error' fields)")
+    }
+}
+
+/// The stop reason of a sweep whose failed ramps said `errors` (in ramp
+/// order).
+pub fn sweep_stop_reason(errors: &[String]) -> String {
+    if errors.is_empty() {
+        "ramp complete".to_string()
+    } else {
+        errors.join("; ")
+    }
+}
+
 /// A sweep file read back.
 #[derive(Clone, Debug, Deserialize)]
 pub struct SweepFile {

@@ -206,6 +206,15 @@ pub struct CriticalChange {
     pub to: Option<String>,
 }
 
+/// The stop reason of a `critical` file with `failed` values failed.
+pub fn critical_stop_reason(failed: usize) -> String {
+    if failed == 0 {
+        "all values computed".to_string()
+    } else {
+        format!("{failed} values failed (see their 'error' fields)")
+    }
+}
+
 /// The closing statistics of a `critical` file.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CriticalStats {
