@@ -118,6 +118,12 @@ fn a_hopf_point_and_a_fold_of_cycles_move_as_their_normal_forms_say() {
     let beta = entry(&lpc, "beta");
     assert!((number(beta, "derivative") + 0.5).abs() < 1e-8, "{beta}");
     assert!(d.join("lpc.png").exists());
+    // `bifur plot` draws a sensitivity file as the same bar chart, alone.
+    succeed(d, &["plot", "lpc.json", "-o", "again.svg"]);
+    assert!(d.join("again.svg").exists());
+    let out = bifur(d, &["plot", "lpc.json", "bpo.json", "-o", "mixed.svg"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("plots alone"));
 }
 
 /// V of the fold curve `file`'s user points, in the order of their Q.

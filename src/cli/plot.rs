@@ -48,6 +48,9 @@ pub fn run(args: PlotArgs) -> Result<i32> {
                 args.size
             )
         })?;
+    if let Some(code) = sensitivity_chart(&args)? {
+        return Ok(code);
+    }
     let axes = Axes {
         x: args.x.clone(),
         y: args.y.clone(),
@@ -67,4 +70,32 @@ pub fn run(args: PlotArgs) -> Result<i32> {
     }
     println!("wrote {}", args.output.display());
     Ok(0)
+}
+
+/// A `bifur.sensitivity/1` file plots as the bar chart of its ten largest
+/// elasticities (alone: bars do not overlay); `None` for other files.
+fn sensitivity_chart(args: &PlotArgs) -> Result<Option<i32>> {
+    use bifur::io::sensitivity::{SensitivityFile, SENSITIVITY_FORMAT};
+    let first = &args.files[0];
+    let Ok(text) = bifur::io::input::read_text(first, bifur::io::input::DATA_LIMIT) else {
+        return Ok(None);
+    };
+    let format = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v["format"].as_str().map(str::to_string));
+    if format.as_deref() != Some(SENSITIVITY_FORMAT) {
+        return Ok(None);
+    }
+    if args.files.len() > 1 {
+        bail!(
+            "{}: a sensitivity file plots alone, as a bar chart; give one file",
+            first.display()
+        );
+    }
+    let file: SensitivityFile = serde_json::from_str(&text)
+        .map_err(|e| anyhow!("{}: not a {SENSITIVITY_FORMAT} file: {e}", first.display()))?;
+    super::sensitivity::draw_chart(&file, 10, &args.output, args.title.as_deref())
+        .map_err(|e| anyhow!("{e}"))?;
+    println!("wrote {}", args.output.display());
+    Ok(Some(0))
 }

@@ -306,22 +306,41 @@ fn report(args: &SensitivityArgs, file: &SensitivityFile, seconds: f64) -> Resul
         .chart
         .clone()
         .unwrap_or_else(|| args.output.with_extension("svg"));
-    let bars: Vec<(String, f64)> = shown
-        .iter()
-        .map(|e| (e.name.clone(), e.elasticity))
-        .collect();
-    let title = format!(
-        "{} of {} ({} = {:.3} {unit}): the {} largest",
-        file.point,
-        file.problem,
-        file.parameter,
-        file.value,
-        shown.len()
-    );
-    let label = format!("elasticity (q/{0}) d{0}/dq [-]", file.parameter);
-    match bifur::plot::render_bars(&bars, &title, &label, &chart) {
+    match draw_chart(file, shown.len(), &chart, None) {
         Ok(()) => println!("wrote {}", chart.display()),
         Err(e) => eprintln!("warning: no chart: {e}"),
     }
     Ok(())
+}
+
+/// The bar chart of `file`'s `top` largest elasticities into `chart`
+/// (`sensitivity` draws it beside its file, `bifur plot` from a file),
+/// titled `title` or by the point.
+pub fn draw_chart(
+    file: &SensitivityFile,
+    top: usize,
+    chart: &std::path::Path,
+    title: Option<&str>,
+) -> Result<(), bifur::plot::render::PlotError> {
+    let shown = &file.entries[..top.min(file.entries.len())];
+    let bars: Vec<(String, f64)> = shown
+        .iter()
+        .map(|e| (e.name.clone(), e.elasticity))
+        .collect();
+    let unit = file.unit.as_deref().unwrap_or("");
+    let title = title.map_or_else(
+        || {
+            format!(
+                "{} of {} ({} = {:.3} {unit}): the {} largest",
+                file.point,
+                file.problem,
+                file.parameter,
+                file.value,
+                shown.len()
+            )
+        },
+        str::to_string,
+    );
+    let label = format!("elasticity (q/{0}) d{0}/dq [-]", file.parameter);
+    bifur::plot::render_bars(&bars, &title, &label, chart)
 }
