@@ -1,6 +1,7 @@
 //! Railway vehicle benchmarks (issue 5). Run: `cargo bench --bench vehicle`.
-//! RHS and Jacobian cost of the bundled vehicles (2 to 29 states), and a
-//! 10 s simulation of each at 50 m/s.
+//! RHS and Jacobian cost of the bundled vehicles (2 to 121 states), and a
+//! 10 s simulation of each at 50 m/s (repetitions fewer for the larger
+//! ones, so the run stays near a minute).
 
 use bifur::models::load_problem;
 use bifur::ode::{Integrator, IntegratorParams, NoObserver, SystemOde};
@@ -17,6 +18,7 @@ fn main() {
         "cooperrider",
         "kerf-half-car",
         "kerf-half-car-track",
+        "two-car-test-vehicle",
     ] {
         let problem = load_problem(&root.join(format!("problems/{name}.json"))).unwrap();
         let system = problem.system.as_ref();
@@ -25,7 +27,9 @@ fn main() {
         p[system.parameter_index("V").unwrap()] = 50.0;
         let x: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 + 1.0)).collect();
         let mut dx = vec![0.0; n];
-        let count = 2_000_000;
+        // Fewer repetitions above KERF's 25 states.
+        let scale = (n as f64 / 25.0).max(1.0);
+        let count = (2_000_000.0 / scale) as usize;
         // The parameters bound once, as integrations and Newton steps do.
         let bound = system.bind(&p);
         let begin = Instant::now();
@@ -34,7 +38,7 @@ fn main() {
         }
         let rhs = begin.elapsed().as_secs_f64() / count as f64;
         let mut jac = vec![0.0; n * n];
-        let count = 200_000;
+        let count = (200_000.0 / scale) as usize;
         let begin = Instant::now();
         for _ in 0..count {
             let rows = faer::MatMut::from_row_major_slice_mut(&mut jac, n, n);
@@ -42,7 +46,8 @@ fn main() {
         }
         let jacobian = begin.elapsed().as_secs_f64() / count as f64;
         let begin = Instant::now();
-        for _ in 0..count / 4 {
+        let differences = ((count / 4) as f64 / scale) as usize;
+        for _ in 0..differences {
             bifur::system::central_difference_jacobian(
                 system,
                 0.0,
@@ -51,7 +56,7 @@ fn main() {
                 faer::MatMut::from_row_major_slice_mut(&mut jac, n, n),
             );
         }
-        let whole = begin.elapsed().as_secs_f64() / (count / 4) as f64;
+        let whole = begin.elapsed().as_secs_f64() / differences as f64;
         let mut x0 = problem.initial_state.clone();
         x0[0] = 5e-3;
         let ode = SystemOde::new(system, &p);
