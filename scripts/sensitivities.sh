@@ -6,7 +6,8 @@
 # system, left null vector of the fold's shooting matrix; no continuation
 # per parameter). KERF: equilibria, then the README's simulated start to
 # LPC1 (under a minute). The two-car train: from its committed HB3 branch
-# results/two-car-hb3-po.json (scripts/two_car_branches.sh makes it), whose
+# results/two-car-hb3-po.json (continue from HB3 at defaults, then --resume;
+# docs/thesis-chapter8.md), whose
 # LPC1 at 29.54 m/s is the train's nonlinear critical speed, and from its
 # equilibria results/two-car-eq.json, whose HB3 (90.99 m/s) is the KERF
 # bogie's Hopf point, the same mode's linear one. Every run at

@@ -1,0 +1,24 @@
+#!/bin/sh
+# Reproduces results/two-car-fold-vs-steering.* and
+# results/two-car-fold-vs-yaw-damping.*: the two-car train's nonlinear
+# critical speed (its lowest fold of cycles, LPC1 of the KERF bogie's
+# branch from HB3, 29.538 m/s at 300 kN/m) followed by fold2 against the
+# steering stiffness over 100 kN/m - 1 MN/m (thesis fig. 8.17, which
+# studies 500 kN/m - 1 MN/m) and against the yaw damping over 10 % - 200 %
+# of nominal (fig. 8.19's nonlinear half; at 300 kN/m, not the thesis's
+# 750: a fold2 start needs an orbit of its own parameters). From the
+# committed branch results/two-car-hb3-po.json (continue from HB3 at
+# defaults, 40 orbits, then --resume to 80: about 50 minutes; its command
+# lines are in docs/thesis-chapter8.md). Dense shooting of 121 states, at default settings: about a
+# minute per point, an hour or more per curve on 2 cores.
+set -e
+bifur() { cargo run --quiet --release -- "$@"; }
+out=results
+bifur fold2 two-car-test-vehicle --from $out/two-car-hb3-po.json --point LPC1 --par V \
+  --par2 c_steering --range2 1e5:1e6 --mark 5e5,7.5e5,1e6 -o $out/two-car-fold-vs-steering.json
+bifur plot $out/two-car-fold-vs-steering.json -o $out/two-car-fold-vs-steering.png \
+  --title "Two-car train: nonlinear critical speed (LPC1) against the steering stiffness"
+bifur fold2 two-car-test-vehicle --from $out/two-car-hb3-po.json --point LPC1 --par V \
+  --par2 yaw_damping --range2 0.1:2 --mark 0.1,0.5,1.5,2 -o $out/two-car-fold-vs-yaw-damping.json
+bifur plot $out/two-car-fold-vs-yaw-damping.json -o $out/two-car-fold-vs-yaw-damping.png \
+  --title "Two-car train: nonlinear critical speed (LPC1) against yaw damping"
