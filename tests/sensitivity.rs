@@ -340,7 +340,8 @@ fn the_kerf_half_cars_nonlinear_critical_speed_moves_with_the_steering_as_fold2_
     // c_steering is large in its unit: the orbit moves by about 1e-9 m
     // per N/m, at the shooting's absolute tolerance, so an absolute
     // parameter sensitivity came out 1.7e-4 off; integrated for a relative
-    // change it agrees to 6e-6. Bound 3e-5.
+    // change it agrees to 6e-6. Bound 3e-5. (The steps are set only to
+    // keep the test short: two points each way instead of twenty.)
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("kerf-half-car");
@@ -380,6 +381,12 @@ fn the_kerf_half_cars_nonlinear_critical_speed_moves_with_the_steering_as_fold2_
             "299400:300600",
             "--mark",
             "299700,300300",
+            "--ds",
+            "200",
+            "--ds-max",
+            "200",
+            "--max-points",
+            "3",
             "-o",
             "f.json",
         ],
