@@ -850,3 +850,149 @@ fn fold_curve_runs_end_to_end_and_agrees_with_the_slow_way(
         );
     }
 }
+
+#[test]
+fn a_fold_curve_restarts_from_its_user_point_in_another_parameter() {
+    // The conical wheelset's LPC1 followed over yaw damping to its user
+    // point UZ at 1.2, then from that point of the curve file over the
+    // primary stiffness k_x, marked at its own value 1e6, and from there
+    // over yaw damping again, marked at 1.0. Truth: the start is the same
+    // fold, so the restarted curves pass through the first curve's points:
+    // V at (1.2, 1e6) as UZ1, and V at yaw damping 1.0 as the branch's
+    // LPC1 (73.90148 m/s), each to 1e-8 (the folds' Newton tolerance).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = bundled("wheelset-conical");
+    wheelset_branches(d);
+    let lpc1 = common::fold_parameters(&read(d, "po.json"))[0];
+    succeed(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            "po.json",
+            "--point",
+            "LPC1",
+            "--par",
+            "V",
+            "--par2",
+            "yaw_damping",
+            "--range2",
+            "0.9:1.3",
+            "--mark",
+            "1.2",
+            "-o",
+            "yaw.json",
+        ],
+    );
+    let first = read(d, "yaw.json");
+    let uz = first["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["type"] == "UZ")
+        .expect("a user point at 1.2")
+        .clone();
+    assert_eq!(uz["label"], "UZ1");
+    succeed(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            "yaw.json",
+            "--point",
+            "UZ1",
+            "--par",
+            "V",
+            "--par2",
+            "k_x",
+            "--range2",
+            "9e5:1.1e6",
+            "-o",
+            "kx.json",
+        ],
+    );
+    let restarted = read(d, "kx.json");
+    let start = par(&restarted["points"][0]);
+    assert!((start.1 - 1e6).abs() < 1e-6, "{start:?}");
+    assert!(
+        (start.0 - uz["par"][0].as_f64().unwrap()).abs() < 1e-8,
+        "{start:?} against {}",
+        uz["par"]
+    );
+    // Back over yaw damping from the user point: through LPC1 at 1.0.
+    succeed(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            "yaw.json",
+            "--point",
+            "UZ1",
+            "--par",
+            "V",
+            "--par2",
+            "yaw_damping",
+            "--range2",
+            "0.9:1.3",
+            "--mark",
+            "1.0",
+            "-o",
+            "back.json",
+        ],
+    );
+    let back = read(d, "back.json");
+    let at_one = back["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["type"] == "UZ")
+        .expect("a user point at 1.0");
+    let v = at_one["par"][0].as_f64().unwrap();
+    assert!((v - lpc1).abs() < 1e-8, "{v} against LPC1 {lpc1}");
+    // A Hopf curve's points carry no eigenvector: refused, with the reason.
+    succeed(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            "eq.json",
+            "--point",
+            "HB1",
+            "--par",
+            "V",
+            "--par2",
+            "yaw_damping",
+            "--range2",
+            "0.9:1.1",
+            "--mark",
+            "1.05",
+            "-o",
+            "hb.json",
+        ],
+    );
+    let out = bifur(
+        d,
+        &[
+            "fold2",
+            &problem,
+            "--from",
+            "hb.json",
+            "--point",
+            "UZ1",
+            "--par",
+            "V",
+            "--par2",
+            "k_x",
+            "--range2",
+            "9e5:1.1e6",
+        ],
+    );
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(message.contains("curves of cycles"), "{message}");
+    assert_eq!(out.status.code(), Some(2));
+}

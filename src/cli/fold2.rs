@@ -19,7 +19,7 @@ use bifur::cont::{
     PointAnalysis, SpecialData, SpecialKind, SpecialPoint, StopReason,
 };
 use bifur::io::branch::{SpecialRead, StartRecord};
-use bifur::io::curve::{CurveHeader, CurvePoint, CurveShooting, CurveStats};
+use bifur::io::curve::{CurveFile, CurveHeader, CurvePoint, CurveShooting, CurveStats};
 use bifur::io::results::ResultFile;
 use bifur::problem::Problem;
 use bifur::system::System;
@@ -477,6 +477,82 @@ fn curve_file(
     Ok(file)
 }
 
+/// The start point `--point` of `--from` with the problem's parameters set
+/// to it: from a branch file, or from a point of a curve of cycles (an LPC,
+/// PD, BPC or NS curve of fold2, e.g. its user point UZ2), so that a fold
+/// found at another value of one parameter is followed in a third (AUTO's
+/// restart with other continuation parameters). Returns the first
+/// parameter's name and the point.
+fn start_point(problem: &mut Problem, args: &Fold2Args) -> Result<(String, SpecialRead)> {
+    let text = bifur::io::input::read_text(&args.from, bifur::io::input::DATA_LIMIT)
+        .with_context(|| format!("cannot read {}", args.from.display()))?;
+    let format = serde_json::from_str::<Value>(&text)
+        .ok()
+        .and_then(|v| v["format"].as_str().map(str::to_string));
+    if format.as_deref() != Some(bifur::io::formats::CURVE) {
+        let branch = load_branch_start(problem, &args.problem, &args.from, &args.point)?;
+        let special = branch.special(&args.point, &args.from)?.clone();
+        return Ok((branch.parameter, special));
+    }
+    let path = args.from.display();
+    let curve: CurveFile = serde_json::from_str(&text)
+        .with_context(|| format!("{path}: not a readable bifur.curve/1 file"))?;
+    let header = &curve.header;
+    if header.problem != problem.name {
+        bail!(
+            "{path}: the curve is of problem '{}', not of '{}'",
+            header.problem,
+            problem.name
+        );
+    }
+    if !["LPC", "PD", "BPC", "NS"].contains(&header.kind.as_str()) {
+        bail!(
+            "{path}: a {} curve; fold2 starts from points of curves of cycles (LPC, PD, BPC, NS), or from a branch file",
+            header.kind
+        );
+    }
+    let point = curve
+        .special
+        .iter()
+        .find(|s| s.label == args.point)
+        .ok_or_else(|| {
+            let labels: Vec<&str> = curve.special.iter().map(|s| s.label.as_str()).collect();
+            anyhow::anyhow!(
+                "{path}: no special point '{}' (the curve has: {})",
+                args.point,
+                labels.join(", ")
+            )
+        })?;
+    let set = |problem: &mut Problem, name: &str, value: f64| {
+        problem
+            .set_parameter(name, value)
+            .map_err(|e| anyhow::anyhow!("{path}: {e}"))
+    };
+    for (name, value) in header.fixed.iter() {
+        set(problem, name, *value)?;
+    }
+    set(problem, &header.parameters[0], point.par[0])?;
+    set(problem, &header.parameters[1], point.par[1])?;
+    for assignment in &args.problem.set {
+        let (name, value) = super::parse_assignment(assignment, "--set")?;
+        if name != header.parameters[0] {
+            set(problem, name, value)?;
+        }
+    }
+    let special = SpecialRead {
+        label: point.label.clone(),
+        index: None,
+        kind: header.kind.clone(),
+        par: point.par[0],
+        state: needed(&point.state, "state", &args.from, &args.point)?,
+        period: point.period,
+        stable: None,
+        max: None,
+        data: Default::default(),
+    };
+    Ok((header.parameters[0].clone(), special))
+}
+
 /// The two parameters' indices and the second one's range, checked
 /// against the start.
 fn parameters(args: &Fold2Args, problem: &Problem) -> Result<(usize, usize, (f64, f64))> {
@@ -503,17 +579,15 @@ fn parameters(args: &Fold2Args, problem: &Problem) -> Result<(usize, usize, (f64
 
 pub fn run(args: Fold2Args) -> Result<i32> {
     let mut problem = args.problem.load_autonomous("fold2")?;
-    let branch = load_branch_start(&mut problem, &args.problem, &args.from, &args.point)?;
-    if branch.parameter != args.par {
+    let (parameter, special) = start_point(&mut problem, &args)?;
+    if parameter != args.par {
         bail!(
-            "--par {}: {} was continued in '{}'; give --par {}",
+            "--par {}: {} was continued in '{parameter}'; give --par {parameter}",
             args.par,
             args.from.display(),
-            branch.parameter,
-            branch.parameter
         );
     }
-    let special = branch.special(&args.point, &args.from)?;
+    let special = &special;
     let system: &dyn System = problem.system.as_ref();
     let (first, second, range2) = parameters(&args, &problem)?;
     let n = system.dimension();

@@ -251,10 +251,16 @@ pub struct CurvePointRead {
 /// A special point of a curve file as a reader needs it.
 #[derive(Clone, Debug, Deserialize)]
 pub struct CurveSpecialRead {
-    /// The label (`CP1`, `GH1`, ...).
+    /// The label (`CP1`, `GH1`, `UZ1`, ...).
     pub label: String,
     /// The two parameters' values.
     pub par: [f64; 2],
+    /// `fold2`: the point's state (the orbit's start for cycle curves).
+    #[serde(default)]
+    pub state: Option<Vec<f64>>,
+    /// `fold2` of cycles: the orbit's period [s].
+    #[serde(default)]
+    pub period: Option<f64>,
 }
 
 /// A curve file read back.
