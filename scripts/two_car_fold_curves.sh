@@ -4,9 +4,10 @@
 # critical speed (its lowest fold of cycles, LPC1 of the KERF bogie's
 # branch from HB3, 29.538 m/s at 300 kN/m) followed by fold2 against the
 # steering stiffness over 100 kN/m - 1 MN/m (thesis fig. 8.17, which
-# studies 500 kN/m - 1 MN/m) and against the yaw damping over 10 % - 200 %
-# of nominal (fig. 8.19's nonlinear half; at 300 kN/m, not the thesis's
-# 750: a fold2 start needs an orbit of its own parameters). From the
+# studies 500 kN/m - 1 MN/m) and, from that curve's user point UZ2 (the
+# fold at 750 kN/m, the thesis's value for its yaw damper study), against
+# the yaw damping over 10 % - 200 % of nominal (fig. 8.19's nonlinear
+# half). From the
 # committed branch results/two-car-hb3-po.json (continue from HB3 at
 # defaults, 40 orbits, then --resume to 80: about 50 minutes; its command
 # lines are in docs/thesis-chapter8.md). Dense shooting of 121 states, at default settings: about a
@@ -16,9 +17,14 @@ bifur() { cargo run --quiet --release -- "$@"; }
 out=results
 bifur fold2 two-car-test-vehicle --from $out/two-car-hb3-po.json --point LPC1 --par V \
   --par2 c_steering --range2 1e5:1e6 --mark 5e5,7.5e5,1e6 -o $out/two-car-fold-vs-steering.json
-bifur plot $out/two-car-fold-vs-steering.json -o $out/two-car-fold-vs-steering.png \
-  --title "Two-car train: nonlinear critical speed (LPC1) against the steering stiffness"
-bifur fold2 two-car-test-vehicle --from $out/two-car-hb3-po.json --point LPC1 --par V \
+# The linear critical speed of the same mode (the KERF bogie's Hopf point
+# HB3 of results/two-car-eq.json), for fig. 8.18: a Hopf curve, 20 s.
+bifur fold2 two-car-test-vehicle --from $out/two-car-eq.json --point HB3 --par V \
+  --par2 c_steering --range2 1e5:1e6 --mark 5e5,7.5e5 -o $out/two-car-hopf-vs-steering.json
+bifur plot $out/two-car-hopf-vs-steering.json $out/two-car-fold-vs-steering.json \
+  -o $out/two-car-fold-vs-steering.png \
+  --title "Two-car train: linear (HB3) and nonlinear (LPC1) critical speed against c_steering"
+bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-steering.json --point UZ2 --par V \
   --par2 yaw_damping --range2 0.1:2 --mark 0.1,0.5,1.5,2 -o $out/two-car-fold-vs-yaw-damping.json
 bifur plot $out/two-car-fold-vs-yaw-damping.json -o $out/two-car-fold-vs-yaw-damping.png \
   --title "Two-car train: nonlinear critical speed (LPC1) against yaw damping"
