@@ -25,6 +25,7 @@ bifur plot $out/two-car-hopf-vs-steering.json $out/two-car-fold-vs-steering.json
   -o $out/two-car-fold-vs-steering.png \
   --title "Two-car train: linear (HB3) and nonlinear (LPC1) critical speed against c_steering"
 bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-steering.json --point UZ2 --par V \
-  --par2 yaw_damping --range2 0.1:2 --mark 0.1,0.5,1.5,2 -o $out/two-car-fold-vs-yaw-damping.json
+  --par2 yaw_damping --range2 0.1:2 --range 5:150 --mark 0.1,0.5,1.5,2 \
+  -o $out/two-car-fold-vs-yaw-damping.json
 bifur plot $out/two-car-fold-vs-yaw-damping.json -o $out/two-car-fold-vs-yaw-damping.png \
   --title "Two-car train: nonlinear critical speed (LPC1) against yaw damping"
