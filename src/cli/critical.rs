@@ -232,11 +232,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     }
     let changes: Vec<CriticalChange> = critical_changes(&results)
         .into_iter()
-        .map(|(qa, qb, from, to)| CriticalChange {
-            between: [qa, qb],
-            from,
-            to,
-        })
+        .map(CriticalChange::from)
         .collect();
     file.set_trailer("changes", &changes)?;
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();

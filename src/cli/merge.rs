@@ -283,11 +283,7 @@ fn merge_critical(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
         .collect();
     let changes: Vec<CriticalChange> = kind_changes(&kinds)
         .into_iter()
-        .map(|(qa, qb, from, to)| CriticalChange {
-            between: [qa, qb],
-            from,
-            to,
-        })
+        .map(CriticalChange::from)
         .collect();
     let mut file = ResultFile::create(output, &header(&files[0], output), "points")?;
     for record in &records {

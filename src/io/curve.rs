@@ -206,6 +206,17 @@ pub struct CriticalChange {
     pub to: Option<String>,
 }
 
+impl From<(f64, f64, Option<String>, Option<String>)> for CriticalChange {
+    /// From `(q_a, q_b, kind at q_a, kind at q_b)`.
+    fn from((qa, qb, from, to): (f64, f64, Option<String>, Option<String>)) -> Self {
+        Self {
+            between: [qa, qb],
+            from,
+            to,
+        }
+    }
+}
+
 /// The stop reason of a `critical` file with `failed` values failed.
 pub fn critical_stop_reason(failed: usize) -> String {
     if failed == 0 {
