@@ -198,7 +198,7 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     });
     let shard = args.shard;
     let selected = |i: usize| bifur::io::shard::owned(shard, i);
-    let computed = (0..values.len()).filter(|&i| selected(i)).count();
+    let computed = bifur::io::shard::owned_count(shard, values.len());
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let threads = super::common::worker_threads(args.threads);

@@ -182,7 +182,7 @@ fn write_map(
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let cells = grid.values[0].len() * grid.values[1].len();
     let shard = args.shard;
-    let total = (0..cells).filter(|&c| owned(shard, c)).count();
+    let total = bifur::io::shard::owned_count(shard, cells);
     let mut progress = DelayedProgress::new(label, total as f64);
     let started = std::time::Instant::now();
     let mut write_error = None;

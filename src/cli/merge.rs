@@ -11,13 +11,11 @@ use bifur::analysis::critical_map::kind_changes;
 use bifur::io::analysis::{MapStats, PointStats};
 use bifur::io::curve::{CriticalChange, CriticalStats};
 use bifur::io::formats;
-use bifur::io::partial::write_file;
 use bifur::io::results::ResultFile;
 use bifur::io::sensitivity::{SensitivityFile, SENSITIVITY_FORMAT};
 use bifur::io::shard::Shard;
 use clap::Args;
 use serde_json::{Map, Value};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -74,19 +72,22 @@ fn read_shard(path: &Path) -> Result<ShardFile> {
     })
 }
 
-/// The fields before the record array (the header) without `shard`, with
-/// `command` as the whole run's.
-fn header(file: &ShardFile, output: &Path) -> Map<String, Value> {
+/// The fields before the record array (the header), `shard` among them.
+fn header_fields(file: &ShardFile) -> impl Iterator<Item = (&String, &Value)> {
     let key = records_key(file.value["format"].as_str().unwrap_or_default());
-    let mut header = Map::new();
-    for (name, value) in file.value.as_object().into_iter().flatten() {
-        if name == key {
-            break;
-        }
-        if name != "shard" {
-            header.insert(name.clone(), value.clone());
-        }
-    }
+    file.value
+        .as_object()
+        .into_iter()
+        .flatten()
+        .take_while(move |(name, _)| *name != key)
+}
+
+/// The header without `shard`, with `command` as the whole run's.
+fn header(file: &ShardFile, output: &Path) -> Map<String, Value> {
+    let mut header: Map<String, Value> = header_fields(file)
+        .filter(|(name, _)| *name != "shard")
+        .map(|(name, value)| (name.clone(), value.clone()))
+        .collect();
     if let Some(Value::String(command)) = header.get("command") {
         let whole = whole_command(command, output);
         header.insert("command".into(), whole.into());
@@ -150,11 +151,7 @@ fn check_shards(files: &[ShardFile]) -> Result<()> {
                 file.shard.index
             );
         }
-        let key = records_key(first.value["format"].as_str().unwrap_or_default());
-        for (name, value) in first.value.as_object().into_iter().flatten() {
-            if name == key {
-                break;
-            }
+        for (name, value) in header_fields(first) {
             if name != "shard" && name != "command" && file.value.get(name) != Some(value) {
                 bail!(
                     "{} and {} differ in field '{name}': shards of one run share every setting",
@@ -217,11 +214,6 @@ fn gather(
     Ok(records)
 }
 
-/// How many of `items` shard `shard` owns.
-fn owned_count(shard: &Shard, items: usize) -> usize {
-    (0..items).filter(|&i| shard.owns(i)).count()
-}
-
 fn seconds(files: &[ShardFile]) -> f64 {
     files
         .iter()
@@ -239,7 +231,7 @@ fn merge_map(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
         Some(r["i"].as_u64()? as usize * columns + r["j"].as_u64()? as usize)
     };
     let items = files[0].shard.items;
-    let mut records = gather(files, key, Some(&|s| owned_count(s, items)))?;
+    let mut records = gather(files, key, Some(&|s| s.owned_count(items)))?;
     records.sort_by_key(|r| key(r));
     let failed = records.iter().filter(|r| r.get("error").is_some()).count();
     let mut file = ResultFile::create(output, &header(&files[0], output), "points")?;
@@ -265,22 +257,18 @@ fn merge_map(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
 fn merge_critical(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
     let key = |r: &Value| r["index"].as_u64().map(|i| i as usize);
     let items = files[0].shard.items;
-    let mut records = gather(files, key, Some(&|s| owned_count(s, items)))?;
+    let mut records = gather(files, key, Some(&|s| s.owned_count(items)))?;
     records.sort_by_key(|r| key(r));
     let failed = records.iter().filter(|r| r.get("error").is_some()).count();
     // As critical: between neighbouring values in order of the value.
-    let mut by_value: Vec<&Value> = records.iter().collect();
-    by_value.sort_by(|a, b| {
-        let q = |r: &Value| r["par2"].as_f64().unwrap_or(f64::NAN);
-        q(a).total_cmp(&q(b))
-    });
-    let kinds: Vec<(f64, Option<String>)> = by_value
+    let mut kinds: Vec<(f64, Option<String>)> = records
         .iter()
         .map(|r| {
             let q = r["par2"].as_f64().unwrap_or(f64::NAN);
             (q, r["set_by"].as_str().map(str::to_string))
         })
         .collect();
+    kinds.sort_by(|a, b| a.0.total_cmp(&b.0));
     let changes: Vec<CriticalChange> = kind_changes(&kinds)
         .into_iter()
         .map(CriticalChange::from)
@@ -356,7 +344,7 @@ fn merge_sensitivity(files: &[ShardFile], output: &Path) -> Result<(usize, bool)
     for file in files {
         let sensitivity: SensitivityFile = serde_json::from_value(file.value.clone())
             .with_context(|| format!("{}: not a bifur.sensitivity/1 file", file.path.display()))?;
-        let wanted = owned_count(&file.shard, items);
+        let wanted = file.shard.owned_count(items);
         if sensitivity.entries.len() != wanted {
             bail!(
                 "{}: {} entries where shard {}/{} has {wanted}",
@@ -373,10 +361,7 @@ fn merge_sensitivity(files: &[ShardFile], output: &Path) -> Result<(usize, bool)
     whole.shard = None;
     whole.entries = parsed.into_iter().flat_map(|f| f.entries).collect();
     rank(&mut whole.entries);
-    write_file(output, |out| -> std::io::Result<()> {
-        serde_json::to_writer_pretty(&mut *out, &whole)?;
-        writeln!(out)
-    })?;
+    whole.write(output)?;
     Ok((whole.entries.len(), true))
 }
 

@@ -12,13 +12,11 @@ use bifur::cont::sensitivity::{
     fold_of_cycles_sensitivities, hopf_point_sensitivities, Sensitivities,
 };
 use bifur::cont::SpecialKind;
-use bifur::io::partial::write_file;
 use bifur::io::sensitivity::{SensitivityEntry, SensitivityFile, SENSITIVITY_FORMAT};
 use bifur::models::{load_with_numbers_as_parameters, ExposedNumber};
 use bifur::problem::Problem;
 use bifur::system::System;
 use clap::Args;
-use std::io::Write;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -254,7 +252,7 @@ pub fn run(args: SensitivityArgs) -> Result<i32> {
         point_type: kind.label().into(),
         parameter: branch.parameter.clone(),
         value: sensitivities.parameter,
-        unit: unit.clone(),
+        unit,
         defect: sensitivities.defect,
         note: NOTE.into(),
         shard: args
@@ -262,11 +260,8 @@ pub fn run(args: SensitivityArgs) -> Result<i32> {
             .map(|shard| bifur::io::shard::Shard { items, ..shard }),
         entries,
     };
-    write_file(&args.output, |out| -> std::io::Result<()> {
-        serde_json::to_writer_pretty(&mut *out, &file)?;
-        writeln!(out)
-    })
-    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    file.write(&args.output)
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     report(&args, &file, seconds)?;
     Ok(0)
 }

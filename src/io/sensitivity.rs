@@ -3,6 +3,8 @@
 //! for a change of every other parameter and vehicle number (SI units).
 
 use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
 
 /// The format string of sensitivity files.
 pub const SENSITIVITY_FORMAT: &str = "bifur.sensitivity/1";
@@ -67,4 +69,14 @@ pub struct SensitivityEntry {
     pub derivative: f64,
     /// (q/P)·dP/dq [-]: the relative change of P per relative change of q.
     pub elasticity: f64,
+}
+
+impl SensitivityFile {
+    /// Write the file to `path` (pretty JSON, through a partial file).
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        super::partial::write_file(path, |out| -> std::io::Result<()> {
+            serde_json::to_writer_pretty(&mut *out, self)?;
+            writeln!(out)
+        })
+    }
 }

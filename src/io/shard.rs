@@ -47,11 +47,21 @@ impl Shard {
     pub fn owns(&self, i: usize) -> bool {
         i % self.count == self.index - 1
     }
+
+    /// How many of `items` items (from 0) belong to this shard.
+    pub fn owned_count(&self, items: usize) -> usize {
+        (0..items).filter(|&i| self.owns(i)).count()
+    }
 }
 
 /// Whether item `i` is computed: by `shard`, or every item without one.
 pub fn owned(shard: Option<Shard>, i: usize) -> bool {
     shard.is_none_or(|s| s.owns(i))
+}
+
+/// How many of `items` items are computed: by `shard`, or all.
+pub fn owned_count(shard: Option<Shard>, items: usize) -> usize {
+    shard.map_or(items, |s| s.owned_count(items))
 }
 
 #[cfg(test)]
