@@ -220,9 +220,38 @@ variants = [
     variant("two-car-test-vehicle-curve", "inclined 1:20", TO_1_20,
             " This variant: a steady right-hand curve of radius R (default 500 m) with 150 mm cant at 30 m/s "
             "(a cant deficiency of about 125 mm) on rails at 1:20, as thesis fig. 8.20; the quasi-static "
-            "position by `bifur simulate` (see docs/thesis-chapter8.md for what `eq` does here).",
+            "position by `bifur eq` (scripts/two_car_curves.sh: along V to a user point at 30 m/s, then "
+            "along c_steering; docs/thesis-chapter8.md).",
             curve={"radius": "R", "cant": 0.15},
             parameters={"V": (30.0, "m/s"), "R": (500.0, "m, positive for a right-hand curve")}),
+    variant("two-car-test-vehicle-curve-1-40", "inclined 1:40", 0.0,
+            " This variant: the steady curve of two-car-test-vehicle-curve (R = 500 m, 150 mm cant, 30 m/s) "
+            "on rails at 1:40, whose central conicity with S1002 (0.102) is the one nearest the thesis's "
+            "DSB82/UIC60 at 1:20 (0.109, table 3.2); bifur's S1002/UIC60 at 1:20 is nearly cylindrical "
+            "(docs/thesis.md).",
+            curve={"radius": "R", "cant": 0.15},
+            parameters={"V": (30.0, "m/s"), "R": (500.0, "m, positive for a right-hand curve")}),
+]
+S_CURVE = {
+    "sections": [{"length": 50.0}, {"length": 100.0, "radius": 300.0},
+                 {"length": 100.0, "radius": -300.0}, {"length": 100.0}],
+    "start": 40.0,
+}
+S_CURVE_TEXT = (
+    " This variant: the S-curve of thesis section 8.4 (fig. 8.21): radii 300 m right then left, no cant, "
+    "no transition curves (the curvature jumps), at 14 m/s (a cant deficiency of 100 mm) with c_steering "
+    "750 kN/m, as the thesis. Layout from s = 0: 50 m straight, 100 m right-hand curve, 100 m left-hand "
+    "curve, 100 m straight; car1's centre starts at s = 40 m, so ws1 (7 m ahead of it) is 3 m before the "
+    "first curve and the rear wheelsets 29 m behind it on the straight. The right-hand side depends on time "
+    "(the track under the train changes): a problem for `bifur simulate`; the angle of attack is a "
+    "wheelset's psi (its yaw from its radial line, fig. 8.22). ")
+S_PARAMETERS = {"V": (14.0, "m/s"), "c_steering": (750000.0, "N/m")}
+variants += [
+    variant("two-car-test-vehicle-s-curve", "inclined 1:20", TO_1_20,
+            S_CURVE_TEXT + "Rails at 1:20, as the thesis.", curve=S_CURVE, parameters=S_PARAMETERS),
+    variant("two-car-test-vehicle-s-curve-1-40", "inclined 1:40", 0.0,
+            S_CURVE_TEXT + "Rails at 1:40: the contact nearest the thesis's 1:20 (see "
+            "two-car-test-vehicle-curve-1-40).", curve=S_CURVE, parameters=S_PARAMETERS),
 ]
 for p in variants:
     path = os.path.join("problems", p["name"] + ".json")

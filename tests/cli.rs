@@ -1,7 +1,8 @@
 //! The real `bifur` binary, run in a temporary directory.
 
 mod common;
-use common::{benchmark_profiles, bifur, bundled, patch_command};
+use common::{benchmark_profiles, bifur, bundled, patch_command, read, succeed};
+use serde_json::Value;
 
 use std::process::Command;
 
@@ -748,6 +749,113 @@ fn simulate_on_the_beam_track_writes_the_rails_under_the_wheelset() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("'rail_x' is not a state or output of kerf-half-car-beam"),
+        "{stderr}"
+    );
+}
+
+/// The cubic x' = a + b x − x³, y' = −y: its equilibria satisfy
+/// a + b x − x³ = 0 exactly, in either parameter.
+const CUBIC: &str = r#"{
+  "format": "bifur.problem/1",
+  "name": "cubic",
+  "model": {"kind": "ode", "states": ["x", "y"],
+            "equations": {"x": "a + b*x - x^3", "y": "-y"}},
+  "parameters": {"a": 0.0, "b": 1.0},
+  "initial_state": {"x": 1.1, "y": 0.0}
+}"#;
+
+#[test]
+fn eq_marks_user_points_and_starts_a_branch_in_another_parameter_from_one() {
+    // Truth: on the branch through x = 1 at a = 0, b = 1, the user point
+    // at a = 0.1 is the root of x³ − x − 0.1 near 1, and every equilibrium
+    // of the branch in b from it satisfies 0.1 + b x − x³ = 0. Tolerances:
+    // the user point is located by the secant on a − mark to Newton's
+    // 1e-9 (1e-8 asked); each point is converged to 1e-9 (1e-8 asked).
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("cubic.json"), CUBIC).unwrap();
+    let out = succeed(
+        dir.path(),
+        &[
+            "eq",
+            "cubic.json",
+            "--par",
+            "a",
+            "--range",
+            "-0.3:0.3",
+            "--mark",
+            "-0.2,0.1",
+            "-o",
+            "a.json",
+        ],
+    );
+    assert!(out.contains("UZ1") && out.contains("UZ2"), "{out}");
+    let branch = read(dir.path(), "a.json");
+    let marked: Vec<&Value> = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["type"] == "UZ")
+        .collect();
+    assert_eq!(marked.len(), 2, "{marked:?}");
+    let at = marked
+        .iter()
+        .find(|s| (s["par"].as_f64().unwrap() - 0.1).abs() < 1e-8)
+        .expect("a user point at a = 0.1");
+    let x = at["state"][0].as_f64().unwrap();
+    assert!((x * x * x - x - 0.1).abs() < 1e-8, "x = {x}");
+    let label = at["label"].as_str().unwrap();
+    succeed(
+        dir.path(),
+        &[
+            "eq",
+            "cubic.json",
+            "--from",
+            "a.json",
+            "--point",
+            label,
+            "--par",
+            "b",
+            "--range",
+            "0.5:2",
+            "-o",
+            "b.json",
+        ],
+    );
+    let branch = read(dir.path(), "b.json");
+    let a = branch["fixed"]["a"].as_f64().unwrap();
+    assert!((a - 0.1).abs() < 1e-8, "{}", branch["fixed"]);
+    let points = branch["points"].as_array().unwrap();
+    assert!(points.len() > 10, "{} points", points.len());
+    let bs: Vec<f64> = points.iter().map(|p| p["par"].as_f64().unwrap()).collect();
+    assert!(
+        bs.iter().any(|b| *b < 0.51) && bs.iter().any(|b| *b > 1.99),
+        "{bs:?}"
+    );
+    for p in points {
+        let (b, x) = (p["par"].as_f64().unwrap(), p["state"][0].as_f64().unwrap());
+        assert!((a + b * x - x * x * x).abs() < 1e-8, "b = {b}, x = {x}");
+    }
+    // A start outside the new range is named with its file and point.
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq",
+            "cubic.json",
+            "--from",
+            "a.json",
+            "--point",
+            label,
+            "--par",
+            "b",
+            "--range",
+            "2:3",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success()
+            && stderr.contains("a.json: at point")
+            && stderr.contains("outside --range 2:3"),
         "{stderr}"
     );
 }

@@ -296,24 +296,45 @@ pub fn load_branch_start(
     let branch = read_branch(path)?;
     check_branch_problem(&branch, problem, path)?;
     let special = branch.special(label, path)?;
-    // The branch's fixed parameters, then any --set on top.
-    for (name, v) in branch.fixed.iter() {
+    set_start_parameters(
+        problem,
+        path,
+        branch.fixed.iter().map(|(name, v)| (name, *v)),
+        &[(&branch.parameter, special.par)],
+        &args.set,
+    )?;
+    Ok(branch)
+}
+
+/// The parameters of a start read from `path`: the file's fixed values,
+/// then the start's own (`start`, the continued parameter first), then
+/// every `--set` on top except of the first of `start`, whose value the
+/// start point decides. One order for every command that starts from a
+/// file.
+pub fn set_start_parameters<'a>(
+    problem: &mut bifur::problem::Problem,
+    path: &std::path::Path,
+    fixed: impl Iterator<Item = (&'a str, f64)>,
+    start: &[(&'a str, f64)],
+    sets: &[String],
+) -> Result<()> {
+    let set = |problem: &mut bifur::problem::Problem, name: &str, value: f64| {
         problem
-            .set_parameter(name, *v)
-            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            .set_parameter(name, value)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))
+    };
+    for (name, value) in fixed.chain(start.iter().copied()) {
+        set(problem, name, value)?;
     }
-    problem
-        .set_parameter(&branch.parameter, special.par)
-        .map_err(|e| anyhow!("{}: field 'parameter': {e}", path.display()))?;
-    for assignment in &args.set {
+    for assignment in sets {
         let (name, value) = parse_assignment(assignment, "--set")?;
-        if name != branch.parameter {
+        if start.first().is_none_or(|(first, _)| *first != name) {
             problem
                 .set_parameter(name, value)
                 .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
         }
     }
-    Ok(branch)
+    Ok(())
 }
 
 /// A field a start needs from special point `label` of `path`.

@@ -3,7 +3,8 @@
 
 use super::common::duration;
 use super::common::{
-    fixed_parameters, print_special_points, problem_parameter, StepArgs, EQ_STEPS,
+    finite_number, fixed_parameters, load_branch_start, print_special_points, problem_parameter,
+    StepArgs, EQ_STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -56,8 +57,41 @@ pub struct EqArgs {
     /// Take up the branch of an earlier file (interrupted, killed, or out
     /// of points) after the last point of each run, with the same options;
     /// the output holds the file's points and the new ones.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["from", "t_transient"])]
     pub resume: Option<PathBuf>,
+    /// Values of the parameter at which to report user points (UZ),
+    /// comma-separated: starts for a branch in another parameter
+    /// (`--from`).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = finite_number)]
+    pub mark: Vec<f64>,
+    /// Equilibrium branch file to start from, at its special point
+    /// `--point` (a UZ, LP, BP or HB), continuing in `--par` (the file's
+    /// parameter or another); the file's other parameter values hold
+    /// unless `--set` changes them.
+    #[arg(long, requires = "point", conflicts_with = "t_transient")]
+    pub from: Option<PathBuf>,
+    /// Label of the start point in the `--from` file (e.g. UZ1).
+    #[arg(long, requires = "from")]
+    pub point: Option<String>,
+}
+
+/// The state and parameters at special point `label` of the equilibrium
+/// branch `path`, set on `problem` (the file's fixed parameters, the
+/// point's value, then `--set`).
+fn start_from_file(
+    problem: &mut bifur::problem::Problem,
+    args: &EqArgs,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<Vec<f64>> {
+    let branch = load_branch_start(problem, &args.problem, path, label)?;
+    if branch.kind != BranchKind::Equilibrium {
+        bail!(
+            "{}: a branch of periodic orbits; eq starts from points of equilibrium branches (bifur eq)",
+            path.display()
+        );
+    }
+    Ok(branch.special(label, path)?.state.clone())
 }
 
 /// The state after integrating `duration` [s] from `x0` at `parameters`.
@@ -223,11 +257,23 @@ pub fn run(args: EqArgs) -> Result<i32> {
         Some(path) => super::resume::read_resumed_equilibria(path, &mut problem, &args.par)?,
         None => Vec::new(),
     };
+    let from_file = match (&args.from, &args.point) {
+        (Some(path), Some(label)) => Some(start_from_file(&mut problem, &args, path, label)?),
+        _ => None,
+    };
     let system = problem.system.as_ref();
     let index = problem_parameter(&problem, &args.par)?;
     let (low, high) = parse_range(&args.range, "--range")?;
     let parameters = problem.parameters.clone();
     let p0 = parameters[index];
+    if let (true, Some(path), Some(label)) = (p0 < low || p0 > high, &args.from, &args.point) {
+        bail!(
+            "{}: at point {label}, {} = {p0}, outside --range {}",
+            path.display(),
+            args.par,
+            args.range
+        );
+    }
     if p0 < low || p0 > high {
         bail!(
             "the starting value {} = {p0} lies outside --range {}; set it with --set {}=VALUE",
@@ -252,6 +298,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let (mut guess, start) = match args.t_transient {
+        None if from_file.is_some() => (from_file.expect("checked"), p0),
         None if earlier.is_empty() => fresh_start(
             &args,
             system,
@@ -280,6 +327,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
         system,
         parameters: &parameters,
         index,
+        marks: &args.mark,
     };
     let run = write_equilibrium_branch(
         &setting,

@@ -3,8 +3,8 @@
 //! point: the nonlinear or linear critical speed against a second parameter.
 
 use super::common::{
-    fixed_parameters, load_branch_start, needed, parameter_index, special_kind, ShootingTolerances,
-    StepArgs, StepDefaults, STEPS,
+    fixed_parameters, load_branch_start, needed, parameter_index, set_start_parameters,
+    special_kind, ShootingTolerances, StepArgs, StepDefaults, STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -523,22 +523,16 @@ fn start_point(problem: &mut Problem, args: &Fold2Args) -> Result<(String, Speci
                 labels.join(", ")
             )
         })?;
-    let set = |problem: &mut Problem, name: &str, value: f64| {
-        problem
-            .set_parameter(name, value)
-            .map_err(|e| anyhow::anyhow!("{path}: {e}"))
-    };
-    for (name, value) in header.fixed.iter() {
-        set(problem, name, *value)?;
-    }
-    set(problem, &header.parameters[0], point.par[0])?;
-    set(problem, &header.parameters[1], point.par[1])?;
-    for assignment in &args.problem.set {
-        let (name, value) = super::parse_assignment(assignment, "--set")?;
-        if name != header.parameters[0] {
-            set(problem, name, value)?;
-        }
-    }
+    set_start_parameters(
+        problem,
+        &args.from,
+        header.fixed.iter().map(|(name, v)| (name, *v)),
+        &[
+            (&header.parameters[0], point.par[0]),
+            (&header.parameters[1], point.par[1]),
+        ],
+        &args.problem.set,
+    )?;
     let special = SpecialRead {
         label: point.label.clone(),
         index: None,

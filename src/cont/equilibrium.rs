@@ -10,11 +10,13 @@
 //! - HB: the parity of the number of complex-conjugate pairs with positive real
 //!   part, times the distance of the nearest pair from the axis; a candidate is confirmed only if the located point has a pair on the
 //!   imaginary axis (two real eigenvalues colliding off the axis also change
-//!   the parity).
+//!   the parity);
+//! - UZ: `p − mark` for each requested value of the parameter (a user point,
+//!   a start for a branch in another parameter).
 
 use super::driver::{
-    ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialData, SpecialKind,
-    TestValue,
+    user_point_tests, ContError, ContinuationProblem, CurveMeasures, PointAnalysis, SpecialData,
+    SpecialKind, TestValue,
 };
 use crate::linalg::{determinant_sign, eigenpairs, eigenvalues, Complex};
 use crate::numeric::difference;
@@ -29,6 +31,9 @@ pub struct EquilibriumProblem<'a, S: System + ?Sized> {
     pub parameters: Vec<f64>,
     /// Index of the continued parameter.
     pub index: usize,
+    /// Values of the continued parameter at which to report user points
+    /// (UZ), in its units.
+    pub marks: Vec<f64>,
     f_plus: Vec<f64>,
     f_minus: Vec<f64>,
 }
@@ -41,6 +46,7 @@ impl<'a, S: System + ?Sized> EquilibriumProblem<'a, S> {
             system,
             parameters,
             index,
+            marks: Vec::new(),
             f_plus: vec![0.0; n],
             f_minus: vec![0.0; n],
         }
@@ -166,7 +172,7 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
             .map(|z| z[0].abs())
             .fold(f64::INFINITY, f64::min)
             .min(1.0);
-        let tests = vec![
+        let mut tests = vec![
             TestValue {
                 kind: SpecialKind::Fold,
                 value: tangent[n],
@@ -184,6 +190,7 @@ impl<S: System + ?Sized> ContinuationProblem for EquilibriumProblem<'_, S> {
                 },
             },
         ];
+        tests.extend(user_point_tests(&self.marks, y[n]));
         Ok(PointAnalysis {
             stable,
             spectrum,

@@ -384,6 +384,8 @@ pub struct EquilibriumSetting<'a> {
     pub parameters: &'a [f64],
     /// Index of the continued parameter.
     pub index: usize,
+    /// Values of the continued parameter at which to report user points (UZ).
+    pub marks: &'a [f64],
 }
 
 /// What an earlier file of an equilibrium branch holds of one run, for
@@ -504,6 +506,7 @@ pub fn write_equilibrium_branch(
             setting.parameters.to_vec(),
             setting.index,
         );
+        problem.marks = setting.marks.to_vec();
         let tracer = match before {
             Some(before) => BranchTracer::resume(&mut problem, &before.state, params)?,
             None => BranchTracer::start(&mut problem, guess, &constraint, &orientation, params)?,
