@@ -226,8 +226,8 @@ variants = [
             parameters={"V": (30.0, "m/s"), "R": (500.0, "m, positive for a right-hand curve")}),
     variant("two-car-test-vehicle-curve-1-40", "inclined 1:40", 0.0,
             " This variant: the steady curve of two-car-test-vehicle-curve (R = 500 m, 150 mm cant, 30 m/s) "
-            "on rails at 1:40, whose central conicity with S1002 (0.102) is the one nearest the thesis's "
-            "DSB82/UIC60 at 1:20 (0.109, table 3.2); bifur's S1002/UIC60 at 1:20 is nearly cylindrical "
+            "on rails at 1:40, whose conicity with S1002 at the centre (0.110) is the one nearest the thesis's "
+            "DSB82/UIC60 at 1:20 (0.109, table 3.2; 0.102 at 1:40); bifur's S1002/UIC60 at 1:20 is nearly cylindrical "
             "(docs/thesis.md).",
             curve={"radius": "R", "cant": 0.15},
             parameters={"V": (30.0, "m/s"), "R": (500.0, "m, positive for a right-hand curve")}),

@@ -1,0 +1,43 @@
+#!/bin/sh
+# Reproduces results/two-car-curve-* and results/two-car-s-curve*: the
+# two-car train in curves (thesis section 8.4).
+# - Fig. 8.20: the quasi-static position in the steady curve (R = 500 m,
+#   cant 150 mm) at 30 m/s against the steering stiffness, on rails at 1:20
+#   (the thesis's) and 1:40 (the contact nearest the thesis's, see
+#   docs/thesis.md). At 30 m/s the transient from rest hunts, so eq finds
+#   the position along V from 20 m/s first (a user point at 30 m/s) and
+#   then follows it along c_steering from there.
+# - Figs. 8.21/8.22: ws1's angle of attack through the S-curve (R = 300 m
+#   right then left, no cant, no transitions, 14 m/s, c_steering 750 kN/m)
+#   at both inclinations, and at 1:40 with a soft steering (30 kN/m). Every
+#   one of these simulations ends in a derailment (a wheelset leaves its
+#   geometry table at 12 mm): simulate then writes the series up to the
+#   failure and exits with an error, which the script accepts
+#   (docs/thesis-chapter8.md).
+# Every run at default settings. Run from the project root; about 3
+# minutes after the build.
+set -e
+bifur() { cargo run --quiet --release -- "$@"; }
+out=results
+mkdir -p "$out"
+for variant in curve curve-1-40; do
+  bifur eq two-car-test-vehicle-$variant --par V --range 5:35 --mark 30 -o $out/two-car-$variant-vs-speed.json
+  bifur eq two-car-test-vehicle-$variant --from $out/two-car-$variant-vs-speed.json --point UZ1 \
+    --par c_steering --range 5e4:1e6 --mark 1e5,5e5,7.5e5,1e6 -o $out/two-car-$variant-vs-steering.json
+done
+for y in ws1.y ws1.psi; do
+  bifur plot $out/two-car-curve-vs-steering.json $out/two-car-curve-1-40-vs-steering.json \
+    -o $out/two-car-curve-vs-steering-$y.png --y $y \
+    --title "Two-car train, R = 500 m, cant 150 mm, 30 m/s: quasi-static $y of ws1 (1:20, 1:40)"
+done
+for variant in s-curve s-curve-1-40; do
+  bifur simulate two-car-test-vehicle-$variant --t-end 24 --dt 0.01 \
+    --columns ws1.y,ws1.z,ws1.psi,kerf.psi,car1.psi,ws2.y,ws2.psi,ws4.y,ws4.z,ws4.psi \
+    -o $out/two-car-$variant.json || true
+done
+bifur simulate two-car-test-vehicle-s-curve-1-40 --set c_steering=3e4 --t-end 24 --dt 0.01 \
+  --columns ws1.y,ws1.z,ws1.psi,kerf.psi,car1.psi,ws2.y,ws2.psi,ws4.y,ws4.z,ws4.psi \
+  -o $out/two-car-s-curve-1-40-soft.json || true
+bifur plot $out/two-car-s-curve.json $out/two-car-s-curve-1-40.json $out/two-car-s-curve-1-40-soft.json \
+  -o $out/two-car-s-curve.png --y ws1.psi \
+  --title "Two-car train, S-curve R = 300 m at 14 m/s: ws1 angle of attack"
