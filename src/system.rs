@@ -183,6 +183,12 @@ pub trait System: Sync {
     /// `p`, into `out`.
     fn outputs(&self, _t: f64, _x: &[f64], _p: &[f64], _out: &mut [f64]) {}
 
+    /// The SI unit of output `i` of [`System::output_names`], where the
+    /// system fixes it; default none.
+    fn output_unit(&self, _i: usize) -> Option<&'static str> {
+        None
+    }
+
     /// False when the right-hand side depends on time (a vehicle on track
     /// irregularities): equilibria and periodic orbits of the engine assume
     /// it does not.

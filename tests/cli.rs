@@ -859,3 +859,45 @@ fn eq_marks_user_points_and_starts_a_branch_in_another_parameter_from_one() {
         "{stderr}"
     );
 }
+
+#[test]
+fn vehicle_wheel_forces_balance_the_axle_load_and_mirror_on_a_centred_wheelset() {
+    // Truth: the centred KERF wheelset on straight track carries its
+    // static wheel load 9.81·(1300 + 1500 + 10000)/2 = 62784 N per wheel,
+    // and the two wheels mirror each other (Q_r = Q_l, Y_r = −Y_l). The
+    // start is 3e-8 m from the vertical balance on the 1e9 N/m contact
+    // (30 N), whose oscillation decays to about 1 N by 0.5 s: the sum is
+    // asked to 1e-4 of 2Q (12 N); the mirror, exact by construction (the
+    // left wheel is the right one's table mirrored), to 1e-9.
+    let dir = tempfile::tempdir().unwrap();
+    let out = succeed(
+        dir.path(),
+        &[
+            "simulate",
+            &bundled("kerf-half-car"),
+            "--t-end",
+            "0.5",
+            "--dt",
+            "0.1",
+            "--columns",
+            "ws.Q_r,ws.Q_l,ws.Y_r,ws.Y_l",
+            "-o",
+            "forces.json",
+        ],
+    );
+    assert!(out.contains("wrote"), "{out}");
+    let series = read(dir.path(), "forces.json");
+    assert_eq!(series["units"]["ws.Q_r"], "N", "{}", series["units"]);
+    let last = series["rows"].as_array().unwrap().last().unwrap();
+    let [q_r, q_l, y_r, y_l] = [1, 2, 3, 4].map(|k| last[k].as_f64().unwrap());
+    let load = 9.81 * (1300.0 + 1500.0 + 10000.0) / 2.0;
+    assert!(
+        ((q_r + q_l) / (2.0 * load) - 1.0).abs() < 1e-4,
+        "{q_r} + {q_l} against 2 x {load}"
+    );
+    assert!((q_r - q_l).abs() < 1e-9 * load, "{q_r} against {q_l}");
+    assert!(
+        (y_r + y_l).abs() < 1e-9 * load && y_r.abs() > 0.0,
+        "{y_r} against {y_l}"
+    );
+}

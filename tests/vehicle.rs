@@ -2072,7 +2072,16 @@ fn the_kerf_half_car_on_stiff_vertical_and_lateral_beam_rails_runs_as_on_rigid_r
         let names = problem.system.output_names();
         assert_eq!(
             names,
-            ["ws.rail_r_y", "ws.rail_l_y", "ws.rail_r_z", "ws.rail_l_z"]
+            [
+                "ws.rail_r_y",
+                "ws.rail_l_y",
+                "ws.rail_r_z",
+                "ws.rail_l_z",
+                "ws.Y_r",
+                "ws.Y_l",
+                "ws.Q_r",
+                "ws.Q_l"
+            ]
         );
         ["ws.y", "ws.z"].map(|state| {
             state_trace(&problem, 0.3, state)

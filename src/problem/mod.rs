@@ -217,6 +217,11 @@ impl Problem {
                 }
             }
         }
+        for (i, name) in system.output_names().iter().enumerate() {
+            if let Some(unit) = system.output_unit(i) {
+                units.push((name.clone(), unit.to_string()));
+            }
+        }
         Ok(Problem {
             name: file.name,
             file: path.to_path_buf(),

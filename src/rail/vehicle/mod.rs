@@ -651,37 +651,88 @@ impl System for RailwayVehicle {
     }
 
     /// On the beam track: each rail's lateral displacement under each
-    /// wheelset [m] (`WS.rail_r_y`, `WS.rail_l_y`; thesis fig. 7.9).
+    /// wheelset [m] (`WS.rail_r_y`, `WS.rail_l_y`; thesis fig. 7.9). With a
+    /// geometry-table contact, each wheel's force on its rail in track
+    /// axes [N]: lateral `WS.Y_r`, `WS.Y_l` (positive to the right) and
+    /// vertical `WS.Q_r`, `WS.Q_l` (positive down, the whole wheel load
+    /// with the elastic normal contact), whose ratio Y/Q is the
+    /// derailment quotient of Nadal's criterion.
     fn output_names(&self) -> Vec<String> {
-        if self.beam.is_none() {
-            return Vec::new();
+        let wheelsets = || self.bodies.iter().filter(|b| b.is_wheelset);
+        let mut names: Vec<String> = Vec::new();
+        if self.beam.is_some() {
+            let columns: &[&str] = match self.beam.as_ref().and_then(|b| b.vertical.as_ref()) {
+                None => &["rail_r_y", "rail_l_y"],
+                Some(_) => &["rail_r_y", "rail_l_y", "rail_r_z", "rail_l_z"],
+            };
+            names.extend(
+                wheelsets().flat_map(|b| columns.iter().map(|rail| format!("{}.{rail}", b.name))),
+            );
         }
-        let columns: &[&str] = match self.beam.as_ref().and_then(|b| b.vertical.as_ref()) {
-            None => &["rail_r_y", "rail_l_y"],
-            Some(_) => &["rail_r_y", "rail_l_y", "rail_r_z", "rail_l_z"],
-        };
-        self.bodies
-            .iter()
-            .filter(|b| b.is_wheelset)
-            .flat_map(|b| columns.iter().map(|rail| format!("{}.{rail}", b.name)))
-            .collect()
+        if matches!(self.contact, Contact::Table(_)) {
+            names.extend(wheelsets().flat_map(|b| {
+                WHEEL_FORCES
+                    .iter()
+                    .map(move |force| format!("{}.{force}", b.name))
+            }));
+        }
+        names
+    }
+
+    fn output_unit(&self, i: usize) -> Option<&'static str> {
+        let names = self.output_names();
+        let (_, column) = names.get(i)?.rsplit_once('.')?;
+        Some(if WHEEL_FORCES.contains(&column) {
+            "N"
+        } else {
+            "m"
+        })
     }
 
     fn outputs(&self, t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-        let Some(beam) = &self.beam else { return };
-        let speed = self.values_at(p)[self.speed];
-        let directions = beam.directions();
-        let per_wheelset = 2 * directions.len();
-        let wheelsets = self.bodies.iter().filter(|b| b.is_wheelset);
-        for (k, body) in wheelsets.enumerate() {
-            let along = beam.position(speed, t, body.x);
-            for (direction, track, first) in &directions {
-                let states = &x[*first..*first + track.track.dimension()];
-                for side in 0..2 {
-                    out[per_wheelset * k + 2 * direction + side] =
-                        along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
+        let values = self.values_at(p);
+        let mut written = 0;
+        if let Some(beam) = &self.beam {
+            let speed = values[self.speed];
+            let directions = beam.directions();
+            let per_wheelset = 2 * directions.len();
+            let wheelsets = self.bodies.iter().filter(|b| b.is_wheelset);
+            for (k, body) in wheelsets.enumerate() {
+                let along = beam.position(speed, t, body.x);
+                for (direction, track, first) in &directions {
+                    let states = &x[*first..*first + track.track.dimension()];
+                    for side in 0..2 {
+                        out[per_wheelset * k + 2 * direction + side] =
+                            along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
+                    }
                 }
+                written += per_wheelset;
             }
+        }
+        if !matches!(self.contact, Contact::Table(_)) {
+            return;
+        }
+        let frames = self.frames(&values, t);
+        for (b, body) in self.bodies.iter().enumerate() {
+            if !body.is_wheelset {
+                continue;
+            }
+            let forces = self.contact_forces(t, &values, b, frames.as_deref(), &|i| x[i]);
+            let (lateral, vertical) = match forces {
+                Some(WheelsetForces {
+                    rail_lateral: Some(y),
+                    rail_vertical: Some(q),
+                    ..
+                }) => (y, q),
+                _ => ([f64::NAN; 2], [f64::NAN; 2]),
+            };
+            out[written..written + 4].copy_from_slice(&[
+                lateral[0],
+                lateral[1],
+                vertical[0],
+                vertical[1],
+            ]);
+            written += 4;
         }
     }
 
@@ -1250,6 +1301,10 @@ pub fn state_unit(name: &str) -> Option<&'static str> {
         _ => return None,
     })
 }
+
+/// The wheel force outputs of each wheelset, in output order: lateral
+/// right and left, vertical right and left [N].
+const WHEEL_FORCES: [&str; 4] = ["Y_r", "Y_l", "Q_r", "Q_l"];
 
 /// Typical size of vehicle states [m, rad, m/s, rad/s].
 const TYPICAL_STATE_SIZE: f64 = 1e-3;
