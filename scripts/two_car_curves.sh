@@ -9,12 +9,16 @@
 #   then follows it along c_steering from there.
 # - Figs. 8.21/8.22: ws1's angle of attack through the S-curve (R = 300 m
 #   right then left, no cant, no transitions, 14 m/s, c_steering 750 kN/m)
-#   at both inclinations, and at 1:40 with a soft steering (30 kN/m). Every
-#   one of these simulations ends in a derailment (a wheelset leaves its
-#   geometry table at 12 mm): simulate then writes the series up to the
-#   failure and exits with an error, which the script accepts
+#   on rigid track at both inclinations, and at 1:40 with a soft steering
+#   (30 kN/m): each of these ends when a wheelset in flange contact,
+#   bouncing on the undamped contact stiffness, is thrown off (it leaves
+#   its geometry table at 12 mm): simulate writes the series up to the
+#   failure and exits with an error, which the script accepts. Then at
+#   1:40 on the thesis's damped moving track (section 7.1), where the
+#   train runs through (about 20 minutes: RODAS takes over from DOP853).
+#   The wheel loads (WS.Q_r, WS.Q_l) show the bouncing
 #   (docs/thesis-chapter8.md).
-# Every run at default settings. Run from the project root; about 3
+# Every run at default settings. Run from the project root; about 25
 # minutes after the build.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
@@ -30,14 +34,16 @@ for y in ws1.y ws1.psi; do
     -o $out/two-car-curve-vs-steering-$y.png --y $y \
     --title "Two-car train, R = 500 m, cant 150 mm, 30 m/s: quasi-static $y of ws1 (1:20, 1:40)"
 done
+columns=ws1.y,ws1.z,ws1.psi,kerf.psi,car1.psi,ws2.y,ws2.psi,ws4.y,ws4.z,ws4.psi,ws1.Q_r,ws1.Q_l,ws4.Q_r,ws4.Q_l
 for variant in s-curve s-curve-1-40; do
-  bifur simulate two-car-test-vehicle-$variant --t-end 24 --dt 0.01 \
-    --columns ws1.y,ws1.z,ws1.psi,kerf.psi,car1.psi,ws2.y,ws2.psi,ws4.y,ws4.z,ws4.psi \
+  bifur simulate two-car-test-vehicle-$variant --t-end 24 --dt 0.01 --columns $columns \
     -o $out/two-car-$variant.json || true
 done
 bifur simulate two-car-test-vehicle-s-curve-1-40 --set c_steering=3e4 --t-end 24 --dt 0.01 \
-  --columns ws1.y,ws1.z,ws1.psi,kerf.psi,car1.psi,ws2.y,ws2.psi,ws4.y,ws4.z,ws4.psi \
-  -o $out/two-car-s-curve-1-40-soft.json || true
+  --columns $columns -o $out/two-car-s-curve-1-40-soft.json || true
+bifur simulate two-car-test-vehicle-s-curve-1-40-track --t-end 24 --dt 0.01 --columns $columns \
+  -o $out/two-car-s-curve-1-40-track.json
 bifur plot $out/two-car-s-curve.json $out/two-car-s-curve-1-40.json $out/two-car-s-curve-1-40-soft.json \
+  $out/two-car-s-curve-1-40-track.json \
   -o $out/two-car-s-curve.png --y ws1.psi \
   --title "Two-car train, S-curve R = 300 m at 14 m/s: ws1 angle of attack"

@@ -179,7 +179,12 @@ def flipped(problem):
             e[key][0] = r(-e[key][0]) + 0.0
     return p
 
-def variant(name, rails, inclination, extra_description, curve=None, trailing=False, parameters=None):
+# The moving track of kerf-half-car-track (thesis section 7.1).
+MOVING_TRACK = {"kind": "moving", "mass": 500, "stiffness": {"y": 25000000.0, "z": 100000000.0},
+                "damping": {"y": 45000.0, "z": 90000.0}}
+
+def variant(name, rails, inclination, extra_description, curve=None, trailing=False, parameters=None,
+            track=None):
     """One problem file: `parameters` maps a name to (default value, unit)."""
     p = json.loads(json.dumps(problem))
     p["name"] = name
@@ -187,6 +192,8 @@ def variant(name, rails, inclination, extra_description, curve=None, trailing=Fa
     p["model"]["contact"]["inclination"] = inclination
     if curve:
         p["model"]["curve"] = curve
+    if track:
+        p["model"]["track"] = track
     for key, (value, unit) in (parameters or {}).items():
         p["parameters"][key] = value
         p["units"][key] = unit
@@ -252,6 +259,12 @@ variants += [
     variant("two-car-test-vehicle-s-curve-1-40", "inclined 1:40", 0.0,
             S_CURVE_TEXT + "Rails at 1:40: the contact nearest the thesis's 1:20 (see "
             "two-car-test-vehicle-curve-1-40).", curve=S_CURVE, parameters=S_PARAMETERS),
+    variant("two-car-test-vehicle-s-curve-1-40-track", "inclined 1:40", 0.0,
+            S_CURVE_TEXT + "Rails at 1:40, and under every wheelset the moving track of kerf-half-car-track "
+            "(thesis section 7.1: a 500 kg track body on 25 MN/m lateral and 100 MN/m vertical springs, damped "
+            "at 20 % of critical): on rigid track the wheelsets in flange contact bounce on the undamped "
+            "contact stiffness and are thrown off (docs/thesis-chapter8.md); 149 states.",
+            curve=S_CURVE, parameters=S_PARAMETERS, track=MOVING_TRACK),
 ]
 for p in variants:
     path = os.path.join("problems", p["name"] + ".json")
