@@ -350,6 +350,68 @@ fn the_linear_critical_speed_names_the_bogie_that_hunts() {
     let shares = special[0]["mode_shares"].as_object().unwrap();
     let total: f64 = shares.values().map(|v| v.as_f64().unwrap()).sum();
     assert!((total - 1.0).abs() < 1e-12, "shares sum to {total}");
+    // Truth: bisection on the largest real part of the eigenvalues at the
+    // equilibrium, independent of the continuation's test function and
+    // locator; to 1e-6 relative (the issue's bound; the bisection goes to
+    // 1e-9 m/s). The equilibrium is the centred train sunk 3e-8 m into its
+    // 1e9 N/m contacts (30 N of each wheel's 78 kN), the same at every
+    // speed; at the unsunk rest state the Hopf point lies 4.6e-5 relative
+    // higher (the creep coefficients follow the normal force).
+    let first = special
+        .iter()
+        .min_by(|a, b| {
+            a["par"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["par"].as_f64().unwrap())
+        })
+        .unwrap();
+    let hopf = first["par"].as_f64().unwrap();
+    let equilibrium: Vec<f64> = first["state"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let by_bisection = first_hopf_by_bisection(
+        &load("two-car-test-vehicle"),
+        &equilibrium,
+        hopf - 1.0,
+        hopf + 1.0,
+    );
+    eprintln!("HB1 {hopf} m/s, by bisection {by_bisection} m/s");
+    assert!(
+        ((by_bisection - hopf) / hopf).abs() < 1e-6,
+        "HB1 {hopf} against bisection {by_bisection}"
+    );
+}
+
+/// The speed in `(low, high)` [m/s] at which the largest real part of the
+/// train's eigenvalues at state `rest` crosses zero, by bisection.
+fn first_hopf_by_bisection(problem: &Problem, rest: &[f64], mut low: f64, mut high: f64) -> f64 {
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let largest_real_part = |speed: f64| {
+        let mut parameters = problem.parameters.clone();
+        parameters[system.parameter_index("V").unwrap()] = speed;
+        let mut jacobian = faer::Mat::zeros(n, n);
+        system.jacobian(0.0, rest, &parameters, jacobian.as_mut());
+        bifur::linalg::eigenvalues(&jacobian)
+            .unwrap()
+            .iter()
+            .map(|z| z[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert!(largest_real_part(low) < 0.0 && largest_real_part(high) > 0.0);
+    while high - low > 1e-9 {
+        let middle = 0.5 * (low + high);
+        if largest_real_part(middle) < 0.0 {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    0.5 * (low + high)
 }
 
 /// `eq` on the train in its curve at default settings (issue 16's
@@ -396,4 +458,82 @@ fn the_curve_variant_starts_its_equilibria_at_default_settings() {
         .iter()
         .fold(0.0f64, |m, r| m.max(r.abs()));
     assert!(worst < 1e-6, "largest rate {worst}");
+}
+
+/// The amplitude of ws1's lateral motion after simulating `duration` [s]
+/// at speed `speed` [m/s] from `x0`: √(y² + (ẏ/ω)²) with ω the fold
+/// orbit's angular frequency, an estimate that does not depend on the
+/// phase at which the simulation stops [m].
+fn ws1_amplitude_after(
+    problem: &Problem,
+    speed: f64,
+    x0: &[f64],
+    omega: f64,
+    duration: f64,
+) -> f64 {
+    use bifur::ode::integrator::{Integrator, NoObserver};
+    use bifur::ode::{IntegratorParams, SystemOde};
+    let system = problem.system.as_ref();
+    let mut parameters = problem.parameters.clone();
+    parameters[system.parameter_index("V").unwrap()] = speed;
+    let ode = SystemOde::new(system, &parameters);
+    let mut integrator = Integrator::new(IntegratorParams::default(), x0.len()).unwrap();
+    let outcome = integrator
+        .integrate(&ode, 0.0, x0, duration, &mut NoObserver)
+        .unwrap();
+    let names = system.state_names();
+    let at = |name: &str| outcome.x[names.iter().position(|s| s == name).unwrap()];
+    (at("ws1.y").powi(2) + (at("ws1.y_dot") / omega).powi(2)).sqrt()
+}
+
+#[test]
+fn the_trains_nonlinear_critical_speed_is_bracketed_by_brute_force() {
+    // Truth by simulation (issue 18): 0.5 m/s below the fold of cycles
+    // LPC1 of the committed branch (results/two-car-hb3-po.json, 29.538
+    // m/s, a 0.27 mm orbit of ws1) no orbit exists and a simulation from
+    // the fold orbit decays to the equilibrium (measured: 3e-4 mm after
+    // 5 s); 0.5 m/s above it the train keeps hunting on the stable branch
+    // (0.305 mm). Bounds: below, a hundredth of the fold orbit's
+    // amplitude after 8 s; above, more than 0.2 mm.
+    let problem = load("two-car-test-vehicle");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("results/two-car-hb3-po.json"),
+    )
+    .unwrap();
+    let branch: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        branch["problem_hash"].as_str(),
+        Some(problem.content_hash.as_str()),
+        "results/two-car-hb3-po.json is of another version of the problem: regenerate it (docs/thesis-chapter8.md)"
+    );
+    for (name, value) in branch["fixed"].as_object().unwrap() {
+        assert_eq!(
+            problem.parameters[problem.system.parameter_index(name).unwrap()],
+            value.as_f64().unwrap(),
+            "{name}"
+        );
+    }
+    let fold = branch["special"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["label"] == "LPC1")
+        .expect("the branch's LPC1");
+    let speed = fold["par"].as_f64().unwrap();
+    let omega = 2.0 * std::f64::consts::PI / fold["period"].as_f64().unwrap();
+    let x0: Vec<f64> = fold["state"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let size = ws1_amplitude_after(&problem, speed, &x0, omega, 0.0);
+    assert!(size > 0.2e-3, "the fold orbit's ws1 amplitude {size} m");
+    let below = ws1_amplitude_after(&problem, speed - 0.5, &x0, omega, 8.0);
+    let above = ws1_amplitude_after(&problem, speed + 0.5, &x0, omega, 8.0);
+    assert!(
+        below < 0.01 * size,
+        "0.5 m/s below LPC1: {below} m after 8 s"
+    );
+    assert!(above > 0.2e-3, "0.5 m/s above LPC1: {above} m after 8 s");
 }
