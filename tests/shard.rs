@@ -232,3 +232,93 @@ fn merge_refuses_what_is_not_one_whole_run() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("1..=N"));
 }
+
+#[test]
+fn a_sharded_exploration_merges_and_traces_into_the_whole_runs_file() {
+    // The two-cycles problem (two coexisting stable cycles with known
+    // folds, tests/explore.rs): the whole run's summary, and that of
+    // `explore --cells` on the merged cells of three shards, are the same
+    // text but for the command line; a shard traces nothing.
+    let explore = [
+        "explore",
+        &bundled("two-cycles"),
+        "--par",
+        "mu",
+        "--range",
+        "-0.6:0.6",
+        "--values",
+        "7",
+        "--perturb",
+        "x=0.3,1.3",
+        "--t-transient",
+        "50",
+    ]
+    .map(str::to_string);
+    let run = |dir: &Path, extra: &[&str]| {
+        let mut args: Vec<&str> = explore.iter().map(String::as_str).collect();
+        args.extend(extra);
+        succeed(dir, &args)
+    };
+    let without_command = |dir: &Path| -> String {
+        let text = std::fs::read_to_string(dir.join("ex.json")).unwrap();
+        text.lines()
+            .filter(|l| !l.trim_start().starts_with("\"command\""))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let whole = tempfile::tempdir().unwrap();
+    run(whole.path(), &["-o", "ex.json"]);
+    let sharded = tempfile::tempdir().unwrap();
+    let d = sharded.path();
+    for k in 1..=3 {
+        let (shard, name) = (format!("{k}/3"), format!("part{k}.json"));
+        let out = run(d, &["--shard", &shard, "-o", &name]);
+        assert!(out.contains("join the shards with bifur merge"), "{out}");
+        let part: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(&name)).unwrap()).unwrap();
+        assert_eq!(part["branches"].as_array().map(Vec::len), Some(0));
+        assert_eq!(part["shard"]["items"], 14);
+    }
+    succeed(
+        d,
+        &[
+            "merge",
+            "-o",
+            "cells.json",
+            "part2.json",
+            "part3.json",
+            "part1.json",
+        ],
+    );
+    run(d, &["--cells", "cells.json", "-o", "ex.json"]);
+    assert_eq!(without_command(d), without_command(whole.path()));
+    // Cells of another exploration, or a shard, are refused.
+    let other = bifur(
+        d,
+        &[
+            "explore",
+            &bundled("two-cycles"),
+            "--par",
+            "mu",
+            "--range",
+            "-0.6:0.6",
+            "--values",
+            "5",
+            "--perturb",
+            "x=0.3,1.3",
+            "--t-transient",
+            "50",
+            "--cells",
+            "cells.json",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        stderr.contains("field 'values'") && stderr.contains("another exploration"),
+        "{stderr}"
+    );
+    let mut shard_as_cells: Vec<&str> = explore.iter().map(String::as_str).collect();
+    shard_as_cells.extend(["--cells", "part1.json"]);
+    let stderr = String::from_utf8_lossy(&bifur(d, &shard_as_cells).stderr).into_owned();
+    assert!(stderr.contains("bifur merge first"), "{stderr}");
+}

@@ -110,18 +110,23 @@ pub struct ExploreSettings<'a> {
     pub lyapunov_returns: usize,
 }
 
-/// Every cell (value × start), computed in parallel and returned in grid
-/// order (values outer, starts inner), so a run is the same on any number
-/// of threads.
+/// The cells (value × start) whose position `i` in grid order (values
+/// outer, starts inner) is `selected` (every one, or a shard's), computed
+/// in parallel and returned in grid order, so a run is the same on any
+/// number of threads.
 pub fn explore_cells<S: System + ?Sized + Sync>(
     system: &S,
     parameters: &[f64],
     settings: &ExploreSettings,
+    selected: &(dyn Fn(usize) -> bool + Sync),
 ) -> Vec<Cell> {
     let grid: Vec<(f64, usize)> = settings
         .values
         .iter()
         .flat_map(|&v| (0..settings.starts.len()).map(move |k| (v, k)))
+        .enumerate()
+        .filter(|(i, _)| selected(*i))
+        .map(|(_, cell)| cell)
         .collect();
     grid.par_iter()
         .map(|&(value, start)| {

@@ -12,12 +12,16 @@ use anyhow::{anyhow, bail, Context, Result};
 use bifur::analysis::explore::{
     distinct_orbits, explore_cells, on_branch, Attractor, Cell, ExploreSettings,
 };
+use bifur::analysis::explore::{IrregularMotion, PeriodicAttractor};
 use bifur::cont::critical::lowest_stable_parameter;
 use bifur::cont::periodic::OrbitSymmetry;
 use bifur::field::UniqueMap;
 use bifur::io::branch::read_branch_with_fields;
+use bifur::io::formats::EXPLORE;
+use bifur::io::shard::{owned, Shard};
 use clap::{Args, Parser};
 use serde::Serialize;
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -71,6 +75,17 @@ pub struct ExploreArgs {
     /// STEM-branchK.json (and STEM-branchK-up.json).
     #[arg(short, long, default_value = "explore.json")]
     pub output: PathBuf,
+    /// Simulate only shard K of N (`K/N`: every N-th cell, values outer,
+    /// starts inner) and trace nothing: `bifur merge` joins the shards'
+    /// cells, and `explore --cells MERGED` with the same options traces
+    /// their attractors.
+    #[arg(long, value_parser = super::common::shard, conflicts_with = "cells")]
+    pub shard: Option<Shard>,
+    /// Take every cell from an explore file of the same exploration (a
+    /// merged sharded run, or a whole one) instead of simulating them,
+    /// then trace their attractors.
+    #[arg(long)]
+    pub cells: Option<PathBuf>,
 }
 
 /// A `continue` command line parsed as `bifur continue` parses it.
@@ -103,6 +118,10 @@ struct CellRecord {
     size: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     symmetric: Option<bool>,
+    /// Periodic cells: `none`, `half-period` or `spatial` (how the orbit
+    /// lies to the system's symmetry).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    symmetry: Option<&'static str>,
     /// Motions that do not close: their largest Lyapunov exponent [1/s]
     /// and mean return time [s].
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -147,6 +166,9 @@ struct Summary {
     /// Each start's set states, `{name: value}`.
     starts: Vec<serde_json::Map<String, serde_json::Value>>,
     t_transient: f64,
+    /// A shard's part of the run (its cells only, no branches).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shard: Option<Shard>,
     cells: Vec<CellRecord>,
     branches: Vec<BranchRecord>,
     /// The lowest stable parameter over every branch, with its branch file
@@ -202,36 +224,37 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
             x
         })
         .collect();
-    super::common::check_work(
-        &format!(
-            "{} simulations of {} s",
-            values.len() * starts.len(),
-            args.t_transient
-        ),
-        (values.len() * starts.len()) as f64,
-        10_000.0,
-        "cells",
-        "use fewer --values or starts",
-    )?;
-    let integrator = simulation_integrator();
-    let settings = ExploreSettings {
-        index,
-        values: &values,
-        starts: &starts,
-        transient: args.t_transient,
-        integrator: &integrator,
-        observed: observed_index,
-        lyapunov_returns: args.lyapunov_returns,
+    let start_records = start_records(&start_list);
+    let cells = match &args.cells {
+        Some(path) => {
+            let run = Exploration {
+                problem: &problem.name,
+                parameter: &args.par,
+                observed: &observed,
+                values: &values,
+                starts: &start_records,
+                t_transient: args.t_transient,
+            };
+            read_cells(path, &run)?
+        }
+        None => {
+            let settings = ExploreSettings {
+                index,
+                values: &values,
+                starts: &starts,
+                transient: args.t_transient,
+                integrator: &simulation_integrator(),
+                observed: observed_index,
+                lyapunov_returns: args.lyapunov_returns,
+            };
+            simulate_cells(&args, &problem, &settings)?
+        }
     };
-    eprintln!(
-        "explore: {} values × {} starts, {} s each",
-        values.len(),
-        starts.len(),
-        args.t_transient
-    );
-    let cells = explore_cells(system, &problem.parameters, &settings);
     let mut records: Vec<CellRecord> = cells.iter().map(cell_record).collect();
-    let (branches, traced) = trace_attractors(&args, &cells, &start_list, &observed)?;
+    let (branches, traced) = match args.shard {
+        Some(_) => (Vec::new(), Vec::new()),
+        None => trace_attractors(&args, &cells, &start_list, &observed)?,
+    };
     // Which branch each periodic cell lies on.
     for (cell, record) in cells.iter().zip(records.iter_mut()) {
         if let Attractor::Periodic(orbit) = &cell.attractor {
@@ -241,6 +264,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
                 .map(|t| t.file.clone());
         }
     }
+    let (values_count, start_count) = (values.len(), start_list.len());
     let nonlinear_critical = branches
         .iter()
         .filter_map(|b| {
@@ -250,7 +274,7 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         })
         .min_by(|a, b| a.0.total_cmp(&b.0));
     let summary = Summary {
-        format: "bifur.explore/2",
+        format: EXPLORE,
         problem: problem.name.clone(),
         command: command_line(),
         version: bifur::VERSION,
@@ -258,16 +282,12 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         observed,
         perturbed,
         values,
-        starts: start_list
-            .iter()
-            .map(|start| {
-                start
-                    .iter()
-                    .map(|(name, value)| (name.clone(), serde_json::json!(value)))
-                    .collect()
-            })
-            .collect(),
+        starts: start_records,
         t_transient: args.t_transient,
+        shard: args.shard.map(|shard| Shard {
+            items: values_count * start_count,
+            ..shard
+        }),
         cells: records,
         branches,
         nonlinear_critical,
@@ -281,13 +301,190 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
     })
     .with_context(|| format!("cannot write {}", args.output.display()))?;
     report(&args, &summary);
-    Ok(
-        if summary.nonlinear_critical.is_some() && summary.complete {
-            0
-        } else {
-            EXIT_PARTIAL
-        },
-    )
+    let found = summary.nonlinear_critical.is_some() || summary.shard.is_some();
+    Ok(if found && summary.complete {
+        0
+    } else {
+        EXIT_PARTIAL
+    })
+}
+
+/// Each start's set states as the summary records them, `{name: value}`.
+fn start_records(starts: &[Start]) -> Vec<serde_json::Map<String, Value>> {
+    starts
+        .iter()
+        .map(|start| {
+            start
+                .iter()
+                .map(|(name, value)| (name.clone(), serde_json::json!(value)))
+                .collect()
+        })
+        .collect()
+}
+
+/// Simulate the cells of `settings` (a shard's, with `--shard`).
+fn simulate_cells(
+    args: &ExploreArgs,
+    problem: &bifur::problem::Problem,
+    settings: &ExploreSettings,
+) -> Result<Vec<Cell>> {
+    let total = settings.values.len() * settings.starts.len();
+    let simulated = bifur::io::shard::owned_count(args.shard, total);
+    super::common::check_work(
+        &format!("{simulated} simulations of {} s", args.t_transient),
+        simulated as f64,
+        10_000.0,
+        "cells",
+        "use fewer --values or starts, or --shard",
+    )?;
+    eprintln!(
+        "explore: {} values × {} starts, {} s each{}",
+        settings.values.len(),
+        settings.starts.len(),
+        args.t_transient,
+        args.shard
+            .map(|s| format!("; shard {}/{}: {simulated} cells", s.index, s.count))
+            .unwrap_or_default()
+    );
+    let shard = args.shard;
+    Ok(explore_cells(
+        problem.system.as_ref(),
+        &problem.parameters,
+        settings,
+        &|i| owned(shard, i),
+    ))
+}
+
+/// What makes two explore runs one exploration: the cells of one serve
+/// the other (`--cells`).
+struct Exploration<'a> {
+    problem: &'a str,
+    parameter: &'a str,
+    observed: &'a str,
+    values: &'a [f64],
+    starts: &'a [serde_json::Map<String, Value>],
+    t_transient: f64,
+}
+
+/// The cells of the explore file `path`, checked to be every cell of
+/// `run`'s exploration, in grid order.
+fn read_cells(path: &Path, run: &Exploration) -> Result<Vec<Cell>> {
+    let name = path.display();
+    let text = bifur::io::input::read_text(path, bifur::io::input::DATA_LIMIT)
+        .with_context(|| format!("cannot read {name}"))?;
+    let file: Value =
+        serde_json::from_str(&text).with_context(|| format!("{name}: not a JSON file"))?;
+    if file["format"] != EXPLORE {
+        bail!(
+            "{name}: not a {EXPLORE} file (field 'format': {})",
+            file["format"]
+        );
+    }
+    if !file["shard"].is_null() {
+        bail!("{name}: one shard of a run; join the shards with bifur merge first");
+    }
+    if file["complete"] != true {
+        bail!("{name}: an interrupted run (complete: false); rerun it or its shard");
+    }
+    let expected: [(&str, Value); 6] = [
+        ("problem", run.problem.into()),
+        ("parameter", run.parameter.into()),
+        ("observed", run.observed.into()),
+        ("values", serde_json::json!(run.values)),
+        ("starts", serde_json::json!(run.starts)),
+        ("t_transient", serde_json::json!(run.t_transient)),
+    ];
+    for (field, value) in &expected {
+        if &file[*field] != value {
+            bail!(
+                "{name}: field '{field}' is {}, this run's is {value}: the cells are of another exploration",
+                file[*field]
+            );
+        }
+    }
+    let records = file["cells"].as_array().cloned().unwrap_or_default();
+    let starts = run.starts.len();
+    if records.len() != run.values.len() * starts {
+        bail!(
+            "{name}: {} cells where the exploration has {} ({} values × {starts} starts)",
+            records.len(),
+            run.values.len() * starts,
+            run.values.len()
+        );
+    }
+    records
+        .iter()
+        .enumerate()
+        .map(|(i, record)| {
+            let cell =
+                cell_from_record(record).with_context(|| format!("{name}: field 'cells[{i}]'"))?;
+            if cell.parameter != run.values[i / starts] || cell.start != i % starts {
+                bail!("{name}: field 'cells[{i}]' is out of grid order");
+            }
+            Ok(cell)
+        })
+        .collect()
+}
+
+/// A cell back from its record (the orbit's state is not recorded: the
+/// branches start from their cell's start by simulation).
+fn cell_from_record(record: &Value) -> Result<Cell> {
+    let number = |field: &str| {
+        record[field]
+            .as_f64()
+            .ok_or_else(|| anyhow!("no number '{field}'"))
+    };
+    let motion = || -> Result<IrregularMotion> {
+        Ok(IrregularMotion {
+            largest_exponent: number("largest_exponent")?,
+            mean_return: number("mean_return")?,
+        })
+    };
+    let attractor = match record["attractor"].as_str().unwrap_or_default() {
+        "equilibrium" => Attractor::Equilibrium,
+        "not closed" => Attractor::NotClosed,
+        "quasi-periodic" => Attractor::QuasiPeriodic(motion()?),
+        "chaotic" => Attractor::Chaotic(motion()?),
+        "failed" => Attractor::Failed(record["message"].as_str().unwrap_or_default().into()),
+        "periodic" => Attractor::Periodic(PeriodicAttractor {
+            state: Vec::new(),
+            period: number("period")?,
+            size: number("size")?,
+            symmetry: record["symmetry"]
+                .as_str()
+                .and_then(symmetry_from_name)
+                .ok_or_else(|| anyhow!("no 'symmetry' (none, half-period or spatial)"))?,
+        }),
+        other => bail!("attractor '{other}' is not one explore writes"),
+    };
+    Ok(Cell {
+        parameter: number("par")?,
+        start: record["start"]
+            .as_u64()
+            .ok_or_else(|| anyhow!("no start index 'start'"))? as usize,
+        attractor,
+    })
+}
+
+/// The names of [`OrbitSymmetry`] in explore files.
+const SYMMETRY_NAMES: [(OrbitSymmetry, &str); 3] = [
+    (OrbitSymmetry::None, "none"),
+    (OrbitSymmetry::HalfPeriod, "half-period"),
+    (OrbitSymmetry::Spatial, "spatial"),
+];
+
+fn symmetry_name(symmetry: OrbitSymmetry) -> &'static str {
+    SYMMETRY_NAMES
+        .iter()
+        .find(|(s, _)| *s == symmetry)
+        .map_or("none", |(_, name)| name)
+}
+
+fn symmetry_from_name(name: &str) -> Option<OrbitSymmetry> {
+    SYMMETRY_NAMES
+        .iter()
+        .find(|(_, n)| *n == name)
+        .map(|(s, _)| *s)
 }
 
 /// A branch (continued towards lower values) from each periodic attractor
@@ -477,6 +674,7 @@ fn cell_record(cell: &Cell) -> CellRecord {
         period: None,
         size: None,
         symmetric: None,
+        symmetry: None,
         largest_exponent: None,
         mean_return: None,
         message: None,
@@ -503,6 +701,7 @@ fn cell_record(cell: &Cell) -> CellRecord {
             record.period = Some(orbit.period);
             record.size = Some(orbit.size);
             record.symmetric = Some(orbit.symmetry == OrbitSymmetry::HalfPeriod);
+            record.symmetry = Some(symmetry_name(orbit.symmetry));
         }
     }
     record
@@ -584,6 +783,18 @@ fn stop_of(reason: &str) -> bifur::cont::StopReason {
 }
 
 fn report(args: &ExploreArgs, summary: &Summary) {
+    if let Some(shard) = summary.shard {
+        println!(
+            "shard {}/{}: {} of {} cells simulated into {}; join the shards with bifur merge, \
+             then explore --cells MERGED (the same options) traces their attractors",
+            shard.index,
+            shard.count,
+            summary.cells.len(),
+            shard.items,
+            args.output.display()
+        );
+        return;
+    }
     let count = |kind: &str| summary.cells.iter().filter(|c| c.attractor == kind).count();
     println!(
         "{} cells: {} equilibrium, {} periodic, {} quasi-periodic, {} chaotic, {} not closed, \

@@ -1,5 +1,6 @@
 //! `bifur merge`: join the files of a run cut by `--shard K/N` (maps,
-//! sweeps, `critical`, `sensitivity`) into the file the whole run writes —
+//! sweeps, `critical`, `sensitivity`; `explore`'s cells, which
+//! `explore --cells` then traces) into the file the whole run writes —
 //! the same records in the same order, the same closing fields, the
 //! command line without `--shard` and with the merged output; only the
 //! timings differ (the shards' wall times add up).
@@ -40,6 +41,8 @@ struct ShardFile {
 fn records_key(format: &str) -> &'static str {
     if format == SENSITIVITY_FORMAT {
         "entries"
+    } else if format == formats::EXPLORE {
+        "cells"
     } else {
         "points"
     }
@@ -365,6 +368,50 @@ fn merge_sensitivity(files: &[ShardFile], output: &Path) -> Result<(usize, bool)
     Ok((whole.entries.len(), true))
 }
 
+/// Explore shards: their cells joined in grid order into the cells file
+/// of the whole exploration, which `explore --cells` traces; no branches
+/// yet (the shards trace none).
+fn merge_explore(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
+    let first = &files[0];
+    let values: Vec<f64> = first.value["values"]
+        .as_array()
+        .map(|v| v.iter().filter_map(Value::as_f64).collect())
+        .unwrap_or_default();
+    let starts = first.value["starts"].as_array().map_or(0, Vec::len);
+    let position = |r: &Value| -> Option<usize> {
+        let par = r["par"].as_f64()?;
+        let value = values.iter().position(|v| *v == par)?;
+        Some(value * starts + r["start"].as_u64()? as usize)
+    };
+    for file in files {
+        if file.value["complete"] != true {
+            bail!(
+                "{}: shard {}/{} was interrupted (complete: false); rerun that shard",
+                file.path.display(),
+                file.shard.index,
+                file.shard.count
+            );
+        }
+    }
+    let items = first.shard.items;
+    let mut cells = gather(files, position, Some(&|s| s.owned_count(items)))?;
+    cells.sort_by_key(|r| position(r));
+    let mut whole = first.value.as_object().cloned().unwrap_or_default();
+    whole.remove("shard");
+    if let Some(Value::String(command)) = whole.get("command") {
+        let command = whole_command(command, output);
+        whole.insert("command".into(), command.into());
+    }
+    let count = cells.len();
+    whole.insert("cells".into(), Value::Array(cells));
+    let text = serde_json::to_string_pretty(&Value::Object(whole))?;
+    bifur::io::partial::write_file(output, |file| {
+        use std::io::Write;
+        file.write_all(text.as_bytes())
+    })?;
+    Ok((count, true))
+}
+
 pub fn run(args: MergeArgs) -> Result<i32> {
     let files = args
         .shards
@@ -383,8 +430,9 @@ pub fn run(args: MergeArgs) -> Result<i32> {
         f if f == formats::SWEEP => merge_sweep(&files, output),
         f if f == formats::CURVE && kind == "critical" => merge_critical(&files, output),
         f if f == SENSITIVITY_FORMAT => merge_sensitivity(&files, output),
+        f if f == formats::EXPLORE => merge_explore(&files, output),
         other => bail!(
-            "{}: {other} files are not sharded (--shard runs: eigmap, transient, sweep, critical, sensitivity)",
+            "{}: {other} files are not sharded (--shard runs: eigmap, transient, sweep, critical, sensitivity, explore)",
             files[0].path.display()
         ),
     }

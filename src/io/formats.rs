@@ -21,3 +21,6 @@ pub const PATCH: &str = "bifur.patch/1";
 pub const CREEP_SURFACE: &str = "bifur.creep-surface/1";
 /// Contact geometry tables (`bifur geometry`).
 pub const GEOMETRY: &str = "bifur.geometry/1";
+
+/// The summary of `bifur explore`: its cells and branches.
+pub const EXPLORE: &str = "bifur.explore/2";
