@@ -24,8 +24,15 @@ bifur fold2 two-car-test-vehicle --from $out/two-car-eq.json --point HB3 --par V
 bifur plot $out/two-car-hopf-vs-steering.json $out/two-car-fold-vs-steering.json \
   -o $out/two-car-fold-vs-steering.png \
   --title "Two-car train: linear (HB3) and nonlinear (LPC1) critical speed against c_steering"
+# Against the yaw damping in two runs from the nominal damping, down to 10 %
+# and up to 200 % (each starts at an end of its range, so it goes one way),
+# each its own file: either can be rerun alone.
 bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-steering.json --point UZ2 --par V \
-  --par2 yaw_damping --range2 0.1:2 --range 5:150 --mark 0.1,0.5,1.5,2 \
+  --par2 yaw_damping --range2 0.1:1 --range 5:150 --mark 0.1,0.5 \
   -o $out/two-car-fold-vs-yaw-damping.json
-bifur plot $out/two-car-fold-vs-yaw-damping.json -o $out/two-car-fold-vs-yaw-damping.png \
+bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-steering.json --point UZ2 --par V \
+  --par2 yaw_damping --range2 1:2 --range 5:150 --mark 1.5,2 \
+  -o $out/two-car-fold-vs-yaw-damping-up.json
+bifur plot $out/two-car-fold-vs-yaw-damping.json $out/two-car-fold-vs-yaw-damping-up.json \
+  -o $out/two-car-fold-vs-yaw-damping.png \
   --title "Two-car train: nonlinear critical speed (LPC1) against yaw damping"

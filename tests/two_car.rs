@@ -220,6 +220,58 @@ fn the_variants_load_and_the_trailing_train_is_the_leading_one_turned_round() {
 
 /// The mass [kg] in a wheel load written as `9.81 * (a + b + c) / 2`,
 /// per axle.
+#[test]
+fn the_wheel_forces_at_rest_carry_the_weight_with_no_lateral_force() {
+    // Truth: at the straight-track equilibrium (settled for 0.5 s at
+    // 20 m/s from rest) the fourteen wheels' vertical forces on the rails
+    // (the new outputs WS.Q_r, WS.Q_l) add up to the train's weight, 9.81
+    // times every body's mass (1e-4: the start is 3e-8 m from each wheel's
+    // vertical balance on the 1e9 N/m contact, an oscillation of 30 N of
+    // 78 kN decaying since), and each wheelset's two lateral forces cancel
+    // (the mirror; 1e-9 of the wheel load).
+    let problem = load("two-car-test-vehicle");
+    let system = problem.system.as_ref();
+    let spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(bundled("two-car-test-vehicle")).unwrap())
+            .unwrap();
+    let weight: f64 = spec["model"]["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| if b["mirror"] == true { 2.0 } else { 1.0 } * b["mass"].as_f64().unwrap())
+        .sum::<f64>()
+        * 9.81;
+    let rest = state_after(&problem, 20.0, &vec![0.0; system.dimension()], 0.5);
+    let names = system.output_names();
+    let mut outputs = vec![0.0; names.len()];
+    let mut parameters = problem.parameters.clone();
+    parameters[system.parameter_index("V").unwrap()] = 20.0;
+    system.outputs(0.5, &rest, &parameters, &mut outputs);
+    let of = |suffix: &str| -> Vec<f64> {
+        names
+            .iter()
+            .zip(&outputs)
+            .filter(|(n, _)| n.ends_with(suffix))
+            .map(|(_, v)| *v)
+            .collect()
+    };
+    let (q_r, q_l, y_r, y_l) = (of(".Q_r"), of(".Q_l"), of(".Y_r"), of(".Y_l"));
+    assert_eq!(q_r.len(), 7);
+    let carried: f64 = q_r.iter().chain(&q_l).sum();
+    assert!(
+        (carried / weight - 1.0).abs() < 1e-4,
+        "{carried} N of {weight} N"
+    );
+    for k in 0..7 {
+        assert!(
+            (y_r[k] + y_l[k]).abs() < 1e-9 * q_r[k],
+            "wheelset {k}: {} and {}",
+            y_r[k],
+            y_l[k]
+        );
+    }
+}
+
 fn axle_mass(load: &str) -> f64 {
     let inner = load
         .strip_prefix("9.81 * (")
@@ -471,6 +523,14 @@ fn ws1_amplitude_after(
     omega: f64,
     duration: f64,
 ) -> f64 {
+    let x = state_after(problem, speed, x0, duration);
+    let names = problem.system.state_names();
+    let at = |name: &str| x[names.iter().position(|s| s == name).unwrap()];
+    (at("ws1.y").powi(2) + (at("ws1.y_dot") / omega).powi(2)).sqrt()
+}
+
+/// The train's state after `duration` [s] at `speed` [m/s] from `x0`.
+fn state_after(problem: &Problem, speed: f64, x0: &[f64], duration: f64) -> Vec<f64> {
     use bifur::ode::integrator::{Integrator, NoObserver};
     use bifur::ode::{IntegratorParams, SystemOde};
     let system = problem.system.as_ref();
@@ -478,12 +538,10 @@ fn ws1_amplitude_after(
     parameters[system.parameter_index("V").unwrap()] = speed;
     let ode = SystemOde::new(system, &parameters);
     let mut integrator = Integrator::new(IntegratorParams::default(), x0.len()).unwrap();
-    let outcome = integrator
+    integrator
         .integrate(&ode, 0.0, x0, duration, &mut NoObserver)
-        .unwrap();
-    let names = system.state_names();
-    let at = |name: &str| outcome.x[names.iter().position(|s| s == name).unwrap()];
-    (at("ws1.y").powi(2) + (at("ws1.y_dot") / omega).powi(2)).sqrt()
+        .unwrap()
+        .x
 }
 
 #[test]
