@@ -1,7 +1,7 @@
 //! The real `bifur` binary, run in a temporary directory.
 
 mod common;
-use common::{benchmark_profiles, bifur, bundled, patch_command, read, succeed};
+use common::{benchmark_profiles, bifur, bundled, numbers, patch_command, read, succeed};
 use serde_json::Value;
 
 use std::process::Command;
@@ -415,12 +415,7 @@ fn the_state_weight_sets_the_arclength_norm_of_orbit_branches() {
         let branch = common::read(dir, "po.json");
         let points = branch["points"].as_array().unwrap().clone();
         let unknowns = |p: &serde_json::Value| -> Vec<f64> {
-            let mut y: Vec<f64> = p["state"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-                .collect();
+            let mut y: Vec<f64> = numbers(&p["state"]);
             y.push(p["period"].as_f64().unwrap());
             y
         };

@@ -3,7 +3,7 @@
 //! out by hand, the variants, and the per-wheelset wheel load it needs.
 
 mod common;
-use common::{bundled, bundled_spec, succeed, write_problem};
+use common::{bundled, bundled_spec, numbers, succeed, write_problem};
 
 use bifur::models::load_problem;
 use bifur::problem::Problem;
@@ -419,12 +419,7 @@ fn the_linear_critical_speed_names_the_bogie_that_hunts() {
         })
         .unwrap();
     let hopf = first["par"].as_f64().unwrap();
-    let equilibrium: Vec<f64> = first["state"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let equilibrium: Vec<f64> = numbers(&first["state"]);
     let by_bisection = first_hopf_by_bisection(
         &load("two-car-test-vehicle"),
         &equilibrium,
@@ -497,7 +492,7 @@ fn the_curve_variant_starts_its_equilibria_at_default_settings() {
     let first = &branch["points"][0];
     assert_eq!(first["par"].as_f64(), Some(18.75));
     let problem = load("two-car-test-vehicle-curve");
-    let x: Vec<f64> = common::numbers(&first["state"]);
+    let x: Vec<f64> = numbers(&first["state"]);
     let mut parameters = problem.parameters.clone();
     let v = problem
         .system
@@ -579,12 +574,7 @@ fn the_trains_nonlinear_critical_speed_is_bracketed_by_brute_force() {
         .expect("the branch's LPC1");
     let speed = fold["par"].as_f64().unwrap();
     let omega = 2.0 * std::f64::consts::PI / fold["period"].as_f64().unwrap();
-    let x0: Vec<f64> = fold["state"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let x0: Vec<f64> = numbers(&fold["state"]);
     let size = ws1_amplitude_after(&problem, speed, &x0, omega, 0.0);
     assert!(size > 0.2e-3, "the fold orbit's ws1 amplitude {size} m");
     let below = ws1_amplitude_after(&problem, speed - 0.5, &x0, omega, 8.0);

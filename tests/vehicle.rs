@@ -5,7 +5,7 @@
 //! the spin perturbation, and malformed files.
 
 mod common;
-use common::{bundled, bundled_spec, wheelset_branches, write_problem};
+use common::{bundled, bundled_spec, numbers, wheelset_branches, write_problem};
 
 use bifur::linalg::eigenvalues;
 use bifur::models::{load_problem, problem_from_text};
@@ -1736,12 +1736,7 @@ fn the_readme_main_job_finds_both_critical_speeds_of_the_kerf_half_car() {
         .find(|s| s["label"] == "LPC1")
         .expect("LPC1 on the branch");
     assert!((fold["par"].as_f64().unwrap() - nonlinear).abs() < 1e-9 * nonlinear);
-    let x0: Vec<f64> = fold["state"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let x0: Vec<f64> = numbers(&fold["state"]);
     let lateral = system.state_index("ws.y").unwrap();
     let late_amplitude = |v: f64| -> f64 {
         let mut p = loaded.parameters.clone();
