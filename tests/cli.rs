@@ -778,12 +778,12 @@ fn eq_marks_user_points_and_starts_a_branch_in_another_parameter_from_one() {
             "--range",
             "-0.3:0.3",
             "--mark",
-            "-0.2,0.1",
+            "-0.2,0,0.1",
             "-o",
             "a.json",
         ],
     );
-    assert!(out.contains("UZ1") && out.contains("UZ2"), "{out}");
+    assert!(out.contains("UZ3"), "{out}");
     let branch = read(dir.path(), "a.json");
     let marked: Vec<&Value> = branch["special"]
         .as_array()
@@ -791,7 +791,17 @@ fn eq_marks_user_points_and_starts_a_branch_in_another_parameter_from_one() {
         .iter()
         .filter(|s| s["type"] == "UZ")
         .collect();
-    assert_eq!(marked.len(), 2, "{marked:?}");
+    // The mark at the start value (a = 0, where x = 1) is reported at the
+    // start itself, which no step crosses.
+    assert_eq!(marked.len(), 3, "{marked:?}");
+    let start = marked
+        .iter()
+        .find(|s| s["par"].as_f64() == Some(0.0))
+        .expect("a user point at the start, a = 0");
+    assert!(
+        (start["state"][0].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "{start}"
+    );
     let at = marked
         .iter()
         .find(|s| (s["par"].as_f64().unwrap() - 0.1).abs() < 1e-8)

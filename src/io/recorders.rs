@@ -54,6 +54,30 @@ pub struct EquilibriumRecorder<'a> {
     pub labels: Vec<Labelled>,
     /// A failure to write, which stops the run.
     pub error: Option<std::io::Error>,
+    /// User-point values to report at the start itself, where no step
+    /// crosses them (the first run of a fresh branch; empty otherwise).
+    pub marks_at_start: Vec<f64>,
+}
+
+impl EquilibriumRecorder<'_> {
+    /// A user point (UZ) at the start for each of [`Self::marks_at_start`]
+    /// that the start's parameter equals (to 1e-12 relative).
+    fn user_points_at_start(&mut self, point: &BranchPoint) {
+        let p = point.parameter();
+        let marks = std::mem::take(&mut self.marks_at_start);
+        for mark in marks
+            .iter()
+            .filter(|m| (*m - p).abs() <= 1e-12 * p.abs().max(1.0))
+        {
+            self.on_special(&SpecialPoint {
+                kind: crate::cont::SpecialKind::UserPoint,
+                point: point.clone(),
+                after_index: 0,
+                bracket: (*mark, *mark),
+                data: crate::cont::driver::SpecialData::None,
+            });
+        }
+    }
 }
 
 impl ContinuationObserver for EquilibriumRecorder<'_> {
@@ -76,6 +100,9 @@ impl ContinuationObserver for EquilibriumRecorder<'_> {
         if let Err(e) = self.writer.push_point(&record) {
             self.error = Some(e);
             return false;
+        }
+        if index == 0 {
+            self.user_points_at_start(point);
         }
         (self.on_progress)(index, point);
         true
@@ -481,6 +508,11 @@ pub fn write_equilibrium_branch(
             on_progress: &mut *on_progress,
             labels: Vec::new(),
             error: None,
+            marks_at_start: if run == 0 && earlier.is_empty() {
+                setting.marks.to_vec()
+            } else {
+                Vec::new()
+            },
         };
         let before = earlier.get(run);
         if let Some(before) = before {

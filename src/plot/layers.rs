@@ -179,6 +179,10 @@ pub fn layers_of_file(path: &Path, axes: &Axes, series: usize) -> Result<FileLay
     };
     if out.legend.is_empty() {
         out.legend = name;
+    } else if format == formats::CURVE {
+        // Two curves of one kind (a fold curve's two halves, the linear and
+        // the nonlinear critical speed) tell apart by their files.
+        out.legend = format!("{} ({name})", out.legend);
     }
     Ok(out)
 }
