@@ -14,3 +14,8 @@ bifur explore kerf-half-car-track --par V --range 20:200 --values 10 \
 bifur plot results/kerf-track-eq.json results/kerf-track-explore-branch*.json --y ws.y \
   -o results/kerf-track-explore.png \
   --title "KERF half car on the moving track: the branches explore continued"
+# The asymmetric orbits from the frame family's first symmetry-breaking
+# point (BPC1, 41.49 m/s): about 10 minutes.
+bifur continue kerf-half-car-track --par V --range 20:200 \
+  --from results/kerf-track-explore-branch2-up.json --point BPC1 --max-points 40 \
+  -o results/kerf-track-bpc1.json
