@@ -3,7 +3,7 @@
 //! motions that do not close: chaos (Lorenz) and a torus (problems/torus.json).
 
 mod common;
-use common::{bifur, bundled, read, succeed};
+use common::{bifur, bundled, read, succeed, two_cycles_explore};
 
 /// The cycle of `problems/two-cycles.json` at `mu` on the family with
 /// r² near `guess`: q(s) = s³ − 3s² + 2s = μ by Newton, r = √s.
@@ -29,26 +29,9 @@ fn explore_finds_both_cycle_families_and_the_lower_fold() {
     // size), the fold 1e-8 (the locator's).
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let problem = bundled("two-cycles");
-    let report = succeed(
-        d,
-        &[
-            "explore",
-            &problem,
-            "--par",
-            "mu",
-            "--range",
-            "-0.6:0.6",
-            "--values",
-            "7",
-            "--perturb",
-            "x=0.3,1.3",
-            "--t-transient",
-            "50",
-            "-o",
-            "ex.json",
-        ],
-    );
+    let mut args = two_cycles_explore("7");
+    args.extend(["-o".to_string(), "ex.json".to_string()]);
+    let report = succeed(d, &args.iter().map(String::as_str).collect::<Vec<_>>());
     let summary = read(d, "ex.json");
     assert_eq!(summary["format"], "bifur.explore/2");
     let cells = summary["cells"].as_array().unwrap();

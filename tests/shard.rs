@@ -4,7 +4,7 @@
 //! merged file's).
 
 mod common;
-use common::{bifur, bundled, succeed, wheelset_branches};
+use common::{bifur, bundled, succeed, two_cycles_explore, wheelset_branches};
 use std::path::Path;
 
 /// The file's text with its timing fields blanked.
@@ -239,21 +239,7 @@ fn a_sharded_exploration_merges_and_traces_into_the_whole_runs_file() {
     // folds, tests/explore.rs): the whole run's summary, and that of
     // `explore --cells` on the merged cells of three shards, are the same
     // text but for the command line; a shard traces nothing.
-    let explore = [
-        "explore",
-        &bundled("two-cycles"),
-        "--par",
-        "mu",
-        "--range",
-        "-0.6:0.6",
-        "--values",
-        "7",
-        "--perturb",
-        "x=0.3,1.3",
-        "--t-transient",
-        "50",
-    ]
-    .map(str::to_string);
+    let explore = two_cycles_explore("7");
     let run = |dir: &Path, extra: &[&str]| {
         let mut args: Vec<&str> = explore.iter().map(String::as_str).collect();
         args.extend(extra);
@@ -293,24 +279,11 @@ fn a_sharded_exploration_merges_and_traces_into_the_whole_runs_file() {
     run(d, &["--cells", "cells.json", "-o", "ex.json"]);
     assert_eq!(without_command(d), without_command(whole.path()));
     // Cells of another exploration, or a shard, are refused.
+    let mut other_values: Vec<String> = two_cycles_explore("5");
+    other_values.extend(["--cells".to_string(), "cells.json".to_string()]);
     let other = bifur(
         d,
-        &[
-            "explore",
-            &bundled("two-cycles"),
-            "--par",
-            "mu",
-            "--range",
-            "-0.6:0.6",
-            "--values",
-            "5",
-            "--perturb",
-            "x=0.3,1.3",
-            "--t-transient",
-            "50",
-            "--cells",
-            "cells.json",
-        ],
+        &other_values.iter().map(String::as_str).collect::<Vec<_>>(),
     );
     let stderr = String::from_utf8_lossy(&other.stderr);
     assert!(

@@ -266,21 +266,21 @@ pub fn run(args: EqArgs) -> Result<i32> {
     let (low, high) = parse_range(&args.range, "--range")?;
     let parameters = problem.parameters.clone();
     let p0 = parameters[index];
-    if let (true, Some(path), Some(label)) = (p0 < low || p0 > high, &args.from, &args.point) {
-        bail!(
-            "{}: at point {label}, {} = {p0}, outside --range {}",
-            path.display(),
-            args.par,
-            args.range
-        );
-    }
     if p0 < low || p0 > high {
-        bail!(
-            "the starting value {} = {p0} lies outside --range {}; set it with --set {}=VALUE",
-            args.par,
-            args.range,
-            args.par
-        );
+        match (&args.from, &args.point) {
+            (Some(path), Some(label)) => bail!(
+                "{}: at point {label}, {} = {p0}, outside --range {}",
+                path.display(),
+                args.par,
+                args.range
+            ),
+            _ => bail!(
+                "the starting value {} = {p0} lies outside --range {}; set it with --set {}=VALUE",
+                args.par,
+                args.range,
+                args.par
+            ),
+        }
     }
     // The states weighed in the model's state scale, as for `continue`.
     let state_weight = system.arclength_scale().powi(-2);
@@ -297,9 +297,14 @@ pub fn run(args: EqArgs) -> Result<i32> {
     );
     let mut writer = BranchWriter::create(&args.output, &header)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let (mut guess, start) = match args.t_transient {
-        None if from_file.is_some() => (from_file.expect("checked"), p0),
-        None if earlier.is_empty() => fresh_start(
+    // --from conflicts with --t-transient and --resume.
+    let (mut guess, start) = match (from_file, args.t_transient) {
+        (Some(state), _) => (state, p0),
+        (None, Some(t)) => (
+            settled_state(system, &parameters, &problem.initial_state, t)?,
+            p0,
+        ),
+        (None, None) if earlier.is_empty() => fresh_start(
             &args,
             system,
             &parameters,
@@ -307,11 +312,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
             &problem.initial_state,
             &params,
         ),
-        None => (problem.initial_state.clone(), p0),
-        Some(t) => (
-            settled_state(system, &parameters, &problem.initial_state, t)?,
-            p0,
-        ),
+        (None, None) => (problem.initial_state.clone(), p0),
     };
     guess.push(start);
     let directions: &[f64] = match args.direction {

@@ -10,9 +10,9 @@ use super::ranges::parse_range;
 use super::{command_line, parse_assignment, ProblemArgs, EXIT_PARTIAL};
 use anyhow::{anyhow, bail, Context, Result};
 use bifur::analysis::explore::{
-    distinct_orbits, explore_cells, on_branch, Attractor, Cell, ExploreSettings,
+    distinct_orbits, explore_cells, on_branch, Attractor, Cell, ExploreSettings, IrregularMotion,
+    PeriodicAttractor,
 };
-use bifur::analysis::explore::{IrregularMotion, PeriodicAttractor};
 use bifur::cont::critical::lowest_stable_parameter;
 use bifur::cont::periodic::OrbitSymmetry;
 use bifur::field::UniqueMap;

@@ -396,14 +396,17 @@ fn merge_explore(files: &[ShardFile], output: &Path) -> Result<(usize, bool)> {
     let items = first.shard.items;
     let mut cells = gather(files, position, Some(&|s| s.owned_count(items)))?;
     cells.sort_by_key(|r| position(r));
-    let mut whole = first.value.as_object().cloned().unwrap_or_default();
-    whole.remove("shard");
-    if let Some(Value::String(command)) = whole.get("command") {
-        let command = whole_command(command, output);
-        whole.insert("command".into(), command.into());
-    }
+    // The whole run's header, its cells, then the shard's closing fields.
+    let mut whole = header(first, output);
     let count = cells.len();
     whole.insert("cells".into(), Value::Array(cells));
+    let closing = first.value.as_object().into_iter().flatten();
+    whole.extend(
+        closing
+            .skip_while(|(name, _)| *name != "cells")
+            .skip(1)
+            .map(|(name, value)| (name.clone(), value.clone())),
+    );
     let text = serde_json::to_string_pretty(&Value::Object(whole))?;
     bifur::io::partial::write_file(output, |file| {
         use std::io::Write;

@@ -53,6 +53,29 @@ pub fn fold_parameters(branch: &Value) -> Vec<f64> {
         .collect()
 }
 
+/// `bifur explore` on the bundled two-cycles problem (two coexisting
+/// stable cycle families) over μ ∈ [−0.6, 0.6] at `values` values, from
+/// x = 0.3 and 1.3 with 50 s transients; the output options are the
+/// caller's.
+pub fn two_cycles_explore(values: &str) -> Vec<String> {
+    [
+        "explore",
+        &bundled("two-cycles"),
+        "--par",
+        "mu",
+        "--range",
+        "-0.6:0.6",
+        "--values",
+        values,
+        "--perturb",
+        "x=0.3,1.3",
+        "--t-transient",
+        "50",
+    ]
+    .map(str::to_string)
+    .to_vec()
+}
+
 /// A result file in `dir`, parsed.
 pub fn read(dir: &Path, name: &str) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()

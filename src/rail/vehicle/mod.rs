@@ -695,18 +695,16 @@ impl System for RailwayVehicle {
         if let Some(beam) = &self.beam {
             let speed = values[self.speed];
             let directions = beam.directions();
-            let per_wheelset = 2 * directions.len();
-            let wheelsets = self.bodies.iter().filter(|b| b.is_wheelset);
-            for (k, body) in wheelsets.enumerate() {
+            for body in self.bodies.iter().filter(|b| b.is_wheelset) {
                 let along = beam.position(speed, t, body.x);
                 for (direction, track, first) in &directions {
                     let states = &x[*first..*first + track.track.dimension()];
                     for side in 0..2 {
-                        out[per_wheelset * k + 2 * direction + side] =
+                        out[written + 2 * direction + side] =
                             along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
                     }
                 }
-                written += per_wheelset;
+                written += 2 * directions.len();
             }
         }
         if !matches!(self.contact, Contact::Table(_)) {
