@@ -259,6 +259,19 @@ fn eq_then_continue_on_bautin() {
         &["eq", &problem, "--par", "mu", "--range", "0.5:-0.5"],
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("MIN < MAX"));
+    // eq starts only from equilibrium branches.
+    let out = bifur(
+        dir.path(),
+        &[
+            "eq", &problem, "--par", "mu", "--range", "-0.5:0.5", "--from", "po.json", "--point",
+            "LPC1",
+        ],
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("po.json: a branch of periodic orbits"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]

@@ -294,4 +294,34 @@ fn a_sharded_exploration_merges_and_traces_into_the_whole_runs_file() {
     shard_as_cells.extend(["--cells", "part1.json"]);
     let stderr = String::from_utf8_lossy(&bifur(d, &shard_as_cells).stderr).into_owned();
     assert!(stderr.contains("bifur merge first"), "{stderr}");
+    // An interrupted shard is not merged, nor interrupted cells traced.
+    for (name, key) in [("part1.json", "shard"), ("cells.json", "cells")] {
+        let mut file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(name)).unwrap()).unwrap();
+        file["complete"] = false.into();
+        std::fs::write(d.join(format!("stopped-{key}.json")), file.to_string()).unwrap();
+    }
+    let out = bifur(
+        d,
+        &[
+            "merge",
+            "-o",
+            "m.json",
+            "stopped-shard.json",
+            "part2.json",
+            "part3.json",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        stderr.contains("was interrupted (complete: false); rerun that shard"),
+        "{stderr}"
+    );
+    let mut stopped: Vec<&str> = explore.iter().map(String::as_str).collect();
+    stopped.extend(["--cells", "stopped-cells.json"]);
+    let stderr = String::from_utf8_lossy(&bifur(d, &stopped).stderr).into_owned();
+    assert!(
+        stderr.contains("an interrupted run (complete: false)"),
+        "{stderr}"
+    );
 }
