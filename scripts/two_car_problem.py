@@ -186,9 +186,14 @@ MOVING_TRACK = {"kind": "moving", "mass": 500, "stiffness": {"y": 25000000.0, "z
                 "damping": {"y": 45000.0, "z": 90000.0}}
 
 def variant(name, rails, inclination, extra_description, curve=None, trailing=False, parameters=None,
-            track=None):
-    """One problem file: `parameters` maps a name to (default value, unit)."""
+            track=None, arm=False):
+    """One problem file: `parameters` maps a name to (default value, unit); `arm` makes the angle rods'
+    output arm the parameter steering_arm."""
     p = json.loads(json.dumps(problem))
+    if arm:
+        for e in p["model"]["suspension"]:
+            if e["name"] == "steering":
+                e["at"][1] = "steering_arm"
     p["name"] = name
     p["description"] = DESCRIPTION.replace("RAILS", rails) + extra_description
     p["model"]["contact"]["inclination"] = inclination
@@ -254,19 +259,25 @@ S_CURVE_TEXT = (
     "first curve and the rear wheelsets 29 m behind it on the straight. The right-hand side depends on time "
     "(the track under the train changes): a problem for `bifur simulate`; the angle of attack is a "
     "wheelset's psi (its yaw from its radial line, fig. 8.22). ")
-S_PARAMETERS = {"V": (14.0, "m/s"), "c_steering": (750000.0, "N/m")}
+S_PARAMETERS = {"V": (14.0, "m/s"), "c_steering": (750000.0, "N/m"),
+                "steering_arm": (ARM_OUT, "m: the angle rods' output arm, which sets the gear (the KERF bogie "
+                                 "turns by 0.348 x steering_arm / 0.35 of the cars' relative yaw; 0 leaves it "
+                                 "held in yaw by c_steering alone)")}
+S_ARM_TEXT = (" The angle rods' output arm is the parameter steering_arm (default 0.35 m): the bogie's yaw "
+              "stiffness on the gear, 2 c_steering (1.25 m)^2, does not change with it, the gear's ratio does.")
 variants += [
     variant("two-car-test-vehicle-s-curve", "inclined 1:20", TO_1_20,
-            S_CURVE_TEXT + "Rails at 1:20, as the thesis.", curve=S_CURVE, parameters=S_PARAMETERS),
+            S_CURVE_TEXT + "Rails at 1:20, as the thesis." + S_ARM_TEXT, curve=S_CURVE,
+            parameters=S_PARAMETERS, arm=True),
     variant("two-car-test-vehicle-s-curve-1-40", "inclined 1:40", 0.0,
             S_CURVE_TEXT + "Rails at 1:40: the contact nearest the thesis's 1:20 (see "
-            "two-car-test-vehicle-curve-1-40).", curve=S_CURVE, parameters=S_PARAMETERS),
+            "two-car-test-vehicle-curve-1-40)." + S_ARM_TEXT, curve=S_CURVE, parameters=S_PARAMETERS, arm=True),
     variant("two-car-test-vehicle-s-curve-1-40-track", "inclined 1:40", 0.0,
             S_CURVE_TEXT + "Rails at 1:40, and under every wheelset the moving track of kerf-half-car-track "
             "(thesis section 7.1: a 500 kg track body on 25 MN/m lateral and 100 MN/m vertical springs, damped "
             "at 20 % of critical): on rigid track the wheelsets in flange contact bounce on the undamped "
-            "contact stiffness and are thrown off (docs/thesis-chapter8.md); 149 states.",
-            curve=S_CURVE, parameters=S_PARAMETERS, track=MOVING_TRACK),
+            "contact stiffness and are thrown off (docs/thesis-chapter8.md); 149 states." + S_ARM_TEXT,
+            curve=S_CURVE, parameters=S_PARAMETERS, track=MOVING_TRACK, arm=True),
 ]
 # Ride on irregular track (thesis chapter 9): the ORE/ERRI B176 low-level
 # track of kerf-half-car-ride under every wheelset, accelerometers where the

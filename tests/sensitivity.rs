@@ -252,10 +252,20 @@ fn the_conical_wheelsets_nonlinear_critical_speed_moves_as_fold2_finds() {
         .collect();
     assert!(sizes.windows(2).all(|w| w[0] >= w[1]), "{sizes:?}");
     assert_eq!(entries[0]["rank"], 1);
-    // Positions are fixed geometry, not differentiated.
-    assert!(entries
-        .iter()
-        .all(|e| !e["name"].as_str().unwrap().contains(".at")));
+
+    // Attachment points are differentiated too. The primary element's
+    // lateral arm b enters this wheelset (y and ψ only, the element to the
+    // track) only through the yaw stiffness k_x b² and the yaw damping
+    // c_x b² of its longitudinal spring and damper (c_x = 2e3 ·
+    // yaw_damping), so by scaling the arm's elasticity is twice the sum of
+    // theirs. Bound 1e-6 as for the conicity above.
+    let arm = number(entry(&file, "suspension.primary.at.1"), "elasticity");
+    let yaw_stiffness = number(entry(&file, "k_x"), "elasticity");
+    let yaw_damping = number(entry(&file, "yaw_damping"), "elasticity");
+    assert!(
+        (arm - 2.0 * (yaw_stiffness + yaw_damping)).abs() < 1e-6,
+        "arm {arm} against 2 ({yaw_stiffness} + {yaw_damping})"
+    );
 }
 
 #[test]
@@ -323,14 +333,15 @@ fn the_kerf_half_cars_linear_critical_speed_moves_as_its_hopf_curve() {
         (derivative - slope).abs() < 1e-5 * slope.abs(),
         "{derivative} against the Hopf curve's {slope} m/s"
     );
-    // Every vehicle number that may be an expression is there, each mirrored
-    // element once: KERF has 25 (9 masses and inertias, 15 stiffnesses and
-    // dampings of the 11 suspension entries, the contact's normal
-    // stiffness) beside its three other parameters.
+    // Every non-zero vehicle number that may be an expression is there,
+    // each mirrored element once: KERF has 63 (9 masses and inertias, 15
+    // stiffnesses and dampings of the suspension entries, the contact's
+    // normal stiffness, 38 non-zero coordinates of the attachment points)
+    // beside its three other parameters.
     let entries = file["entries"].as_array().unwrap();
     let numbers = entries.iter().filter(|e| e["kind"] == "number").count();
-    assert_eq!(numbers, 25, "{}", file["entries"]);
-    assert_eq!(entries.len(), 28);
+    assert_eq!(numbers, 63, "{}", file["entries"]);
+    assert_eq!(entries.len(), 66);
 }
 
 #[test]

@@ -2206,3 +2206,95 @@ fn vehicle_directional_derivatives_equal_the_jacobian_times_the_directions() {
         }
     }
 }
+
+#[test]
+fn an_attachment_point_may_be_a_parameter_and_acts_as_the_number_would() {
+    // Truth: an element's attachment point given by an expression of a
+    // parameter is the same vehicle as the number written in: equal rates
+    // and Jacobians to the last bit at random states (the same arithmetic),
+    // on both sides of a mirrored element (the mirror negates y); and the
+    // arm enters the yaw moment of the KERF frame's two steering springs as
+    // 2 k b² ψ (hand calculation, eqs. 2.6–2.8 for longitudinal springs at
+    // y = ±b; k = c_steering plus the series spring of the yaw damper,
+    // eqs. 2.10–2.11, at rest): from b = 1.25 m to 1.0 m and ψ = 1 mrad the
+    // frame's yaw acceleration changes by 2 k (1.25² − 1²) ψ / I_z, to 1e-9
+    // relative (the elements are linear in the displacements).
+    let dir = tempfile::tempdir().unwrap();
+    let written = |b: f64| {
+        let mut spec = bundled_spec("kerf-half-car");
+        let steering = &mut spec["model"]["suspension"][8];
+        assert_eq!(steering["name"], "yaw_damper");
+        steering["at"][1] = serde_json::json!(b);
+        steering["at2"][1] = serde_json::json!(b);
+        spec
+    };
+    let mut spec = written(1.25);
+    spec["parameters"]["arm"] = serde_json::json!(1.25);
+    spec["model"]["suspension"][8]["at"][1] = serde_json::json!("arm");
+    spec["model"]["suspension"][8]["at2"][1] = serde_json::json!("arm");
+    let by_parameter = write_problem(dir.path(), "arm.json", &spec);
+    let system = by_parameter.system.as_ref();
+    let n = system.dimension();
+    assert!(
+        system.symmetry().is_some(),
+        "the mirrored arm keeps the symmetry"
+    );
+    let arm = system.parameter_index("arm").unwrap();
+    let mut rng = bifur::util::SplitMix64::new(11);
+    for b in [1.25, 1.0] {
+        let by_number = write_problem(dir.path(), "number.json", &written(b));
+        let mut parameters = by_parameter.parameters.clone();
+        parameters[arm] = b;
+        for _ in 0..5 {
+            let x: Vec<f64> = (0..n).map(|_| rng.uniform(-1e-3, 1e-3)).collect();
+            let (mut f, mut g) = (vec![0.0; n], vec![0.0; n]);
+            system.rhs(0.0, &x, &parameters, &mut f);
+            by_number.system.rhs(0.0, &x, &by_number.parameters, &mut g);
+            assert_eq!(f, g, "rates at b = {b}");
+        }
+        let (a, c) = (
+            jacobian_at_rest(&by_parameter, &parameters),
+            jacobian_at_rest(&by_number, &by_number.parameters),
+        );
+        assert_eq!(a, c, "Jacobians at b = {b}");
+    }
+    let mut x = vec![0.0; n];
+    x[system.state_index("frame.psi").unwrap()] = 1e-3;
+    let yaw = system.state_index("frame.psi_dot").unwrap();
+    let acceleration = |b: f64| {
+        let mut parameters = by_parameter.parameters.clone();
+        parameters[arm] = b;
+        let mut f = vec![0.0; n];
+        system.rhs(0.0, &x, &parameters, &mut f);
+        f[yaw]
+    };
+    // With the damper's node states at 0 its series spring (5 MN/m) acts
+    // beside c_steering.
+    let c = by_parameter.parameters[system.parameter_index("c_steering").unwrap()];
+    let series = spec["model"]["suspension"][8]["series_stiffness"]["x"]
+        .as_f64()
+        .unwrap();
+    let expected = 2.0 * (c + series) * (1.25f64.powi(2) - 1.0) * 1e-3 / 1100.0;
+    let change = acceleration(1.0) - acceleration(1.25);
+    assert!(
+        (change / expected - 1.0).abs() < 1e-9,
+        "yaw acceleration changes by {change} rad/s², by hand {expected}"
+    );
+    // An unknown name in a coordinate is refused naming it; a y given by an
+    // expression on an unmirrored element could leave the centre plane at
+    // other parameter values, so the symmetry is not declared.
+    spec["model"]["suspension"][8]["at"][1] = serde_json::json!("arm_length");
+    let path = dir.path().join("unknown.json");
+    std::fs::write(&path, spec.to_string()).unwrap();
+    let error = load_problem(&path).unwrap_err().to_string();
+    assert!(
+        error.contains("model.suspension[8].at[1]") && error.contains("unknown name 'arm_length'"),
+        "{error}"
+    );
+    let mut spec = written(1.25);
+    spec["parameters"]["arm"] = serde_json::json!(0.0);
+    spec["model"]["suspension"][6]["at"][1] = serde_json::json!("arm");
+    assert_eq!(spec["model"]["suspension"][6]["name"], "lateral_damper");
+    let off_centre = write_problem(dir.path(), "off-centre.json", &spec);
+    assert!(off_centre.system.symmetry().is_none());
+}

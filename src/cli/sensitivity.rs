@@ -267,7 +267,7 @@ pub fn run(args: SensitivityArgs) -> Result<i32> {
 }
 
 /// What the file's note says was differentiated.
-const NOTE: &str = "derivatives of the point's value of the continued parameter, from the adjoint (Hopf) or left null vector (fold of cycles) of its defining system; every declared parameter and every non-zero number of the vehicle description that may be an expression (masses, inertias, stiffnesses, dampings, loads, contact and creep numbers); an element written once with mirror: true is changed on both sides together; positions, profiles and table settings are fixed geometry and not differentiated";
+const NOTE: &str = "derivatives of the point's value of the continued parameter, from the adjoint (Hopf) or left null vector (fold of cycles) of its defining system; every declared parameter and every non-zero number of the vehicle description that may be an expression (masses, inertias, stiffnesses, dampings, loads, contact and creep numbers, the suspension elements' attachment coordinates); an element written once with mirror: true is changed on both sides together (its y on both sides by the same distance outwards); an element's at2 that defaults to its at moves with it; bodies' x, link points, profiles and table settings are fixed geometry and not differentiated";
 
 /// Print the largest entries and draw the chart.
 fn report(args: &SensitivityArgs, file: &SensitivityFile, seconds: f64) -> Result<()> {

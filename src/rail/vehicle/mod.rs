@@ -123,12 +123,21 @@ pub(crate) struct Body {
 pub(crate) struct Element {
     pub name: String,
     pub bodies: [Option<usize>; 2],
-    pub points: [[f64; 3]; 2],
+    /// Quantity ids of the attachment points (x, y, z) on each body.
+    pub points: [[usize; 3]; 2],
     /// Quantity ids per direction x, y, z.
     pub stiffness: [Option<usize>; 3],
     pub damping: [Option<usize>; 3],
     /// Per direction: (series stiffness id, index of the node state `w`).
     pub series: [Option<(usize, usize)>; 3],
+}
+
+impl Element {
+    /// The attachment point on end `side` (0 or 1) [m], from the
+    /// description's numbers `values`.
+    pub fn point(&self, side: usize, values: &[f64]) -> [f64; 3] {
+        self.points[side].map(|id| values[id])
+    }
 }
 
 /// Generalised coordinates, velocities and forces of every body, by slot
@@ -319,7 +328,7 @@ impl RailwayVehicle {
         self.motion_of(x, &mut motion);
         let curve_frames = self.curve_frames(values, frames);
         for (&e, out) in self.displacements.iter().zip(out.chunks_mut(3)) {
-            let deflection = self.deflection(&self.elements[e], &motion, curve_frames);
+            let deflection = self.deflection(&self.elements[e], values, &motion, curve_frames);
             out.copy_from_slice(&deflection.relative);
         }
     }
@@ -611,6 +620,7 @@ impl RailwayVehicle {
     fn deflection(
         &self,
         element: &Element,
+        values: &[f64],
         motion: &Motion,
         frames: Option<(&curving::Curve, &[curving::Frame], f64)>,
     ) -> Deflection {
@@ -618,10 +628,11 @@ impl RailwayVehicle {
         let mut relative_velocity = [0.0; 3];
         // The second end's point motion, kept for the curve's turn.
         let mut second = ([0.0; 3], [0.0; 3]);
+        let points = [element.point(0, values), element.point(1, values)];
         for (side, sign) in [(0, 1.0), (1, -1.0)] {
             if let Some(b) = element.bodies[side] {
-                let u = point_motion(&motion.position[b], &element.points[side]);
-                let v = point_motion(&motion.velocity[b], &element.points[side]);
+                let u = point_motion(&motion.position[b], &points[side]);
+                let v = point_motion(&motion.velocity[b], &points[side]);
                 for d in 0..3 {
                     relative[d] += sign * u[d];
                     relative_velocity[d] += sign * v[d];
@@ -636,7 +647,7 @@ impl RailwayVehicle {
                 // The point from its frame's origin: a linked body
                 // moves in its host's frame, from the link point.
                 let origin = self.bodies[b].link.as_ref().map_or([0.0; 3], |l| l.point);
-                let r = element.points[1];
+                let r = points[1];
                 let point = [
                     origin[0] + r[0] + u[0],
                     origin[1] + r[1] + u[1],
@@ -682,7 +693,7 @@ impl RailwayVehicle {
                 relative,
                 relative_velocity,
                 turn,
-            } = self.deflection(element, motion, frames);
+            } = self.deflection(element, values, motion, frames);
             let mut f = [0.0; 3];
             for d in 0..3 {
                 let k = element.stiffness[d].map_or(0.0, |q| values[q]);
@@ -703,7 +714,7 @@ impl RailwayVehicle {
                 }
             }
             if let Some(b) = element.bodies[0] {
-                add_point_force(&mut motion.force[b], &element.points[0], &f);
+                add_point_force(&mut motion.force[b], &element.point(0, values), &f);
             }
             if let Some(b) = element.bodies[1] {
                 let mut opposite = [-f[0], -f[1], -f[2]];
@@ -713,7 +724,7 @@ impl RailwayVehicle {
                         opposite[d] += back[d];
                     }
                 }
-                add_point_force(&mut motion.force[b], &element.points[1], &opposite);
+                add_point_force(&mut motion.force[b], &element.point(1, values), &opposite);
             }
         }
     }

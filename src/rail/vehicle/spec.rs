@@ -243,13 +243,14 @@ pub struct ElementSpec {
     /// The two bodies (or a body and `"track"`).
     pub between: [String; 2],
     /// Attachment point on the first body, from its centre of gravity
-    /// [m] (x forward, y to the right, z down).
-    #[serde(default)]
-    pub at: [f64; 3],
+    /// [m] (x forward, y to the right, z down); each coordinate a number
+    /// or an expression of parameters (a lever arm to vary).
+    #[serde(default = "origin")]
+    pub at: [Quantity; 3],
     /// Attachment point on the second body [m]; default the first body's
     /// point expressed from the second body's centre, i.e. `at`.
     #[serde(default)]
-    pub at2: Option<[f64; 3]>,
+    pub at2: Option<[Quantity; 3]>,
     /// Stiffness per direction [N/m].
     #[serde(default)]
     pub stiffness: DirectionalSpec,
@@ -267,6 +268,15 @@ pub struct ElementSpec {
     /// written, the right side) and `_l`.
     #[serde(default)]
     pub mirror: bool,
+}
+
+/// The centre of gravity, an element's attachment point by default.
+fn origin() -> [Quantity; 3] {
+    [
+        Quantity::Number(0.0),
+        Quantity::Number(0.0),
+        Quantity::Number(0.0),
+    ]
 }
 
 /// Contact between every wheelset and the track, by `"kind"`.

@@ -21,7 +21,6 @@ impl Assembly<'_> {
                 format!("{base} m is not a positive distance"),
             ));
         }
-        self.element_ends_meet()?;
         match (&spec.radius, &spec.sections) {
             (Some(radius), None) => self.steady_curve(spec, radius, base),
             (None, Some(sections)) => {
@@ -77,14 +76,15 @@ impl Assembly<'_> {
     }
 
     /// Every element between two bodies has its two ends at the same place
-    /// along the vehicle.
-    fn element_ends_meet(&self) -> Result<(), FieldError> {
+    /// along the vehicle, at the description's numbers `values` (the
+    /// default parameters).
+    pub(super) fn element_ends_meet(&self, values: &[f64]) -> Result<(), FieldError> {
         let bodies = &self.bodies;
         for (k, element) in self.elements.iter().enumerate() {
             let [Some(a), Some(b)] = element.bodies else {
                 continue;
             };
-            let [pa, pb] = element.points;
+            let [pa, pb] = [element.point(0, values), element.point(1, values)];
             // A linked body's centre of gravity is at its link point.
             let x_of = |b: usize| match &bodies[b].link {
                 Some(link) => bodies[link.host].x + link.point[0],

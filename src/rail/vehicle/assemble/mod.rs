@@ -30,6 +30,24 @@ impl Quantities<'_> {
     /// The id of `quantity` (a number or an expression of parameters) at
     /// `field`.
     fn add(&mut self, quantity: &Quantity, field: &str) -> Result<usize, FieldError> {
+        let ast = self.parsed(quantity, field)?;
+        self.expressions.push((field.to_string(), ast));
+        Ok(self.expressions.len() - 1)
+    }
+
+    /// The id of −`quantity` at `field` (a mirrored element's y).
+    fn add_negated(&mut self, quantity: &Quantity, field: &str) -> Result<usize, FieldError> {
+        let ast = match self.parsed(quantity, field)? {
+            Ast::Number(v) => Ast::Number(-v),
+            other => Ast::Neg(Box::new(other)),
+        };
+        self.expressions.push((field.to_string(), ast));
+        Ok(self.expressions.len() - 1)
+    }
+
+    /// `quantity` at `field` parsed, its names checked against the
+    /// parameters.
+    fn parsed(&self, quantity: &Quantity, field: &str) -> Result<Ast, FieldError> {
         let ast = match quantity {
             Quantity::Number(v) if v.is_finite() => Ast::Number(*v),
             Quantity::Number(v) => {
@@ -50,8 +68,7 @@ impl Quantities<'_> {
                 ));
             }
         }
-        self.expressions.push((field.to_string(), ast));
-        Ok(self.expressions.len() - 1)
+        Ok(ast)
     }
 
     fn optional(
@@ -249,6 +266,9 @@ pub fn build_vehicle(
         .map_err(|e| FieldError::new(e.field.clone(), e.message.clone()))?;
     let mut values = vec![0.0; count];
     tape.evaluate(0.0, &[], &defaults, &mut values);
+    if curve.is_some() {
+        assembly.element_ends_meet(&values)?;
+    }
     for (id, field, requirement) in &assembly.checks {
         let v = values[*id];
         if !requirement.holds(v) {

@@ -4,7 +4,7 @@
 
 use super::{Assembly, Requirement};
 use crate::field::FieldError;
-use crate::rail::vehicle::spec::ElementSpec;
+use crate::rail::vehicle::spec::{ElementSpec, Quantity};
 use crate::rail::vehicle::Element;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -151,6 +151,26 @@ impl Assembly<'_> {
         nodes
     }
 
+    /// The quantity ids of an attachment point at `field`; `mirrored`
+    /// takes y → −y.
+    fn point(
+        &mut self,
+        point: &[Quantity; 3],
+        field: &str,
+        mirrored: bool,
+    ) -> Result<[usize; 3], FieldError> {
+        let mut ids = [0; 3];
+        for (c, (id, coordinate)) in ids.iter_mut().zip(point).enumerate() {
+            let key = format!("{field}[{c}]");
+            *id = if mirrored && c == 1 {
+                self.quantities.add_negated(coordinate, &key)?
+            } else {
+                self.quantities.add(coordinate, &key)?
+            };
+        }
+        Ok(ids)
+    }
+
     /// One element of the description at `field`.
     fn element(&mut self, element: &ElementSpec, field: &str) -> Result<(), FieldError> {
         let ends = self.ends(element, field, "_r")?;
@@ -162,15 +182,22 @@ impl Assembly<'_> {
             ));
         }
         let [stiffness, damping, series] = self.element_quantities(element, field)?;
-        let at = element.at;
-        let at2 = element.at2.unwrap_or(at);
-        let mirrored = |p: [f64; 3]| [p[0], -p[1], p[2]];
+        let at = &element.at;
+        let (at2, at2_field) = match &element.at2 {
+            Some(at2) => (at2, format!("{field}.at2")),
+            None => (at, format!("{field}.at")),
+        };
+        let written = [
+            self.point(at, &format!("{field}.at"), false)?,
+            self.point(at2, &at2_field, false)?,
+        ];
         if element.mirror {
             let first = self.elements.len();
-            for (suffix, points, ends) in [
-                ("_r", [at, at2], ends),
-                ("_l", [mirrored(at), mirrored(at2)], mirror_ends),
-            ] {
+            let mirrored = [
+                self.point(at, &format!("{field}.at"), true)?,
+                self.point(at2, &at2_field, true)?,
+            ];
+            for (suffix, points, ends) in [("_r", written, ends), ("_l", mirrored, mirror_ends)] {
                 let name = format!("{}{suffix}", element.name);
                 let series = self.series_states(&name, &series);
                 self.elements.push(Element {
@@ -187,7 +214,9 @@ impl Assembly<'_> {
             // An element off the centre plane without its mirror breaks the
             // left/right symmetry, and so does one on a body of a mirrored
             // pair (its image would join the partner).
-            self.symmetric &= at[1] == 0.0 && at2[1] == 0.0;
+            // A y given by an expression may be off it at other parameters.
+            let on_centre = |p: &[Quantity; 3]| p[1] == Quantity::Number(0.0);
+            self.symmetric &= on_centre(at) && on_centre(at2);
             self.symmetric &= ends.iter().flatten().all(|&b| self.partners[b].is_none());
             let series = self.series_states(&element.name, &series);
             self.mirror_pairs
@@ -195,7 +224,7 @@ impl Assembly<'_> {
             self.elements.push(Element {
                 name: element.name.clone(),
                 bodies: ends,
-                points: [at, at2],
+                points: written,
                 stiffness,
                 damping,
                 series,

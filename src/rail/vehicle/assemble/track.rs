@@ -5,7 +5,7 @@
 use super::{Assembly, Requirement};
 use crate::field::FieldError;
 use crate::rail::beam_track::BeamTrack;
-use crate::rail::vehicle::spec::{BeamTrackSpec, MovingTrackSpec, TrackSpec};
+use crate::rail::vehicle::spec::{BeamTrackSpec, MovingTrackSpec, Quantity, TrackSpec};
 use crate::rail::vehicle::{BeamRails, Body, Contact, Dof, Element};
 
 const FIELD: &str = "model.track";
@@ -61,12 +61,15 @@ impl Assembly<'_> {
                 wheel_load: None,
             });
             rails.push(None);
+            let centre = self
+                .quantities
+                .add(&Quantity::Number(0.0), &format!("{FIELD}.{name}_support"))?;
             self.mirror_pairs
                 .push((self.elements.len(), self.elements.len()));
             self.elements.push(Element {
                 name: format!("{name}_support"),
                 bodies: [Some(self.bodies.len() - 1), None],
-                points: [[0.0; 3]; 2],
+                points: [[centre; 3]; 2],
                 stiffness: support.stiffness,
                 damping: support.damping,
                 series: [None; 3],
