@@ -342,6 +342,20 @@ fn the_kerf_half_cars_linear_critical_speed_moves_as_its_hopf_curve() {
     let numbers = entries.iter().filter(|e| e["kind"] == "number").count();
     assert_eq!(numbers, 63, "{}", file["entries"]);
     assert_eq!(entries.len(), 66);
+    // Scaling both lateral coordinates of the front primary spring by s
+    // scales its longitudinal (yaw) and vertical (roll) contributions by
+    // s², as k_x and k_z would: the two ends' elasticities sum to twice
+    // those of k_x and k_z (its lateral stiffness acts at its x and z
+    // arms only). Measured 1.5654 − 0.6116 against 2 (0.4779 − 0.0010);
+    // bound 1e-6 (the Hopf system's central differences are good to
+    // about 1e-8).
+    let elasticity = |name: &str| number(entry(&file, name), "elasticity");
+    let ends =
+        elasticity("suspension.primary_front.at.1") + elasticity("suspension.primary_front.at2.1");
+    let springs = 2.0
+        * (elasticity("suspension.primary_front.stiffness.x")
+            + elasticity("suspension.primary_front.stiffness.z"));
+    assert!((ends - springs).abs() < 1e-6, "{ends} against {springs}");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The two-car test train of thesis chapter 8 (problems/two-car-test-vehicle*.json):
-//! its 121 equations and symmetry, the mechanical steering's gear worked
-//! out by hand, the variants, and the per-wheelset wheel load it needs.
+//! its 121 equations and symmetry, the mechanical steering's gear and its
+//! moments worked out by hand (eq. 8.1), the variants, and the
+//! per-wheelset wheel load it needs.
 
 mod common;
 use common::{bundled, bundled_spec, numbers, succeed, write_problem};
@@ -166,6 +167,130 @@ fn the_steering_turns_the_kerf_bogie_radially_with_the_cars_relative_yaw() {
         (change / expected - 1.0).abs() < 1e-9,
         "steering moment {change} rad/s² against {expected}"
     );
+}
+
+/// The train with only `state` displaced by `value`, its rates at
+/// c_steering `c` [N/m].
+fn rates_displaced(problem: &Problem, state: &str, value: f64, c: f64) -> Vec<f64> {
+    let system = problem.system.as_ref();
+    let mut x = vec![0.0; system.dimension()];
+    x[system.state_index(state).unwrap()] = value;
+    let mut parameters = problem.parameters.clone();
+    parameters[system.parameter_index("c_steering").unwrap()] = c;
+    rates(problem, &x, &parameters)
+}
+
+#[test]
+fn the_angle_rod_springs_pass_their_moment_to_the_front_car_as_eq_8_1() {
+    // Thesis eq. 8.1: the longitudinal spring between an angle rod and the
+    // bogie gives the car body, through the angle rod's link, the yaw
+    // moment c_steering Δr_x d_y, d_y the link's lateral position on the
+    // car (0.9 m), Δr_x the spring's stretch (angle rod point minus bogie
+    // point). With the KERF frame alone yawed by ψ, each spring is
+    // stretched by ±1.25 ψ (its point on the frame 1.25 m off the centre
+    // line) and both moments turn car1 the same way: 2 c (1.25 ψ)(0.9).
+    // Measured as the change of car1's generalised forces between two
+    // values of c_steering, rebuilt from its accelerations with the mass
+    // matrix written out here (car1's mass and inertias plus each linked
+    // angle rod's m JᵀJ at its link point, eq. 2.12); the lateral, vertical
+    // and roll forces do not change (a longitudinal force has no lateral
+    // part, and at z = 1.0 m it has no roll arm). Tolerance 1e-9 relative:
+    // rounding through the 4×4 solve and back.
+    let problem = load("two-car-test-vehicle");
+    let system = problem.system.as_ref();
+    let spec = bundled_spec("two-car-test-vehicle");
+    let bodies = spec["model"]["bodies"].as_array().unwrap();
+    let body = |name: &str| bodies.iter().find(|b| b["name"] == name).unwrap();
+    let car = body("car1");
+    let (m, i_x, i_z) = (
+        car["mass"].as_f64().unwrap(),
+        car["inertia"]["x"].as_f64().unwrap(),
+        car["inertia"]["z"].as_f64().unwrap(),
+    );
+    let mut mass = [[0.0; 4]; 4];
+    for (k, v) in [m, m, i_x, i_z].into_iter().enumerate() {
+        mass[k][k] = v;
+    }
+    let rod = body("angle_rod");
+    assert_eq!(rod["link"]["to"], "car1");
+    assert!(bodies.iter().filter(|b| b["link"]["to"] == "car1").count() == 1);
+    let link = numbers(&rod["link"]["at"]);
+    let rod_mass = rod["mass"].as_f64().unwrap();
+    for side in [1.0, -1.0] {
+        let r = [link[0], side * link[1], link[2]];
+        // Rows x, y, z of the link point's motion over (y, z, φ, ψ).
+        let j = [
+            [0.0, 0.0, 0.0, -r[1]],
+            [1.0, 0.0, -r[2], r[0]],
+            [0.0, 1.0, r[1], 0.0],
+        ];
+        for a in 0..4 {
+            for b in 0..4 {
+                mass[a][b] += rod_mass * (0..3).map(|d| j[d][a] * j[d][b]).sum::<f64>();
+            }
+        }
+    }
+    let psi = 1e-3;
+    let (soft, stiff) = (3.0e5, 1.0e6);
+    let (f_soft, f_stiff) = (
+        rates_displaced(&problem, "kerf.psi", psi, soft),
+        rates_displaced(&problem, "kerf.psi", psi, stiff),
+    );
+    let slots = ["car1.y_dot", "car1.z_dot", "car1.phi_dot", "car1.psi_dot"];
+    let change: Vec<f64> = slots
+        .iter()
+        .map(|s| {
+            let i = system.state_index(s).unwrap();
+            f_stiff[i] - f_soft[i]
+        })
+        .collect();
+    let force: Vec<f64> = (0..4)
+        .map(|a| (0..4).map(|b| mass[a][b] * change[b]).sum())
+        .collect();
+    let d_y = link[1];
+    let moment = 2.0 * (stiff - soft) * (1.25 * psi) * d_y;
+    assert!(
+        (force[3] / moment - 1.0).abs() < 1e-9,
+        "car1's yaw moment changes by {} N m, eq. 8.1 gives {moment}",
+        force[3]
+    );
+    for (k, f) in force[..3].iter().enumerate() {
+        assert!(f.abs() < 1e-9 * moment, "{}: {f}", slots[k]);
+    }
+}
+
+#[test]
+fn without_steering_stiffness_the_angle_rods_do_not_turn_the_kerf_bogie() {
+    // c_steering → 0 leaves the KERF bogie without a yaw moment from the
+    // rods: with an angle rod turned by ψ_a and nothing else displaced, the
+    // frame's rates are exactly those at rest. With c_steering = 300 kN/m
+    // the rod's output arm (0.35 m) stretches its spring by 0.35 ψ_a, which
+    // pushes the frame at 1.25 m off its centre line: a yaw acceleration
+    // c (0.35 ψ_a)(1.25) / I_z (1100 kg m², the frame is no host), to 1e-9
+    // relative, and no lateral force on it.
+    let problem = load("two-car-test-vehicle");
+    let system = problem.system.as_ref();
+    let psi_a = 1e-3;
+    let at_rest = rates_displaced(&problem, "angle_rod_r.psi", 0.0, 0.0);
+    let free = rates_displaced(&problem, "angle_rod_r.psi", psi_a, 0.0);
+    let frame: Vec<usize> = (0..system.dimension())
+        .filter(|&i| system.state_names()[i].starts_with("kerf."))
+        .collect();
+    assert_eq!(frame.len(), 8);
+    for &i in &frame {
+        assert_eq!(free[i], at_rest[i], "{}", system.state_names()[i]);
+    }
+    let c = 3.0e5;
+    let steered = rates_displaced(&problem, "angle_rod_r.psi", psi_a, c);
+    let yaw = system.state_index("kerf.psi_dot").unwrap();
+    let expected = c * (0.35 * psi_a) * 1.25 / 1100.0;
+    assert!(
+        (steered[yaw] / expected - 1.0).abs() < 1e-9,
+        "kerf yaw acceleration {} rad/s², by hand {expected}",
+        steered[yaw]
+    );
+    let lateral = system.state_index("kerf.y_dot").unwrap();
+    assert_eq!(steered[lateral], at_rest[lateral]);
 }
 
 #[test]
