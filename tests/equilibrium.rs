@@ -214,3 +214,81 @@ fn two_hopf_points_inside_one_step_are_both_found() {
         assert!((omega - omega_true).abs() < 1e-8, "{hopf:?}");
     }
 }
+
+/// The equilibria of `x' = mu - x + z·sqrt((mu - c)² - w²)` (z = 0, a
+/// parameter so that the product is not folded away) over mu in [0, 1]
+/// from 0 with a fixed step, a user point at `mark`: the right-hand side
+/// is NaN for |mu - c| < w and `mu - x` elsewhere.
+fn traced_with_window(c: f64, w: f64, mark: f64) -> (Collect, bifur::cont::BranchSummary) {
+    let problem = inline(&format!(
+        r#"{{"format": "bifur.problem/1", "name": "window",
+        "model": {{"kind": "ode", "states": ["x"],
+          "equations": {{"x": "mu - x + z * sqrt((mu - {c})^2 - {w}^2)"}}}},
+        "parameters": {{"mu": 0.0, "z": 0.0}}}}"#
+    ));
+    let system = problem.system.as_ref();
+    let mut eq = EquilibriumProblem::new(system, problem.parameters.clone(), 0);
+    eq.marks = vec![mark];
+    let params = ContinuationParams {
+        parameter_min: 0.0,
+        parameter_max: 1.0,
+        ds: 0.05,
+        ds_min: 0.05,
+        ds_max: 0.05,
+        ..Default::default()
+    };
+    let mut collect = Collect::default();
+    let summary = trace_branch(
+        &mut eq,
+        &[0.0, 0.0],
+        &[0.0, 1.0],
+        &[0.0, 1.0],
+        &params,
+        &mut collect,
+    )
+    .unwrap();
+    (collect, summary)
+}
+
+#[test]
+fn a_special_point_that_cannot_be_located_is_reported_not_dropped() {
+    // Truth by construction: with the right-hand side NaN in a window that
+    // no regular point falls into, a user point inside the window is
+    // bracketed by the points on either side, and its location's first
+    // trial (the secant's zero, the mark itself) lands in the window and
+    // fails. The branch keeps every point, leaves the UZ out and says so
+    // in its summary (kind, bracket, cause), which the commands print as a
+    // warning. Without the window the same mark is located to 1e-8 (the
+    // locator's tolerance on a branch of slope 1).
+    let (clean, summary) = traced_with_window(2.0, 1e-4, 0.5);
+    let uz = only(&clean, SpecialKind::UserPoint);
+    assert!((uz.point.parameter() - 0.5).abs() < 1e-8);
+    assert!(summary.unlocated.is_empty());
+    let regular: Vec<f64> = clean.points.iter().map(|p| p.parameter()).collect();
+    let nearest = regular
+        .iter()
+        .map(|p| (p - 0.5).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest > 1e-3, "a regular point at {nearest} from the mark");
+
+    let (window, summary) = traced_with_window(0.5, 1e-4, 0.5);
+    let points: Vec<f64> = window.points.iter().map(|p| p.parameter()).collect();
+    assert_eq!(
+        points, regular,
+        "the regular points are the window-free ones"
+    );
+    assert!(window
+        .special
+        .iter()
+        .all(|s| s.kind != SpecialKind::UserPoint));
+    assert_eq!(summary.unlocated.len(), 1, "{:?}", summary.unlocated);
+    let missed = &summary.unlocated[0];
+    assert_eq!(missed.kind, SpecialKind::UserPoint);
+    let (a, b) = missed.between;
+    assert!(a < 0.5 && 0.5 < b && b - a < 0.06, "bracket {a}..{b}");
+    let text = missed.to_string();
+    assert!(
+        text.contains("UZ point between") && text.contains("could not be located"),
+        "{text}"
+    );
+}

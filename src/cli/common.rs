@@ -382,6 +382,13 @@ pub fn print_special_points(labels: &[bifur::io::recorders::Labelled]) {
     println!("special points: {list}");
 }
 
+/// Warn of the special points a branch bracketed but could not locate.
+pub fn print_unlocated(unlocated: &[bifur::cont::Unlocated]) {
+    for point in unlocated {
+        eprintln!("warning: {point}");
+    }
+}
+
 /// Every number option: a finite number, or clap's error naming the
 /// option (NaN and infinities would flow silently into a run).
 pub fn finite_number(text: &str) -> Result<f64, String> {

@@ -3,8 +3,8 @@
 
 use super::common::duration;
 use super::common::{
-    finite_number, fixed_parameters, load_branch_start, print_special_points, problem_parameter,
-    StepArgs, EQ_STEPS,
+    finite_number, fixed_parameters, load_branch_start, print_special_points, print_unlocated,
+    problem_parameter, StepArgs, EQ_STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -358,6 +358,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
         newton_iterations,
         stops,
         failed,
+        unlocated,
     } = run;
     let stats = BranchStats {
         points: Some(points_written),
@@ -372,6 +373,7 @@ pub fn run(args: EqArgs) -> Result<i32> {
     for stop in &stops {
         println!("  {stop}");
     }
+    print_unlocated(&unlocated);
     print_critical_values(&args, &labels);
     Ok(if failed { EXIT_PARTIAL } else { 0 })
 }

@@ -3,8 +3,8 @@
 //! point: the nonlinear or linear critical speed against a second parameter.
 
 use super::common::{
-    fixed_parameters, load_branch_start, needed, parameter_index, set_start_parameters,
-    special_kind, ShootingTolerances, StepArgs, StepDefaults, STEPS,
+    fixed_parameters, load_branch_start, needed, parameter_index, print_unlocated,
+    set_start_parameters, special_kind, ShootingTolerances, StepArgs, StepDefaults, STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -348,6 +348,7 @@ fn trace_run(
         }
     }
     let way = if direction > 0.0 { "up" } else { "down" };
+    print_unlocated(&tracer.summary().unlocated);
     Ok(match left_range {
         Some(p) => (format!("{way}: {} left --range at {p}", args.par), false),
         None => {

@@ -4,8 +4,8 @@
 
 use super::common::{duration, finite_number};
 use super::common::{
-    fixed_parameters, load_branch_start, needed, print_special_points, problem_parameter,
-    special_kind, ShootingTolerances, StepArgs, STEPS,
+    fixed_parameters, load_branch_start, needed, print_special_points, print_unlocated,
+    problem_parameter, special_kind, ShootingTolerances, StepArgs, STEPS,
 };
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
@@ -520,6 +520,7 @@ fn print_report(
         None => println!("no stable orbit on this branch"),
     }
     print_special_points(labels);
+    print_unlocated(&summary.unlocated);
 }
 
 /// True when the lowest stable parameter `by` sets is the branch's: a fold

@@ -596,6 +596,35 @@ pub struct BranchSummary {
     pub stop: StopReason,
     /// Newton iterations over the whole branch.
     pub newton_iterations: usize,
+    /// Special points whose test changed sign between two points but which
+    /// could not be located (a corrector inside the bracket failed): not in
+    /// the branch, so said here rather than dropped.
+    pub unlocated: Vec<Unlocated>,
+}
+
+/// A special point bracketed by a sign change of its test between two
+/// branch points, whose location failed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unlocated {
+    /// The kind the test signals.
+    pub kind: SpecialKind,
+    /// The continuation parameter at the bracket's two ends.
+    pub between: (f64, f64),
+    /// Why the location failed.
+    pub cause: String,
+}
+
+impl fmt::Display for Unlocated {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "a {} point between {} and {} of the continuation parameter was bracketed but could not be located ({}); it is not in the branch: a smaller --ds-max there may locate it",
+            self.kind.label(),
+            self.between.0,
+            self.between.1,
+            self.cause
+        )
+    }
 }
 
 impl StopReason {
@@ -1174,6 +1203,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 special_points: 0,
                 stop: StopReason::MaxPoints,
                 newton_iterations: start.iterations,
+                unlocated: Vec::new(),
             },
             ended: false,
             previous: previous.clone(),
@@ -1254,6 +1284,7 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                 special_points: 0,
                 stop: StopReason::MaxPoints,
                 newton_iterations: 0,
+                unlocated: Vec::new(),
             },
             ended: false,
         })
@@ -1596,8 +1627,16 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
                     break;
                 }
             }
-            let Ok(point) = attempt else {
-                return None;
+            let point = match attempt {
+                Ok(point) => point,
+                Err(error) => {
+                    self.summary.unlocated.push(Unlocated {
+                        kind,
+                        between: (lo.parameter(), hi.parameter()),
+                        cause: error.to_string(),
+                    });
+                    return None;
+                }
             };
             let v = point.analysis.tests[k].value;
             if v == 0.0 {

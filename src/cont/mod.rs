@@ -22,5 +22,5 @@ pub use driver::{
     solve_at_fixed_parameter, trace_branch, BranchEvent, BranchPoint, BranchSummary, BranchTracer,
     ContError, ContinuationObserver, ContinuationParams, ContinuationProblem, CurveMeasures,
     PointAnalysis, ResumeState, RunEnd, SpecialData, SpecialKind, SpecialPoint, StopReason,
-    TestValue,
+    TestValue, Unlocated,
 };

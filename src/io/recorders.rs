@@ -400,6 +400,8 @@ pub struct EquilibriumRun {
     pub stops: Vec<String>,
     /// True when a direction ended by failure.
     pub failed: bool,
+    /// Special points bracketed but not located, over both directions.
+    pub unlocated: Vec<crate::cont::Unlocated>,
 }
 
 /// What an equilibrium branch is traced in: the system, its parameters
@@ -576,6 +578,7 @@ pub fn write_equilibrium_branch(
         outcome.newton_iterations += summary.newton_iterations;
         outcome.failed |= summary.stop.is_failure();
         outcome.stops.push(format!("{way}: {}", summary.stop));
+        outcome.unlocated.extend(summary.unlocated);
     }
     Ok(outcome)
 }
