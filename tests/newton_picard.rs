@@ -540,3 +540,95 @@ fn continue_records_the_method_and_the_bound_and_refuses_what_it_cannot_do() {
         assert!(!dir.path().join("other.json").exists());
     }
 }
+
+/// The modulus-sorted multipliers of a branch file's special point.
+fn moduli(special: &serde_json::Value) -> Vec<f64> {
+    let mut m: Vec<f64> = special["multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| {
+            let parts = common::numbers(z);
+            parts[0].hypot(parts.get(1).copied().unwrap_or(0.0))
+        })
+        .collect();
+    m.sort_by(|a, b| b.total_cmp(a));
+    m
+}
+
+#[test]
+#[ignore = "8 minutes: the README job's KERF branch twice, dense and Newton-Picard"]
+fn newton_picard_finds_the_kerf_fold_where_dense_shooting_does() {
+    // Issue 17: on the KERF branch Newton-Picard (forced; 16 of 25
+    // directions dominant, so dense is the default there) locates LPC1 to
+    // 1e-8 relative of dense shooting and gives its dominant multipliers to
+    // 1e-6. Measured 2026-12-21: LPC1 28.9921841501 against 28.9921841503
+    // (8e-12), the multipliers above 0.5 to 3e-7, the Jordan pair at 1
+    // aside (its √ε splitting); 462 s against 66 s.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let problem = common::bundled("kerf-half-car");
+    common::succeed(
+        d,
+        &[
+            "eq", &problem, "--par", "V", "--range", "5:200", "-o", "eq.json",
+        ],
+    );
+    let mut folds = Vec::new();
+    for method in ["dense", "newton-picard"] {
+        let output = format!("po-{method}.json");
+        common::succeed(
+            d,
+            &[
+                "continue",
+                &problem,
+                "--par",
+                "V",
+                "--range",
+                "5:200",
+                "--from",
+                "eq.json",
+                "--point",
+                "HB1",
+                "--max-points",
+                "70",
+                "--method",
+                method,
+                "-o",
+                &output,
+            ],
+        );
+        let branch = common::read(d, &output);
+        let fold = branch["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["label"] == "LPC1")
+            .unwrap_or_else(|| panic!("{method}: no LPC1"))
+            .clone();
+        folds.push(fold);
+    }
+    let (dense, reduced) = (&folds[0], &folds[1]);
+    let (a, b) = (
+        dense["par"].as_f64().unwrap(),
+        reduced["par"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-8 * a, "LPC1 {a} (dense) against {b}");
+    let (ma, mb) = (moduli(dense), moduli(reduced));
+    let dominant: Vec<f64> = ma
+        .iter()
+        .copied()
+        .filter(|m| *m > NEWTON_PICARD_BOUND && (m - 1.0).abs() > 1e-3)
+        .collect();
+    assert!(!dominant.is_empty());
+    for m in dominant {
+        let nearest = mb
+            .iter()
+            .map(|n| (n - m).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-6,
+            "multiplier {m}: nearest Newton-Picard one {nearest} away"
+        );
+    }
+}
