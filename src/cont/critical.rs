@@ -14,7 +14,7 @@
 use super::branch_switch::{switch_start, SwitchPoint};
 use super::driver::{
     trace_branch, BranchPoint, ContError, ContinuationObserver, ContinuationParams, SpecialData,
-    SpecialKind, SpecialPoint, StopReason,
+    SpecialKind, SpecialPoint, StopReason, Unlocated,
 };
 use super::equilibrium::EquilibriumProblem;
 use super::orbit_start::{start_from_hopf, HopfPoint, KnownOrbit, OrbitStart};
@@ -71,6 +71,8 @@ struct Collect {
     special: Vec<(SpecialPoint, usize)>,
     /// Where the branch left the range, if it did.
     left_at: Option<f64>,
+    /// Special points bracketed but not located.
+    unlocated: Vec<Unlocated>,
 }
 
 impl ContinuationObserver for Collect {
@@ -141,7 +143,8 @@ fn lowest_stable(collect: &Collect, start_kind: &str, start_value: f64) -> Optio
 
 /// A branch that leaves the low end of the range while unstable may turn
 /// stable below it: the nonlinear value in range is then only an upper
-/// bound (or missing). Say so.
+/// bound (or missing); a fold bracketed but not located is not offered.
+/// Say so.
 fn warn_if_cut(
     collect: &Collect,
     name: &str,
@@ -155,6 +158,9 @@ fn warn_if_cut(
                 "{name}: the orbit branch left the range at {p} while unstable; a fold below the range may set the nonlinear value"
             ));
         }
+    }
+    for point in &collect.unlocated {
+        result.warnings.push(format!("{name}: {point}"));
     }
 }
 
@@ -186,6 +192,7 @@ fn trace_orbits<S: System + ?Sized>(
     if let StopReason::LeftRange { parameter } = summary.stop {
         collect.left_at = Some(parameter);
     }
+    collect.unlocated = summary.unlocated;
     Ok(collect)
 }
 
@@ -198,15 +205,16 @@ fn within_range(params: &ContinuationParams, settings: &CriticalSettings) -> Con
 }
 
 /// The Hopf points of the equilibria from `x0` up from the low end of the
-/// range, in ascending order, and a warning when the equilibria stopped
-/// before the range's end (a linear value of "none" holds only up to there).
+/// range, in ascending order, and warnings: the equilibria stopped before
+/// the range's end (a linear value of "none" holds only up to there), a
+/// special point bracketed but not located.
 fn hopf_points<S: System + ?Sized>(
     system: &S,
     p: &[f64],
     index: usize,
     x0: &[f64],
     settings: &CriticalSettings,
-) -> Result<(Vec<SpecialPoint>, Option<String>), ContError> {
+) -> Result<(Vec<SpecialPoint>, Vec<String>), ContError> {
     let n = system.dimension();
     let mut equilibria = EquilibriumProblem::new(system, p.to_vec(), index);
     let mut guess = x0.to_vec();
@@ -240,7 +248,9 @@ fn hopf_points<S: System + ?Sized>(
             summary.stop
         )
     });
-    Ok((hopf, short))
+    let mut warnings: Vec<String> = short.into_iter().collect();
+    warnings.extend(summary.unlocated.iter().map(|u| format!("equilibria: {u}")));
+    Ok((hopf, warnings))
 }
 
 /// Both critical values of parameter `index` from the equilibrium near
@@ -262,7 +272,7 @@ pub fn critical_values<S: System + ?Sized>(
         source: None,
         hopf_points: hopf.iter().map(|s| s.point.parameter()).collect(),
         branches: 0,
-        warnings: short.into_iter().collect(),
+        warnings: short,
     };
     let offer = |value: f64, kind: String, branch: String, result: &mut CriticalValues| {
         if result.nonlinear.is_none_or(|v| value < v) {
