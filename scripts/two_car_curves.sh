@@ -18,8 +18,10 @@
 #   train runs through (about 20 minutes: RODAS takes over from DOP853).
 #   The wheel loads (WS.Q_r, WS.Q_l) show the bouncing
 #   (docs/thesis-chapter8.md).
-# Every run at default settings. Run from the project root; about 25
-# minutes after the build.
+# - The same S-curve on the damped track with the gear's arm and the
+#   steering stiffness varied (the table results/two-car-s-curve-steering.md).
+# Every run at default settings but the varied parameter. Run from the
+# project root; about 100 minutes after the build.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 out=results
@@ -47,3 +49,24 @@ bifur plot $out/two-car-s-curve.json $out/two-car-s-curve-1-40.json $out/two-car
   $out/two-car-s-curve-1-40-track.json \
   -o $out/two-car-s-curve.png --y ws1.psi \
   --title "Two-car train, S-curve R = 300 m at 14 m/s: ws1 angle of attack"
+# The steering's gear and stiffness on the damped track: the angle rods'
+# output arm (steering_arm: 0 = no gear, 0.35 m = radial, the default) and
+# c_steering at the radial gear; about 10 minutes each. The series go to a
+# temporary directory; the table to results/two-car-s-curve-steering.md and
+# the angles to results/two-car-s-curve-steering.png.
+tmp=$(mktemp -d)
+for arm in 0 0.1 0.175 0.25 0.5; do
+  bifur simulate two-car-test-vehicle-s-curve-1-40-track --set steering_arm=$arm --t-end 24 --dt 0.01 \
+    --columns $columns -o "$tmp/arm-$arm.json"
+done
+for c in 3e5 3e4; do
+  bifur simulate two-car-test-vehicle-s-curve-1-40-track --set c_steering=$c --t-end 24 --dt 0.01 \
+    --columns $columns -o "$tmp/c-$c.json"
+done
+python3 scripts/s_curve_summary.py "$tmp"/arm-0.json "$tmp"/arm-0.1.json "$tmp"/arm-0.175.json \
+  "$tmp"/arm-0.25.json $out/two-car-s-curve-1-40-track.json "$tmp"/arm-0.5.json \
+  "$tmp"/c-3e5.json "$tmp"/c-3e4.json > $out/two-car-s-curve-steering.md
+bifur plot "$tmp"/arm-0.json "$tmp"/arm-0.175.json $out/two-car-s-curve-1-40-track.json \
+  "$tmp"/arm-0.5.json "$tmp"/c-3e4.json -o $out/two-car-s-curve-steering.png --y ws1.psi \
+  --title "S-curve on the damped track: ws1 angle of attack, gear arm 0 / 0.175 / 0.35 / 0.5 m, and 30 kN/m"
+rm -rf "$tmp"
