@@ -18,10 +18,11 @@
 #   train runs through (about 20 minutes: RODAS takes over from DOP853).
 #   The wheel loads (WS.Q_r, WS.Q_l) show the bouncing
 #   (docs/thesis-chapter8.md).
-# - The same S-curve on the damped track with the gear's arm and the
-#   steering stiffness varied (the table results/two-car-s-curve-steering.md).
+# - The same S-curve on the damped track with the gear's arm, the
+#   steering stiffness and the yaw damping varied (the table
+#   results/two-car-s-curve-steering.md).
 # Every run at default settings but the varied parameter. Run from the
-# project root; about 100 minutes after the build.
+# project root; about 110 minutes after the build.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
 out=results
@@ -63,9 +64,11 @@ for c in 3e5 3e4; do
   bifur simulate two-car-test-vehicle-s-curve-1-40-track --set c_steering=$c --t-end 24 --dt 0.01 \
     --columns $columns -o "$tmp/c-$c.json"
 done
+bifur simulate two-car-test-vehicle-s-curve-1-40-track --set yaw_damping=0.1 --t-end 24 --dt 0.01 \
+  --columns $columns -o "$tmp/yaw-damping-0.1.json"
 python3 scripts/s_curve_summary.py "$tmp"/arm-0.json "$tmp"/arm-0.1.json "$tmp"/arm-0.175.json \
   "$tmp"/arm-0.25.json $out/two-car-s-curve-1-40-track.json "$tmp"/arm-0.5.json \
-  "$tmp"/c-3e5.json "$tmp"/c-3e4.json > $out/two-car-s-curve-steering.md
+  "$tmp"/c-3e5.json "$tmp"/c-3e4.json "$tmp"/yaw-damping-0.1.json > $out/two-car-s-curve-steering.md
 bifur plot "$tmp"/arm-0.json "$tmp"/arm-0.175.json $out/two-car-s-curve-1-40-track.json \
   "$tmp"/arm-0.5.json "$tmp"/c-3e4.json -o $out/two-car-s-curve-steering.png --y ws1.psi \
   --title "S-curve on the damped track: ws1 angle of attack, gear arm 0 / 0.175 / 0.35 / 0.5 m, and 30 kN/m"
