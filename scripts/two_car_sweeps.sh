@@ -15,7 +15,7 @@
 #   state at 40 m/s on down to 20 m/s (it ends below 40; the ramp lands
 #   on the branch's 6.6 Hz orbits at 38 m/s and at rest below 29.5).
 # Then the table of every point against the branch (scripts/sweep_summary.py
-# -> results/two-car-sweep-summary.txt) and the plot. About 25 minutes on
+# -> results/two-car-sweep-summary.txt) and the plot. About 40 minutes on
 # two cores. Run from the project root.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
@@ -51,10 +51,21 @@ bifur continue two-car-test-vehicle --from-simulation --at V=40 \
 bifur continue two-car-test-vehicle --from-simulation --at V=56 \
   $(family $out/two-car-sweep-from-flange.json 56.0) --t-transient 5 --direction down \
   --par V --range 5:150 --max-points 22 -o $out/two-car-12hz-po.json
+# And both families upwards (30 orbits each): the 8 Hz one to its torus
+# bifurcation and beyond, the 12 Hz one into the flange band (its 31st
+# orbit, at 124.6 m/s, takes very short steps; 30 is where the committed
+# run was stopped).
+bifur continue two-car-test-vehicle --from-simulation --at V=40 \
+  $(family $out/two-car-sweep-8hz-down.json 40.0) --t-transient 5 --direction up \
+  --par V --range 5:150 --max-points 30 -o $out/two-car-8hz-up-po.json
+bifur continue two-car-test-vehicle --from-simulation --at V=56 \
+  $(family $out/two-car-sweep-from-flange.json 56.0) --t-transient 5 --direction up \
+  --par V --range 5:150 --max-points 30 -o $out/two-car-12hz-up-po.json
 python3 scripts/sweep_summary.py ws1.y $out/two-car-sweep-down.json $out/two-car-sweep-fold.json \
   $out/two-car-sweep-up.json $out/two-car-sweep-from-flange.json $out/two-car-sweep-8hz-down.json \
   --branch $out/two-car-hb3-po.json > $out/two-car-sweep-summary.txt
 bifur plot $out/two-car-hb3-po.json $out/two-car-8hz-po.json $out/two-car-12hz-po.json \
+  $out/two-car-8hz-up-po.json $out/two-car-12hz-up-po.json \
   $out/two-car-sweep-down.json $out/two-car-sweep-up.json \
   $out/two-car-sweep-from-flange.json $out/two-car-sweep-8hz-down.json --y ws1.y \
   -o $out/two-car-sweep.png \
