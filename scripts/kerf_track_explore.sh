@@ -70,22 +70,27 @@ bifur continue kerf-half-car-track --par V --range 20:200 \
   --from results/kerf-track-pd1.json --point PD1 --max-points 36 \
   -o results/kerf-track-period4.json
 # Figs 5.10/5.11's question, how much the cascade owes to the geometry
-# table's interpolation between its 0.02 mm knots: the same sweep from the
-# same start with the table interpolated linearly (C0) and by an
-# interpolating cubic spline (C2, which overshoots at the contact jumps)
-# instead of the monotone cubic (C1) the problem uses; 2-3 minutes each.
+# table between its 0.02 mm knots: the same sweep from the same start with
+# the table interpolated linearly (C0) and by an interpolating cubic spline
+# (C2, which overshoots at the contact jumps) instead of the monotone cubic
+# (C1) the problem uses, and with the monotone table's curvature columns
+# smoothed over 0.5 mm (`curvature_smoothing`, the thesis's fig. 5.10);
+# 1-3 minutes each.
 tmp=$(mktemp -d)
-for interpolation in linear cubic; do
+for variant in linear cubic smoothed; do
   python3 -c "
 import json, os
 p = json.load(open('problems/kerf-half-car-track.json'))
 for k in ('wheel', 'rail'):
     p['model']['contact'][k] = os.path.abspath(os.path.join('problems', p['model']['contact'][k]))
-p['model']['contact']['interpolation'] = '$interpolation'
-p['name'] = 'kerf-half-car-track-$interpolation'
-json.dump(p, open('$tmp/track-$interpolation.json', 'w'), indent=1)"
-  bifur sweep "$tmp/track-$interpolation.json" --par V --from 49.6 --to 53 --step 0.1 \
+if '$variant' == 'smoothed':
+    p['model']['contact']['curvature_smoothing'] = 0.5e-3
+else:
+    p['model']['contact']['interpolation'] = '$variant'
+p['name'] = 'kerf-half-car-track-$variant'
+json.dump(p, open('$tmp/track-$variant.json', 'w'), indent=1)"
+  bifur sweep "$tmp/track-$variant.json" --par V --from 49.6 --to 53 --step 0.1 \
     --transient 20 --record 10 --observe ws.y --start "$start" \
-    -o "results/kerf-track-sweep-pd-$interpolation.json"
+    -o "results/kerf-track-sweep-pd-$variant.json"
 done
 rm -rf "$tmp"

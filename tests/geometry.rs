@@ -481,3 +481,58 @@ fn monotone_interpolation_has_a_continuous_slope_and_no_overshoot() {
     assert!(kink(&monotone) < 1e-4, "monotone kink {}", kink(&monotone));
     assert!(kink(&linear) > 1e-2, "linear kink {}", kink(&linear));
 }
+
+#[test]
+fn smoothing_the_curvatures_leaves_the_other_columns_and_lines_alone() {
+    // Thesis §5.3, fig. 5.10: a cubic spline smooths the jumps of the
+    // profile curvatures at the contact. Truths: (a) only the four
+    // curvature columns change (every other column bit for bit); (b) a
+    // smoothing spline reproduces a straight line exactly (its penalty
+    // ∫f''² is zero there), so curvature columns set to a + b·y come back
+    // to 1e-9 of their size (the banded solve's rounding); (c) on S1002 /
+    // UIC60 (0.02 mm rows over ±2 mm, the contact jump at ±0.2 mm) the
+    // largest change of the right rail's curvature between two rows falls
+    // by more than ten times with a 0.5 mm width (measured 73×: 9.50 →
+    // 0.130 1/m).
+    use bifur::rail::table::smooth_curvatures;
+    let (wheel, rail, setup) = manchester_pair();
+    let params = GeometryParams {
+        range: 0.002,
+        step: 0.02e-3,
+        ..Default::default()
+    };
+    let table = geometry_table(&wheel, &rail, &setup, &params).unwrap();
+    let mut smoothed = table.clone();
+    smooth_curvatures(&mut smoothed, 0.5e-3);
+    let largest_step = |t: &bifur::rail::geometry::GeometryTable| {
+        t.rows
+            .windows(2)
+            .map(|w| (w[1].right.rail_curvature - w[0].right.rail_curvature).abs())
+            .fold(0.0f64, f64::max)
+    };
+    for (a, b) in table.rows.iter().zip(&smoothed.rows) {
+        assert_eq!((a.y, a.roll, a.z), (b.y, b.roll, b.z));
+        for (s, t) in [(&a.right, &b.right), (&a.left, &b.left)] {
+            assert_eq!(s.rolling_radius, t.rolling_radius);
+            assert_eq!(s.contact_angle, t.contact_angle);
+            assert_eq!(s.lateral_distance, t.lateral_distance);
+        }
+    }
+    let (before, after) = (largest_step(&table), largest_step(&smoothed));
+    assert!(
+        after < before / 10.0,
+        "largest step {before} 1/m, smoothed {after} 1/m"
+    );
+
+    let mut line = table.clone();
+    for row in &mut line.rows {
+        row.right.rail_curvature = 5.0 + 300.0 * row.y;
+        row.left.wheel_curvature = -2.0 - 100.0 * row.y;
+    }
+    let mut smoothed_line = line.clone();
+    smooth_curvatures(&mut smoothed_line, 0.5e-3);
+    for (a, b) in line.rows.iter().zip(&smoothed_line.rows) {
+        assert!((a.right.rail_curvature - b.right.rail_curvature).abs() < 1e-9 * 5.0);
+        assert!((a.left.wheel_curvature - b.left.wheel_curvature).abs() < 1e-9 * 2.0);
+    }
+}

@@ -2298,3 +2298,19 @@ fn an_attachment_point_may_be_a_parameter_and_acts_as_the_number_would() {
     let off_centre = write_problem(dir.path(), "off-centre.json", &spec);
     assert!(off_centre.system.symmetry().is_none());
 }
+
+#[test]
+fn a_curvature_smoothing_that_is_not_a_positive_width_is_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    for width in [-1e-3, 0.0] {
+        let mut spec = bundled_spec("kerf-half-car");
+        spec["model"]["contact"]["curvature_smoothing"] = serde_json::json!(width);
+        let path = dir.path().join("smoothing.json");
+        std::fs::write(&path, spec.to_string()).unwrap();
+        let error = load_problem(&path).unwrap_err().to_string();
+        assert!(
+            error.contains("model.contact.curvature_smoothing") && error.contains("positive width"),
+            "{error}"
+        );
+    }
+}

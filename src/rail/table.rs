@@ -115,6 +115,36 @@ pub enum TableError {
     NotIncreasing,
 }
 
+/// Smooth the wheel and rail curvature columns of `table` (both sides)
+/// with a cubic smoothing spline of equivalent bandwidth `width` [m]
+/// (λ = width⁴ / mean row spacing: Silverman's equivalent kernel of the
+/// smoothing spline, Ann. Statist. 12 (1984) 898), leaving every other
+/// column as computed: the thesis's §5.3 smoothing of the curvature jumps
+/// (fig. 5.10) that change the contact ellipse.
+pub fn smooth_curvatures(table: &mut GeometryTable, width: f64) {
+    let rows = &mut table.rows;
+    if rows.len() < 3 {
+        return;
+    }
+    let y: Vec<f64> = rows.iter().map(|r| r.y).collect();
+    let spacing = (y[y.len() - 1] - y[0]) / (y.len() - 1) as f64;
+    let lambda = width.powi(4) / spacing;
+    type Column = fn(&mut GeometryRow) -> &mut f64;
+    let columns: [Column; 4] = [
+        |r| &mut r.right.wheel_curvature,
+        |r| &mut r.right.rail_curvature,
+        |r| &mut r.left.wheel_curvature,
+        |r| &mut r.left.rail_curvature,
+    ];
+    for column in columns {
+        let values: Vec<f64> = rows.iter_mut().map(|r| *column(r)).collect();
+        let (smoothed, _) = smoothing_spline(&y, &values, lambda);
+        for (row, value) in rows.iter_mut().zip(smoothed) {
+            *column(row) = value;
+        }
+    }
+}
+
 impl ContactTable {
     /// From a computed table (rows must have increasing, evenly or unevenly spaced y).
     pub fn new(table: &GeometryTable, interpolation: Interpolation) -> Result<Self, TableError> {

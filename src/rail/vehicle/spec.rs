@@ -423,6 +423,13 @@ pub struct TableSpec {
     /// orbits needs).
     #[serde(default)]
     pub interpolation: InterpolationSpec,
+    /// Smooth the wheel and rail profile curvatures of the table over this
+    /// lateral width [m] (a cubic smoothing spline of that equivalent
+    /// bandwidth), the other columns as computed: thesis §5.3, fig. 5.10,
+    /// which smooths the curvature jumps that change the contact ellipse.
+    /// Absent: none.
+    #[serde(default)]
+    pub curvature_smoothing: Option<f64>,
     /// Static load on each wheel [N].
     pub wheel_load: Quantity,
     /// Coefficient of adhesion μ [-].

@@ -180,7 +180,18 @@ pub(super) fn table_contact(
         InterpolationSpec::Cubic => Interpolation::CubicSpline,
         InterpolationSpec::Monotone => Interpolation::Monotone,
     };
-    let (geometry, params) = geometry(t, files, normal)?;
+    if let Some(width) = t.curvature_smoothing {
+        if !(width.is_finite() && width > 0.0) {
+            return Err(FieldError::new(
+                format!("{FIELD}.curvature_smoothing"),
+                format!("{width} m is not a positive width"),
+            ));
+        }
+    }
+    let (mut geometry, params) = geometry(t, files, normal)?;
+    if let Some(width) = t.curvature_smoothing {
+        crate::rail::table::smooth_curvatures(&mut geometry, width);
+    }
     let table =
         ContactTable::new(&geometry, interpolation).map_err(|e| FieldError::new(FIELD, e))?;
     let material = Material::default();
