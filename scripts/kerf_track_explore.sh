@@ -93,4 +93,12 @@ json.dump(p, open('$tmp/track-$variant.json', 'w'), indent=1)"
     --transient 20 --record 10 --observe ws.y --start "$start" \
     -o "results/kerf-track-sweep-pd-$variant.json"
 done
+# The smoothed table's sweep on from its last state to 57 m/s (30 s).
+on=$(python3 -c "
+import json
+d = json.load(open('results/kerf-track-sweep-pd-smoothed.json')); p = d['points'][-1]
+print(','.join(f'{n}={v!r}' for n, v in zip(d['states'], p['state'])))")
+bifur sweep "$tmp/track-smoothed.json" --par V --from 53.1 --to 57 --step 0.1 \
+  --transient 20 --record 10 --observe ws.y --start "$on" \
+  -o results/kerf-track-sweep-pd-smoothed-on.json
 rm -rf "$tmp"
