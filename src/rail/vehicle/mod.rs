@@ -133,10 +133,10 @@ pub(crate) struct Element {
 }
 
 impl Element {
-    /// The attachment point on end `side` (0 or 1) [m], from the
-    /// description's numbers `values`.
-    pub fn point(&self, side: usize, values: &[f64]) -> [f64; 3] {
-        self.points[side].map(|id| values[id])
+    /// The attachment points on its two ends [m], from the description's
+    /// numbers `values`.
+    pub fn points_at(&self, values: &[f64]) -> [[f64; 3]; 2] {
+        self.points.map(|ids| ids.map(|id| values[id]))
     }
 }
 
@@ -328,7 +328,9 @@ impl RailwayVehicle {
         self.motion_of(x, &mut motion);
         let curve_frames = self.curve_frames(values, frames);
         for (&e, out) in self.displacements.iter().zip(out.chunks_mut(3)) {
-            let deflection = self.deflection(&self.elements[e], values, &motion, curve_frames);
+            let element = &self.elements[e];
+            let points = element.points_at(values);
+            let deflection = self.deflection(element, &points, &motion, curve_frames);
             out.copy_from_slice(&deflection.relative);
         }
     }
@@ -616,11 +618,12 @@ impl RailwayVehicle {
     /// An element's deflection: its first end's point motion minus its
     /// second's, in the first body's track frame (eq. 2.18 in a curve, see
     /// [`RailwayVehicle::suspension_forces`]), its rate, and the second
-    /// frame's turn relative to the first.
+    /// frame's turn relative to the first; `points` are its attachment
+    /// points (see [`Element::points_at`]).
     fn deflection(
         &self,
         element: &Element,
-        values: &[f64],
+        points: &[[f64; 3]; 2],
         motion: &Motion,
         frames: Option<(&curving::Curve, &[curving::Frame], f64)>,
     ) -> Deflection {
@@ -628,7 +631,6 @@ impl RailwayVehicle {
         let mut relative_velocity = [0.0; 3];
         // The second end's point motion, kept for the curve's turn.
         let mut second = ([0.0; 3], [0.0; 3]);
-        let points = [element.point(0, values), element.point(1, values)];
         for (side, sign) in [(0, 1.0), (1, -1.0)] {
             if let Some(b) = element.bodies[side] {
                 let u = point_motion(&motion.position[b], &points[side]);
@@ -689,11 +691,12 @@ impl RailwayVehicle {
         frames: Option<(&curving::Curve, &[curving::Frame], f64)>,
     ) {
         for element in &self.elements {
+            let points = element.points_at(values);
             let Deflection {
                 relative,
                 relative_velocity,
                 turn,
-            } = self.deflection(element, values, motion, frames);
+            } = self.deflection(element, &points, motion, frames);
             let mut f = [0.0; 3];
             for d in 0..3 {
                 let k = element.stiffness[d].map_or(0.0, |q| values[q]);
@@ -714,7 +717,7 @@ impl RailwayVehicle {
                 }
             }
             if let Some(b) = element.bodies[0] {
-                add_point_force(&mut motion.force[b], &element.point(0, values), &f);
+                add_point_force(&mut motion.force[b], &points[0], &f);
             }
             if let Some(b) = element.bodies[1] {
                 let mut opposite = [-f[0], -f[1], -f[2]];
@@ -724,7 +727,7 @@ impl RailwayVehicle {
                         opposite[d] += back[d];
                     }
                 }
-                add_point_force(&mut motion.force[b], &element.point(1, values), &opposite);
+                add_point_force(&mut motion.force[b], &points[1], &opposite);
             }
         }
     }

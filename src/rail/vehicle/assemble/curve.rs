@@ -84,7 +84,7 @@ impl Assembly<'_> {
             let [Some(a), Some(b)] = element.bodies else {
                 continue;
             };
-            let [pa, pb] = [element.point(0, values), element.point(1, values)];
+            let [pa, pb] = element.points_at(values);
             // A linked body's centre of gravity is at its link point.
             let x_of = |b: usize| match &bodies[b].link {
                 Some(link) => bodies[link.host].x + link.point[0],
