@@ -2314,3 +2314,117 @@ fn a_curvature_smoothing_that_is_not_a_positive_width_is_refused_naming_the_fiel
         );
     }
 }
+
+/// The wheelset-conical problem with a car body of mass `mass` and pitch
+/// inertia `pitch_inertia` (dofs z and chi) beside it on its own springs
+/// to the track: four vertical springs `k_z` at x = ±a, y = ±1 m and two
+/// longitudinal springs `k_x` at height h = −0.8 m (above the centre of
+/// gravity, z down); with `linked`, a point mass linked to the body at
+/// `[l, 0, 0]`.
+fn pitching_car(linked: Option<(f64, f64)>) -> Problem {
+    let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let model = &mut file["model"];
+    model["bodies"].as_array_mut().unwrap().push(serde_json::json!({
+        "name": "car", "kind": "car_body", "mass": 1.2e4,
+        "inertia": {"y": 9.0e4}, "dofs": ["z", "chi"]
+    }));
+    let springs = model["suspension"].as_array_mut().unwrap();
+    for x in [4.0, -4.0] {
+        springs.push(serde_json::json!({
+            "name": format!("vertical_{}", if x > 0.0 { "front" } else { "rear" }),
+            "between": ["car", "track"], "at": [x, 1.0, 0.0],
+            "stiffness": {"z": 3.0e5}, "mirror": true
+        }));
+    }
+    springs.push(serde_json::json!({
+        "name": "traction", "between": ["car", "track"], "at": [0.0, 1.0, -0.8],
+        "stiffness": {"x": 2.0e6}, "mirror": true
+    }));
+    if let Some((mass, l)) = linked {
+        model["bodies"].as_array_mut().unwrap().push(serde_json::json!({
+            "name": "cab", "kind": "frame", "mass": mass, "inertia": {},
+            "link": {"to": "car", "at": [l, 0.0, 0.0]}
+        }));
+    }
+    problem_from_text(&file.to_string(), Path::new("pitch.json")).unwrap()
+}
+
+/// The car's two circular frequencies [rad/s], ascending: the eigenvalues
+/// of the Jacobian at rest whose eigenvectors are not the wheelset's.
+fn car_frequencies(problem: &Problem) -> Vec<f64> {
+    let spectrum = eigenvalues(&jacobian_at_rest(problem, &problem.parameters)).unwrap();
+    // The car is undamped: its eigenvalues are ±iω exactly; the wheelset's
+    // have real parts of the creep damping.
+    let mut omegas: Vec<f64> = spectrum
+        .iter()
+        .filter(|z| z[1] > 0.0 && z[0].abs() < 1e-9 * z[1])
+        .map(|z| z[1])
+        .collect();
+    omegas.sort_by(f64::total_cmp);
+    omegas
+}
+
+#[test]
+fn a_pitching_car_body_has_the_bounce_and_pitch_frequencies_of_its_springs() {
+    // Truth: for small angles a point r of the body moves by
+    // (χ r_z, 0, −χ r_x), so the four vertical springs k_z at x = ±a give
+    // bounce ω² = 4 k_z / m and pitch stiffness 4 k_z a², and the two
+    // longitudinal springs k_x at height h add 2 k_x h²:
+    // ω² = (4 k_z a² + 2 k_x h²) / I_y. The assembled Jacobian's
+    // eigenvalues agree to rounding (1e-9 relative).
+    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) = (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
+    let problem = pitching_car(None);
+    let names = problem.system.state_names();
+    assert!(names.iter().any(|s| s == "car.chi") && names.iter().any(|s| s == "car.chi_dot"));
+    let omegas = car_frequencies(&problem);
+    let bounce = (4.0 * kz / m).sqrt();
+    let pitch = ((4.0 * kz * a * a + 2.0 * kx * h * h) / iy).sqrt();
+    let mut expected = [bounce, pitch];
+    expected.sort_by(f64::total_cmp);
+    assert_eq!(omegas.len(), 2, "{omegas:?}");
+    for (got, want) in omegas.iter().zip(expected) {
+        assert!((got / want - 1.0).abs() < 1e-9, "{got} against {want}");
+    }
+}
+
+#[test]
+fn a_body_linked_ahead_of_the_centre_loads_the_hosts_pitch() {
+    // Truth: a point mass m_l linked at x = l moves vertically by z − χ l,
+    // so the host's mass matrix over (z, χ) is
+    // [[m + m_l, −m_l l], [−m_l l, I_y + m_l l²]] against the stiffness
+    // diag(4 k_z, 4 k_z a² + 2 k_x h²): the frequencies solve
+    // det(K − ω² M) = 0, a quadratic in ω² (1e-9 relative).
+    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) = (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
+    let (ml, l) = (800.0, 6.0);
+    let problem = pitching_car(Some((ml, l)));
+    let (m11, m12, m22) = (m + ml, -ml * l, iy + ml * l * l);
+    let (k11, k22) = (4.0 * kz, 4.0 * kz * a * a + 2.0 * kx * h * h);
+    // det = (k11 − w m11)(k22 − w m22) − w² m12² = 0.
+    let (qa, qb, qc) = (m11 * m22 - m12 * m12, -(k11 * m22 + k22 * m11), k11 * k22);
+    let root = (qb * qb - 4.0 * qa * qc).sqrt();
+    let expected = [
+        ((-qb - root) / (2.0 * qa)).sqrt(),
+        ((-qb + root) / (2.0 * qa)).sqrt(),
+    ];
+    let omegas = car_frequencies(&problem);
+    assert_eq!(omegas.len(), 2, "{omegas:?}");
+    for (got, want) in omegas.iter().zip(expected) {
+        assert!((got / want - 1.0).abs() < 1e-9, "{got} against {want}");
+    }
+}
+
+#[test]
+fn pitch_is_refused_for_a_wheelset_with_the_reason() {
+    let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    file["model"]["bodies"][0]["dofs"] = serde_json::json!(["y", "psi", "chi"]);
+    let error = problem_from_text(&file.to_string(), Path::new("bad.json"))
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        error.contains("model.bodies[0].dofs") && error.contains("spin perturbation theta"),
+        "{error}"
+    );
+}

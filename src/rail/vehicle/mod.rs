@@ -59,10 +59,13 @@ pub enum Dof {
     Yaw,
     /// Spin perturbation ϑ of a wheelset (eq. 2.1): first order.
     Spin,
+    /// Pitch angle χ [rad] of a body other than a wheelset (the thesis
+    /// neglects pitch, §2.1, except for the car bodies of §8.5).
+    Pitch,
 }
 
 impl Dof {
-    /// The name in problem files (`y`, `z`, `phi`, `psi`, `theta`).
+    /// The name in problem files (`y`, `z`, `phi`, `psi`, `theta`, `chi`).
     pub fn name(self) -> &'static str {
         match self {
             Dof::Lateral => "y",
@@ -70,6 +73,7 @@ impl Dof {
             Dof::Roll => "phi",
             Dof::Yaw => "psi",
             Dof::Spin => "theta",
+            Dof::Pitch => "chi",
         }
     }
 
@@ -81,6 +85,7 @@ impl Dof {
             "phi" => Dof::Roll,
             "psi" => Dof::Yaw,
             "theta" => Dof::Spin,
+            "chi" => Dof::Pitch,
             _ => return None,
         })
     }
@@ -103,9 +108,9 @@ pub(crate) struct Body {
     /// Quantity ids: mass, Ix, Iy, Iz.
     pub mass: usize,
     pub inertia: [Option<usize>; 3],
-    /// For each DOF slot (y, z, φ, ψ, ϑ): the index of its position state
-    /// (velocity at +1; ϑ has only one), or None when locked.
-    pub states: [Option<usize>; 5],
+    /// For each DOF slot (y, z, φ, ψ, ϑ, χ): the index of its position
+    /// state (velocity at +1; ϑ has only one), or None when locked.
+    pub states: [Option<usize>; DOF_SLOTS],
     /// The host this body is linked to; `None`: a free body.
     pub link: Option<Link>,
     /// Longitudinal position of the centre of gravity in the vehicle [m].
@@ -151,10 +156,12 @@ pub(crate) struct Motion {
     pub force: Vec<[f64; SLOTS]>,
 }
 
-/// Slots of [`Motion`]: the five DOFs and the longitudinal one.
-pub(crate) const SLOTS: usize = 6;
+/// Degree-of-freedom slots of a body ([`Dof`]: y, z, φ, ψ, ϑ, χ).
+pub(crate) const DOF_SLOTS: usize = 6;
+/// Slots of [`Motion`]: the six DOFs and the longitudinal one.
+pub(crate) const SLOTS: usize = DOF_SLOTS + 1;
 /// The longitudinal slot.
-const LONGITUDINAL: usize = 5;
+const LONGITUDINAL: usize = DOF_SLOTS;
 
 /// A body linked to a host body (thesis §2.4.2.2): its centre of gravity
 /// is held at a point of the host in all three directions, it rotates
@@ -286,23 +293,28 @@ pub(crate) enum Contact {
 }
 
 /// Displacement (x, y, z) of the point `r` of a body with coordinates `q`
-/// (slots y, z, φ, ψ): `Δr_c + (A − I) r` for small angles (eq. 2.7).
+/// (slots y, z, φ, ψ, χ): `Δr_c + (A − I) r` for small angles (eq. 2.7,
+/// with the pitch χ about y that the thesis leaves out). A wheelset has no
+/// χ: its rotation about the axle (ϑ) does not move its axle boxes.
 fn point_motion<S: Scalar>(q: &[S; SLOTS], r: &[f64; 3]) -> [S; 3] {
     let (y, z, phi, psi) = (q[0], q[1], q[2], q[3]);
+    let chi = q[Dof::Pitch.slot()];
     [
-        q[LONGITUDINAL] - psi * r[1],
+        q[LONGITUDINAL] - psi * r[1] + chi * r[2],
         y + psi * r[0] - phi * r[2],
-        z + phi * r[1],
+        z + phi * r[1] - chi * r[0],
     ]
 }
 
-/// Add the force `f` acting at point `r` to the generalised forces.
+/// Add the force `f` acting at point `r` to the generalised forces (the
+/// moments are `r × f`).
 fn add_point_force<S: Scalar>(force: &mut [S; SLOTS], r: &[S; 3], f: &[S; 3]) {
     force[LONGITUDINAL] += f[0];
     force[0] += f[1];
     force[1] += f[2];
     force[2] += r[1] * f[2] - r[2] * f[1];
     force[3] += r[0] * f[1] - r[1] * f[0];
+    force[Dof::Pitch.slot()] += r[2] * f[0] - r[0] * f[2];
 }
 
 impl RailwayVehicle {
@@ -369,7 +381,10 @@ impl RailwayVehicle {
         for (sensor, out) in self.sensors.iter().zip(out.chunks_mut(2)) {
             let body = &self.bodies[sensor.body];
             let mut acceleration = [0.0; SLOTS];
-            for (slot, state) in body.states.iter().take(4).enumerate() {
+            for (slot, state) in body.states.iter().enumerate() {
+                if slot == Dof::Spin.slot() {
+                    continue;
+                }
                 if let Some(i) = state {
                     acceleration[slot] = rates[i + 1];
                 }
@@ -1119,9 +1134,9 @@ impl RailwayVehicle {
         for (b, body) in self.bodies.iter().enumerate() {
             let mass = values[body.mass];
             let inertia = |k: usize| body.inertia[k].map_or(f64::NAN, |q| values[q]);
-            let divisor = [mass, mass, inertia(0), inertia(2), inertia(1)];
-            let mut acceleration = [0.0; 5];
-            for slot in 0..5 {
+            let divisor = [mass, mass, inertia(0), inertia(2), inertia(1), inertia(1)];
+            let mut acceleration = [0.0; DOF_SLOTS];
+            for slot in 0..DOF_SLOTS {
                 acceleration[slot] = force[b][slot] / divisor[slot];
             }
             if self.hosts[b] {
@@ -1142,7 +1157,7 @@ impl RailwayVehicle {
         }
     }
 
-    /// Accelerations of the free y, z, φ, ψ of a host body `b`, whose
+    /// Accelerations of the free y, z, φ, ψ, χ of a host body `b`, whose
     /// generalised mass includes the bodies linked to it: each adds
     /// m Jᵀ J, J the small-angle motion of its link point (eq. 2.7), so
     /// eq. 2.12's m p̈ is carried by the host. `force` holds the host's
@@ -1152,13 +1167,22 @@ impl RailwayVehicle {
         b: usize,
         values: &[f64],
         force: &[f64; SLOTS],
-        out: &mut [f64; 5],
+        out: &mut [f64; DOF_SLOTS],
     ) {
+        // The host's coordinates in the order of the mass matrix: y, z, φ,
+        // ψ, χ (the spin perturbation is a wheelset's alone).
+        const COORDINATES: [usize; 5] = [0, 1, 2, 3, 5];
         let body = &self.bodies[b];
         let inertia = |k: usize| body.inertia[k].map_or(0.0, |q| values[q]);
-        let own = [values[body.mass], values[body.mass], inertia(0), inertia(2)];
-        let mut mass = [[0.0; 4]; 4];
-        for s in 0..4 {
+        let own = [
+            values[body.mass],
+            values[body.mass],
+            inertia(0),
+            inertia(2),
+            inertia(1),
+        ];
+        let mut mass = [[0.0; 5]; 5];
+        for s in 0..5 {
             mass[s][s] = own[s];
         }
         for linked in self
@@ -1168,14 +1192,14 @@ impl RailwayVehicle {
         {
             let r = linked.link.as_ref().expect("linked").point;
             let m = values[linked.mass];
-            // Rows x, y, z of J over (y, z, φ, ψ).
+            // Rows x, y, z of J over (y, z, φ, ψ, χ).
             let jacobian = [
-                [0.0, 0.0, 0.0, -r[1]],
-                [1.0, 0.0, -r[2], r[0]],
-                [0.0, 1.0, r[1], 0.0],
+                [0.0, 0.0, 0.0, -r[1], r[2]],
+                [1.0, 0.0, -r[2], r[0], 0.0],
+                [0.0, 1.0, r[1], 0.0, -r[0]],
             ];
-            for i in 0..4 {
-                for j in 0..4 {
+            for i in 0..5 {
+                for j in 0..5 {
                     mass[i][j] += m * (0..3).map(|d| jacobian[d][i] * jacobian[d][j]).sum::<f64>();
                 }
             }
@@ -1183,10 +1207,10 @@ impl RailwayVehicle {
         // A locked slot's row and column become the identity with a zero
         // force, so its acceleration comes out 0 and the matrix stays
         // symmetric positive definite: Gaussian elimination needs no pivoting.
-        let mut rhs = [force[0], force[1], force[2], force[3]];
-        for s in 0..4 {
-            if body.states[s].is_none() {
-                for k in 0..4 {
+        let mut rhs = COORDINATES.map(|slot| force[slot]);
+        for (s, &slot) in COORDINATES.iter().enumerate() {
+            if body.states[slot].is_none() {
+                for k in 0..5 {
                     mass[s][k] = 0.0;
                     mass[k][s] = 0.0;
                 }
@@ -1194,18 +1218,22 @@ impl RailwayVehicle {
                 rhs[s] = 0.0;
             }
         }
-        for k in 0..4 {
-            for i in k + 1..4 {
+        for k in 0..5 {
+            for i in k + 1..5 {
                 let factor = mass[i][k] / mass[k][k];
-                for j in k..4 {
+                for j in k..5 {
                     mass[i][j] -= factor * mass[k][j];
                 }
                 rhs[i] -= factor * rhs[k];
             }
         }
-        for k in (0..4).rev() {
-            let sum: f64 = (k + 1..4).map(|j| mass[k][j] * out[j]).sum();
-            out[k] = (rhs[k] - sum) / mass[k][k];
+        let mut solution = [0.0; 5];
+        for k in (0..5).rev() {
+            let sum: f64 = (k + 1..5).map(|j| mass[k][j] * solution[j]).sum();
+            solution[k] = (rhs[k] - sum) / mass[k][k];
+        }
+        for (s, &slot) in COORDINATES.iter().enumerate() {
+            out[slot] = solution[s];
         }
     }
 }
@@ -1440,15 +1468,15 @@ impl RailwayVehicle {
 }
 
 /// The SI unit of a vehicle state from its name: `BODY.y`, `.z` and node
-/// states `NAME.w_DIR` in m, `BODY.phi`, `.psi` in rad, their `_dot` rates
+/// states `NAME.w_DIR` in m, `BODY.phi`, `.psi`, `.chi` in rad, their `_dot` rates
 /// per second, and the spin perturbation `BODY.theta` in rad/s.
 pub fn state_unit(name: &str) -> Option<&'static str> {
     let (_, coordinate) = name.rsplit_once('.')?;
     Some(match coordinate {
         "y" | "z" => "m",
         "y_dot" | "z_dot" => "m/s",
-        "phi" | "psi" => "rad",
-        "phi_dot" | "psi_dot" | "theta" => "rad/s",
+        "phi" | "psi" | "chi" => "rad",
+        "phi_dot" | "psi_dot" | "chi_dot" | "theta" => "rad/s",
         w if w.starts_with("w_") => "m",
         _ => return None,
     })

@@ -160,13 +160,15 @@ pub struct BodySpec {
     /// Moments of inertia about the longitudinal (x), lateral (y) and
     /// vertical (z) axes [kg m²].
     pub inertia: InertiaSpec,
-    /// Degrees of freedom among `y`, `z`, `phi`, `psi` and, for wheelsets,
-    /// `theta` (the spin perturbation ϑ, eq. 2.1). Default: `y`, `psi`.
+    /// Degrees of freedom among `y`, `z`, `phi`, `psi`, for wheelsets
+    /// `theta` (the spin perturbation ϑ, eq. 2.1) and for other bodies
+    /// `chi` (pitch, which the thesis adds for the car bodies of §8.5).
+    /// Default: `y`, `psi`.
     #[serde(default)]
     pub dofs: Option<Vec<String>>,
     /// Link this body's centre of gravity to a point of another body
     /// (thesis §2.4.2.2): it then moves with that point in x, y and z, has
-    /// only the rotations `phi`, `psi` among its dofs (default none), and
+    /// only the rotations `phi`, `psi`, `chi` among its dofs (default none), and
     /// its forces and inertia act on the host through the link.
     #[serde(default)]
     pub link: Option<LinkSpec>,

@@ -5,7 +5,7 @@
 use super::{Assembly, Requirement};
 use crate::field::FieldError;
 use crate::rail::vehicle::spec::{BodyKind, BodySpec};
-use crate::rail::vehicle::{Body, Dof, Link};
+use crate::rail::vehicle::{Body, Dof, Link, DOF_SLOTS};
 
 impl Assembly<'_> {
     /// Every body of the description, mirrored pairs as two.
@@ -107,7 +107,12 @@ impl Assembly<'_> {
             self.quantities
                 .optional(&body.inertia.z, &format!("{field}.inertia.z"))?,
         ];
-        for (dof, axis, k) in [(Dof::Roll, "x", 0), (Dof::Spin, "y", 1), (Dof::Yaw, "z", 2)] {
+        for (dof, axis, k) in [
+            (Dof::Roll, "x", 0),
+            (Dof::Spin, "y", 1),
+            (Dof::Pitch, "y", 1),
+            (Dof::Yaw, "z", 2),
+        ] {
             if dofs.contains(&dof) {
                 let inertia_field = format!("{field}.inertia.{axis}");
                 let id = inertia[k].ok_or_else(|| {
@@ -119,8 +124,15 @@ impl Assembly<'_> {
                 self.checks.push((id, inertia_field, Requirement::Positive));
             }
         }
-        let mut states = [None; 5];
-        for dof in [Dof::Lateral, Dof::Vertical, Dof::Roll, Dof::Yaw, Dof::Spin] {
+        let mut states = [None; DOF_SLOTS];
+        for dof in [
+            Dof::Lateral,
+            Dof::Vertical,
+            Dof::Roll,
+            Dof::Yaw,
+            Dof::Spin,
+            Dof::Pitch,
+        ] {
             if dofs.contains(&dof) {
                 states[dof.slot()] = Some(self.state_names.len());
                 self.state_names
@@ -185,13 +197,19 @@ fn degrees_of_freedom(body: &BodySpec, field: &str) -> Result<Vec<Dof>, FieldErr
         let dof = Dof::from_name(name).ok_or_else(|| {
             FieldError::new(
                 format!("{field}.dofs"),
-                format!("'{name}' is not a degree of freedom (y, z, phi, psi, theta)"),
+                format!("'{name}' is not a degree of freedom (y, z, phi, psi, theta, chi)"),
             )
         })?;
         if dof == Dof::Spin && body.kind != BodyKind::Wheelset {
             return Err(FieldError::new(
                 format!("{field}.dofs"),
                 "theta (the spin perturbation) exists only for wheelsets",
+            ));
+        }
+        if dof == Dof::Pitch && body.kind == BodyKind::Wheelset {
+            return Err(FieldError::new(
+                format!("{field}.dofs"),
+                "chi (pitch) is for frames and car bodies: a wheelset's rotation about its axle is the spin perturbation theta",
             ));
         }
         if dofs.contains(&dof) {
@@ -204,7 +222,7 @@ fn degrees_of_freedom(body: &BodySpec, field: &str) -> Result<Vec<Dof>, FieldErr
             return Err(FieldError::new(
                 format!("{field}.dofs"),
                 format!(
-                    "'{name}': a linked body moves with its link point and keeps only its rotations phi, psi"
+                    "'{name}': a linked body moves with its link point and keeps only its rotations phi, psi, chi"
                 ),
             ));
         }

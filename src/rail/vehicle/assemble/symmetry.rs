@@ -3,7 +3,7 @@
 //! mirrored pairs of bodies and elements swap.
 
 use super::Assembly;
-use crate::rail::vehicle::Dof;
+use crate::rail::vehicle::{Dof, DOF_SLOTS};
 use crate::system::Symmetry;
 
 impl Assembly<'_> {
@@ -25,7 +25,7 @@ impl Assembly<'_> {
         // Mirrored pairs of bodies swap (each slot with its partner's).
         for (b, partner) in self.partners.iter().enumerate() {
             if let Some(p) = *partner {
-                for slot in 0..5 {
+                for slot in 0..DOF_SLOTS {
                     let (mine, theirs) = (self.bodies[b].states[slot], self.bodies[p].states[slot]);
                     if let (Some(i), Some(j)) = (mine, theirs) {
                         target[i] = j;

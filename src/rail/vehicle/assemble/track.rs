@@ -6,7 +6,7 @@ use super::{Assembly, Requirement};
 use crate::field::FieldError;
 use crate::rail::beam_track::BeamTrack;
 use crate::rail::vehicle::spec::{BeamTrackSpec, MovingTrackSpec, Quantity, TrackSpec};
-use crate::rail::vehicle::{BeamRails, Body, Contact, Dof, Element};
+use crate::rail::vehicle::{BeamRails, Body, Contact, Dof, Element, DOF_SLOTS};
 
 const FIELD: &str = "model.track";
 
@@ -39,7 +39,7 @@ impl Assembly<'_> {
                 continue;
             }
             let name = format!("{}_track", self.bodies[w].name);
-            let mut states = [None; 5];
+            let mut states = [None; DOF_SLOTS];
             for (dof, wanted) in [(Dof::Lateral, true), (Dof::Vertical, vertical)] {
                 if wanted {
                     states[dof.slot()] = Some(self.state_names.len());
