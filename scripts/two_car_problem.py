@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Write problems/two-car-test-vehicle*.json: the two-car test train of
 Slivsgaard (1995) chapter 8 (section 8.1, fig. 8.2) with the mechanically
-steered single-axle (KERF) bogie, in four variants (UIC60 at 1:40 and 1:20; the KERF bogie
-leading or trailing; a steady curve).
+steered single-axle (KERF) bogie, in its variants (UIC60 at 1:40 and 1:20; the KERF bogie
+leading or trailing; steady and S-curves; ride on irregular track; a change of ballast).
 
 The problem files are what users start from and edit; this script keeps
 their many positions consistent (every element's two ends meet along the
@@ -311,6 +311,57 @@ ride_trailing["description"] = ride["description"] + (
     "two-car-test-vehicle-trailing), so the KERF bogie trails at the rear of car1; ws1 is then at "
     "33 m at t = 0 and the leading wheelset at 69.25 m.")
 variants += [ride, ride_trailing]
+# A change of ballast (thesis section 8.5, figs 8.23/8.24): the rails as
+# vertical Euler-Bernoulli beams on discrete sleepers (section 7.2), the
+# ballast 200 MN/m, 20 MN/m for 25 m from 12.5 m ahead of ws1's start, the
+# car bodies with pitch. The track numbers other than the two ballast
+# stiffnesses and the UIC60 rail's are chosen (the thesis does not print
+# them): pad 200 MN/m and 50 kN s/m per rail and sleeper, ballast damping
+# 60 kN s/m, sleepers 150 kg every 0.625 m (as kerf-half-car-beam).
+BALLAST_START = 2.0 - (X_BOGIE4 - HALF_BASE - X_CAR1)   # car1 centre when ws7 is 2 m along
+WS1_START = BALLAST_START + X_KERF
+SOFT_FROM, SOFT_TO = r(WS1_START + 12.5), r(WS1_START + 37.5)
+BALLAST_TRACK = {
+    "kind": "beam", "length": 160.0, "modes": 256, "mass_per_length": 60.0,
+    "sleeper_spacing": 0.625, "sleeper_mass": 150.0, "start": r(BALLAST_START),
+    "vertical": {
+        "bending_stiffness": r(2.1e11 * 3.055e-5),
+        "pad": {"stiffness": 2.0e8, "damping": 5.0e4},
+        "ballast": {"stiffness": 2.0e8, "damping": 6.0e4},
+        "ballast_sections": [{"from": SOFT_FROM, "to": SOFT_TO, "stiffness": 2.0e7}],
+    },
+    "probes": [{"name": "soft_point", "x": r((SOFT_FROM + SOFT_TO) / 2)},
+               {"name": "hard_point", "x": 100.0}],
+}
+ballast = variant(
+    "two-car-test-vehicle-ballast", "inclined 1:20", TO_1_20,
+    " This variant: a change in the vertical flexibility of the track (thesis section 8.5, figs 8.23/8.24) "
+    "at 30 m/s with c_steering 750 kN/m on rails at 1:20, as the thesis. The rails are Euler-Bernoulli "
+    "beams vertically (section 7.2, eqs. 7.2-7.7; rigid laterally, as the thesis's vertical case): 160 m "
+    "pinned at both ends, 256 modes per rail, UIC60 (60 kg/m, E I_y = 2.1e11 x 3.055e-5 N m2), sleepers "
+    "every 0.625 m; the ballast under a sleeper is 200 MN/m, and 20 MN/m for the 25 m from 12.5 m to "
+    f"37.5 m ahead of ws1's start ({SOFT_FROM}-{SOFT_TO} m along the track), the thesis's numbers; the pad "
+    "(200 MN/m, 50 kN s/m per rail and sleeper), the ballast damping (60 kN s/m), the sleeper mass "
+    "(150 kg) are bifur's own choices. The car bodies pitch (chi; pitch inertia taken equal to the yaw "
+    "inertia, a long box), which the thesis adds for this study; accelerometers on car1's floor above "
+    "the KERF bogie and above bogie2, and on car2 above bogie3 (section 8.5: 'a vertical acceleration in "
+    "the car body above the single-axle bogie ... and over the two-axle bogie'); the track probes "
+    "soft_point and hard_point give the rails' displacement at a fixed point of each kind of ballast "
+    "(fig. 8.24). At t = 0 the train is at its static equilibrium on rigid rails (ws7 2 m along the "
+    "track) and settles into the flexible track in the first 12.5 m. 1661 states: the train's 121, the "
+    "car bodies' pitch (4) and the track's 4 x 256 modal and 2 x 256 sleeper states. The right-hand side depends on "
+    "time: simulate only (scripts/two_car_ballast.sh).",
+    parameters={"V": (30.0, "m/s"), "c_steering": (750000.0, "N/m")}, track=BALLAST_TRACK)
+for b in ballast["model"]["bodies"]:
+    if b["kind"] == "car_body":
+        b["dofs"] = b["dofs"] + ["chi"]
+        b["inertia"]["y"] = b["inertia"]["z"]
+ballast["model"]["sensors"] = [
+    {"name": "car1_over_kerf", "body": "car1", "at": [X_KERF - X_CAR1, 0.0, Z_UNDERFRAME]},
+    {"name": "car1_over_bogie2", "body": "car1", "at": [X_BOGIE2 - X_CAR1, 0.0, Z_UNDERFRAME]},
+    {"name": "car2_over_bogie3", "body": "car2", "at": [X_BOGIE3 - X_CAR2, 0.0, Z_UNDERFRAME]},
+]
+variants.append(ballast)
 for p in variants:
     path = os.path.join("problems", p["name"] + ".json")
     with open(path, "w") as f:

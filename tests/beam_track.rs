@@ -1,7 +1,7 @@
 //! Rails as beams on discrete sleepers (thesis §7.2): static deflections
 //! against closed forms.
 
-use bifur::rail::beam_track::{BeamTrack, PreparedBeamTrack, RailLoad};
+use bifur::rail::beam_track::{BallastSection, BeamTrack, PreparedBeamTrack, RailLoad};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 
@@ -39,6 +39,7 @@ fn uic60_lateral(length: f64, modes: usize, spacing: f64) -> BeamTrack {
         sleeper_mass: 150.0,
         ballast_stiffness: 4e7,
         ballast_damping: 0.0,
+        ballast_sections: Vec::new(),
     }
 }
 
@@ -123,4 +124,137 @@ fn bad_beam_tracks_are_refused_naming_the_field() {
     let mut numbers = uic60_lateral(20.0, 10, 0.1);
     numbers.pad_damping = -1.0;
     assert_eq!(numbers.prepare().unwrap_err().0, "pad.damping");
+}
+
+/// A UIC60 rail pair vertically (E I_y) on pads and ballast, 60 m long,
+/// sleepers every 0.625 m, 96 modes (the shortest half wavelength one
+/// sleeper spacing); `sections` change the ballast along it.
+fn uic60_vertical(ballast: f64, sections: Vec<BallastSection>) -> PreparedBeamTrack {
+    BeamTrack {
+        bending_stiffness: 2.1e11 * 3.055e-5,
+        pad_stiffness: 2e8,
+        ballast_stiffness: ballast,
+        ballast_sections: sections,
+        ..uic60_lateral(60.0, 96, 0.625)
+    }
+    .prepare()
+    .unwrap()
+}
+
+/// Both rails' static deflection under 78 kN per rail at `x` [m].
+fn deflection_under_load(track: &PreparedBeamTrack, x: f64) -> f64 {
+    let loads = [0, 1].map(|side| RailLoad {
+        side,
+        x,
+        force: 7.8e4,
+    });
+    let state = static_state(track, &loads);
+    track.rail_at(&state, 0, x).0
+}
+
+#[test]
+fn a_stretch_of_soft_ballast_carries_a_load_as_a_track_soft_throughout() {
+    // Truth: the deflection under a load decays along the rail as
+    // exp(−β x) with β ≈ 0.9 1/m on the soft ballast (β ≈ 1.4 on the
+    // hard), so a load 10 m inside a 20 m stretch of soft ballast deflects
+    // the rail as a track soft throughout, and a load 10 m into the hard
+    // track as one hard throughout, to exp(−9) ≈ 1e-4: bound 1e-3. The
+    // soft stretch's deflection is the larger by about (k_h/k_s)^(3/4)
+    // with the pads in series (Winkler): between 3 and 6.
+    let soft_stretch = vec![BallastSection {
+        from: 20.0,
+        to: 40.0,
+        stiffness: 2e7,
+        damping: 0.0,
+    }];
+    let sectioned = uic60_vertical(2e8, soft_stretch);
+    let soft = uic60_vertical(2e7, Vec::new());
+    let hard = uic60_vertical(2e8, Vec::new());
+    assert_eq!(sectioned.track.ballast_at(31), (2e8, 0.0)); // at 19.69 m
+    assert_eq!(sectioned.track.ballast_at(32), (2e7, 0.0)); // at 20.31 m
+    assert_eq!(sectioned.track.ballast_at(63), (2e7, 0.0)); // at 39.69 m
+    assert_eq!(sectioned.track.ballast_at(64), (2e8, 0.0)); // at 40.31 m
+    let in_soft = deflection_under_load(&sectioned, 30.3);
+    let uniform_soft = deflection_under_load(&soft, 30.3);
+    let in_hard = deflection_under_load(&sectioned, 50.3);
+    let uniform_hard = deflection_under_load(&hard, 50.3);
+    eprintln!(
+        "soft {in_soft:.5e} / {uniform_soft:.5e} m, hard {in_hard:.5e} / {uniform_hard:.5e} m"
+    );
+    assert!((in_soft / uniform_soft - 1.0).abs() < 1e-3);
+    assert!((in_hard / uniform_hard - 1.0).abs() < 1e-3);
+    let ratio = in_soft / in_hard;
+    assert!((3.0..6.0).contains(&ratio), "{ratio}");
+}
+
+#[test]
+fn overlapping_or_reversed_ballast_sections_are_refused() {
+    let section = |from: f64, to: f64| BallastSection {
+        from,
+        to,
+        stiffness: 2e7,
+        damping: 0.0,
+    };
+    let track = |sections| BeamTrack {
+        ballast_sections: sections,
+        ..uic60_lateral(60.0, 20, 0.625)
+    };
+    let (field, message) = track(vec![section(10.0, 30.0), section(25.0, 40.0)])
+        .prepare()
+        .unwrap_err();
+    assert_eq!(field, "ballast_sections");
+    assert!(message.contains("overlap"), "{message}");
+    let (_, message) = track(vec![section(30.0, 10.0)]).prepare().unwrap_err();
+    assert!(message.contains("must lie before"), "{message}");
+    assert!(track(vec![section(10.0, 30.0), section(30.0, 40.0)])
+        .prepare()
+        .is_ok());
+}
+
+/// The length [m] of the stretch around `x` where the rails are pushed down
+/// by a single load there: between the first zero crossings of the
+/// deflection on either side, in 1 cm steps.
+fn dip_length(track: &PreparedBeamTrack, x: f64) -> f64 {
+    let loads = [0, 1].map(|side| RailLoad {
+        side,
+        x,
+        force: 7.8e4,
+    });
+    let state = static_state(track, &loads);
+    let down = |at: f64| track.rail_at(&state, 0, at).0 > 0.0;
+    let (mut lo, mut hi) = (x, x);
+    while down(lo - 0.01) {
+        lo -= 0.01;
+    }
+    while down(hi + 0.01) {
+        hi += 0.01;
+    }
+    hi - lo
+}
+
+#[test]
+fn a_wheel_dips_hard_and_soft_track_over_the_lengths_of_thesis_fig_8_24() {
+    // Thesis §8.5, fig. 8.24: as the single-axle bogie passes, the track is
+    // "disturbed" for 3.18 m on 200 MN/m ballast and 5.25 m on 20 MN/m.
+    // Those are the lengths over which a beam on an elastic foundation
+    // is pushed down under one load: between the zeros of
+    // e^(−βx)(cos βx + sin βx), 3π/(2β). With our pads (200 MN/m per rail
+    // and sleeper, bifur's choice) the static dips are 3.35 and 5.36 m
+    // (the 30 m/s run of scripts/two_car_ballast.sh: 3.38 and 5.38 m),
+    // within 10 % of the thesis's: the pad, which the thesis does not
+    // print, moves them by that much.
+    let sectioned = uic60_vertical(
+        2e8,
+        vec![BallastSection {
+            from: 20.0,
+            to: 40.0,
+            stiffness: 2e7,
+            damping: 0.0,
+        }],
+    );
+    let soft = dip_length(&sectioned, 30.3);
+    let hard = dip_length(&sectioned, 50.3);
+    eprintln!("dips: hard {hard:.2} m, soft {soft:.2} m");
+    assert!((hard / 3.18 - 1.0).abs() < 0.1, "{hard}");
+    assert!((soft / 5.25 - 1.0).abs() < 0.1, "{soft}");
 }

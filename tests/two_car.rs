@@ -710,3 +710,62 @@ fn the_trains_nonlinear_critical_speed_is_bracketed_by_brute_force() {
     );
     assert!(above > 0.2e-3, "0.5 m/s above LPC1: {above} m after 8 s");
 }
+
+#[test]
+fn the_ballast_variant_has_pitching_cars_on_vertical_rail_beams_only() {
+    // Thesis §8.5: the train on rails modelled as vertical beams (rigid
+    // laterally), the car bodies with pitch. 125 vehicle states (the 121
+    // of the rigid-track train plus z-pitch pairs of the two cars) and the
+    // track's 4 N + 2 S = 4·256 + 2·256; outputs for the rails under each
+    // wheelset and at the two probes, none lateral.
+    let problem = load("two-car-test-vehicle-ballast");
+    let system = problem.system.as_ref();
+    let names = system.state_names();
+    assert_eq!(system.dimension(), 125 + 4 * 256 + 2 * 256);
+    for name in [
+        "car1.chi",
+        "car1.chi_dot",
+        "car2.chi",
+        "rail_r.w1",
+        "sleeper256.z",
+    ] {
+        assert!(names.iter().any(|s| s == name), "{name} missing");
+    }
+    assert!(!names.iter().any(|s| s.starts_with("rail_r.q")));
+    let outputs = system.output_names();
+    for name in [
+        "ws1.rail_r_z",
+        "ws7.rail_l_z",
+        "soft_point.rail_r_z",
+        "hard_point.rail_l_z",
+    ] {
+        assert!(outputs.iter().any(|s| s == name), "{name} missing");
+    }
+    assert!(!outputs.iter().any(|s| s.ends_with("rail_r_y")));
+}
+
+#[test]
+fn a_beam_track_with_half_its_lateral_numbers_is_refused_naming_the_missing_one() {
+    let text = std::fs::read_to_string(bundled("two-car-test-vehicle-ballast")).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    file["model"]["track"]["pad"] = serde_json::json!({"stiffness": 1e8});
+    let error = bifur::models::problem_from_text(
+        &file.to_string(),
+        Path::new(&bundled("two-car-test-vehicle-ballast")),
+    )
+    .expect_err("refused")
+    .to_string();
+    assert!(
+        error.contains("model.track.bending_stiffness") && error.contains("rigid laterally"),
+        "{error}"
+    );
+    file["model"]["track"]["pad"] = serde_json::Value::Null;
+    file["model"]["track"]["probes"][0]["x"] = serde_json::json!(170.0);
+    let error = bifur::models::problem_from_text(
+        &file.to_string(),
+        Path::new(&bundled("two-car-test-vehicle-ballast")),
+    )
+    .expect_err("refused")
+    .to_string();
+    assert!(error.contains("model.track.probes[0].x"), "{error}");
+}

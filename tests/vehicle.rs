@@ -2325,10 +2325,13 @@ fn pitching_car(linked: Option<(f64, f64)>) -> Problem {
     let text = std::fs::read_to_string(bundled("wheelset-conical")).unwrap();
     let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
     let model = &mut file["model"];
-    model["bodies"].as_array_mut().unwrap().push(serde_json::json!({
-        "name": "car", "kind": "car_body", "mass": 1.2e4,
-        "inertia": {"y": 9.0e4}, "dofs": ["z", "chi"]
-    }));
+    model["bodies"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({
+            "name": "car", "kind": "car_body", "mass": 1.2e4,
+            "inertia": {"y": 9.0e4}, "dofs": ["z", "chi"]
+        }));
     let springs = model["suspension"].as_array_mut().unwrap();
     for x in [4.0, -4.0] {
         springs.push(serde_json::json!({
@@ -2342,10 +2345,13 @@ fn pitching_car(linked: Option<(f64, f64)>) -> Problem {
         "stiffness": {"x": 2.0e6}, "mirror": true
     }));
     if let Some((mass, l)) = linked {
-        model["bodies"].as_array_mut().unwrap().push(serde_json::json!({
-            "name": "cab", "kind": "frame", "mass": mass, "inertia": {},
-            "link": {"to": "car", "at": [l, 0.0, 0.0]}
-        }));
+        model["bodies"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({
+                "name": "cab", "kind": "frame", "mass": mass, "inertia": {},
+                "link": {"to": "car", "at": [l, 0.0, 0.0]}
+            }));
     }
     problem_from_text(&file.to_string(), Path::new("pitch.json")).unwrap()
 }
@@ -2373,7 +2379,8 @@ fn a_pitching_car_body_has_the_bounce_and_pitch_frequencies_of_its_springs() {
     // longitudinal springs k_x at height h add 2 k_x h²:
     // ω² = (4 k_z a² + 2 k_x h²) / I_y. The assembled Jacobian's
     // eigenvalues agree to rounding (1e-9 relative).
-    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) = (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
+    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) =
+        (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
     let problem = pitching_car(None);
     let names = problem.system.state_names();
     assert!(names.iter().any(|s| s == "car.chi") && names.iter().any(|s| s == "car.chi_dot"));
@@ -2395,7 +2402,8 @@ fn a_body_linked_ahead_of_the_centre_loads_the_hosts_pitch() {
     // [[m + m_l, −m_l l], [−m_l l, I_y + m_l l²]] against the stiffness
     // diag(4 k_z, 4 k_z a² + 2 k_x h²): the frequencies solve
     // det(K − ω² M) = 0, a quadratic in ω² (1e-9 relative).
-    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) = (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
+    let (m, iy, kz, kx, a, h): (f64, f64, f64, f64, f64, f64) =
+        (1.2e4, 9.0e4, 3.0e5, 2.0e6, 4.0, 0.8);
     let (ml, l) = (800.0, 6.0);
     let problem = pitching_car(Some((ml, l)));
     let (m11, m12, m22) = (m + ml, -ml * l, iy + ml * l * l);
@@ -2420,8 +2428,7 @@ fn pitch_is_refused_for_a_wheelset_with_the_reason() {
     let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
     file["model"]["bodies"][0]["dofs"] = serde_json::json!(["y", "psi", "chi"]);
     let error = problem_from_text(&file.to_string(), Path::new("bad.json"))
-        .err()
-        .expect("refused")
+        .expect_err("refused")
         .to_string();
     assert!(
         error.contains("model.bodies[0].dofs") && error.contains("spin perturbation theta"),

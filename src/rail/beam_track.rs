@@ -6,7 +6,7 @@
 //! (eq. 7.6) for the point forces `F_k` on the rail: the pads, and the
 //! wheels. The rails rest on rigid sleepers through pads (spring and damper,
 //! eq. 7.3); the sleepers, each shared by both rails, rest on the ballast
-//! (eq. 7.7).
+//! (eq. 7.7), which may change along the track (§8.5).
 //!
 //! State layout: the right rail's `q_1 … q_N`, then its `q̇_1 … q̇_N`, the
 //! same for the left rail, then per sleeper `u`, `u̇`: `4N + 2S` states.
@@ -38,6 +38,24 @@ pub struct BeamTrack {
     pub ballast_stiffness: f64,
     /// Ballast damping [N s/m].
     pub ballast_damping: f64,
+    /// Stretches of track whose sleepers rest on other ballast (a bridge,
+    /// a transition, a soft spot: thesis §8.5); the rest keeps
+    /// `ballast_stiffness` and `ballast_damping`.
+    pub ballast_sections: Vec<BallastSection>,
+}
+
+/// The ballast under the sleepers at `from ≤ x < to` along the track [m]:
+/// stiffness [N/m] and damping [N s/m] per sleeper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallastSection {
+    /// Start along the track [m].
+    pub from: f64,
+    /// End along the track [m] (the sleeper at `to` is outside).
+    pub to: f64,
+    /// Stiffness under one sleeper [N/m].
+    pub stiffness: f64,
+    /// Damping under one sleeper [N s/m].
+    pub damping: f64,
 }
 
 /// A point force on one rail: `side` 0 right, 1 left; at `x` [m]; `force` [N].
@@ -77,6 +95,39 @@ impl BeamTrack {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err((name, format!("must be non-negative (got {value})")));
             }
+        }
+        let mut sections: Vec<&BallastSection> = self.ballast_sections.iter().collect();
+        sections.sort_by(|a, b| a.from.total_cmp(&b.from));
+        for (k, section) in self.ballast_sections.iter().enumerate() {
+            if !(section.from.is_finite() && section.to.is_finite() && section.from < section.to) {
+                return Err((
+                    "ballast_sections",
+                    format!(
+                        "section {k}: from ({}) must lie before to ({}), both finite",
+                        section.from, section.to
+                    ),
+                ));
+            }
+            for (name, value) in [
+                ("stiffness", section.stiffness),
+                ("damping", section.damping),
+            ] {
+                if !(value >= 0.0 && value.is_finite()) {
+                    return Err((
+                        "ballast_sections",
+                        format!("section {k}: {name} must be non-negative (got {value})"),
+                    ));
+                }
+            }
+        }
+        if let Some(pair) = sections.windows(2).find(|pair| pair[1].from < pair[0].to) {
+            return Err((
+                "ballast_sections",
+                format!(
+                    "the sections {}–{} m and {}–{} m overlap",
+                    pair[0].from, pair[0].to, pair[1].from, pair[1].to
+                ),
+            ));
         }
         if self.modes == 0 || self.modes > 2000 {
             return Err((
@@ -120,6 +171,18 @@ impl BeamTrack {
         (scale * sin, scale * k * cos)
     }
 
+    /// The ballast under sleeper `i`: stiffness [N/m] and damping [N s/m]
+    /// (its section's, else the track's own).
+    pub fn ballast_at(&self, i: usize) -> (f64, f64) {
+        let x = self.sleeper_position(i);
+        self.ballast_sections
+            .iter()
+            .find(|s| s.from <= x && x < s.to)
+            .map_or((self.ballast_stiffness, self.ballast_damping), |s| {
+                (s.stiffness, s.damping)
+            })
+    }
+
     /// Circular frequency of mode `n` [rad/s].
     pub fn mode_frequency(&self, n: usize) -> f64 {
         let k = n as f64 * std::f64::consts::PI / self.length;
@@ -137,10 +200,12 @@ impl BeamTrack {
             })
             .collect();
         let frequencies = (1..=self.modes).map(|n| self.mode_frequency(n)).collect();
+        let ballast = (0..self.sleepers()).map(|i| self.ballast_at(i)).collect();
         Ok(PreparedBeamTrack {
             track: self.clone(),
             shapes,
             frequencies,
+            ballast,
         })
     }
 }
@@ -154,6 +219,8 @@ pub struct PreparedBeamTrack {
     shapes: Vec<f64>,
     /// `ω_n` [rad/s].
     frequencies: Vec<f64>,
+    /// Ballast stiffness [N/m] and damping [N s/m] under each sleeper.
+    ballast: Vec<(f64, f64)>,
 }
 
 impl PreparedBeamTrack {
@@ -229,12 +296,12 @@ impl PreparedBeamTrack {
                     *f -= pad * p;
                 }
             }
-            // Eq. 7.7.
+            // Eq. 7.7, with this sleeper's ballast.
+            let (ballast_stiffness, ballast_damping) = self.ballast[i];
             rates[sleepers + 2 * i] = v_s;
-            rates[sleepers + 2 * i + 1] = (on_sleeper
-                - self.track.ballast_damping * v_s
-                - self.track.ballast_stiffness * u_s)
-                / self.track.sleeper_mass;
+            rates[sleepers + 2 * i + 1] =
+                (on_sleeper - ballast_damping * v_s - ballast_stiffness * u_s)
+                    / self.track.sleeper_mass;
         }
         // Eq. 7.6.
         for (side, forces) in modal.iter().enumerate() {

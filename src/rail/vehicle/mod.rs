@@ -227,16 +227,21 @@ const SENSOR_OUTPUTS: [&str; 2] = ["a_y", "a_z"];
 /// The columns of each element's deflection outputs.
 const DEFLECTION_OUTPUTS: [&str; 3] = ["dx", "dy", "dz"];
 
-/// The beam track of a vehicle: the prepared model, its first state and
-/// where along it the vehicle's x = 0 is at t = 0 [m].
+/// The beam track of a vehicle: the prepared beams per direction with
+/// their first states, where along the track the vehicle's x = 0 is at
+/// t = 0 [m], and the fixed points whose displacements are outputs.
 #[derive(Clone, Debug)]
 pub(crate) struct BeamRails {
-    /// The lateral beams and their first state.
-    pub track: crate::rail::beam_track::PreparedBeamTrack,
-    pub first_state: usize,
+    /// Length of the modelled track [m] (both directions').
+    pub length: f64,
+    /// The lateral beams and their first state, unless the rails are
+    /// rigid laterally.
+    pub lateral: Option<(crate::rail::beam_track::PreparedBeamTrack, usize)>,
     /// The vertical beams, if any, and their first state.
     pub vertical: Option<(crate::rail::beam_track::PreparedBeamTrack, usize)>,
     pub start: f64,
+    /// Named points along the track [m] (outputs `NAME.rail_r_y`, ...).
+    pub probes: Vec<(String, f64)>,
 }
 
 impl BeamRails {
@@ -244,17 +249,44 @@ impl BeamRails {
     /// `t` [s] and speed `speed` [m/s]; `None` off the modelled length.
     fn position(&self, speed: f64, t: f64, x: f64) -> Option<f64> {
         let along = self.start + speed * t + x;
-        (along > 0.0 && along < self.track.track.length).then_some(along)
+        (along > 0.0 && along < self.length).then_some(along)
     }
 
     /// The beam tracks with their first states: lateral (direction 0),
-    /// then vertical (1).
+    /// then vertical (1), those that are modelled.
     fn directions(&self) -> Vec<(usize, &crate::rail::beam_track::PreparedBeamTrack, usize)> {
-        let mut out = vec![(0, &self.track, self.first_state)];
-        if let Some((track, first)) = &self.vertical {
-            out.push((1, track, *first));
+        [&self.lateral, &self.vertical]
+            .into_iter()
+            .enumerate()
+            .filter_map(|(direction, beams)| {
+                beams
+                    .as_ref()
+                    .map(|(track, first)| (direction, track, *first))
+            })
+            .collect()
+    }
+
+    /// The output columns of one wheelset or probe, in output order.
+    fn columns(&self) -> Vec<&'static str> {
+        let mut columns = Vec::new();
+        if self.lateral.is_some() {
+            columns.extend(["rail_r_y", "rail_l_y"]);
         }
-        out
+        if self.vertical.is_some() {
+            columns.extend(["rail_r_z", "rail_l_z"]);
+        }
+        columns
+    }
+
+    /// Each modelled direction's rail displacements (right, left) at
+    /// `along` [m] (NaN off the track), in [`BeamRails::columns`] order.
+    fn displacements_at(&self, x: &[f64], along: Option<f64>, out: &mut Vec<f64>) {
+        for (_, track, first) in self.directions() {
+            let states = &x[first..first + track.track.dimension()];
+            for side in 0..2 {
+                out.push(along.map_or(f64::NAN, |a| track.rail_at(states, side, a).0));
+            }
+        }
     }
 }
 
@@ -529,7 +561,7 @@ impl RailwayVehicle {
             // Eq. 7.4 at the wheelset, which moves along the rails: the
             // rail's velocity under it adds V times the rail's slope.
             let along = beam.position(speed, t, self.bodies[b].x)?;
-            let modes = beam.track.modes_at(along);
+            let modes = beam.directions()[0].1.modes_at(along);
             for (direction, track, first) in beam.directions() {
                 for side in 0..2 {
                     let (u, slope, velocity) =
@@ -817,13 +849,13 @@ impl System for RailwayVehicle {
     fn output_names(&self) -> Vec<String> {
         let wheelsets = || self.bodies.iter().filter(|b| b.is_wheelset);
         let mut names: Vec<String> = Vec::new();
-        if self.beam.is_some() {
-            let columns: &[&str] = match self.beam.as_ref().and_then(|b| b.vertical.as_ref()) {
-                None => &["rail_r_y", "rail_l_y"],
-                Some(_) => &["rail_r_y", "rail_l_y", "rail_r_z", "rail_l_z"],
-            };
+        if let Some(beam) = &self.beam {
+            let columns = beam.columns();
+            let points = wheelsets()
+                .map(|b| b.name.as_str())
+                .chain(beam.probes.iter().map(|(name, _)| name.as_str()));
             names.extend(
-                wheelsets().flat_map(|b| columns.iter().map(|rail| format!("{}.{rail}", b.name))),
+                points.flat_map(|point| columns.iter().map(move |rail| format!("{point}.{rail}"))),
             );
         }
         if matches!(self.contact, Contact::Table(_)) {
@@ -868,18 +900,15 @@ impl System for RailwayVehicle {
         let mut written = 0;
         if let Some(beam) = &self.beam {
             let speed = values[self.speed];
-            let directions = beam.directions();
+            let mut rails = Vec::new();
             for body in self.bodies.iter().filter(|b| b.is_wheelset) {
-                let along = beam.position(speed, t, body.x);
-                for (direction, track, first) in &directions {
-                    let states = &x[*first..*first + track.track.dimension()];
-                    for side in 0..2 {
-                        out[written + 2 * direction + side] =
-                            along.map_or(f64::NAN, |x| track.rail_at(states, side, x).0);
-                    }
-                }
-                written += 2 * directions.len();
+                beam.displacements_at(x, beam.position(speed, t, body.x), &mut rails);
             }
+            for (_, along) in &beam.probes {
+                beam.displacements_at(x, Some(*along), &mut rails);
+            }
+            out[..rails.len()].copy_from_slice(&rails);
+            written = rails.len();
         }
         if !matches!(self.contact, Contact::Table(_)) {
             return;

@@ -548,8 +548,8 @@ pub enum TrackSpec {
     /// elastic normal contact, the only one with vertical dynamics).
     /// `moving`.
     Moving(MovingTrackSpec),
-    /// Rails as Euler–Bernoulli beams on discrete sleepers, laterally
-    /// (thesis §7.2, eqs. 7.2–7.7): each rail's modes over `length`, pads
+    /// Rails as Euler–Bernoulli beams on discrete sleepers, laterally,
+    /// vertically or both (thesis §7.2, eqs. 7.2–7.7): each rail's modes over `length`, pads
     /// to sleepers shared by both rails, ballast under them; the wheels
     /// load the rails where they are, `start + V t + x_body` along the
     /// track, so the problem depends on time (simulation tools only).
@@ -585,8 +585,11 @@ pub struct BeamTrackSpec {
     pub length: f64,
     /// Rail modes per rail.
     pub modes: usize,
-    /// Lateral bending stiffness of one rail E I_z [N m²].
-    pub bending_stiffness: f64,
+    /// Lateral bending stiffness of one rail E I_z [N m²]. The lateral
+    /// beams need it, `pad` and `ballast`; leave all three out for rails
+    /// that are rigid laterally (a `vertical` track alone, thesis §8.5).
+    #[serde(default)]
+    pub bending_stiffness: Option<f64>,
     /// Rail mass per metre [kg/m].
     pub mass_per_length: f64,
     /// Sleeper spacing [m].
@@ -594,15 +597,24 @@ pub struct BeamTrackSpec {
     /// Mass of one sleeper [kg].
     pub sleeper_mass: f64,
     /// Rail pad, per rail and sleeper: `{"stiffness": N/m, "damping": N s/m}`.
-    pub pad: SpringDamperSpec,
+    #[serde(default)]
+    pub pad: Option<SpringDamperSpec>,
     /// Ballast under one sleeper: `{"stiffness": N/m, "damping": N s/m}`.
-    pub ballast: SpringDamperSpec,
+    #[serde(default)]
+    pub ballast: Option<SpringDamperSpec>,
+    /// Stretches of other lateral ballast along the track.
+    #[serde(default)]
+    pub ballast_sections: Vec<BallastSectionSpec>,
     /// Where along the track the vehicle's x = 0 is at t = 0 [m].
     pub start: f64,
     /// The rails as beams vertically too (elastic normal contact only):
     /// the same length, modes, sleepers and start.
     #[serde(default)]
     pub vertical: Option<VerticalBeamSpec>,
+    /// Points of the track whose rail displacements are outputs
+    /// (`NAME.rail_r_z`, ... ; thesis fig. 8.24).
+    #[serde(default)]
+    pub probes: Vec<TrackProbeSpec>,
 }
 
 /// The vertical beam track's own numbers.
@@ -615,6 +627,38 @@ pub struct VerticalBeamSpec {
     pub pad: SpringDamperSpec,
     /// Ballast under one sleeper, vertically.
     pub ballast: SpringDamperSpec,
+    /// Stretches of other vertical ballast along the track (thesis §8.5:
+    /// 200 MN/m, 20 MN/m from 12.5 m to 37.5 m).
+    #[serde(default)]
+    pub ballast_sections: Vec<BallastSectionSpec>,
+}
+
+/// `{"from": m, "to": m, "stiffness": N/m, "damping": N s/m}`: the ballast
+/// under the sleepers from `from` to `to` along the track; `damping`
+/// defaults to the track's own ballast damping.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallastSectionSpec {
+    /// Start along the track [m].
+    pub from: f64,
+    /// End along the track [m].
+    pub to: f64,
+    /// Stiffness under one sleeper [N/m].
+    pub stiffness: f64,
+    /// Damping under one sleeper [N s/m].
+    #[serde(default)]
+    pub damping: Option<f64>,
+}
+
+/// `{"name": "soft", "x": 25.0}`: a fixed point of the track [m along it]
+/// whose rails' displacements are written as outputs.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackProbeSpec {
+    /// Output prefix.
+    pub name: String,
+    /// Position along the track [m].
+    pub x: f64,
 }
 
 /// A spring and a damper in parallel.

@@ -4,8 +4,10 @@
 
 use super::{Assembly, Requirement};
 use crate::field::FieldError;
-use crate::rail::beam_track::BeamTrack;
-use crate::rail::vehicle::spec::{BeamTrackSpec, MovingTrackSpec, Quantity, TrackSpec};
+use crate::rail::beam_track::{BallastSection, BeamTrack};
+use crate::rail::vehicle::spec::{
+    BallastSectionSpec, BeamTrackSpec, MovingTrackSpec, Quantity, TrackSpec,
+};
 use crate::rail::vehicle::{BeamRails, Body, Contact, Dof, Element, DOF_SLOTS};
 
 const FIELD: &str = "model.track";
@@ -131,7 +133,7 @@ impl Assembly<'_> {
     }
 
     /// Rails as beams: their modal states and the sleepers' after the
-    /// vehicle's. `None` on other tracks.
+    /// vehicle's, lateral and/or vertical. `None` on other tracks.
     pub(super) fn beam_track(
         &mut self,
         spec: &TrackSpec,
@@ -149,10 +151,15 @@ impl Assembly<'_> {
         if !track.start.is_finite() {
             return Err(FieldError::new(format!("{FIELD}.start"), "must be finite"));
         }
-        let numbers = lateral_beam(track);
-        let lateral = prepare(&numbers, FIELD)?;
-        let first = self.state_names.len();
-        beam_state_names(&mut self.state_names, &numbers, "q", "y");
+        let lateral = match lateral_numbers(track)? {
+            None => None,
+            Some(numbers) => {
+                let prepared = prepare(&numbers, FIELD)?;
+                let first = self.state_names.len();
+                beam_state_names(&mut self.state_names, &numbers, "q", "y");
+                Some((prepared, first))
+            }
+        };
         let vertical = match &track.vertical {
             None => None,
             Some(v) => {
@@ -169,7 +176,8 @@ impl Assembly<'_> {
                     pad_damping: v.pad.damping,
                     ballast_stiffness: v.ballast.stiffness,
                     ballast_damping: v.ballast.damping,
-                    ..numbers.clone()
+                    ballast_sections: sections(&v.ballast_sections, v.ballast.damping),
+                    ..shared_numbers(track)
                 };
                 let prepared = prepare(&numbers, &key)?;
                 let first = self.state_names.len();
@@ -177,29 +185,108 @@ impl Assembly<'_> {
                 Some((prepared, first))
             }
         };
+        if lateral.is_none() && vertical.is_none() {
+            return Err(FieldError::new(
+                FIELD,
+                "no beams: give the lateral beams' bending_stiffness, pad and ballast, or vertical",
+            ));
+        }
+        let mut probes: Vec<(String, f64)> = Vec::new();
+        for (k, probe) in track.probes.iter().enumerate() {
+            let key = format!("{FIELD}.probes[{k}]");
+            if !(probe.x > 0.0 && probe.x < track.length) {
+                return Err(FieldError::new(
+                    format!("{key}.x"),
+                    format!(
+                        "{} m is not on the modelled track (0 to {} m)",
+                        probe.x, track.length
+                    ),
+                ));
+            }
+            let taken = probes.iter().any(|(name, _)| name == &probe.name)
+                || self.bodies.iter().any(|b| b.name == probe.name);
+            if probe.name.is_empty() || probe.name.contains('.') || taken {
+                return Err(FieldError::new(
+                    format!("{key}.name"),
+                    format!(
+                        "'{}' must be a new name without dots (it prefixes the outputs)",
+                        probe.name
+                    ),
+                ));
+            }
+            probes.push((probe.name.clone(), probe.x));
+        }
         Ok(Some(BeamRails {
-            track: lateral,
-            first_state: first,
+            length: track.length,
+            lateral,
             vertical,
             start: track.start,
+            probes,
         }))
     }
 }
 
-/// The lateral beam track's numbers from the description.
-fn lateral_beam(track: &BeamTrackSpec) -> BeamTrack {
+/// The numbers both directions share (length, modes, rail mass, sleepers),
+/// with no stiffness of their own.
+fn shared_numbers(track: &BeamTrackSpec) -> BeamTrack {
     BeamTrack {
         length: track.length,
         modes: track.modes,
-        bending_stiffness: track.bending_stiffness,
+        bending_stiffness: 0.0,
         mass_per_length: track.mass_per_length,
         sleeper_spacing: track.sleeper_spacing,
-        pad_stiffness: track.pad.stiffness,
-        pad_damping: track.pad.damping,
+        pad_stiffness: 0.0,
+        pad_damping: 0.0,
         sleeper_mass: track.sleeper_mass,
-        ballast_stiffness: track.ballast.stiffness,
-        ballast_damping: track.ballast.damping,
+        ballast_stiffness: 0.0,
+        ballast_damping: 0.0,
+        ballast_sections: Vec::new(),
     }
+}
+
+/// The lateral beam track's numbers from the description; `None` when the
+/// rails are rigid laterally (none of `bending_stiffness`, `pad`,
+/// `ballast` given).
+fn lateral_numbers(track: &BeamTrackSpec) -> Result<Option<BeamTrack>, FieldError> {
+    match (&track.bending_stiffness, &track.pad, &track.ballast) {
+        (Some(bending_stiffness), Some(pad), Some(ballast)) => Ok(Some(BeamTrack {
+            bending_stiffness: *bending_stiffness,
+            pad_stiffness: pad.stiffness,
+            pad_damping: pad.damping,
+            ballast_stiffness: ballast.stiffness,
+            ballast_damping: ballast.damping,
+            ballast_sections: sections(&track.ballast_sections, ballast.damping),
+            ..shared_numbers(track)
+        })),
+        (None, None, None) if track.ballast_sections.is_empty() => Ok(None),
+        _ => {
+            let missing = [
+                ("bending_stiffness", track.bending_stiffness.is_none()),
+                ("pad", track.pad.is_none()),
+                ("ballast", track.ballast.is_none()),
+            ]
+            .into_iter()
+            .find(|(_, missing)| *missing)
+            .map_or("ballast", |(name, _)| name);
+            Err(FieldError::new(
+                format!("{FIELD}.{missing}"),
+                "the lateral beams need bending_stiffness, pad and ballast (ballast_sections need ballast too); leave all out for rails rigid laterally",
+            ))
+        }
+    }
+}
+
+/// The ballast sections, damping defaulting to the track's own.
+fn sections(specs: &[BallastSectionSpec], damping: f64) -> Vec<BallastSection> {
+    specs
+        .iter()
+        .map(|s| BallastSection {
+            from: s.from,
+            to: s.to,
+            stiffness: s.stiffness,
+            damping: s.damping.unwrap_or(damping),
+        })
+        .collect()
 }
 
 /// The prepared beam track, its errors at `field.KEY`.
