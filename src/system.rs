@@ -163,6 +163,16 @@ pub trait System: Sync {
         1.0
     }
 
+    /// Complete a start of which only the states flagged in `given` were
+    /// chosen (by `--x0`, or an exploration's start): a system whose other
+    /// states must follow them for the start to be meaningful sets those
+    /// (a railway wheelset displaced onto its flange is seated on the
+    /// rails, rather than started metres into them). Returns one line per
+    /// change, for the user. Default: nothing to complete.
+    fn complete_start(&self, _p: &[f64], _x: &mut [f64], _given: &[bool]) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Why the right-hand side is not finite at `(t, x; p)`, in the model's
     /// terms (which term of which equation: a wheelset outside its
     /// geometry table with the table's range, a wheel off the beam track),

@@ -2435,3 +2435,78 @@ fn pitch_is_refused_for_a_wheelset_with_the_reason() {
         "{error}"
     );
 }
+
+/// KERF's start with ws.y = `y` (and `extra` states given too) completed
+/// by the problem's `complete_start`; the notes it printed.
+fn seated_kerf(y: f64, extra: &[(&str, f64)]) -> (Problem, Vec<f64>, Vec<String>) {
+    let problem = load("kerf-half-car");
+    let system = problem.system.as_ref();
+    let mut x = problem.initial_state.clone();
+    let mut given = vec![false; x.len()];
+    for (name, value) in [("ws.y", y)].iter().chain(extra) {
+        let i = system.state_index(name).unwrap();
+        x[i] = *value;
+        given[i] = true;
+    }
+    let notes = system.complete_start(&problem.parameters, &mut x, &given);
+    (problem, x, notes)
+}
+
+/// The wheel forces Q_r, Q_l [N] at state `x`.
+fn wheel_loads(problem: &Problem, x: &[f64]) -> [f64; 2] {
+    let system = problem.system.as_ref();
+    let names = system.output_names();
+    let mut out = vec![0.0; names.len()];
+    system.outputs(0.0, x, &problem.parameters, &mut out);
+    ["ws.Q_r", "ws.Q_l"].map(|n| out[names.iter().position(|s| s == n).unwrap()])
+}
+
+#[test]
+fn a_start_displaced_on_the_tread_is_seated_with_its_load_balanced() {
+    // Truth: seated, the wheelset's vertical and roll accelerations vanish
+    // (Newton to 1e-7 m/s²), so its wheels carry its static axle load
+    // 2 × 62.78 kN and the primary springs' force (the creep forces'
+    // vertical parts aside: 1e-4),
+    // and the mirror start at −y is the mirror image (z equal, φ opposite,
+    // to 1e-12 m). Unseated (z = φ = 0 given) the same start is off by
+    // the rigid contact position's rise (0.14 mm at 4 mm).
+    let (problem, x, notes) = seated_kerf(0.004, &[]);
+    let system = problem.system.as_ref();
+    let [iz, iphi] = ["ws.z", "ws.phi"].map(|n| system.state_index(n).unwrap());
+    assert!(
+        notes.len() == 1 && notes[0].contains("balanced"),
+        "{notes:?}"
+    );
+    let mut rates = vec![0.0; x.len()];
+    system.rhs(0.0, &x, &problem.parameters, &mut rates);
+    assert!(rates[iz + 1].abs() < 1e-6 && rates[iphi + 1].abs() < 1e-6);
+    let [right, left] = wheel_loads(&problem, &x);
+    // The wheelset rose against the primary springs (4 × 600 kN/m to the
+    // frame, still at rest), which add their share.
+    let carried = 9.81 * (1300.0 + 1500.0 + 10000.0) - 4.0 * 6.0e5 * x[iz];
+    assert!(
+        ((right + left) / carried - 1.0).abs() < 1e-4,
+        "{right} + {left}"
+    );
+    assert!((x[iz] + 1.387e-4).abs() < 1e-6, "z = {}", x[iz]);
+    let (_, mirror, _) = seated_kerf(-0.004, &[]);
+    assert!((mirror[iz] - x[iz]).abs() < 1e-12 && (mirror[iphi] + x[iphi]).abs() < 1e-12);
+}
+
+#[test]
+fn a_start_on_the_flange_is_put_on_the_rails_instead_of_into_them() {
+    // At 7 mm the rigid contact position has risen 4.8 mm and rolled 6.4
+    // mrad: a start with z = φ = 0 presses the flange 1 MN into the rail
+    // (measured 1.08 MN). Seated it starts with both wheels touching and
+    // no wheel above twice the static load; there is no balance (the
+    // flange pushes the wheelset back), so it stays at the rigid position.
+    let (problem, x, notes) = seated_kerf(0.007, &[]);
+    assert!(notes[0].contains("rigid contact position"), "{notes:?}");
+    let [right, left] = wheel_loads(&problem, &x);
+    assert!(right > 0.0 && left > 0.0, "{right} {left}");
+    assert!(right.max(left) < 2.0 * 62.78e3, "{right} {left}");
+    let (problem, unseated, notes) = seated_kerf(0.007, &[("ws.z", 0.0), ("ws.phi", 0.0)]);
+    assert!(notes.is_empty(), "{notes:?}");
+    let [right, _] = wheel_loads(&problem, &unseated);
+    assert!(right > 1e6, "{right}");
+}

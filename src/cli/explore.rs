@@ -216,11 +216,20 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         .iter()
         .map(|start| {
             let mut x = problem.initial_state.clone();
+            let mut given = vec![false; x.len()];
+            for x0 in &args.problem.x0 {
+                if let Some(i) = x0.split_once('=').and_then(|(n, _)| system.state_index(n)) {
+                    given[i] = true;
+                }
+            }
             for (name, value) in start {
                 if let Ok(i) = state_index(name, "--perturb") {
                     x[i] = *value;
+                    given[i] = true;
                 }
             }
+            // Seat what the start displaced (a wheelset towards its flange).
+            system.complete_start(&problem.parameters, &mut x, &given);
             x
         })
         .collect();

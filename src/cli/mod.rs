@@ -129,11 +129,25 @@ impl ProblemArgs {
                 .set_parameter(name, value)
                 .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
         }
+        let mut given = vec![false; problem.system.dimension()];
         for assignment in &self.x0 {
             let (name, value) = parse_assignment(assignment, "--x0")?;
             problem
                 .set_initial_state(name, value)
                 .map_err(|e| anyhow!("--x0 {assignment}: {e}"))?;
+            if let Some(i) = problem.system.state_index(name) {
+                given[i] = true;
+            }
+        }
+        if given.contains(&true) {
+            let mut x = problem.initial_state.clone();
+            for note in problem
+                .system
+                .complete_start(&problem.parameters, &mut x, &given)
+            {
+                eprintln!("note: {note}");
+            }
+            problem.initial_state = x;
         }
         Ok(problem)
     }

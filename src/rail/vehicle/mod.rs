@@ -16,6 +16,7 @@ mod assemble;
 mod conical;
 mod contact_patch;
 mod curving;
+mod seating;
 mod table_contact;
 mod two_point;
 
@@ -816,6 +817,10 @@ impl System for RailwayVehicle {
     /// the rails) the whole right-hand side is differenced.
     fn jacobian(&self, t: f64, x: &[f64], p: &[f64], jac: MatMut<'_, f64>) {
         self.bind(p).jacobian(t, x, jac);
+    }
+
+    fn complete_start(&self, p: &[f64], x: &mut [f64], given: &[bool]) -> Vec<String> {
+        self.seat_wheelsets(p, x, given)
     }
 
     fn explain_non_finite(&self, t: f64, x: &[f64], p: &[f64]) -> Option<String> {

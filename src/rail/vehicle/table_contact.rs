@@ -114,6 +114,16 @@ struct WheelMotion<S> {
 }
 
 impl TableContact {
+    /// A wheelset at lateral displacement `y` [m] on rigid rails, as its
+    /// states: vertical position z [m, down] and roll φ [rad] that put it
+    /// at the table's rigid contact position there, sunk by the static
+    /// sink as at y = 0 (both wheels' roll terms of eq. 3.13 cancel).
+    /// `None` outside the table.
+    pub(crate) fn rigid_seat(&self, y: f64) -> Option<(f64, f64)> {
+        let side = self.table.side(Side::Right, y).ok()?;
+        Some((self.centre.height - side.height, -side.roll))
+    }
+
     pub(crate) fn unit_at<S: Scalar>(&self, y: S) -> UnitContact<S> {
         let ys = &self.unit_y;
         let k = crate::util::knot_interval(ys, y.value());
