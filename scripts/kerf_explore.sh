@@ -1,8 +1,10 @@
 #!/bin/sh
 # Reproduces results/kerf-explore*: the KERF half car's attractors over
 # 20-200 m/s from ws.y = 0.5, 3 and 5.5 mm (below the flange at 6.2 mm;
-# a start in flange contact with the wheelset's z and phi at rest is a
-# violent kick that leaves the table), from a yaw of 3 mrad, and from three
+# results/kerf-explore.json was made before starts were seated on the
+# rails, when a start in flange contact with the wheelset's z and phi at
+# rest was a violent kick that left the table; the flange-contact starts
+# follow below), from a yaw of 3 mrad, and from three
 # random combinations of the two (seed 1); 30 s transients, each periodic
 # attractor not yet on a branch continued downwards (60 orbits). Run from
 # the project root; takes about 15 minutes on two cores.
@@ -16,6 +18,13 @@ bifur explore kerf-half-car --par V --range 20:200 --values 10 \
 # back at 108.96 m/s (5.3 mm, the flange band): take it up to 100 orbits.
 bifur continue kerf-half-car --par V --range 20:200 --max-points 100 \
   --resume results/kerf-explore-branch1-up.json -o results/kerf-explore-branch1-up-resumed.json
+# Starts in flange contact (ws.y = 6.5, 7 and 8 mm), which explore seats on
+# the rails (the wheelset's z and phi at the rigid contact position there),
+# over 30-150 m/s: does a flange-contact orbit exist (thesis fig. 5.3)?
+# About 12 minutes.
+bifur explore kerf-half-car --par V --range 30:150 --values 9 \
+  --perturb ws.y=6.5e-3,7e-3,8e-3 --t-transient 30 --max-points 60 \
+  -o results/kerf-explore-flange.json
 bifur plot results/kerf-eq.json results/kerf-explore-branch*.json --y ws.y \
   -o results/kerf-explore.png \
   --title "KERF half car: the branches explore continued from simulated attractors"
