@@ -2510,3 +2510,40 @@ fn a_start_on_the_flange_is_put_on_the_rails_instead_of_into_them() {
     let [right, _] = wheel_loads(&problem, &unseated);
     assert!(right > 1e6, "{right}");
 }
+
+#[test]
+fn simulate_seats_a_flange_start_given_by_x0_and_says_so() {
+    // The command line's --x0 goes through the seating: the note names
+    // the wheelset and its seat, and the first row of the series has the
+    // rigid contact position's z (−4.80 mm at 7 mm, the table's rise)
+    // rather than 0.
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::bifur(
+        dir.path(),
+        &[
+            "simulate",
+            "kerf-half-car",
+            "--set",
+            "V=60",
+            "--x0",
+            "ws.y=0.007",
+            "--t-end",
+            "0.01",
+            "--dt",
+            "0.005",
+            "--columns",
+            "ws.z",
+            "-o",
+            "seat.json",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ws: seated on the rails at y = 7.000 mm"),
+        "{stderr}"
+    );
+    let series = common::read(dir.path(), "seat.json");
+    let z = series["rows"][0][1].as_f64().unwrap();
+    assert!((z + 4.8019e-3).abs() < 1e-6, "{z}");
+}
