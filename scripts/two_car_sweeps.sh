@@ -70,3 +70,9 @@ bifur plot $out/two-car-hb3-po.json $out/two-car-8hz-po.json $out/two-car-12hz-p
   $out/two-car-sweep-from-flange.json $out/two-car-sweep-8hz-down.json --y ws1.y \
   -o $out/two-car-sweep.png \
   --title "Two-car train, UIC60 1:40: ws1 lateral, branch from HB3 and brute-force ramps"
+# Starts in flange contact: ws1 at 7 mm, seated on the rails (its z and phi
+# at the rigid contact position), at 40, 60, 80 and 100 m/s, 40 s
+# transients (15 s left slow asymmetric transients that explore classed as
+# asymmetric orbits); classified only (--shard 1/1 traces nothing). 2 min.
+bifur explore two-car-test-vehicle --par V --range 40:100 --values 4 \
+  --perturb ws1.y=7e-3 --t-transient 40 --shard 1/1 -o $out/two-car-explore-flange.json
