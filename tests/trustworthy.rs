@@ -1301,3 +1301,46 @@ fn values_outside_their_domain_are_refused_by_name() {
         .fold(f64::INFINITY, f64::min);
     assert!(lowest > 0.0 && lowest < 1e-3, "{lowest}");
 }
+
+#[test]
+fn an_interrupted_critical_run_says_so_instead_of_claiming_every_value() {
+    // Interrupted, each orbit branch stops after its current point, and
+    // the values computed from those parts are written: the file must say
+    // "interrupted" and not complete (before: "all values computed",
+    // complete, exit 0), and exit 3.
+    let dir = tempfile::tempdir().unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_bifur"))
+        .current_dir(dir.path())
+        .args([
+            "critical",
+            &common::bundled("wheelset-conical"),
+            "--par",
+            "V",
+            "--range",
+            "5:150",
+            "--par2",
+            "k_x",
+            "--range2",
+            "5e5:2e6",
+            "--steps",
+            "400",
+            "-o",
+            "critical.json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    common::terminate(&child);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = common::read(dir.path(), "critical.json");
+    assert_eq!(file["complete"], false);
+    assert_eq!(file["stop_reason"], "interrupted");
+}

@@ -237,9 +237,17 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     file.set_trailer("changes", &changes)?;
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();
     let seconds = started.elapsed().as_secs_f64();
+    // Interrupted, the values are from the parts of their branches traced
+    // (their records say which): the file is not complete.
+    let interrupted = bifur::util::interrupted();
+    let stop_reason = if interrupted {
+        "interrupted".to_string()
+    } else {
+        bifur::io::curve::critical_stop_reason(failed)
+    };
     file.finish(
-        &bifur::io::curve::critical_stop_reason(failed),
-        failed == 0,
+        &stop_reason,
+        failed == 0 && !interrupted,
         &CriticalStats {
             values: results.len(),
             failed,
@@ -249,5 +257,9 @@ pub fn run(args: CriticalArgs) -> Result<i32> {
     )?;
     print_table(&args, &results, &changes);
     println!("wrote {} ({seconds:.2} s)", args.output.display());
-    Ok(if failed == 0 { 0 } else { EXIT_PARTIAL })
+    Ok(if failed == 0 && !interrupted {
+        0
+    } else {
+        EXIT_PARTIAL
+    })
 }

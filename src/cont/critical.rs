@@ -73,6 +73,8 @@ struct Collect {
     left_at: Option<f64>,
     /// Special points bracketed but not located.
     unlocated: Vec<Unlocated>,
+    /// The process was asked to stop before the branch ended.
+    interrupted: bool,
 }
 
 impl ContinuationObserver for Collect {
@@ -162,6 +164,11 @@ fn warn_if_cut(
     for point in &collect.unlocated {
         result.warnings.push(format!("{name}: {point}"));
     }
+    if collect.interrupted {
+        result.warnings.push(format!(
+            "{name}: interrupted before the orbit branch ended; a fold further on may set the nonlinear value"
+        ));
+    }
 }
 
 fn trace_orbits<S: System + ?Sized>(
@@ -192,6 +199,7 @@ fn trace_orbits<S: System + ?Sized>(
     if let StopReason::LeftRange { parameter } = summary.stop {
         collect.left_at = Some(parameter);
     }
+    collect.interrupted = matches!(summary.stop, StopReason::Interrupted);
     collect.unlocated = summary.unlocated;
     Ok(collect)
 }
