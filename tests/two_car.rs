@@ -746,26 +746,22 @@ fn the_ballast_variant_has_pitching_cars_on_vertical_rail_beams_only() {
 
 #[test]
 fn a_beam_track_with_half_its_lateral_numbers_is_refused_naming_the_missing_one() {
-    let text = std::fs::read_to_string(bundled("two-car-test-vehicle-ballast")).unwrap();
+    let path = bundled("two-car-test-vehicle-ballast");
+    let text = std::fs::read_to_string(&path).unwrap();
     let mut file: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let refusal = |file: &serde_json::Value| {
+        bifur::models::problem_from_text(&file.to_string(), Path::new(&path))
+            .expect_err("refused")
+            .to_string()
+    };
     file["model"]["track"]["pad"] = serde_json::json!({"stiffness": 1e8});
-    let error = bifur::models::problem_from_text(
-        &file.to_string(),
-        Path::new(&bundled("two-car-test-vehicle-ballast")),
-    )
-    .expect_err("refused")
-    .to_string();
+    let error = refusal(&file);
     assert!(
         error.contains("model.track.bending_stiffness") && error.contains("rigid laterally"),
         "{error}"
     );
     file["model"]["track"]["pad"] = serde_json::Value::Null;
     file["model"]["track"]["probes"][0]["x"] = serde_json::json!(170.0);
-    let error = bifur::models::problem_from_text(
-        &file.to_string(),
-        Path::new(&bundled("two-car-test-vehicle-ballast")),
-    )
-    .expect_err("refused")
-    .to_string();
+    let error = refusal(&file);
     assert!(error.contains("model.track.probes[0].x"), "{error}");
 }

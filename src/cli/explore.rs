@@ -212,16 +212,12 @@ pub fn run(args: ExploreArgs) -> Result<i32> {
         .map(|k| range.0 + (range.1 - range.0) * k as f64 / (args.values - 1) as f64)
         .collect();
     let start_list = starts_of(&perturbations, args.random, args.seed);
+    let given_by_x0 = args.problem.given_states(&problem);
     let starts: Vec<Vec<f64>> = start_list
         .iter()
         .map(|start| {
             let mut x = problem.initial_state.clone();
-            let mut given = vec![false; x.len()];
-            for x0 in &args.problem.x0 {
-                if let Some(i) = x0.split_once('=').and_then(|(n, _)| system.state_index(n)) {
-                    given[i] = true;
-                }
-            }
+            let mut given = given_by_x0.clone();
             for (name, value) in start {
                 if let Ok(i) = state_index(name, "--perturb") {
                     x[i] = *value;

@@ -129,16 +129,13 @@ impl ProblemArgs {
                 .set_parameter(name, value)
                 .map_err(|e| anyhow!("--set {assignment}: {e}"))?;
         }
-        let mut given = vec![false; problem.system.dimension()];
         for assignment in &self.x0 {
             let (name, value) = parse_assignment(assignment, "--x0")?;
             problem
                 .set_initial_state(name, value)
                 .map_err(|e| anyhow!("--x0 {assignment}: {e}"))?;
-            if let Some(i) = problem.system.state_index(name) {
-                given[i] = true;
-            }
         }
+        let given = self.given_states(&problem);
         if given.contains(&true) {
             let mut x = problem.initial_state.clone();
             for note in problem
@@ -150,6 +147,22 @@ impl ProblemArgs {
             problem.initial_state = x;
         }
         Ok(problem)
+    }
+
+    /// Which of `problem`'s states `--x0` sets (for
+    /// [`bifur::system::System::complete_start`]); names it does not know
+    /// are [`ProblemArgs::load`]'s to refuse.
+    pub fn given_states(&self, problem: &Problem) -> Vec<bool> {
+        let mut given = vec![false; problem.system.dimension()];
+        for assignment in &self.x0 {
+            let index = parse_assignment(assignment, "--x0")
+                .ok()
+                .and_then(|(name, _)| problem.system.state_index(name));
+            if let Some(i) = index {
+                given[i] = true;
+            }
+        }
+        given
     }
 
     /// [`ProblemArgs::load`] for the commands that look for equilibria and

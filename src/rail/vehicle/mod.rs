@@ -91,7 +91,7 @@ impl Dof {
         })
     }
 
-    fn slot(self) -> usize {
+    const fn slot(self) -> usize {
         self as usize
     }
 
@@ -255,7 +255,9 @@ impl BeamRails {
 
     /// The beam tracks with their first states: lateral (direction 0),
     /// then vertical (1), those that are modelled.
-    fn directions(&self) -> Vec<(usize, &crate::rail::beam_track::PreparedBeamTrack, usize)> {
+    fn directions(
+        &self,
+    ) -> impl Iterator<Item = (usize, &crate::rail::beam_track::PreparedBeamTrack, usize)> {
         [&self.lateral, &self.vertical]
             .into_iter()
             .enumerate()
@@ -264,7 +266,6 @@ impl BeamRails {
                     .as_ref()
                     .map(|(track, first)| (direction, track, *first))
             })
-            .collect()
     }
 
     /// The output columns of one wheelset or probe, in output order.
@@ -562,8 +563,13 @@ impl RailwayVehicle {
             // Eq. 7.4 at the wheelset, which moves along the rails: the
             // rail's velocity under it adds V times the rail's slope.
             let along = beam.position(speed, t, self.bodies[b].x)?;
-            let modes = beam.directions()[0].1.modes_at(along);
-            for (direction, track, first) in beam.directions() {
+            // Both directions share the length and modes: one set of shapes
+            // (the assembly refuses a beam track with neither).
+            let mut directions = beam.directions().peekable();
+            let modes = directions
+                .peek()
+                .map(|(_, track, _)| track.modes_at(along))?;
+            for (direction, track, first) in directions {
                 for side in 0..2 {
                     let (u, slope, velocity) =
                         track.rail_motion(&modes, side, |i| state(first + i));
@@ -1203,9 +1209,15 @@ impl RailwayVehicle {
         force: &[f64; SLOTS],
         out: &mut [f64; DOF_SLOTS],
     ) {
-        // The host's coordinates in the order of the mass matrix: y, z, φ,
-        // ψ, χ (the spin perturbation is a wheelset's alone).
-        const COORDINATES: [usize; 5] = [0, 1, 2, 3, 5];
+        // The host's coordinates in the order of the mass matrix (the spin
+        // perturbation is a wheelset's alone).
+        const COORDINATES: [usize; 5] = [
+            Dof::Lateral.slot(),
+            Dof::Vertical.slot(),
+            Dof::Roll.slot(),
+            Dof::Yaw.slot(),
+            Dof::Pitch.slot(),
+        ];
         let body = &self.bodies[b];
         let inertia = |k: usize| body.inertia[k].map_or(0.0, |q| values[q]);
         let own = [
