@@ -228,6 +228,24 @@ struct SideGaps {
     best_gap: f64,
 }
 
+/// Samples per side of [`Pair::nearest_minimum`]'s window: 4 mm at the
+/// 0.1 mm spacing, wider than the 2 mm that separates two contact patches.
+const NEAR_SAMPLES: usize = 40;
+
+/// Evenly spaced wheel coordinates `lo + (hi − lo) k / count`, k = 0..=count [m].
+#[derive(Clone, Copy, Debug)]
+struct SampleGrid {
+    lo: f64,
+    hi: f64,
+    count: usize,
+}
+
+impl SampleGrid {
+    fn at(&self, k: usize) -> f64 {
+        self.lo + (self.hi - self.lo) * k as f64 / self.count as f64
+    }
+}
+
 impl<'a> Pair<'a> {
     /// The pair placed by the set-up (the rail by its gauge).
     fn placed(
@@ -340,11 +358,13 @@ impl<'a> Pair<'a> {
         Some(wz - rz)
     }
 
-    fn gaps(&self, y: f64, roll: f64, side: f64, spacing: f64) -> SideGaps {
-        // Sample the wheel only where it can lie over the rail: the rail's
-        // lateral extent mapped to wheel coordinates, widened by the roll's
-        // lateral shift (r φ) and 2 mm; at least 60 samples, and ten across
-        // the rail, so that narrow rails (a knife edge) are resolved.
+    /// The wheel coordinates sampled for one side's gap: `count + 1` points
+    /// evenly over `[lo, hi]`, only where the wheel can lie over the rail
+    /// (the rail's lateral extent mapped to wheel coordinates, widened by
+    /// the roll's lateral shift r φ and 2 mm), at least 60 samples and ten
+    /// across the rail, so that narrow rails (a knife edge) are resolved.
+    /// `None` when the wheel cannot lie over the rail.
+    fn sample_grid(&self, y: f64, roll: f64, side: f64, spacing: f64) -> Option<SampleGrid> {
         let (wheel_lo, wheel_hi) = self.wheel.range();
         let (rail_lo, rail_hi) = self.rail.range();
         let (y_a, _, _) = self.rail_point(rail_lo);
@@ -355,50 +375,117 @@ impl<'a> Pair<'a> {
         let lo = wheel_lo.max(w_a.min(w_b) - margin);
         let hi = wheel_hi.min(w_a.max(w_b) + margin);
         if hi.is_nan() || lo.is_nan() || hi <= lo {
-            return SideGaps {
-                samples: Vec::new(),
-                best_s: f64::NAN,
-                best_gap: f64::INFINITY,
-            };
+            return None;
         }
         let rail_width = (y_b - y_a).abs().max(1e-9);
         let count =
             (((hi - lo) / spacing.min(0.1 * rail_width)).ceil() as usize).clamp(60, 200_000);
-        let mut samples = Vec::with_capacity(count + 1);
-        let mut best = (f64::NAN, f64::INFINITY);
+        Some(SampleGrid { lo, hi, count })
+    }
+
+    /// The gap's minimum refined by golden sections between the samples
+    /// next to the smallest one, `samples[best_index]`: `(s, gap)`.
+    fn refined_minimum(
+        &self,
+        samples: &[(f64, f64)],
+        best_index: usize,
+        y: f64,
+        roll: f64,
+        side: f64,
+    ) -> (f64, f64) {
+        let best = samples[best_index];
+        let left = samples[best_index.saturating_sub(1)].0;
+        let right = samples[(best_index + 1).min(samples.len() - 1)].0;
+        let f = |s: f64| self.gap(s, y, roll, side).unwrap_or(f64::INFINITY);
+        let (s_best, g_best) = golden_section_minimum(f, left, right, 1e-12);
+        if g_best <= best.1 {
+            (s_best, g_best)
+        } else {
+            best
+        }
+    }
+
+    /// The gap sampled over the whole grid, and its refined minimum.
+    fn gaps(&self, y: f64, roll: f64, side: f64, spacing: f64) -> SideGaps {
+        let none = || SideGaps {
+            samples: Vec::new(),
+            best_s: f64::NAN,
+            best_gap: f64::INFINITY,
+        };
+        let Some(grid) = self.sample_grid(y, roll, side, spacing) else {
+            return none();
+        };
+        let mut samples = Vec::with_capacity(grid.count + 1);
+        let mut best = f64::INFINITY;
         let mut best_index = 0;
-        for k in 0..=count {
-            let s = lo + (hi - lo) * k as f64 / count as f64;
+        for k in 0..=grid.count {
+            let s = grid.at(k);
             if let Some(g) = self.gap(s, y, roll, side) {
-                if g < best.1 {
-                    best = (s, g);
+                if g < best {
+                    best = g;
                     best_index = samples.len();
                 }
                 samples.push((s, g));
             }
         }
         if samples.is_empty() {
-            return SideGaps {
-                samples,
-                best_s: f64::NAN,
-                best_gap: f64::INFINITY,
-            };
+            return none();
         }
-        // Golden-section refinement between the neighbouring samples.
-        let left = samples[best_index.saturating_sub(1)].0;
-        let right = samples[(best_index + 1).min(samples.len() - 1)].0;
-        let f = |s: f64| self.gap(s, y, roll, side).unwrap_or(f64::INFINITY);
-        let (s_best, g_best) = golden_section_minimum(f, left, right, 1e-12);
-        let (best_s, best_gap) = if g_best <= best.1 {
-            (s_best, g_best)
-        } else {
-            best
-        };
+        let (best_s, best_gap) = self.refined_minimum(&samples, best_index, y, roll, side);
         SideGaps {
             samples,
             best_s,
             best_gap,
         }
+    }
+
+    /// The refined minimum of the gap among the grid's samples within
+    /// [`NEAR_SAMPLES`] of wheel coordinate `near` [m]: the same numbers as
+    /// [`Pair::gaps`] when the whole grid's smallest sample lies there, at a
+    /// tenth of the cost. `None` when the window's smallest sample is at its
+    /// edge, where a smaller one may lie outside.
+    fn nearest_minimum(
+        &self,
+        y: f64,
+        roll: f64,
+        side: f64,
+        spacing: f64,
+        near: f64,
+    ) -> Option<(f64, f64)> {
+        let grid = self.sample_grid(y, roll, side, spacing)?;
+        let centre = ((near - grid.lo) / (grid.hi - grid.lo) * grid.count as f64).round();
+        if !centre.is_finite() {
+            return None;
+        }
+        let centre = centre.clamp(0.0, grid.count as f64) as usize;
+        let first = centre.saturating_sub(NEAR_SAMPLES);
+        let last = (centre + NEAR_SAMPLES).min(grid.count);
+        let mut samples = Vec::with_capacity(last - first + 1);
+        let mut best = f64::INFINITY;
+        let mut best_index = 0;
+        for k in first..=last {
+            let s = grid.at(k);
+            // Skipped where the wheel is not over the rail, as the whole
+            // grid's scan does.
+            if let Some(g) = self.gap(s, y, roll, side) {
+                if g < best {
+                    best = g;
+                    best_index = samples.len();
+                }
+                samples.push((s, g));
+            }
+        }
+        if samples.is_empty() {
+            return None;
+        }
+        // At the window's edge the minimum may lie beyond it (unless the
+        // edge is the grid's own).
+        let at_low_edge = best_index == 0 && first > 0;
+        let at_high_edge = best_index == samples.len() - 1 && last < grid.count;
+        if at_low_edge || at_high_edge {
+            return None;
+        }
+        Some(self.refined_minimum(&samples, best_index, y, roll, side))
     }
 
     /// The contact data at wheel coordinate `s` of the wheelset at `pose`,
@@ -528,12 +615,17 @@ fn rail_offset(rail: &Profile, setup: &TrackSetup) -> Result<f64, GeometryError>
 }
 
 /// Contact of the wheelset at lateral displacement `y`, starting the roll
-/// search at `roll_guess`.
+/// search at `roll_guess`. `near` is where the neighbouring row's contacts
+/// lie on the wheels `[right, left]` (wheel coordinates [m]): the roll's
+/// iterations then sample the gap only there, and the whole wheel once at
+/// the solution, which confirms that no other point of the wheel is nearer
+/// the rail (else the search is repeated on the whole wheel throughout).
 fn solve_row(
     right: &Pair,
     left: &Pair,
     y: f64,
     roll_guess: f64,
+    near: Option<[f64; 2]>,
     params: &GeometryParams,
 ) -> Option<GeometryRow> {
     let spacing = 0.1e-3;
@@ -553,10 +645,37 @@ fn solve_row(
         flat: 1e-18,
         max_iterations: 60,
     };
-    let b = roots::secant(roll_guess, roll_guess + 1e-5, &settings, |roll| {
-        mismatch(roll).map(|m| m.0)
-    })?;
-    let (_, r, l) = mismatch(b)?;
+    let whole_wheel = || -> Option<(f64, SideGaps, SideGaps)> {
+        let b = roots::secant(roll_guess, roll_guess + 1e-5, &settings, |roll| {
+            mismatch(roll).map(|m| m.0)
+        })?;
+        let (_, r, l) = mismatch(b)?;
+        Some((b, r, l))
+    };
+    let near_contacts = |near: [f64; 2]| -> Option<(f64, SideGaps, SideGaps)> {
+        // The minima found last, per side `(s, gap)`, each search centred
+        // on the one before.
+        let mut last = [(near[0], f64::NAN), (near[1], f64::NAN)];
+        let b = roots::secant(roll_guess, roll_guess + 1e-5, &settings, |roll| {
+            for (k, (pair, side)) in [(right, 1.0), (left, -1.0)].into_iter().enumerate() {
+                last[k] = match pair.nearest_minimum(y, roll, side, spacing, last[k].0) {
+                    Some(found) => found,
+                    None => {
+                        let g = pair.gaps(y, roll, side, spacing);
+                        (g.best_s, g.best_gap)
+                    }
+                };
+                if !last[k].1.is_finite() {
+                    return None;
+                }
+            }
+            Some(last[1].1 - last[0].1)
+        })?;
+        let (_, r, l) = mismatch(b)?;
+        let confirmed = (r.best_s, r.best_gap) == last[0] && (l.best_s, l.best_gap) == last[1];
+        confirmed.then_some((b, r, l))
+    };
+    let (b, r, l) = near.and_then(near_contacts).or_else(whole_wheel)?;
     // Lower the wheelset until it touches: z = −min gap (right = left now).
     let z = -r.best_gap;
     let pose = |side: f64| Pose {
@@ -592,7 +711,7 @@ pub fn geometry_table(
     let right = Pair::placed(wheel, rail, setup)?;
     let left = right.clone();
     let count = (params.range / params.step).round() as usize;
-    let centre = solve_row(&right, &left, 0.0, 0.0, params).ok_or_else(|| {
+    let centre = solve_row(&right, &left, 0.0, 0.0, None, params).ok_or_else(|| {
         GeometryError(
             "no contact with the wheelset centred: check the gauge, inclination and profiles"
                 .into(),
@@ -609,12 +728,14 @@ pub fn geometry_table(
     let march = |sign: f64| -> Result<Vec<GeometryRow>, GeometryError> {
         let mut rows = Vec::with_capacity(count);
         let mut roll = centre.roll;
+        let mut near = [centre.right.wheel_position, centre.left.wheel_position];
         for k in 1..=count {
             let y = sign * (k as f64 - half) * params.step;
-            let row = solve_row(&right, &left, y, roll, params).ok_or_else(|| {
+            let row = solve_row(&right, &left, y, roll, Some(near), params).ok_or_else(|| {
                 GeometryError(format!("no contact found at y = {:.3} mm", y * 1e3))
             })?;
             roll = row.roll;
+            near = [row.right.wheel_position, row.left.wheel_position];
             rows.push(row);
         }
         Ok(rows)
@@ -701,7 +822,7 @@ pub fn contact_section(
     let mut row = None;
     for k in 0..=steps {
         let at = y * k as f64 / steps as f64;
-        let solved = solve_row(&pair, &pair, at, roll, &params)
+        let solved = solve_row(&pair, &pair, at, roll, None, &params)
             .ok_or_else(|| GeometryError(format!("no contact found at y = {:.3} mm", at * 1e3)))?;
         roll = solved.roll;
         row = Some(solved);
@@ -809,6 +930,83 @@ mod tests {
                     (z - highest).abs() < 1e-8,
                     "{inclination} {target}: Z {z} against the highest {highest}"
                 );
+            }
+        }
+    }
+
+    /// The Manchester benchmark's S1002 wheel on its UIC60 rail (canted
+    /// 1:40 in the file), turned a further `inclination`.
+    fn manchester(inclination: f64) -> (Profile, Profile, TrackSetup) {
+        let read = |name: &str, kind: ProfileKind| {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("tests/data/profiles")
+                .join(name);
+            let text = std::fs::read_to_string(path).unwrap();
+            Profile::from_text(&text, kind, &Default::default()).unwrap()
+        };
+        let setup = TrackSetup {
+            inclination,
+            ..Default::default()
+        };
+        (
+            read("MBench_S1002_v3.prw", ProfileKind::Wheel),
+            read("MBench_UIC60_v3.prr", ProfileKind::Rail),
+            setup,
+        )
+    }
+
+    #[test]
+    fn the_search_near_the_last_contact_gives_the_whole_wheels_minimum() {
+        // Truth: the whole wheel's scan. Centred on that scan's minimum the
+        // window returns it bit for bit (the same samples and the same
+        // golden section), over the tread, the jump to the flange
+        // (6–6.4 mm) and flange contact, at 1:40 and 1:20.
+        for inclination in [0.0, 0.025] {
+            let (wheel, rail, setup) = manchester(inclination);
+            let pair = Pair::placed(&wheel, &rail, &setup).unwrap();
+            for y_mm in [-9.0, -6.2, -3.0, 0.0, 0.01, 2.5, 5.9, 6.1, 6.3, 6.5, 9.0] {
+                let y = y_mm * 1e-3;
+                for (roll, side) in [(0.0, 1.0), (2e-4, -1.0), (-1e-3, 1.0)] {
+                    let whole = pair.gaps(y, roll, side, 0.1e-3);
+                    let near = pair.nearest_minimum(y, roll, side, 0.1e-3, whole.best_s);
+                    assert_eq!(
+                        near,
+                        Some((whole.best_s, whole.best_gap)),
+                        "1:{inclination} y {y_mm} mm roll {roll} side {side}"
+                    );
+                }
+            }
+            // Whole rows, searched near the neighbouring row's contacts
+            // and on the whole wheel, agree: roll and lowering to 1e-15 (the
+            // secant's tolerance on the roll balance, 1e-13 m, over a
+            // lever of a metre), contact points to 1e-8 m (the gap is
+            // flat across a conformal flange contact).
+            let params = GeometryParams::default();
+            let mut previous = solve_row(&pair, &pair, 0.0, 0.0, None, &params).unwrap();
+            for k in 1..=60 {
+                let y = 1e-4 * k as f64 + 2e-3 * (k > 30) as u8 as f64;
+                let near = [previous.right.wheel_position, previous.left.wheel_position];
+                let fast = solve_row(&pair, &pair, y, previous.roll, Some(near), &params).unwrap();
+                let whole = solve_row(&pair, &pair, y, previous.roll, None, &params).unwrap();
+                assert!((fast.roll - whole.roll).abs() < 1e-15, "y {y}: roll");
+                assert!((fast.z - whole.z).abs() < 1e-15, "y {y}: z");
+                for (a, b) in [(fast.right, whole.right), (fast.left, whole.left)] {
+                    assert!((a.wheel_position - b.wheel_position).abs() < 1e-8, "y {y}");
+                    assert!((a.rail_position - b.rail_position).abs() < 1e-8, "y {y}");
+                }
+                // A hint 20 mm off the contact (the window holds another
+                // part of the wheel) is caught by the whole wheel's scan at
+                // the solution: the row is the whole wheel's, bit for bit.
+                let astray = [near[0] + 0.02, near[1] - 0.02];
+                let caught =
+                    solve_row(&pair, &pair, y, previous.roll, Some(astray), &params).unwrap();
+                assert_eq!(
+                    (caught.roll, caught.z),
+                    (whole.roll, whole.z),
+                    "y {y}: astray"
+                );
+                assert_eq!(caught.right.wheel_position, whole.right.wheel_position);
+                previous = fast;
             }
         }
     }
