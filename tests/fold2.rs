@@ -996,3 +996,83 @@ fn a_fold_curve_restarts_from_its_user_point_in_another_parameter() {
     assert!(message.contains("curves of cycles"), "{message}");
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_fold_curve_taken_up_after_its_last_point_continues_as_an_uninterrupted_run() {
+    // The Bautin fold curve μ = −β²/4 in (μ, β): cut after 8 points per
+    // run, then taken up with --resume, it must give the uninterrupted
+    // run's points and user points. Bound 1e-8: the resumed run sets the
+    // fold system's borders at its last point instead of carrying them
+    // from the point before, so each later point is the same solution
+    // converged again, to the corrector's tolerance (1e-9); measured 9e-11.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let whole = bautin_fold_curve(d, &["--range2", "0.2:2", "--mark", "0.5,1.5"]);
+    let problem = bundled("bautin");
+    let options = [
+        "--par", "mu", "--par2", "beta", "--range2", "0.2:2", "--mark", "0.5,1.5",
+    ];
+    let mut cut = vec!["fold2", &problem, "--from", "po.json", "--point", "LPC1"];
+    cut.extend_from_slice(&options);
+    cut.extend_from_slice(&["--max-points", "8", "-o", "cut.json"]);
+    succeed(d, &cut);
+    assert!(read(d, "cut.json")["points"].as_array().unwrap().len() < 16);
+    let mut resume = vec!["fold2", &problem, "--resume", "cut.json"];
+    resume.extend_from_slice(&options);
+    let mut taken = resume.clone();
+    taken.extend_from_slice(&["-o", "taken-up.json"]);
+    succeed(d, &taken);
+    let taken_up = read(d, "taken-up.json");
+    assert_eq!(taken_up["complete"], true);
+    assert_eq!(taken_up["start"], whole["start"]);
+    let (a, b) = (
+        whole["points"].as_array().unwrap(),
+        taken_up["points"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    let values = |p: &Value| numbers(&p["state"]).into_iter().chain(numbers(&p["par"]));
+    for (p, q) in a.iter().zip(b) {
+        assert_eq!(p["run"], q["run"]);
+        for (x, y) in values(p).zip(values(q)) {
+            assert!(
+                (x - y).abs() < 1e-8,
+                "point {}: {x} against {y}",
+                p["index"]
+            );
+        }
+        // And on the analytic curve.
+        let (mu, beta) = par(q);
+        assert!((mu + beta * beta / 4.0).abs() < 1e-8, "{mu} {beta}");
+    }
+    let labels = |c: &Value| -> Vec<String> {
+        c["special"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["label"].to_string())
+            .collect()
+    };
+    assert_eq!(labels(&whole), labels(&taken_up));
+    // Other options are refused, naming the field that differs; a run that
+    // reached its end is not taken up again.
+    let mut other = resume.clone();
+    other.extend_from_slice(&["--rtol", "1e-7", "-o", "other.json"]);
+    let out = bifur(d, &other);
+    assert_eq!(out.status.code(), Some(2));
+    let error = String::from_utf8_lossy(&out.stderr);
+    assert!(error.contains("cut.json: field 'shooting'"), "{error}");
+    let mut again = vec!["fold2", &problem, "--resume", "taken-up.json"];
+    again.extend_from_slice(&options);
+    again.extend_from_slice(&["-o", "again.json"]);
+    succeed(d, &again);
+    assert_eq!(read(d, "again.json")["points"], taken_up["points"]);
+    // A file without tracer states says so.
+    let mut old = taken_up.clone();
+    old.as_object_mut().unwrap().remove("resume");
+    std::fs::write(d.join("old.json"), old.to_string()).unwrap();
+    let mut from_old = vec!["fold2", &problem, "--resume", "old.json"];
+    from_old.extend_from_slice(&options);
+    let out = bifur(d, &from_old);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no 'resume' field"));
+}

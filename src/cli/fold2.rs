@@ -6,6 +6,7 @@ use super::common::{
     fixed_parameters, load_branch_start, needed, parameter_index, print_unlocated,
     set_start_parameters, special_kind, ShootingTolerances, StepArgs, StepDefaults, STEPS,
 };
+use super::curve_resume::ResumedCurve;
 use super::progress::DelayedProgress;
 use super::ranges::parse_range;
 use super::{command_line, ProblemArgs, EXIT_PARTIAL};
@@ -16,7 +17,7 @@ use bifur::cont::orbit_start::{classify_symmetry, start_from_orbit, KnownOrbit};
 use bifur::cont::periodic::{OrbitSymmetry, PeriodicOrbitProblem, ShootingSettings};
 use bifur::cont::{
     BranchEvent, BranchPoint, BranchTracer, ContError, ContinuationProblem, CurveMeasures,
-    PointAnalysis, SpecialData, SpecialKind, SpecialPoint, StopReason,
+    PointAnalysis, ResumeState, RunEnd, SpecialData, SpecialKind, SpecialPoint, StopReason,
 };
 use bifur::io::branch::{SpecialRead, StartRecord};
 use bifur::io::curve::{CurveFile, CurveHeader, CurvePoint, CurveShooting, CurveStats};
@@ -27,18 +28,24 @@ use clap::Args;
 use faer::Mat;
 use serde_json::Value;
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct Fold2Args {
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// Branch file holding the start point.
-    #[arg(long)]
-    pub from: PathBuf,
+    #[arg(long, required_unless_present = "resume", requires = "point")]
+    pub from: Option<PathBuf>,
     /// Label of the start point: an LPC (fold of cycles) or HB (Hopf) point.
-    #[arg(long)]
-    pub point: String,
+    #[arg(long, required_unless_present = "resume")]
+    pub point: Option<String>,
+    /// Take up the curve in this file (an interrupted run's, a killed
+    /// one's, or one that ran out of points) after the last point of each
+    /// run that had not reached its end, with the same options; the output
+    /// holds the file's points and the new ones.
+    #[arg(long, conflicts_with_all = ["from", "point"])]
+    pub resume: Option<PathBuf>,
     /// The first parameter (the branch file's parameter).
     #[arg(long)]
     pub par: String,
@@ -66,6 +73,18 @@ pub struct Fold2Args {
     /// Output curve file (bifur.curve/1).
     #[arg(short, long, default_value = "curve.json")]
     pub output: PathBuf,
+}
+
+impl Fold2Args {
+    /// The start's file (`--from`, or the resumed curve's start).
+    fn start_file(&self) -> &Path {
+        self.from.as_deref().unwrap_or(Path::new(""))
+    }
+
+    /// The start's label (`--point`, or the resumed curve's start).
+    fn point_label(&self) -> &str {
+        self.point.as_deref().unwrap_or("")
+    }
 }
 
 /// fold2's step defaults.
@@ -252,17 +271,74 @@ impl CurveLayout {
     }
 }
 
-/// Writes the curve's points and special points as they come.
+/// Writes the curve's points and special points as they come, and the
+/// tracer's state after each point (`resume`, by run).
 struct CurveWriter<'a> {
     file: &'a mut ResultFile,
     layout: CurveLayout,
     special: Vec<Value>,
-    counts: HashMap<&'static str, usize>,
+    counts: HashMap<String, usize>,
     labels: Vec<String>,
     points: usize,
+    states: Vec<Option<ResumeState>>,
 }
 
 impl CurveWriter<'_> {
+    /// Keep run `run`'s tracer state.
+    fn keep(&mut self, run: usize, state: ResumeState) -> std::io::Result<()> {
+        if self.states.len() <= run {
+            self.states.resize(run + 1, None);
+        }
+        self.states[run] = Some(state);
+        self.file.set_trailer("resume", &self.states)
+    }
+
+    /// Mark run `run` as ended (`stop` in words); `resumable` when
+    /// `--resume` should take it up.
+    fn end_run(
+        &mut self,
+        run: usize,
+        stop: &str,
+        resumable: bool,
+        failed: bool,
+    ) -> std::io::Result<()> {
+        if let Some(Some(state)) = self.states.get_mut(run) {
+            state.ended = Some(RunEnd {
+                stop: stop.to_string(),
+                resumable,
+                failed,
+            });
+        }
+        self.file.set_trailer("resume", &self.states)
+    }
+
+    /// Write run `run`'s points and special points of the resumed file
+    /// again, as they were.
+    fn replay(&mut self, run: usize, resumed: &ResumedCurve) -> std::io::Result<()> {
+        for point in resumed.points_of(run) {
+            self.file.push(point)?;
+            self.points += 1;
+        }
+        for special in resumed.special_of(run) {
+            let stem = special["type"].as_str().unwrap_or("?").to_string();
+            *self.counts.entry(stem).or_insert(0) += 1;
+            let par = |k: usize| special["par"][k].as_f64().unwrap_or(f64::NAN);
+            self.labels.push(format!(
+                "{} at ({:.8}, {:.8})",
+                special["label"].as_str().unwrap_or("?"),
+                par(0),
+                par(1)
+            ));
+            self.special.push(special.clone());
+        }
+        if self.states.len() <= run {
+            self.states.resize(run + 1, None);
+        }
+        self.states[run] = resumed.states.get(run).cloned().flatten();
+        self.file.set_trailer("special", &self.special)?;
+        self.file.set_trailer("resume", &self.states)
+    }
+
     fn point(&mut self, run: usize, point: &BranchPoint) -> std::io::Result<()> {
         self.file
             .push(&self.layout.record(self.points, run, point))?;
@@ -272,7 +348,7 @@ impl CurveWriter<'_> {
 
     fn special(&mut self, run: usize, special: &SpecialPoint) -> std::io::Result<()> {
         let stem = special.kind.label();
-        let count = self.counts.entry(stem).or_insert(0);
+        let count = self.counts.entry(stem.to_string()).or_insert(0);
         *count += 1;
         let label = format!("{stem}{count}");
         let record = self.layout.record(self.points, run, &special.point);
@@ -292,12 +368,22 @@ impl CurveWriter<'_> {
     }
 }
 
-/// Trace the curve from `guess` in `direction` (run `run`), writing it;
-/// returns how the run ended, in words, and whether it failed.
+/// How a run of the curve begins.
+enum RunStart<'s> {
+    /// From the start point's unknowns, corrected with Q fixed.
+    Fresh(&'s [f64]),
+    /// After the last point of an earlier file's run (`--resume`).
+    Resume(&'s ResumeState),
+}
+
+/// Trace run `run` of the curve (0 down in Q, 1 up) from `start`, writing
+/// it and the tracer's state after each point; returns how the run ended,
+/// in words, and whether it failed.
+#[allow(clippy::too_many_arguments)]
 fn trace_run(
     args: &Fold2Args,
     curve: &mut Curve,
-    guess: &[f64],
+    start: RunStart,
     params: &bifur::cont::ContinuationParams,
     run: usize,
     writer: &mut CurveWriter,
@@ -307,26 +393,45 @@ fn trace_run(
         Some(r) => parse_range(r, "--range")?,
         None => (f64::NEG_INFINITY, f64::INFINITY),
     };
-    let m = guess.len();
-    let mut constraint = vec![0.0; m];
-    constraint[m - 1] = 1.0;
     let direction = if run == 0 { -1.0 } else { 1.0 };
-    let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
     let kind = writer.layout.kind;
+    let point = args.point_label();
     let not_a_start = |e: ContError| {
-        anyhow::anyhow!(
-            "the {kind} point {} does not converge as a curve start: {e}",
-            args.point
-        )
+        anyhow::anyhow!("the {kind} point {point} does not converge as a curve start: {e}")
     };
-    let mut tracer = BranchTracer::start(curve, guess, &constraint, &orientation, params)
-        .map_err(not_a_start)?;
+    let mut tracer = match start {
+        RunStart::Fresh(guess) => {
+            let m = guess.len();
+            let mut constraint = vec![0.0; m];
+            constraint[m - 1] = 1.0;
+            let orientation: Vec<f64> = constraint.iter().map(|c| c * direction).collect();
+            BranchTracer::start(curve, guess, &constraint, &orientation, params)
+                .map_err(not_a_start)?
+        }
+        RunStart::Resume(state) => {
+            // The borders and the phase reference move with the curve: set
+            // them at the resumed point, as the run had them there.
+            let y = &state.y;
+            let size = curve.equations();
+            let (mut residual, mut jacobian) = (vec![0.0; size], Mat::zeros(size, size + 1));
+            let unresumable = |e: ContError| {
+                anyhow::anyhow!(
+                    "the curve's last point (at {:?}) cannot be taken up: {e}",
+                    &y[y.len() - 2..]
+                )
+            };
+            curve
+                .evaluate(y, &mut residual, &mut jacobian)
+                .map_err(unresumable)?;
+            curve.accept(y);
+            BranchTracer::resume(curve, state, params).map_err(unresumable)?
+        }
+    };
     let mut left_range = None;
+    let io = |e: std::io::Error| anyhow::Error::from(e).context("writing the curve file failed");
     while let Some(event) = tracer.next() {
         match event.map_err(not_a_start)? {
-            BranchEvent::Special(special) => writer
-                .special(run, &special)
-                .context("writing the curve file failed")?,
+            BranchEvent::Special(special) => writer.special(run, &special).map_err(io)?,
             BranchEvent::Point { index, point } => {
                 let p = writer.layout.first(&point);
                 if p < first_range.0 || p > first_range.1 {
@@ -334,12 +439,19 @@ fn trace_run(
                     tracer.end(StopReason::Stopped);
                     break;
                 }
+                let state = ResumeState {
+                    y: point.y.clone(),
+                    tangent: point.tangent.clone(),
+                    ds: tracer.step_size(),
+                    points: index + 1,
+                    run: Some(run),
+                    ended: None,
+                };
+                writer.keep(run, state).map_err(io)?;
                 if run > 0 && index == 0 {
                     continue;
                 }
-                writer
-                    .point(run, &point)
-                    .context("writing the curve file failed")?;
+                writer.point(run, &point).map_err(io)?;
                 let q = point.parameter();
                 progress.update((run * params.max_points + index) as f64, || {
                     format!("{} points, ({p:.6}, {q:.6})", index + 1)
@@ -349,13 +461,17 @@ fn trace_run(
     }
     let way = if direction > 0.0 { "up" } else { "down" };
     print_unlocated(&tracer.summary().unlocated);
-    Ok(match left_range {
-        Some(p) => (format!("{way}: {} left --range at {p}", args.par), false),
-        None => {
-            let stop = &tracer.summary().stop;
-            (format!("{way}: {stop}"), stop.is_failure())
-        }
-    })
+    let stop = &tracer.summary().stop;
+    let (words, resumable, failed) = match left_range {
+        Some(p) => (format!("{} left --range at {p}", args.par), false, false),
+        None => (
+            stop.to_string(),
+            matches!(stop, StopReason::MaxPoints | StopReason::Interrupted),
+            stop.is_failure(),
+        ),
+    };
+    writer.end_run(run, &words, resumable, failed).map_err(io)?;
+    Ok((format!("{way}: {words}"), failed))
 }
 
 /// Where a curve starts: the special point's kind and state, the two
@@ -383,7 +499,7 @@ fn curve_problem<'a>(
         second,
         settings,
     } = *start_point;
-    let (path, label) = (&args.from, &args.point);
+    let (path, label) = (args.start_file(), args.point_label());
     Ok(match kind {
         SpecialKind::Hopf => {
             let data = &special.data;
@@ -442,12 +558,14 @@ fn curve_problem<'a>(
     })
 }
 
-/// The curve file with its header (`bifur.curve/1`).
+/// The curve file with its header (`bifur.curve/1`), checked against the
+/// resumed file's.
 fn curve_file(
     args: &Fold2Args,
     problem: &Problem,
     start: &CurveStart,
     symmetric: bool,
+    resumed: Option<&ResumedCurve>,
 ) -> Result<ResultFile> {
     let system = problem.system.as_ref();
     let mut header = CurveHeader::new(
@@ -459,9 +577,10 @@ fn curve_file(
         fixed_parameters(system, &problem.parameters, &[start.first, start.second]),
     );
     header.units = problem.unit_map();
+    header.problem_hash = Some(problem.content_hash.clone());
     header.start = Some(StartRecord {
-        from: Some(args.from.display().to_string()),
-        point: Some(args.point.clone()),
+        from: Some(args.start_file().display().to_string()),
+        point: Some(args.point_label().to_string()),
         ..Default::default()
     });
     if start.kind != SpecialKind::Hopf {
@@ -471,6 +590,9 @@ fn curve_file(
             rtol: start.settings.integrator.rtol,
             atol: start.settings.integrator.atol,
         });
+    }
+    if let Some(resumed) = resumed {
+        resumed.check(&header)?;
     }
     let mut file = ResultFile::create(&args.output, &header, "points")
         .with_context(|| format!("cannot write {}", args.output.display()))?;
@@ -485,17 +607,24 @@ fn curve_file(
 /// restart with other continuation parameters). Returns the first
 /// parameter's name and the point.
 fn start_point(problem: &mut Problem, args: &Fold2Args) -> Result<(String, SpecialRead)> {
-    let text = bifur::io::input::read_text(&args.from, bifur::io::input::DATA_LIMIT)
-        .with_context(|| format!("cannot read {}", args.from.display()))?;
+    let text = bifur::io::input::read_text(args.start_file(), bifur::io::input::DATA_LIMIT)
+        .with_context(|| format!("cannot read {}", args.start_file().display()))?;
     let format = serde_json::from_str::<Value>(&text)
         .ok()
         .and_then(|v| v["format"].as_str().map(str::to_string));
     if format.as_deref() != Some(bifur::io::formats::CURVE) {
-        let branch = load_branch_start(problem, &args.problem, &args.from, &args.point)?;
-        let special = branch.special(&args.point, &args.from)?.clone();
+        let branch = load_branch_start(
+            problem,
+            &args.problem,
+            args.start_file(),
+            args.point_label(),
+        )?;
+        let special = branch
+            .special(args.point_label(), args.start_file())?
+            .clone();
         return Ok((branch.parameter, special));
     }
-    let path = args.from.display();
+    let path = args.start_file().display();
     let curve: CurveFile = serde_json::from_str(&text)
         .with_context(|| format!("{path}: not a readable bifur.curve/1 file"))?;
     let header = &curve.header;
@@ -515,18 +644,18 @@ fn start_point(problem: &mut Problem, args: &Fold2Args) -> Result<(String, Speci
     let point = curve
         .special
         .iter()
-        .find(|s| s.label == args.point)
+        .find(|s| s.label == args.point_label())
         .ok_or_else(|| {
             let labels: Vec<&str> = curve.special.iter().map(|s| s.label.as_str()).collect();
             anyhow::anyhow!(
                 "{path}: no special point '{}' (the curve has: {})",
-                args.point,
+                args.point_label(),
                 labels.join(", ")
             )
         })?;
     set_start_parameters(
         problem,
-        &args.from,
+        args.start_file(),
         header.fixed.iter().map(|(name, v)| (name, *v)),
         &[
             (&header.parameters[0], point.par[0]),
@@ -539,7 +668,7 @@ fn start_point(problem: &mut Problem, args: &Fold2Args) -> Result<(String, Speci
         index: None,
         kind: header.kind.clone(),
         par: point.par[0],
-        state: needed(&point.state, "state", &args.from, &args.point)?,
+        state: needed(&point.state, "state", args.start_file(), args.point_label())?,
         period: point.period,
         stable: None,
         max: None,
@@ -573,21 +702,30 @@ fn parameters(args: &Fold2Args, problem: &Problem) -> Result<(usize, usize, (f64
     Ok((first, second, range2))
 }
 
-pub fn run(args: Fold2Args) -> Result<i32> {
+pub fn run(mut args: Fold2Args) -> Result<i32> {
+    let resumed = match &args.resume {
+        Some(path) => {
+            let resumed = ResumedCurve::read(path)?;
+            let (from, point) = resumed.start()?;
+            (args.from, args.point) = (Some(from), Some(point));
+            Some(resumed)
+        }
+        None => None,
+    };
     let mut problem = args.problem.load_autonomous("fold2")?;
     let (parameter, special) = start_point(&mut problem, &args)?;
     if parameter != args.par {
         bail!(
             "--par {}: {} was continued in '{parameter}'; give --par {parameter}",
             args.par,
-            args.from.display(),
+            args.start_file().display(),
         );
     }
     let special = &special;
     let system: &dyn System = problem.system.as_ref();
     let (first, second, range2) = parameters(&args, &problem)?;
     let n = system.dimension();
-    let kind = special_kind(special, n, &args.from, &args.point)?;
+    let kind = special_kind(special, n, args.start_file(), args.point_label())?;
     let mut settings = ShootingSettings::for_system(system);
     settings.segments = args.segments.max(1);
     settings.integrator = args.tolerances.integrator(settings.integrator)?;
@@ -619,7 +757,7 @@ pub fn run(args: Fold2Args) -> Result<i32> {
             params.state_weight = params.parameter_weight;
         }
     }
-    let mut file = curve_file(&args, &problem, &start, symmetric)?;
+    let mut file = curve_file(&args, &problem, &start, symmetric, resumed.as_ref())?;
     let layout = CurveLayout::new(n, settings.segments, symmetric, kind);
     let mut writer = CurveWriter {
         file: &mut file,
@@ -628,17 +766,45 @@ pub fn run(args: Fold2Args) -> Result<i32> {
         counts: HashMap::new(),
         labels: Vec::new(),
         points: 0,
+        states: Vec::new(),
     };
     let mut progress = DelayedProgress::new("fold2", 2.0 * params.max_points as f64);
     let started = std::time::Instant::now();
     let (mut stops, mut failed) = (Vec::new(), false);
     // The curve adapts as it goes (borders, phase reference, parameters):
-    // each direction starts from the state it had at the start point.
+    // each direction starts from the state it had at the start point, or
+    // is taken up where the resumed file's run stopped.
     for run in 0..2 {
+        let way = if run == 0 { "down" } else { "up" };
+        let before = match &resumed {
+            Some(resumed) => {
+                writer
+                    .replay(run, resumed)
+                    .context("writing the curve file failed")?;
+                resumed.states.get(run).cloned().flatten()
+            }
+            None => None,
+        };
+        if let Some(end) = before.as_ref().and_then(|b| b.ended.as_ref()) {
+            if !end.resumable {
+                stops.push(format!("{way}: {}", end.stop));
+                failed |= end.failed;
+                continue;
+            }
+        }
+        if bifur::util::interrupted() {
+            stops.push(format!("{way}: not begun (interrupted)"));
+            failed = true;
+            continue;
+        }
+        let start = match &before {
+            Some(state) => RunStart::Resume(state),
+            None => RunStart::Fresh(&guess),
+        };
         let (stop, failure) = trace_run(
             &args,
             &mut curve.clone(),
-            &guess,
+            start,
             &params,
             run,
             &mut writer,

@@ -9,6 +9,7 @@ mod common;
 mod conicity;
 mod creep;
 mod critical;
+mod curve_resume;
 mod eq;
 mod explore;
 mod fold2;

@@ -24,6 +24,10 @@ pub struct CurveHeader {
     pub format: String,
     /// The problem's name.
     pub problem: String,
+    /// The fingerprint of the problem file's text (absent before fold2
+    /// kept resume states): `fold2 --resume` refuses an edited problem.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub problem_hash: Option<String>,
     /// The command line that wrote the file.
     pub command: String,
     /// The bifur version that wrote the file.
@@ -71,6 +75,7 @@ impl CurveHeader {
         Self {
             format: formats::CURVE.into(),
             problem: problem.into(),
+            problem_hash: None,
             command,
             version: crate::VERSION.into(),
             kind: kind.into(),
