@@ -405,6 +405,33 @@ impl<'a> Pair<'a> {
         }
     }
 
+    /// The gap `(s, gap)` at the grid's samples `indices`, skipping those
+    /// where the wheel is not over the rail, and the index of the smallest
+    /// (the first of equal ones).
+    fn sampled(
+        &self,
+        grid: &SampleGrid,
+        indices: std::ops::RangeInclusive<usize>,
+        y: f64,
+        roll: f64,
+        side: f64,
+    ) -> (Vec<(f64, f64)>, usize) {
+        let mut samples = Vec::with_capacity(indices.clone().count());
+        let mut best = f64::INFINITY;
+        let mut best_index = 0;
+        for k in indices {
+            let s = grid.at(k);
+            if let Some(g) = self.gap(s, y, roll, side) {
+                if g < best {
+                    best = g;
+                    best_index = samples.len();
+                }
+                samples.push((s, g));
+            }
+        }
+        (samples, best_index)
+    }
+
     /// The gap sampled over the whole grid, and its refined minimum.
     fn gaps(&self, y: f64, roll: f64, side: f64, spacing: f64) -> SideGaps {
         let none = || SideGaps {
@@ -415,19 +442,7 @@ impl<'a> Pair<'a> {
         let Some(grid) = self.sample_grid(y, roll, side, spacing) else {
             return none();
         };
-        let mut samples = Vec::with_capacity(grid.count + 1);
-        let mut best = f64::INFINITY;
-        let mut best_index = 0;
-        for k in 0..=grid.count {
-            let s = grid.at(k);
-            if let Some(g) = self.gap(s, y, roll, side) {
-                if g < best {
-                    best = g;
-                    best_index = samples.len();
-                }
-                samples.push((s, g));
-            }
-        }
+        let (samples, best_index) = self.sampled(&grid, 0..=grid.count, y, roll, side);
         if samples.is_empty() {
             return none();
         }
@@ -460,21 +475,7 @@ impl<'a> Pair<'a> {
         let centre = centre.clamp(0.0, grid.count as f64) as usize;
         let first = centre.saturating_sub(NEAR_SAMPLES);
         let last = (centre + NEAR_SAMPLES).min(grid.count);
-        let mut samples = Vec::with_capacity(last - first + 1);
-        let mut best = f64::INFINITY;
-        let mut best_index = 0;
-        for k in first..=last {
-            let s = grid.at(k);
-            // Skipped where the wheel is not over the rail, as the whole
-            // grid's scan does.
-            if let Some(g) = self.gap(s, y, roll, side) {
-                if g < best {
-                    best = g;
-                    best_index = samples.len();
-                }
-                samples.push((s, g));
-            }
-        }
+        let (samples, best_index) = self.sampled(&grid, first..=last, y, roll, side);
         if samples.is_empty() {
             return None;
         }
