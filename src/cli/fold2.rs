@@ -135,6 +135,12 @@ impl ContinuationProblem for Curve<'_> {
             Curve::Fold(c) => c.accept(y),
         }
     }
+    fn realign_tangent(&self, y: &[f64], tangent: &mut [f64]) -> bool {
+        match self {
+            Curve::Hopf(c) => c.realign_tangent(y, tangent),
+            Curve::Fold(c) => c.realign_tangent(y, tangent),
+        }
+    }
     fn parameter_unknowns(&self) -> usize {
         match self {
             Curve::Hopf(c) => c.parameter_unknowns(),

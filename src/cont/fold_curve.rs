@@ -764,6 +764,15 @@ impl<S: System + ?Sized> ContinuationProblem for CycleCurve<'_, S> {
         kind == SpecialKind::Bautin
     }
 
+    /// The inner problem moves its phase condition to the accepted orbit:
+    /// bring the orbit's part of the tangent into that frame, as a branch
+    /// of orbits does ([`PeriodicOrbitProblem`]'s realignment).
+    fn realign_tangent(&self, y: &[f64], tangent: &mut [f64]) -> bool {
+        let size = self.inner.equations();
+        self.inner
+            .realign_tangent(&y[..size + 1], &mut tangent[..size + 1])
+    }
+
     fn accept(&mut self, y: &[f64]) {
         let size = self.inner.equations();
         self.inner.parameters[self.second] = y[y.len() - 1];
