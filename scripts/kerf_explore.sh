@@ -25,6 +25,22 @@ bifur continue kerf-half-car --par V --range 20:200 --max-points 100 \
 bifur explore kerf-half-car --par V --range 30:150 --values 9 \
   --perturb ws.y=6.5e-3,7e-3,8e-3 --t-transient 30 --max-points 60 \
   -o results/kerf-explore-flange.json
+# The wheelset family into the flange band (item 4 of docs/thesis.md): taken
+# up to 271 orbits it zigzags between 97.7 and 110.2 m/s with stable
+# windows at 108.6-108.9 and 100.0-100.7 m/s, pinned at the jump onto the
+# flange (6.2 mm); the asymmetric orbits from its BPC1 (99.73 m/s). About
+# 50 minutes.
+bifur continue kerf-half-car --par V --range 20:200 --max-points 271 \
+  --resume results/kerf-explore-branch1-up-resumed.json -o results/kerf-explore-branch1-up-flange.json
+bifur continue kerf-half-car --par V --range 20:200 --max-points 21 \
+  --from results/kerf-explore-branch1-up-flange.json --point BPC1 \
+  -o results/kerf-explore-branch1-flange-bpc1.json
+# The same starts without the spin degree of freedom (item 2): the
+# wheelset family's folds with and without theta.
+bifur explore kerf-half-car-no-spin --par V --range 20:200 --values 10 \
+  --perturb ws.y=0.5e-3,3e-3,5.5e-3 --perturb ws.psi=3e-3 --random 3 \
+  --t-transient 30 --max-points 60 \
+  -o results/kerf-no-spin-explore.json
 bifur plot results/kerf-eq.json results/kerf-explore-branch*.json --y ws.y \
   -o results/kerf-explore.png \
   --title "KERF half car: the branches explore continued from simulated attractors"
