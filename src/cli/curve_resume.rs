@@ -22,6 +22,9 @@ pub struct ResumedCurve {
     /// The tracer's state after each run's last point, by run (`None` for
     /// a run not begun).
     pub states: Vec<Option<ResumeState>>,
+    /// The special points bracketed but not located, in words (`down: …`,
+    /// `up: …`).
+    pub unlocated: Vec<String>,
 }
 
 /// The header fields a resumed run must share with the file (the command
@@ -72,6 +75,16 @@ impl ResumedCurve {
         };
         let points = take_list("points")?;
         let special = take_list("special")?;
+        let unlocated = take_list("unlocated")?
+            .into_iter()
+            .map(|v| v.as_str().map(str::to_string))
+            .collect::<Option<Vec<String>>>()
+            .with_context(|| {
+                format!(
+                    "{}: field 'unlocated' is not a list of texts",
+                    path.display()
+                )
+            })?;
         for (k, point) in points.iter().enumerate() {
             let run = run_of(point);
             if run.is_none_or(|r| r >= states.len().max(2)) {
@@ -87,6 +100,7 @@ impl ResumedCurve {
             points,
             special,
             states,
+            unlocated,
         })
     }
 
@@ -129,6 +143,12 @@ impl ResumedCurve {
     /// The run's records, in file order.
     pub fn points_of(&self, run: usize) -> impl Iterator<Item = &Value> {
         self.points.iter().filter(move |p| run_of(p) == Some(run))
+    }
+
+    /// The run's unlocated special points, in words.
+    pub fn unlocated_of(&self, run: usize) -> impl Iterator<Item = &String> {
+        let way = if run == 0 { "down:" } else { "up:" };
+        self.unlocated.iter().filter(move |u| u.starts_with(way))
     }
 
     /// The run's special points, in file order.

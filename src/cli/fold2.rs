@@ -287,9 +287,20 @@ struct CurveWriter<'a> {
     labels: Vec<String>,
     points: usize,
     states: Vec<Option<ResumeState>>,
+    /// Special points bracketed but not located, in words, as they come.
+    unlocated: Vec<String>,
 }
 
 impl CurveWriter<'_> {
+    /// Warn of a special point bracketed but not located, and keep it in
+    /// the file (`unlocated`), so that a killed run still tells.
+    fn unlocated(&mut self, run: usize, point: &bifur::cont::Unlocated) -> std::io::Result<()> {
+        print_unlocated(std::slice::from_ref(point));
+        let way = if run == 0 { "down" } else { "up" };
+        self.unlocated.push(format!("{way}: {point}"));
+        self.file.set_trailer("unlocated", &self.unlocated)
+    }
+
     /// Keep run `run`'s tracer state.
     fn keep(&mut self, run: usize, state: ResumeState) -> std::io::Result<()> {
         if self.states.len() <= run {
@@ -337,10 +348,12 @@ impl CurveWriter<'_> {
             ));
             self.special.push(special.clone());
         }
+        self.unlocated.extend(resumed.unlocated_of(run).cloned());
         if self.states.len() <= run {
             self.states.resize(run + 1, None);
         }
         self.states[run] = resumed.states.get(run).cloned().flatten();
+        self.file.set_trailer("unlocated", &self.unlocated)?;
         self.file.set_trailer("special", &self.special)?;
         self.file.set_trailer("resume", &self.states)
     }
@@ -435,7 +448,12 @@ fn trace_run(
     };
     let mut left_range = None;
     let io = |e: std::io::Error| anyhow::Error::from(e).context("writing the curve file failed");
+    let mut reported = 0;
     while let Some(event) = tracer.next() {
+        for point in &tracer.summary().unlocated[reported..] {
+            writer.unlocated(run, point).map_err(io)?;
+        }
+        reported = tracer.summary().unlocated.len();
         match event.map_err(not_a_start)? {
             BranchEvent::Special(special) => writer.special(run, &special).map_err(io)?,
             BranchEvent::Point { index, point } => {
@@ -465,8 +483,10 @@ fn trace_run(
             }
         }
     }
+    for point in &tracer.summary().unlocated[reported..] {
+        writer.unlocated(run, point).map_err(io)?;
+    }
     let way = if direction > 0.0 { "up" } else { "down" };
-    print_unlocated(&tracer.summary().unlocated);
     let stop = &tracer.summary().stop;
     let (words, resumable, failed) = match left_range {
         Some(p) => (format!("{} left --range at {p}", args.par), false, false),
@@ -773,6 +793,7 @@ pub fn run(mut args: Fold2Args) -> Result<i32> {
         labels: Vec::new(),
         points: 0,
         states: Vec::new(),
+        unlocated: Vec::new(),
     };
     let mut progress = DelayedProgress::new("fold2", 2.0 * params.max_points as f64);
     let started = std::time::Instant::now();
