@@ -39,7 +39,14 @@ bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-steering.json --poi
 bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-yaw-damping.json --point UZ1 --par V \
   --par2 yaw_damping --range2 0.1:0.5 --range 5:150 --mark 0.1,0.2,0.3 \
   -o $out/two-car-fold-vs-yaw-damping-low.json
+# A fourth from the third's user point at 30 %, down to 10 % (16 points,
+# 94 minutes with other jobs beside it; its way up from 30 % was
+# interrupted, as the third run covers it). A run that is stopped can be
+# taken up with fold2 --resume FILE and the same options.
+bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-yaw-damping-low.json --point UZ1 --par V \
+  --par2 yaw_damping --range2 0.1:0.5 --range 5:150 --mark 0.1,0.15,0.2 \
+  -o $out/two-car-fold-vs-yaw-damping-lowest.json
 bifur plot $out/two-car-fold-vs-yaw-damping.json $out/two-car-fold-vs-yaw-damping-up.json \
-  $out/two-car-fold-vs-yaw-damping-low.json \
+  $out/two-car-fold-vs-yaw-damping-low.json $out/two-car-fold-vs-yaw-damping-lowest.json \
   -o $out/two-car-fold-vs-yaw-damping.png \
   --title "Two-car train: nonlinear critical speed (LPC1) against yaw damping"
