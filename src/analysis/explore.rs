@@ -348,16 +348,41 @@ mod tests {
         }
     }
 
+    /// The Hopf normal form `ż = (μ + i) z − z|z|²`: at μ = 1 the unit
+    /// circle, period 2π.
+    struct HopfNormalForm {
+        names: Vec<String>,
+    }
+
+    impl System for HopfNormalForm {
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn state_names(&self) -> &[String] {
+            &self.names
+        }
+        fn parameter_names(&self) -> &[String] {
+            &self.names[..1]
+        }
+        fn default_parameters(&self) -> Vec<f64> {
+            vec![1.0]
+        }
+        fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
+            let r2 = x[0] * x[0] + x[1] * x[1];
+            out[0] = p[0] * x[0] - x[1] - x[0] * r2;
+            out[1] = x[0] + p[0] * x[1] - x[1] * r2;
+        }
+    }
+
     #[test]
     fn an_orbit_closed_after_several_periods_gets_its_own_period() {
-        // The Hopf normal form at μ = 1: the unit circle, period 2π. Given
-        // as closing after 2π·k (k = 1, 2, 3, 6) it gets 2π back, to the
-        // integrator's tolerance; given a period that is no multiple of its
-        // own (3π: after 3π/2, π, … the state is a quarter or half turn
-        // away) it keeps it, as a true period-2 orbit would.
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/hopf.json");
-        let problem = crate::models::load_problem(&path).unwrap();
-        let system = problem.system.as_ref();
+        // Given as closing after 2π·k (k = 1, 2, 3, 6) the circle gets 2π
+        // back, to the integrator's tolerance; given a period that is no
+        // multiple of its own (3π: after 3π/2, π, … the state is a quarter
+        // or half turn away) it keeps it, as a true period-2 orbit would.
+        let system = HopfNormalForm {
+            names: vec!["x".into(), "y".into()],
+        };
         let integrator = IntegratorParams {
             rtol: 1e-10,
             atol: 1e-12,
@@ -365,10 +390,10 @@ mod tests {
         };
         let tau = 2.0 * std::f64::consts::PI;
         for k in [1.0, 2.0, 3.0, 6.0] {
-            let found = own_period(system, &[1.0], &[1.0, 0.0], k * tau, 2.0, &integrator);
+            let found = own_period(&system, &[1.0], &[1.0, 0.0], k * tau, 2.0, &integrator);
             assert!((found - tau).abs() < 1e-9, "{k}: {found}");
         }
-        let kept = own_period(system, &[1.0], &[1.0, 0.0], 1.5 * tau, 2.0, &integrator);
+        let kept = own_period(&system, &[1.0], &[1.0, 0.0], 1.5 * tau, 2.0, &integrator);
         assert_eq!(kept, 1.5 * tau);
     }
 
