@@ -1066,6 +1066,15 @@ fn a_fold_curve_taken_up_after_its_last_point_continues_as_an_uninterrupted_run(
     again.extend_from_slice(&["-o", "again.json"]);
     succeed(d, &again);
     assert_eq!(read(d, "again.json")["points"], taken_up["points"]);
+    // A resume state of the wrong length is refused, naming the field.
+    let mut short = read(d, "cut.json");
+    short["resume"][0]["y"].as_array_mut().unwrap().pop();
+    std::fs::write(d.join("short.json"), short.to_string()).unwrap();
+    let mut from_short = vec!["fold2", &problem, "--resume", "short.json"];
+    from_short.extend_from_slice(&options);
+    let out = bifur(d, &from_short);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("short.json: field 'resume[0]'"));
     // A file without tracer states says so.
     let mut old = taken_up.clone();
     old.as_object_mut().unwrap().remove("resume");

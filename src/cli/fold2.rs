@@ -432,6 +432,15 @@ fn trace_run(
             // them at the resumed point, as the run had them there.
             let y = &state.y;
             let size = curve.equations();
+            if y.len() != size + 1 || state.tangent.len() != size + 1 {
+                bail!(
+                    "{}: field 'resume[{run}]': y and tangent need {} values each (the curve's unknowns), found {} and {}",
+                    args.resume.as_deref().unwrap_or(Path::new("")).display(),
+                    size + 1,
+                    y.len(),
+                    state.tangent.len()
+                );
+            }
             let (mut residual, mut jacobian) = (vec![0.0; size], Mat::zeros(size, size + 1));
             let unresumable = |e: ContError| {
                 anyhow::anyhow!(
