@@ -1,7 +1,7 @@
 //! bifur: continuation and bifurcation analysis for railway vehicle dynamics.
 //!
 //! The crate is layered; each layer imports only from the layers above it
-//! in this list (`tests/architecture.rs` enforces it, docs/design.md
+//! in this list (`tests/suite/architecture.rs` enforces it, docs/design.md
 //! explains it):
 //! - foundations: [`util`], [`numeric`] (finite differences, scalar roots),
 //!   [`dual`] (forward-mode derivatives), [`field`] (field-path errors),

@@ -2,7 +2,7 @@
 //! families and known folds (problems/two-cycles.json), and its classes of
 //! motions that do not close: chaos (Lorenz) and a torus (problems/torus.json).
 
-mod common;
+use crate::common;
 use common::{bifur, bundled, read, succeed, two_cycles_explore};
 
 /// The cycle of `problems/two-cycles.json` at `mu` on the family with

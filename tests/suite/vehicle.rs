@@ -4,7 +4,7 @@
 //! the elastic contact's rigid limit, the moving track against thesis §7,
 //! the spin perturbation, and malformed files.
 
-mod common;
+use crate::common;
 use common::{bundled, bundled_spec, numbers, wheelset_branches, write_problem};
 
 use bifur::linalg::eigenvalues;
@@ -1827,7 +1827,7 @@ fn fastsim_raises_the_kerf_critical_speed_through_the_spin_creepage_at_rest() {
     // rises 14 %. The term responsible: the spin creepage at rest,
     // ξsp = sin δ0 / r0 at each wheel's static contact angle. FASTSIM's
     // flexibilities reproduce Kalker's slopes without spin (to 1 %, as in
-    // tests/contact.rs), but with the rest spin the spin's traction slips
+    // tests/suite/contact.rs), but with the rest spin the spin's traction slips
     // at the patch's trailing edge and FASTSIM's slope ∂Tx/∂ξx falls by
     // more than 8 % (measured 11.6 % on the vehicle's 20 × 20 grid), where
     // SHE's, which saturates only the resultant, falls by less than 3 %

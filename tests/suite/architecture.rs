@@ -403,7 +403,7 @@ fn every_top_level_module_has_a_layer() {
         .collect();
     assert!(
         unknown.is_empty(),
-        "modules without a layer in tests/architecture.rs LAYERS (add them, and to docs/design.md): {unknown:?}"
+        "modules without a layer in tests/suite/architecture.rs LAYERS (add them, and to docs/design.md): {unknown:?}"
     );
 }
 
@@ -547,7 +547,7 @@ fn nothing_stray_at_the_top_level() {
     }
     assert!(
         stray.is_empty(),
-        "files or folders at the top level that belong elsewhere (or in TOP_LEVEL of tests/architecture.rs): {stray:?}"
+        "files or folders at the top level that belong elsewhere (or in TOP_LEVEL of tests/suite/architecture.rs): {stray:?}"
     );
 }
 

@@ -5,7 +5,7 @@
 //! (a stack overflow would end the test binary). The counts are printed
 //! (`cargo test --release --test fuzz -- --nocapture`).
 
-mod common;
+use crate::common;
 
 use bifur::models::problem_from_text;
 use bifur::rail::profile::{Profile, ProfileKind, ProfileOptions};

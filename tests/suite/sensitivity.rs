@@ -2,7 +2,7 @@
 //! and on a vehicle against the folds that `fold2` finds at neighbouring
 //! parameter values (a declared parameter and a number of the vehicle).
 
-mod common;
+use crate::common;
 use common::{bifur, bundled, bundled_spec, read, succeed, wheelset_branches};
 use serde_json::Value;
 use std::path::Path;

@@ -477,7 +477,7 @@ fn continue_chooses_newton_picard_by_size_and_gives_way_to_dense_on_a_wide_subsp
     }
 }
 
-mod common;
+use crate::common;
 
 #[test]
 fn continue_records_the_method_and_the_bound_and_refuses_what_it_cannot_do() {

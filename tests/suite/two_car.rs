@@ -3,7 +3,7 @@
 //! moments worked out by hand (eq. 8.1), the variants, and the
 //! per-wheelset wheel load it needs.
 
-mod common;
+use crate::common;
 use common::{bundled, bundled_spec, numbers, succeed, write_problem};
 
 use bifur::models::load_problem;

@@ -1,6 +1,6 @@
 //! The real `bifur` binary, run in a temporary directory.
 
-mod common;
+use crate::common;
 use common::{benchmark_profiles, bifur, bundled, numbers, patch_command, read, succeed};
 use serde_json::Value;
 

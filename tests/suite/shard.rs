@@ -3,7 +3,7 @@
 //! (the command line is the whole run's: `--shard` removed, `-o` the
 //! merged file's).
 
-mod common;
+use crate::common;
 use common::{bifur, bundled, succeed, two_cycles_explore, wheelset_branches};
 use std::path::Path;
 
@@ -236,7 +236,7 @@ fn merge_refuses_what_is_not_one_whole_run() {
 #[test]
 fn a_sharded_exploration_merges_and_traces_into_the_whole_runs_file() {
     // The two-cycles problem (two coexisting stable cycles with known
-    // folds, tests/explore.rs): the whole run's summary, and that of
+    // folds, tests/suite/explore.rs): the whole run's summary, and that of
     // `explore --cells` on the merged cells of three shards, are the same
     // text but for the command line; a shard traces nothing.
     let explore = two_cycles_explore("7");

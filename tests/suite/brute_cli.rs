@@ -2,7 +2,7 @@
 //! continuation, Poincaré sections, Lyapunov exponents from a problem and
 //! from a series, the grid maps, and their bad-input errors.
 
-mod common;
+use crate::common;
 use common::{bautin_branches, bifur, bundled, numbers, read, succeed};
 
 #[test]
@@ -190,7 +190,7 @@ fn poincare_section_of_the_hopf_cycle_on_the_command_line() {
 fn lyapunov_exponents_from_the_problem_and_from_its_series() {
     // Lorenz at r = 28: λ1 = 0.905 ± 0.02 and the sum −13.667 (1e-3) by the
     // variational method; the time-delay estimate from x(t) alone within
-    // 25 % (issue bounds; see tests/analysis.rs for the sources).
+    // 25 % (issue bounds; see tests/suite/analysis.rs for the sources).
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let problem = bundled("lorenz");

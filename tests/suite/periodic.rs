@@ -1,7 +1,7 @@
 //! Periodic orbits by shooting against normal forms with known orbits, folds
 //! and multipliers.
 
-mod common;
+use crate::common;
 
 use bifur::cont::orbit_start::{
     start_from_hopf, start_from_orbit, start_from_switch, HopfPoint, KnownOrbit,

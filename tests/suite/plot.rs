@@ -2,7 +2,7 @@
 //! figures themselves (valid SVG with the expected labels and styled paths;
 //! PNG files with the PNG signature).
 
-mod common;
+use crate::common;
 use common::{bautin_branches, benchmark_profiles, bifur, bundled, patch_command, succeed};
 
 use bifur::plot::{layers_of_file, Axes, Layer};

@@ -1,7 +1,7 @@
 //! Issue 16: no lost or destroyed file, inputs bounded and never
 //! overwritten, bundled problems found from any directory.
 
-mod common;
+use crate::common;
 
 use common::{bifur, bundled, succeed};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! coefficient against normal forms and the orbit amplitude, and the fold
 //! curve against one-parameter continuations at fixed second parameter.
 
-mod common;
+use crate::common;
 use common::{bautin_branches, bifur, bundled, numbers, read, succeed, wheelset_branches};
 
 use bifur::cont::hopf_normal_form::first_lyapunov_coefficient;
@@ -686,7 +686,7 @@ fn neimark_sacker_curve_of_the_torus_problem() {
 
 #[test]
 fn symmetry_breaking_curve_of_a_spatially_symmetric_orbit() {
-    // pitchfork-cycle with the symmetry z → −z only (as in tests/periodic.rs):
+    // pitchfork-cycle with the symmetry z → −z only (as in tests/suite/periodic.rs):
     // the cycle lies in the plane z = 0, which the symmetry fixes, and its
     // antisymmetric multiplier exp(2πλ) crosses +1 at λ = 0 for every
     // rotation speed ω. The BPC curve must hold λ = 0 on every point (1e-8;

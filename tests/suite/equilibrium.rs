@@ -1,7 +1,7 @@
 //! Equilibrium continuation against closed-form Hopf points, folds and branch
 //! points.
 
-mod common;
+use crate::common;
 use common::Collect;
 
 use bifur::cont::equilibrium::EquilibriumProblem;

@@ -5,7 +5,7 @@
 //! the lateral balance of the KERF half car on the moving track, and
 //! malformed curve descriptions.
 
-mod common;
+use crate::common;
 use common::{bundled_spec, write_problem};
 
 use bifur::linalg::solve;

@@ -23,7 +23,7 @@ fn every_bundled_problem_has_a_jacobian_matching_central_differences() {
             continue;
         }
         // Railway vehicles (exact Jacobians too) have their own test on
-        // states inside their geometry tables (tests/vehicle.rs).
+        // states inside their geometry tables (tests/suite/vehicle.rs).
         let spec: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         if spec["model"]["kind"] == "railway" {

@@ -2,7 +2,7 @@
 //! spectra, accelerometers on the bodies, and the spectra of what they
 //! measure.
 
-mod common;
+use crate::common;
 
 use bifur::analysis::spectrum::welch;
 use bifur::rail::track_spectrum::{sample_track, Direction, TrackSettings, TrackSpectrum};
