@@ -854,12 +854,35 @@ impl Workspace {
         // solves from the first step that shrinks by less than half.
         let mut approximate = problem.approximate_newton_suffices();
         let mut last_step = f64::INFINITY;
+        // The residuals of the iterations so far and the last step of the
+        // parameters relative to their size (for the noise floor below).
+        let mut residuals: Vec<f64> = Vec::with_capacity(params.max_newton_iterations);
+        let mut relative_parameter_step = f64::INFINITY;
         for iteration in 1..=params.max_newton_iterations {
             problem.evaluate(&y, &mut self.residual, &mut self.jacobian)?;
             let size = self.residual.iter().fold(0.0f64, |m, r| m.max(r.abs()));
             let initial = *first_residual.get_or_insert(size);
             if !size.is_finite() || size > 1e6 * (1.0 + initial) {
                 break;
+            }
+            residuals.push(size);
+            // A two-parameter curve's residual comes from shooting, whose
+            // integration error puts a floor under it near the tolerance
+            // (the train's fold curve: 1.6e-9 against 1e-9, for ten
+            // iterations). Where Newton no longer converges (the residual
+            // has not halved in two iterations) with the residual and the
+            // parameters' steps within STALL_MARGIN of the tolerance, the
+            // point is as converged as its evaluation allows.
+            if problem.parameter_unknowns() > 1
+                && at_noise_floor(&residuals, params.newton_tolerance)
+                && relative_parameter_step <= STALL_MARGIN * params.newton_tolerance
+            {
+                return Ok(Corrected {
+                    evaluated_at: y.clone(),
+                    y,
+                    jacobian: self.jacobian.clone(),
+                    iterations: iteration - 1,
+                });
             }
             // At a nearly degenerate fold of cycles (a small quadratic
             // coefficient: close to a cusp) the fold condition fixes the
@@ -914,6 +937,7 @@ impl Workspace {
             let state_scale = 1.0 + largest(&y[..first_parameter]);
             let parameter_scale = 1.0 + largest(&y[first_parameter..]);
             parameters_settled = parameter_step <= params.newton_tolerance * parameter_scale;
+            relative_parameter_step = parameter_step / parameter_scale;
             if approximate && step > 0.5 * last_step {
                 approximate = false;
             }
@@ -1667,6 +1691,25 @@ impl<'a, P: ContinuationProblem + ?Sized> BranchTracer<'a, P> {
     }
 }
 
+/// How far above Newton's tolerance a residual stalled at its evaluation's
+/// noise is still accepted (see [`at_noise_floor`]): a factor of ten keeps
+/// the point within an order of magnitude of the asked accuracy, while a
+/// residual that stalls higher is reported as not converged.
+const STALL_MARGIN: f64 = 10.0;
+
+/// Whether Newton's residuals (`residuals`, one per iteration, the last the
+/// current) have stopped converging at a floor near `tolerance`: at least
+/// four iterations, the last residual within [`STALL_MARGIN`] of the
+/// tolerance and not below half the one two iterations before (converging
+/// Newton halves it every iteration; noise does not).
+fn at_noise_floor(residuals: &[f64], tolerance: f64) -> bool {
+    let k = residuals.len();
+    k >= 4 && {
+        let last = residuals[k - 1];
+        last <= STALL_MARGIN * tolerance && last > 0.5 * residuals[k - 3]
+    }
+}
+
 impl<P: ContinuationProblem + ?Sized> Iterator for BranchTracer<'_, P> {
     type Item = Result<BranchEvent, ContError>;
 
@@ -1711,4 +1754,114 @@ pub fn trace_branch<P: ContinuationProblem + ?Sized>(
         }
     }
     Ok(tracer.summary().clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `u − p1 = 0`, `p1 + p2 − 1 = 0` with an evaluation noise of
+    /// `noise` whose sign alternates between evaluations: Newton lands on
+    /// the root in one step and then jumps by `2·noise` for ever, as at a
+    /// shooting residual's integration floor.
+    struct NoisyLine {
+        noise: f64,
+        evaluations: usize,
+        parameter_unknowns: usize,
+    }
+
+    impl ContinuationProblem for NoisyLine {
+        fn equations(&self) -> usize {
+            2
+        }
+
+        fn evaluate(
+            &mut self,
+            y: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut Mat<f64>,
+        ) -> Result<(), ContError> {
+            self.evaluations += 1;
+            let sign = if self.evaluations.is_multiple_of(2) { 1.0 } else { -1.0 };
+            residual[0] = y[0] - y[1] + sign * self.noise;
+            residual[1] = y[1] + y[2] - 1.0 - sign * self.noise;
+            jacobian.fill(0.0);
+            jacobian[(0, 0)] = 1.0;
+            jacobian[(0, 1)] = -1.0;
+            jacobian[(1, 1)] = 1.0;
+            jacobian[(1, 2)] = 1.0;
+            Ok(())
+        }
+
+        fn analyse(
+            &mut self,
+            _y: &[f64],
+            _jacobian: &Mat<f64>,
+            _tangent: &[f64],
+        ) -> Result<PointAnalysis, ContError> {
+            unreachable!("only Newton's correction is tested")
+        }
+
+        fn parameter_unknowns(&self) -> usize {
+            self.parameter_unknowns
+        }
+    }
+
+    /// Correct from (0.3, 0.2, 0.5) with p2 held at 0.5 (root u = p1 = 0.5).
+    fn correct(noise: f64, parameter_unknowns: usize) -> Result<Corrected, ContError> {
+        let mut problem = NoisyLine {
+            noise,
+            evaluations: 0,
+            parameter_unknowns,
+        };
+        let start = vec![0.3, 0.2, 0.5];
+        Workspace::new(2).correct(
+            &mut problem,
+            start.clone(),
+            &[0.0, 0.0, 1.0],
+            &start,
+            0.0,
+            &ContinuationParams::default(),
+        )
+    }
+
+    #[test]
+    fn newton_accepts_a_residual_stalled_at_its_noise_floor_near_the_tolerance() {
+        // Noise 4e-9 against the tolerance 1e-9: every step is 8e-9, so
+        // the step test never passes; the residual stays at 4e-9 (within
+        // STALL_MARGIN) without halving, and the point is accepted at the
+        // fourth evaluation, within the noise of the root.
+        let point = correct(4e-9, 2).expect("accepted at the noise floor");
+        assert_eq!(point.iterations, 3);
+        for (value, truth) in point.y.iter().zip([0.5, 0.5, 0.5]) {
+            assert!((value - truth).abs() < 2e-8, "{value} against {truth}");
+        }
+        // A floor 100 times the tolerance is reported as not converged.
+        assert!(matches!(
+            correct(1e-7, 2),
+            Err(ContError::NewtonFailed { .. })
+        ));
+        // One-parameter branches iterate on (their residual has no floor
+        // from a second parameter's weak determination: they must meet the
+        // step test).
+        assert!(matches!(
+            correct(4e-9, 1),
+            Err(ContError::NewtonFailed { .. })
+        ));
+        // Without noise Newton converges by its step test.
+        assert!(correct(0.0, 2).unwrap().iterations <= 2);
+    }
+
+    #[test]
+    fn the_noise_floor_needs_a_residual_that_stopped_halving() {
+        let tolerance = 1e-9;
+        // Converging: halves each iteration.
+        assert!(!at_noise_floor(&[1e-3, 1e-6, 4e-9, 1e-9], tolerance));
+        // Stalled within the margin.
+        assert!(at_noise_floor(&[1e-3, 3e-9, 2e-9, 1.6e-9], tolerance));
+        // Stalled above the margin.
+        assert!(!at_noise_floor(&[1e-3, 3e-8, 2e-8, 1.6e-8], tolerance));
+        // Too few iterations to tell.
+        assert!(!at_noise_floor(&[3e-9, 2e-9, 1.6e-9], tolerance));
+    }
 }
