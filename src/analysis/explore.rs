@@ -12,7 +12,7 @@
 
 use crate::analysis::lyapunov::{lyapunov_exponents, LyapunovSettings};
 use crate::cont::orbit_start::{classify_symmetry, settle, Settled};
-use crate::cont::periodic::{orbit_profile, sample_trajectory, OrbitSymmetry};
+use crate::cont::periodic::{orbit_profile, OrbitSymmetry};
 use crate::ode::IntegratorParams;
 use crate::system::System;
 use rayon::prelude::*;
@@ -171,71 +171,18 @@ fn attractor<S: System + ?Sized>(
         Settled::NotClosed { .. } => Attractor::NotClosed,
         Settled::Orbit { state, period } => {
             match orbit_profile(system, p, &state, period, settings.integrator) {
-                Ok(profile) => {
-                    let extent = profile
-                        .max
-                        .iter()
-                        .zip(&profile.min)
-                        .map(|(a, b)| a - b)
-                        .fold(0.0, f64::max);
-                    let period = own_period(system, p, &state, period, extent, settings.integrator);
-                    Attractor::Periodic(PeriodicAttractor {
-                        size: profile.max[settings.observed]
-                            .abs()
-                            .max(profile.min[settings.observed].abs()),
-                        symmetry: classify_symmetry(system, p, &state, period, settings.integrator),
-                        state,
-                        period,
-                    })
-                }
+                Ok(profile) => Attractor::Periodic(PeriodicAttractor {
+                    size: profile.max[settings.observed]
+                        .abs()
+                        .max(profile.min[settings.observed].abs()),
+                    symmetry: classify_symmetry(system, p, &state, period, settings.integrator),
+                    state,
+                    period,
+                }),
                 Err(e) => Attractor::Failed(e.to_string()),
             }
         }
     }
-}
-
-/// Sub-periods tried by [`own_period`]: period / j for j up to this.
-const SUBPERIODS: usize = 6;
-
-/// How near the start, as a fraction of the orbit's extent, the state
-/// must come back after a sub-period: far above the transient a settled
-/// orbit still carries (1e-6 of its size at the closure) and far below
-/// the gap of a true period-j orbit, O(its size) except within about
-/// 1e-6 of the parameter of its period doubling.
-const SUBPERIOD_CLOSURE: f64 = 1e-3;
-
-/// The orbit's own period. `settle` takes the first closure it meets, and
-/// where a slowly dying transient turns about the orbit (a multiplier
-/// near −1, or a pair at an angle near 2π/k) that can come after k
-/// periods (measured: the KERF half car without ϑ at 120 m/s closed after
-/// 2 and after 5 periods of one orbit, and explore traced it three times).
-/// The smallest `period / j`, j ≤ [`SUBPERIODS`], after which the state
-/// comes back within [`SUBPERIOD_CLOSURE`] of the orbit's `extent` (the
-/// largest range of a state over the orbit) is its period.
-fn own_period<S: System + ?Sized>(
-    system: &S,
-    p: &[f64],
-    state: &[f64],
-    period: f64,
-    extent: f64,
-    integrator: &IntegratorParams,
-) -> f64 {
-    let n = state.len();
-    for j in (2..=SUBPERIODS).rev() {
-        let part = period / j as f64;
-        let Ok(samples) = sample_trajectory(system, p, state, part, 2, integrator) else {
-            continue;
-        };
-        let gap = samples[n..]
-            .iter()
-            .zip(state)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        if gap <= SUBPERIOD_CLOSURE * extent {
-            return part;
-        }
-    }
-    period
 }
 
 /// A motion that does not close, classified by its largest Lyapunov
@@ -346,55 +293,6 @@ mod tests {
             size,
             symmetry: OrbitSymmetry::HalfPeriod,
         }
-    }
-
-    /// The Hopf normal form `ż = (μ + i) z − z|z|²`: at μ = 1 the unit
-    /// circle, period 2π.
-    struct HopfNormalForm {
-        names: Vec<String>,
-    }
-
-    impl System for HopfNormalForm {
-        fn dimension(&self) -> usize {
-            2
-        }
-        fn state_names(&self) -> &[String] {
-            &self.names
-        }
-        fn parameter_names(&self) -> &[String] {
-            &self.names[..1]
-        }
-        fn default_parameters(&self) -> Vec<f64> {
-            vec![1.0]
-        }
-        fn rhs(&self, _t: f64, x: &[f64], p: &[f64], out: &mut [f64]) {
-            let r2 = x[0] * x[0] + x[1] * x[1];
-            out[0] = p[0] * x[0] - x[1] - x[0] * r2;
-            out[1] = x[0] + p[0] * x[1] - x[1] * r2;
-        }
-    }
-
-    #[test]
-    fn an_orbit_closed_after_several_periods_gets_its_own_period() {
-        // Given as closing after 2π·k (k = 1, 2, 3, 6) the circle gets 2π
-        // back, to the integrator's tolerance; given a period that is no
-        // multiple of its own (3π: after 3π/2, π, … the state is a quarter
-        // or half turn away) it keeps it, as a true period-2 orbit would.
-        let system = HopfNormalForm {
-            names: vec!["x".into(), "y".into()],
-        };
-        let integrator = IntegratorParams {
-            rtol: 1e-10,
-            atol: 1e-12,
-            ..Default::default()
-        };
-        let tau = 2.0 * std::f64::consts::PI;
-        for k in [1.0, 2.0, 3.0, 6.0] {
-            let found = own_period(&system, &[1.0], &[1.0, 0.0], k * tau, 2.0, &integrator);
-            assert!((found - tau).abs() < 1e-9, "{k}: {found}");
-        }
-        let kept = own_period(&system, &[1.0], &[1.0, 0.0], 1.5 * tau, 2.0, &integrator);
-        assert_eq!(kept, 1.5 * tau);
     }
 
     #[test]
