@@ -303,11 +303,16 @@ impl CurveWriter<'_> {
 
     /// Keep run `run`'s tracer state.
     fn keep(&mut self, run: usize, state: ResumeState) -> std::io::Result<()> {
+        self.set_state(run, Some(state));
+        self.file.set_trailer("resume", &self.states)
+    }
+
+    /// Run `run`'s tracer state, the list grown to hold it.
+    fn set_state(&mut self, run: usize, state: Option<ResumeState>) {
         if self.states.len() <= run {
             self.states.resize(run + 1, None);
         }
-        self.states[run] = Some(state);
-        self.file.set_trailer("resume", &self.states)
+        self.states[run] = state;
     }
 
     /// Mark run `run` as ended (`stop` in words); `resumable` when
@@ -349,10 +354,7 @@ impl CurveWriter<'_> {
             self.special.push(special.clone());
         }
         self.unlocated.extend(resumed.unlocated_of(run).cloned());
-        if self.states.len() <= run {
-            self.states.resize(run + 1, None);
-        }
-        self.states[run] = resumed.states.get(run).cloned().flatten();
+        self.set_state(run, resumed.states.get(run).cloned().flatten());
         self.file.set_trailer("unlocated", &self.unlocated)?;
         self.file.set_trailer("special", &self.special)?;
         self.file.set_trailer("resume", &self.states)

@@ -1084,4 +1084,26 @@ fn a_fold_curve_taken_up_after_its_last_point_continues_as_an_uninterrupted_run(
     let out = bifur(d, &from_old);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no 'resume' field"));
+    // A curve whose problem was edited since, and a file that is no curve
+    // (the orbit branch it began from), are refused, naming the field.
+    let refusal = |file: &str| {
+        let mut args = vec!["fold2", problem.as_str(), "--resume", file];
+        args.extend_from_slice(&options);
+        let out = bifur(d, &args);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).to_string()
+    };
+    let mut edited = read(d, "cut.json");
+    edited["problem_hash"] = Value::from("0000000000000000");
+    std::fs::write(d.join("edited.json"), edited.to_string()).unwrap();
+    let error = refusal("edited.json");
+    assert!(
+        error.contains("edited.json: field 'problem_hash'") && error.contains("was edited"),
+        "{error}"
+    );
+    let error = refusal("po.json");
+    assert!(
+        error.contains("po.json: field 'format'") && error.contains("fold2 curve file"),
+        "{error}"
+    );
 }
