@@ -1782,7 +1782,11 @@ mod tests {
             jacobian: &mut Mat<f64>,
         ) -> Result<(), ContError> {
             self.evaluations += 1;
-            let sign = if self.evaluations.is_multiple_of(2) { 1.0 } else { -1.0 };
+            let sign = if self.evaluations.is_multiple_of(2) {
+                1.0
+            } else {
+                -1.0
+            };
             residual[0] = y[0] - y[1] + sign * self.noise;
             residual[1] = y[1] + y[2] - 1.0 - sign * self.noise;
             jacobian.fill(0.0);

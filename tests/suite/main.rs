@@ -22,6 +22,7 @@ mod explore;
 mod fold2;
 mod fuzz;
 mod geometry;
+mod main_job;
 mod newton_picard;
 mod ode;
 mod periodic;

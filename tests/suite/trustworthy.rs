@@ -479,32 +479,41 @@ fn double_multiplier_at_one(special: &serde_json::Value) -> bool {
 
 /// The KERF variants without the spin degree of freedom and on the moving
 /// track continue from HB1 at default settings to a fold of cycles below
-/// it within 45 orbits (about a minute each on a 2-core machine; measured
-/// 2026-12-20: no-spin LPC1 33.2475 m/s, track LPC1 149.6746 m/s with
-/// LPC2 149.7539 just above it, the narrow S next to its HB1 at 151.37 that
-/// coarser tolerances stepped over). The truth a fold has to meet is its
-/// own: a second Floquet multiplier at 1 besides the trivial one (as for
-/// the wheelset), and the stability changing across it.
+/// it (measured 2026-12-21: no-spin LPC1 33.2475 m/s after orbit 32 of the
+/// branch, track LPC1 149.6746 m/s after orbit 11 with LPC2 149.7539 just
+/// above it, the narrow S next to its HB1 at 151.37 that coarser
+/// tolerances stepped over). The budget is two orbits past the fold, so
+/// the orbit after it is on the branch. The truth a fold has to meet is
+/// its own: a second Floquet multiplier at 1 besides the trivial one (as
+/// for the wheelset), and the stability changing across it.
+fn kerf_variant_reaches_a_fold_with_default_settings(name: &str, max_points: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let (branch, fold) = first_fold_below_hb1(dir.path(), name, max_points);
+    let points = branch["points"].as_array().unwrap();
+    let stable = |p: &serde_json::Value| p["stable"].as_bool().unwrap();
+    // A special point's index is that of the orbit before it.
+    let before = points.iter().find(|p| p["index"] == fold["index"]);
+    let after = points
+        .iter()
+        .find(|p| p["index"].as_u64() > fold["index"].as_u64());
+    let (Some(before), Some(after)) = (before, after) else {
+        panic!("{name}: no orbit on both sides of LPC1 within {max_points} orbits");
+    };
+    assert_ne!(
+        stable(before),
+        stable(after),
+        "{name}: no change of stability at LPC1"
+    );
+}
+
 #[test]
-fn kerf_variants_reach_a_fold_with_default_settings() {
-    for name in ["kerf-half-car-no-spin", "kerf-half-car-track"] {
-        let dir = tempfile::tempdir().unwrap();
-        let (branch, fold) = first_fold_below_hb1(dir.path(), name, "45");
-        let points = branch["points"].as_array().unwrap();
-        let stable = |p: &serde_json::Value| p["stable"].as_bool().unwrap();
-        // A special point's index is that of the orbit before it.
-        let before = points.iter().find(|p| p["index"] == fold["index"]);
-        let after = points
-            .iter()
-            .find(|p| p["index"].as_u64() > fold["index"].as_u64());
-        if let (Some(before), Some(after)) = (before, after) {
-            assert_ne!(
-                stable(before),
-                stable(after),
-                "{name}: no change of stability at LPC1"
-            );
-        }
-    }
+fn the_kerf_half_car_without_spin_reaches_a_fold_with_default_settings() {
+    kerf_variant_reaches_a_fold_with_default_settings("kerf-half-car-no-spin", "35");
+}
+
+#[test]
+fn the_kerf_half_car_on_the_moving_track_reaches_a_fold_with_default_settings() {
+    kerf_variant_reaches_a_fold_with_default_settings("kerf-half-car-track", "14");
 }
 
 /// The two-car train (121 states) from its HB1 at default settings to its
