@@ -5,7 +5,7 @@
 //! the spin perturbation, and malformed files.
 
 use crate::common;
-use common::{bundled, bundled_spec, numbers, wheelset_branches, write_problem};
+use common::{bundled, bundled_spec, wheelset_branches, write_problem};
 
 use bifur::linalg::eigenvalues;
 use bifur::models::{load_problem, problem_from_text};
