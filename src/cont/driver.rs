@@ -866,36 +866,24 @@ impl Workspace {
                 break;
             }
             residuals.push(size);
-            // A two-parameter curve's residual comes from shooting, whose
-            // integration error puts a floor under it near the tolerance
-            // (the train's fold curve: 1.6e-9 against 1e-9, for ten
-            // iterations). Where Newton no longer converges (the residual
-            // has not halved in two iterations) with the residual and the
-            // parameters' steps within STALL_MARGIN of the tolerance, the
-            // point is as converged as its evaluation allows.
-            if problem.parameter_unknowns() > 1
-                && at_noise_floor(&residuals, params.newton_tolerance)
-                && relative_parameter_step <= STALL_MARGIN * params.newton_tolerance
-            {
-                return Ok(Corrected {
-                    evaluated_at: y.clone(),
-                    y,
-                    jacobian: self.jacobian.clone(),
-                    iterations: iteration - 1,
-                });
-            }
-            // At a nearly degenerate fold of cycles (a small quadratic
-            // coefficient: close to a cusp) the fold condition fixes the
-            // orbit along its null direction only weakly, and Newton's steps
-            // wander along it at the residual's noise floor while the
-            // parameters, which depend on that direction only quadratically,
-            // have settled. Such a point is as converged as the evaluation
-            // allows. Only for two-parameter curves: one-parameter branches
-            // iterate on.
-            if problem.parameter_unknowns() > 1
-                && iteration > 2
-                && parameters_settled
-                && size <= params.newton_tolerance
+            // Two-parameter curves only (one-parameter branches iterate on):
+            // a point is as converged as its evaluation allows when
+            // - the fold is nearly degenerate (a small quadratic
+            //   coefficient: close to a cusp): the fold condition fixes the
+            //   orbit along its null direction only weakly, and Newton's
+            //   steps wander along it at the residual's noise floor while
+            //   the parameters, which depend on that direction only
+            //   quadratically, have settled; or
+            // - the residual has stalled at the shooting's integration
+            //   error near the tolerance (the train's fold curve: 1.6e-9
+            //   against 1e-9 for ten iterations): not halved in two
+            //   iterations, within STALL_MARGIN of the tolerance, and the
+            //   parameters' steps too.
+            let settled_at_degenerate_fold =
+                iteration > 2 && parameters_settled && size <= params.newton_tolerance;
+            let stalled_at_noise = at_noise_floor(&residuals, params.newton_tolerance)
+                && relative_parameter_step <= STALL_MARGIN * params.newton_tolerance;
+            if problem.parameter_unknowns() > 1 && (settled_at_degenerate_fold || stalled_at_noise)
             {
                 return Ok(Corrected {
                     evaluated_at: y.clone(),
