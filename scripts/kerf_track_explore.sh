@@ -69,6 +69,15 @@ done
 bifur continue kerf-half-car-track --par V --range 20:200 \
   --from results/kerf-track-pd1.json --point PD1 --max-points 36 \
   -o results/kerf-track-period4.json
+# The period-8 orbits from the period-4 orbits' doubling (50.780 m/s), 8
+# orbits (about 12 minutes; the run that made the file was stopped after
+# its eighth orbit): stable up to their own period doubling at 50.8413
+# m/s. The four doublings' intervals shrink by 5.97 and then 4.88
+# (Feigenbaum's 4.669), accumulating near 50.858 m/s, where the sweep's
+# non-periodic band begins (docs/thesis.md).
+bifur continue kerf-half-car-track --par V --range 20:200 \
+  --from results/kerf-track-period4.json --point PD1 --max-points 8 \
+  -o results/kerf-track-period8.json
 # Figs 5.10/5.11's question, how much the cascade owes to the geometry
 # table between its 0.02 mm knots: the same sweep from the same start with
 # the table interpolated linearly (C0) and by an interpolating cubic spline
