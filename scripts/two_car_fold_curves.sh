@@ -46,6 +46,13 @@ bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-yaw-damping.json --
 bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-yaw-damping-low.json --point UZ1 --par V \
   --par2 yaw_damping --range2 0.1:0.5 --range 5:150 --mark 0.1,0.15,0.2 \
   -o $out/two-car-fold-vs-yaw-damping-lowest.json
+# A fifth from the fourth's user point at 15 % up through 20 %, whose user
+# point the earlier runs bracketed but could not locate before Newton
+# accepted residuals stalled at the shooting's noise (9 points, 44
+# minutes; the steps are set only to reach 20 % in few points).
+bifur fold2 two-car-test-vehicle --from $out/two-car-fold-vs-yaw-damping-lowest.json --point UZ1 --par V \
+  --par2 yaw_damping --range2 0.149:0.5 --range 5:150 --mark 0.2 --ds 0.01 --ds-max 0.02 \
+  --max-points 8 -o $out/two-car-fold-vs-yaw-damping-20.json
 bifur plot $out/two-car-fold-vs-yaw-damping.json $out/two-car-fold-vs-yaw-damping-up.json \
   $out/two-car-fold-vs-yaw-damping-low.json $out/two-car-fold-vs-yaw-damping-lowest.json \
   -o $out/two-car-fold-vs-yaw-damping.png \
