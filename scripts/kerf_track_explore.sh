@@ -78,6 +78,13 @@ bifur continue kerf-half-car-track --par V --range 20:200 \
 bifur continue kerf-half-car-track --par V --range 20:200 \
   --from results/kerf-track-period4.json --point PD1 --max-points 8 \
   -o results/kerf-track-period8.json
+# The period-16 orbits from the period-8 orbits' doubling, 13 orbits
+# (about 20 minutes; the file was made in two runs, the second a
+# --resume of the first's 8 orbits): stable up to their doubling at
+# 50.85454 m/s, the fourth interval ratio 4.658 against Feigenbaum's 4.669.
+bifur continue kerf-half-car-track --par V --range 20:200 \
+  --from results/kerf-track-period8.json --point PD1 --max-points 13 \
+  -o results/kerf-track-period16.json
 # Figs 5.10/5.11's question, how much the cascade owes to the geometry
 # table between its 0.02 mm knots: the same sweep from the same start with
 # the table interpolated linearly (C0) and by an interpolating cubic spline
