@@ -478,16 +478,9 @@ pub fn settle<S: System + ?Sized>(
         // crossing that closes gives the period (the shortest).
         let amplitude = speed * (t_return - t) / (2.0 * std::f64::consts::PI);
         if let Some(t_earlier) = closed_on(&crossings, &x_return, CLOSURE * amplitude) {
-            let closure = t_return - t_earlier;
-            let profile = orbit_profile(system, parameters, &x_return, closure, params)?;
-            let extent = profile
-                .max
-                .iter()
-                .zip(&profile.min)
-                .map(|(a, b)| a - b)
-                .fold(0.0, f64::max);
+            let period = orbit_period(system, parameters, &x_return, t_return - t_earlier, params)?;
             return Ok(Settled::Orbit {
-                period: own_period(system, parameters, &x_return, closure, extent, params),
+                period,
                 state: x_return,
             });
         }
@@ -551,6 +544,28 @@ fn own_period<S: System + ?Sized>(
         }
     }
     period
+}
+
+/// The own period ([`own_period`]) of the orbit through `state` whose
+/// returns closed after `closure`, measured against its extent (the
+/// largest range of a state over the closure).
+fn orbit_period<S: System + ?Sized>(
+    system: &S,
+    parameters: &[f64],
+    state: &[f64],
+    closure: f64,
+    params: &IntegratorParams,
+) -> Result<f64, ContError> {
+    let profile = orbit_profile(system, parameters, state, closure, params)?;
+    let extent = profile
+        .max
+        .iter()
+        .zip(&profile.min)
+        .map(|(a, b)| a - b)
+        .fold(0.0, f64::max);
+    Ok(own_period(
+        system, parameters, state, closure, extent, params,
+    ))
 }
 
 /// A simulated motion whose speed fell at every return.
