@@ -1066,26 +1066,8 @@ fn a_fold_curve_taken_up_after_its_last_point_continues_as_an_uninterrupted_run(
     again.extend_from_slice(&["-o", "again.json"]);
     succeed(d, &again);
     assert_eq!(read(d, "again.json")["points"], taken_up["points"]);
-    // A resume state of the wrong length is refused, naming the field.
-    let mut short = read(d, "cut.json");
-    short["resume"][0]["y"].as_array_mut().unwrap().pop();
-    std::fs::write(d.join("short.json"), short.to_string()).unwrap();
-    let mut from_short = vec!["fold2", &problem, "--resume", "short.json"];
-    from_short.extend_from_slice(&options);
-    let out = bifur(d, &from_short);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("short.json: field 'resume[0]'"));
-    // A file without tracer states says so.
-    let mut old = taken_up.clone();
-    old.as_object_mut().unwrap().remove("resume");
-    std::fs::write(d.join("old.json"), old.to_string()).unwrap();
-    let mut from_old = vec!["fold2", &problem, "--resume", "old.json"];
-    from_old.extend_from_slice(&options);
-    let out = bifur(d, &from_old);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no 'resume' field"));
-    // A curve whose problem was edited since, and a file that is no curve
-    // (the orbit branch it began from), are refused, naming the field.
+    // Edited or foreign files are refused with exit code 2, naming the
+    // file and the field.
     let refusal = |file: &str| {
         let mut args = vec!["fold2", problem.as_str(), "--resume", file];
         args.extend_from_slice(&options);
@@ -1093,6 +1075,18 @@ fn a_fold_curve_taken_up_after_its_last_point_continues_as_an_uninterrupted_run(
         assert_eq!(out.status.code(), Some(2));
         String::from_utf8_lossy(&out.stderr).to_string()
     };
+    // A resume state of the wrong length.
+    let mut short = read(d, "cut.json");
+    short["resume"][0]["y"].as_array_mut().unwrap().pop();
+    std::fs::write(d.join("short.json"), short.to_string()).unwrap();
+    assert!(refusal("short.json").contains("short.json: field 'resume[0]'"));
+    // A file without tracer states says so.
+    let mut old = taken_up.clone();
+    old.as_object_mut().unwrap().remove("resume");
+    std::fs::write(d.join("old.json"), old.to_string()).unwrap();
+    assert!(refusal("old.json").contains("no 'resume' field"));
+    // A curve whose problem was edited since, and a file that is no curve
+    // (the orbit branch it began from).
     let mut edited = read(d, "cut.json");
     edited["problem_hash"] = Value::from("0000000000000000");
     std::fs::write(d.join("edited.json"), edited.to_string()).unwrap();
