@@ -199,6 +199,13 @@ pub trait System: Sync {
         None
     }
 
+    /// Coordinates of the state at which the right-hand side has kinks (a
+    /// table's knots), for the integrators ([`Breakpoints`]).
+    /// Default: none.
+    fn breakpoints(&self) -> &[Breakpoints] {
+        &[]
+    }
+
     /// False when the right-hand side depends on time (a vehicle on track
     /// irregularities): equilibria and periodic orbits of the engine assume
     /// it does not.
@@ -436,9 +443,65 @@ pub fn check_finite_parameters(names: &[String], p: &[f64]) -> Result<(), String
     }
 }
 
+/// Values of the coordinate `g(x) = Σ c_i x_i` at which the right-hand side
+/// has a kink.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Breakpoints {
+    /// `(state index, coefficient)` pairs of the coordinate.
+    pub coordinate: Vec<(usize, f64)>,
+    /// The coordinate's kinks, ascending, in the coordinate's units.
+    pub values: Vec<f64>,
+}
+
+impl Breakpoints {
+    /// `values` sorted, with duplicates (closer than 1e-15 of their size) removed.
+    pub fn new(coordinate: Vec<(usize, f64)>, mut values: Vec<f64>) -> Self {
+        values.retain(|v| v.is_finite());
+        values.sort_by(f64::total_cmp);
+        values.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * a.abs().max(b.abs()));
+        Self { coordinate, values }
+    }
+
+    /// The coordinate at the state or rate vector `x`.
+    pub fn value(&self, x: &[f64]) -> f64 {
+        self.coordinate.iter().map(|&(i, c)| c * x[i]).sum()
+    }
+
+    /// The kink nearest `from` strictly between `from` and `to` (further
+    /// than `margin` from both), if any.
+    pub fn first_between(&self, from: f64, to: f64, margin: f64) -> Option<f64> {
+        let (low, high) = (from.min(to) + margin, from.max(to) - margin);
+        if low >= high {
+            return None;
+        }
+        let start = self.values.partition_point(|&v| v <= low);
+        let end = self.values.partition_point(|&v| v < high);
+        if start >= end {
+            return None;
+        }
+        Some(if to > from {
+            self.values[start]
+        } else {
+            self.values[end - 1]
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_first_kink_between_two_values_in_either_direction() {
+        let points = Breakpoints::new(vec![(0, 1.0)], vec![0.3, -0.1, 0.1, 0.1, 0.5]);
+        assert_eq!(points.values, vec![-0.1, 0.1, 0.3, 0.5]);
+        assert_eq!(points.first_between(0.0, 0.4, 1e-12), Some(0.1));
+        assert_eq!(points.first_between(0.4, 0.0, 1e-12), Some(0.3));
+        assert_eq!(points.first_between(0.1, 0.2, 1e-12), None);
+        // A start on a kink does not count it again.
+        assert_eq!(points.first_between(0.1, 0.4, 1e-12), Some(0.3));
+        assert_eq!(points.first_between(0.6, 0.7, 1e-12), None);
+    }
 
     #[test]
     fn involution_check() {

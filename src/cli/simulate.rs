@@ -240,8 +240,12 @@ fn report(
             if let Some(writer) = writer {
                 writer.finish(&outcome.stats, true, None)?;
             }
+            let landings = match outcome.stats.breakpoint_landings {
+                0 => String::new(),
+                n => format!(", {n} of them retried as steps onto a kink of the right-hand side"),
+            };
             println!(
-                "t = {} reached in {} steps ({} rejected, {} RHS evaluations)",
+                "t = {} reached in {} steps ({} rejected{landings}, {} RHS evaluations)",
                 outcome.t,
                 outcome.stats.steps,
                 outcome.stats.rejected_steps,

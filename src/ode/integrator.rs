@@ -8,6 +8,7 @@
 //! Hairer, Nørsett & Wanner (vol. I, §II.4, eq. 4.13 with Gustafsson's
 //! stabilisation): `h_new = h · s · ‖e‖^(−α) · ‖e_prev‖^β`, `α = 1/q − 0.75β`.
 
+use super::breakpoints::Landing;
 use super::rosenbrock::{self, RosenbrockWork};
 use super::tableau::*;
 use super::OdeFunction;
@@ -213,6 +214,20 @@ impl IntegratorParams {
     }
 }
 
+/// A step just attempted, as [`Integrator::onto_kink`] needs it.
+#[derive(Clone, Copy)]
+struct Tried {
+    /// The signed step [s].
+    h: f64,
+    /// Adaptive steps, finite result: landing applies.
+    adaptive: bool,
+    rejected: bool,
+    /// Index of the rates at the step's end.
+    fsal: usize,
+    /// The smallest step the time resolves [s].
+    minimum: f64,
+}
+
 /// What an integration cost.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct IntegrationStats {
@@ -236,6 +251,14 @@ pub struct IntegrationStats {
     /// it did not).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub switched_to_stiff_at: Option<f64>,
+    /// Rejected steps retried as a step onto a kink of the right-hand side
+    /// ([`crate::system::Breakpoints`]); counted in `rejected_steps` too.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub breakpoint_landings: usize,
+}
+
+fn is_zero(count: &usize) -> bool {
+    *count == 0
 }
 
 impl IntegrationStats {
@@ -246,6 +269,7 @@ impl IntegrationStats {
         self.rhs_evaluations += other.rhs_evaluations;
         self.stiff_steps += other.stiff_steps;
         self.jacobian_evaluations += other.jacobian_evaluations;
+        self.breakpoint_landings += other.breakpoint_landings;
         self.switched_to_stiff_at = self.switched_to_stiff_at.or(other.switched_to_stiff_at);
     }
 
@@ -636,30 +660,11 @@ impl Integrator {
             self.n,
             "system dimension must match the integrator"
         );
-        self.stats = IntegrationStats::default();
-        if let Some(work) = &mut self.rosenbrock {
-            work.step_accepted();
-        }
-        if self.params.method == Method::Auto {
-            self.method = Method::Dop853;
-        }
-        (self.stiff_run, self.calm_run) = (0, 0);
-        self.x.copy_from_slice(x0);
+        self.start(f, t0, x0)?;
         let mut t = t0;
         let direction = if t_end >= t0 { 1.0 } else { -1.0 };
         let mut fsal = self.method.stages() - 1;
         let wants_dense = observer.wants_dense_output();
-
-        f.eval(t, &self.x, &mut self.k[0]);
-        self.stats.rhs_evaluations += 1;
-        if !all_finite(&self.x) || !all_finite(&self.k[0]) {
-            return Err(OdeError::NonFinite {
-                time: t,
-                state: self.x.clone(),
-                culprits: non_finite(&self.x, &self.k[0]),
-                cause: f.explain_non_finite(t, &self.x),
-            });
-        }
         if t == t_end {
             return Ok(self.outcome(t, false));
         }
@@ -669,6 +674,8 @@ impl Integrator {
         let mut controller = ErrorControl::new(self.method.order() as f64);
         let mut last_failure_non_finite = false;
         let mut sequence_index = 0;
+        // A step being landed on a kink of the right-hand side.
+        let mut landing: Option<Landing> = None;
 
         loop {
             // Choose this step's size and whether it lands on t_end.
@@ -721,9 +728,22 @@ impl Integrator {
                     cause: self.cause.take(),
                 });
             }
-            if adaptive && (!finite || error.is_nan() || error > 1.0) {
-                // Reject: shrink and retry.
+            let rejected = adaptive && (!finite || error.is_nan() || error > 1.0);
+            let tried = Tried {
+                h: signed_h,
+                adaptive: adaptive && finite,
+                rejected,
+                fsal,
+                minimum,
+            };
+            if let Some(step) = self.onto_kink(f, &mut landing, tried) {
+                h = step;
+                continue;
+            }
+            if rejected {
                 self.stats.rejected_steps += 1;
+                landing = None;
+                // Reject: shrink and retry.
                 last_failure_non_finite = !finite;
                 if !finite {
                     self.culprits = self.find_culprits(f, t, signed_h);
@@ -756,11 +776,46 @@ impl Integrator {
             match &step_control {
                 StepControl::Adaptive => {
                     h = controller.accepted(h, error).min(self.params.max_step);
+                    // After a landing, the step the controller had asked
+                    // for: the kink, not the step size, failed it.
+                    if let Some(landed) = landing.take() {
+                        h = h.max(landed.asked).min(self.params.max_step);
+                    }
                 }
                 StepControl::Fixed(fixed) => h = *fixed,
                 StepControl::Sequence(_) => sequence_index += 1,
             }
         }
+    }
+
+    /// A new integration from `(t0, x0)`: counts and the stiffness
+    /// switch reset, the rates at the start (which must be finite).
+    fn start<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        t0: f64,
+        x0: &[f64],
+    ) -> Result<(), OdeError> {
+        self.stats = IntegrationStats::default();
+        if let Some(work) = &mut self.rosenbrock {
+            work.step_accepted();
+        }
+        if self.params.method == Method::Auto {
+            self.method = Method::Dop853;
+        }
+        (self.stiff_run, self.calm_run) = (0, 0);
+        self.x.copy_from_slice(x0);
+        f.eval(t0, &self.x, &mut self.k[0]);
+        self.stats.rhs_evaluations += 1;
+        if !all_finite(&self.x) || !all_finite(&self.k[0]) {
+            return Err(OdeError::NonFinite {
+                time: t0,
+                state: self.x.clone(),
+                culprits: non_finite(&self.x, &self.k[0]),
+                cause: f.explain_non_finite(t0, &self.x),
+            });
+        }
+        Ok(())
     }
 
     /// The first step's size: given, estimated (Hairer's starting step),
@@ -940,6 +995,45 @@ impl Integrator {
             }
         }
         Vec::new()
+    }
+
+    /// The step size [s] to retry the step just attempted with, to land it
+    /// on a kink of `f` ([`crate::system::Breakpoints`]): a landing step that missed
+    /// its kink, corrected; or a rejected step that straddles a kink, cut
+    /// at it (the controller is not told: the kink failed it, not its
+    /// size). `None`: take the attempt as it is. Counts the retry.
+    fn onto_kink<F: OdeFunction + ?Sized>(
+        &mut self,
+        f: &F,
+        landing: &mut Option<Landing>,
+        tried: Tried,
+    ) -> Option<f64> {
+        if !tried.adaptive {
+            return None;
+        }
+        let breakpoints = f.breakpoints();
+        let step = match landing {
+            Some(current) => current.correction(
+                breakpoints,
+                &self.x,
+                &self.x_new,
+                &self.k[tried.fsal],
+                tried.h,
+            ),
+            None if tried.rejected => {
+                let ends = [self.x.as_slice(), self.x_new.as_slice()];
+                let rates = [self.k[0].as_slice(), self.k[tried.fsal].as_slice()];
+                Landing::onto_first_kink(breakpoints, ends, rates, tried.h).map(|(onto, step)| {
+                    *landing = Some(onto);
+                    step
+                })
+            }
+            None => None,
+        }
+        .filter(|step| *step > tried.minimum)?;
+        self.stats.rejected_steps += 1;
+        self.stats.breakpoint_landings += 1;
+        Some(step)
     }
 
     /// The components under error control (the state, without the

@@ -3,6 +3,7 @@
 //! control, dense output, event location, and monodromy matrices by
 //! variational equations or by internal numerical differentiation.
 
+pub mod breakpoints;
 pub mod events;
 pub mod extrema;
 pub mod integrator;
@@ -21,7 +22,7 @@ pub use monodromy::{
     flow_with_sensitivities, DirectionalFlow, Flow, FlowSpan, MonodromyMethod,
 };
 
-use crate::system::{BoundSystem, System};
+use crate::system::{BoundSystem, Breakpoints, System};
 use faer::MatMut;
 
 /// A first-order ODE `dx/dt = g(t, x)` as the integrators see it (parameters
@@ -66,6 +67,11 @@ pub trait OdeFunction: Sync {
     fn is_autonomous(&self) -> bool {
         false
     }
+    /// Coordinates of the state at which `g` has kinks, for the integrator
+    /// to land its steps on after a rejection. Default: none.
+    fn breakpoints(&self) -> &[Breakpoints] {
+        &[]
+    }
 }
 
 /// A [`System`] with its parameter vector bound ([`System::bind`]), as an
@@ -75,6 +81,7 @@ pub struct SystemOde<'a> {
     dimension: usize,
     exact_jacobian: bool,
     autonomous: bool,
+    breakpoints: &'a [Breakpoints],
 }
 
 impl<'a> SystemOde<'a> {
@@ -85,6 +92,7 @@ impl<'a> SystemOde<'a> {
             dimension: system.dimension(),
             exact_jacobian: system.has_exact_jacobian(),
             autonomous: system.is_autonomous(),
+            breakpoints: system.breakpoints(),
         }
     }
 }
@@ -112,5 +120,8 @@ impl OdeFunction for SystemOde<'_> {
     }
     fn is_autonomous(&self) -> bool {
         self.autonomous
+    }
+    fn breakpoints(&self) -> &[Breakpoints] {
+        self.breakpoints
     }
 }

@@ -56,6 +56,8 @@ pub(crate) struct Variational<'a> {
     /// The system at `p ± h e_k` and the distance `2h` between them, for
     /// `∂f/∂p` by central differences.
     pub perturbed: Option<PerturbedSystems<'a>>,
+    /// The system's kinks (in its own states, the first `n` of `z`).
+    pub breakpoints: &'a [crate::system::Breakpoints],
 }
 
 /// The system bound at two parameter vectors `p ± h e_k` `width` apart.
@@ -84,11 +86,16 @@ impl<'a> Variational<'a> {
                 minus: system.bind(&minus),
                 width,
             }),
+            breakpoints: system.breakpoints(),
         }
     }
 }
 
 impl OdeFunction for Variational<'_> {
+    fn breakpoints(&self) -> &[crate::system::Breakpoints] {
+        self.breakpoints
+    }
+
     fn explain_non_finite(&self, t: f64, z: &[f64]) -> Option<String> {
         self.system.explain_non_finite(t, &z[..self.n])
     }

@@ -141,6 +141,13 @@ pub fn kalker_coefficients<S: Scalar>(a_over_b: S) -> Option<[S; 4]> {
     ])
 }
 
+/// The semi-axis ratios a/b of the interior rows of Kalker's table, where
+/// the linearly interpolated coefficients have kinks.
+pub(crate) fn kalker_row_ratios() -> impl Iterator<Item = f64> {
+    let table = &KALKER_NU_025;
+    table[1..table.len() - 1].iter().map(|row| row.0)
+}
+
 /// Why creep forces could not be computed.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum CreepError {

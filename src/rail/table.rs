@@ -177,6 +177,11 @@ impl ContactTable {
         })
     }
 
+    /// The rows' table coordinates [m], ascending: the interpolant's knots.
+    pub fn knots(&self) -> &[f64] {
+        &self.y
+    }
+
     /// The table's range of y [m].
     pub fn range(&self) -> (f64, f64) {
         (self.y[0], self.y[self.y.len() - 1])

@@ -6,6 +6,7 @@ use bifur::ode::{
     MonodromyMethod, NoObserver, OdeError, OdeFunction, Step, StepControl, StepObserver, SystemOde,
 };
 use bifur::problem::Problem;
+use bifur::system::Breakpoints;
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -19,6 +20,86 @@ impl OdeFunction for Harmonic {
         dx[0] = x[1];
         dx[1] = -x[0];
     }
+}
+
+/// y = sin t and z' = max(0, y − b): the rate of z has a kink wherever y
+/// crosses b, declared as a breakpoint when `declared`.
+struct Kinked {
+    level: f64,
+    breakpoints: Vec<Breakpoints>,
+}
+impl Kinked {
+    fn new(level: f64, declared: bool) -> Self {
+        let breakpoints = if declared {
+            vec![Breakpoints::new(vec![(0, 1.0)], vec![level])]
+        } else {
+            Vec::new()
+        };
+        Self { level, breakpoints }
+    }
+}
+impl OdeFunction for Kinked {
+    fn dimension(&self) -> usize {
+        2
+    }
+    fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = t.cos();
+        dx[1] = (x[0] - self.level).max(0.0);
+    }
+    fn breakpoints(&self) -> &[Breakpoints] {
+        &self.breakpoints
+    }
+}
+
+/// Steps landed on the kinks of `Kinked` keep the integral as accurate as a
+/// smooth problem's at under half the cost: z over ten periods against
+/// ∫ max(0, sin t − b) dt = 2√(1 − b²) − b (π − 2 asin b) per period, to
+/// 1e-9 (rtol 1e-10 on z ≈ 4: 2.3e-10 measured, the global error of a
+/// smooth problem at this tolerance).
+#[test]
+fn steps_landed_on_declared_kinks_are_accurate_and_rarely_rejected() {
+    let level: f64 = 0.3;
+    let periods = 10.0;
+    let exact = periods * (2.0 * (1.0 - level * level).sqrt() - level * (PI - 2.0 * level.asin()));
+    let params = IntegratorParams {
+        method: Method::Dop853,
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let mut results = Vec::new();
+    for declared in [false, true] {
+        let mut integrator = Integrator::new(params.clone(), 2).unwrap();
+        let outcome = integrator
+            .integrate(
+                &Kinked::new(level, declared),
+                0.0,
+                &[0.0, 0.0],
+                periods * 2.0 * PI,
+                &mut NoObserver,
+            )
+            .unwrap();
+        let error = (outcome.x[1] - exact).abs();
+        // Without the landing the kinks cost accuracy (2.6e-8 measured).
+        if declared {
+            assert!(error < 1e-9, "z error {error:e}");
+        }
+        results.push(outcome.stats);
+    }
+    let (plain, landed) = (results[0], results[1]);
+    // Twenty kinks crossed; each landing takes at most three attempts (the
+    // rejected step, the step onto the kink, one correction), and no
+    // other step is rejected.
+    assert_eq!(plain.breakpoint_landings, 0);
+    assert!(landed.breakpoint_landings <= 60, "{landed:?}");
+    assert_eq!(
+        landed.rejected_steps, landed.breakpoint_landings,
+        "{landed:?}"
+    );
+    assert!(
+        2 * landed.rhs_evaluations < plain.rhs_evaluations,
+        "plain {plain:?} against landed {landed:?}"
+    );
 }
 
 fn bundled(name: &str) -> Problem {

@@ -203,6 +203,8 @@ pub struct RailwayVehicle {
     sensors: Vec<Sensor>,
     /// Elements whose deflection is written as outputs.
     displacements: Vec<usize>,
+    /// Where the right-hand side has kinks, for the integrators.
+    breakpoints: Vec<crate::system::Breakpoints>,
 }
 
 /// An element's deflection [m], its rate [m/s] and, in a curve, the
@@ -846,6 +848,9 @@ impl System for RailwayVehicle {
         })
     }
 
+    fn breakpoints(&self) -> &[crate::system::Breakpoints] {
+        &self.breakpoints
+    }
     fn is_autonomous(&self) -> bool {
         self.irregularities.is_none() && !self.on_layout() && self.beam.is_none()
     }

@@ -28,7 +28,7 @@ use crate::dual::Scalar;
 use crate::numeric::roots;
 use crate::rail::creep::CreepForces;
 use crate::rail::creep::{
-    closed_form_creep_forces, creep_forces, CreepContact, CreepLaw, Creepages,
+    closed_form_creep_forces, creep_forces, kalker_row_ratios, CreepContact, CreepLaw, Creepages,
 };
 use crate::rail::hertz::Material;
 use crate::rail::table::{hermite, ContactTable, Side, SideGeometry};
@@ -122,6 +122,38 @@ impl TableContact {
     pub(crate) fn rigid_seat(&self, y: f64) -> Option<(f64, f64)> {
         let side = self.table.side(Side::Right, y).ok()?;
         Some((self.centre.height - side.height, -side.roll))
+    }
+
+    /// The right wheel's kinks in its table coordinate [m]: the table's
+    /// knots, and where the Hertz ellipse's a/b passes a row of Kalker's
+    /// table (the creep coefficients are interpolated linearly between
+    /// its rows). The left wheel's are these negated.
+    pub(crate) fn kinks(&self) -> Vec<f64> {
+        let mut kinks = self.table.knots().to_vec();
+        kinks.extend_from_slice(&self.unit_y);
+        let ratio = |y: f64| {
+            let unit = self.unit_at(y);
+            unit.a / unit.b
+        };
+        // a/b need not be monotone between knots: four pieces per interval.
+        const PIECES: usize = 4;
+        for interval in self.unit_y.windows(2) {
+            let width = (interval[1] - interval[0]) / PIECES as f64;
+            for piece in 0..PIECES {
+                let low = interval[0] + width * piece as f64;
+                let high = low + width;
+                let (r_low, r_high) = (ratio(low), ratio(high));
+                for row in kalker_row_ratios() {
+                    if (r_low - row) * (r_high - row) < 0.0 {
+                        let rising = r_high > r_low;
+                        let at =
+                            roots::bisection(low, high, 1e-15, 200, |y| (ratio(y) < row) == rising);
+                        kinks.push(at);
+                    }
+                }
+            }
+        }
+        kinks
     }
 
     pub(crate) fn unit_at<S: Scalar>(&self, y: S) -> UnitContact<S> {

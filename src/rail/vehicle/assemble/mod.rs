@@ -6,6 +6,7 @@
 //! parameters, and the left/right symmetry ([`symmetry`]).
 
 mod bodies;
+mod breakpoints;
 mod contact;
 mod curve;
 mod defaults;
@@ -15,7 +16,7 @@ mod tables;
 mod track;
 
 use super::spec::{Quantity, RailwaySpec, SensorSpec};
-use super::{Body, Element, RailwayVehicle, Sensor, VehicleFiles};
+use super::{Body, Contact, Element, RailwayVehicle, Sensor, VehicleFiles};
 use crate::expr::compile_parameter_expressions;
 use crate::expr::parse::{parse, Ast};
 use crate::field::FieldError;
@@ -313,7 +314,17 @@ pub fn build_vehicle(
                 .any(|l| l.link.as_ref().is_some_and(|k| k.host == b))
         })
         .collect();
+    let breakpoints = match &contact {
+        Contact::Table(table) => breakpoints::table_breakpoints(
+            table,
+            &bodies,
+            &rails,
+            irregularities.is_some() || beam.is_some(),
+        ),
+        Contact::Conical(_) => Vec::new(),
+    };
     Ok(RailwayVehicle {
+        breakpoints,
         state_names,
         parameter_names,
         defaults,
