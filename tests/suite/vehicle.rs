@@ -2406,3 +2406,96 @@ fn simulate_seats_a_flange_start_given_by_x0_and_says_so() {
     let z = series["rows"][0][1].as_f64().unwrap();
     assert!((z + 4.8019e-3).abs() < 1e-6, "{z}");
 }
+
+/// The KERF half car on rigid track, as an ODE without its declared kinks.
+struct WithoutKinks<'a>(bifur::ode::SystemOde<'a>);
+impl bifur::ode::OdeFunction for WithoutKinks<'_> {
+    fn dimension(&self) -> usize {
+        self.0.dimension()
+    }
+    fn eval(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.0.eval(t, x, dx)
+    }
+}
+
+/// The largest |x_i| over the accepted steps of an integration.
+struct Amplitudes(Vec<f64>);
+impl bifur::ode::StepObserver for Amplitudes {
+    fn on_step(&mut self, step: &bifur::ode::Step<'_>) -> bifur::ode::Control {
+        for (a, x) in self.0.iter_mut().zip(step.x_new) {
+            *a = a.max(x.abs());
+        }
+        bifur::ode::Control::Continue
+    }
+}
+
+/// The KERF half car declares the kinks of its contact (the table's rows
+/// and where the ellipse's a/b passes a row of Kalker's table), mirrored
+/// for the left wheel, in ws.y; landing steps on them leaves the motion as
+/// it was at fewer evaluations. One second at 50 m/s from ws.y = 1 mm at
+/// rtol 1e-10, with and without the declaration, against a run at rtol
+/// 1e-13: every state within 1e-7 of its amplitude over the run (the
+/// global error of a one-second run at this tolerance: measured up to
+/// 2.9e-8 without landing, 1.9e-8 with it), with at least a quarter
+/// fewer evaluations (1.4–1.9× fewer measured on KERF runs,
+/// docs/performance.md).
+#[test]
+fn landing_steps_on_the_contacts_kinks_keeps_the_motion_at_fewer_evaluations() {
+    use bifur::ode::{Integrator, IntegratorParams, OdeFunction, SystemOde};
+    let problem = load("kerf-half-car");
+    let system = problem.system.as_ref();
+    let n = system.dimension();
+    let y = system.state_index("ws.y").unwrap();
+    let sets = system.breakpoints();
+    assert_eq!(sets.len(), 1);
+    assert_eq!(sets[0].coordinate, vec![(y, 1.0)]);
+    let values = &sets[0].values;
+    // The 1200 rows (±12 mm in 0.02 mm, half a step off the centre: they
+    // mirror onto each other) and the Kalker crossings off the rows.
+    let off_rows = values
+        .iter()
+        .filter(|v| ((*v / 2e-5 - 0.5).round() - (*v / 2e-5 - 0.5)).abs() > 1e-6)
+        .count();
+    assert!(
+        values.len() >= 1200 && off_rows >= 2,
+        "{} kinks, {off_rows} off the rows",
+        values.len()
+    );
+    for v in values {
+        let mirrored = values.partition_point(|w| *w < -v - 1e-15);
+        assert!((values[mirrored] + v).abs() <= 1e-15, "no mirror of {v}");
+    }
+    let mut parameters = problem.parameters.clone();
+    parameters[system.parameter_index("V").unwrap()] = 50.0;
+    let mut x0 = vec![0.0; n];
+    x0[y] = 1e-3;
+    let run = |ode: &dyn OdeFunction, rtol: f64| {
+        let params = IntegratorParams {
+            rtol,
+            atol: rtol * 1e-2,
+            ..Default::default()
+        };
+        let mut integrator = Integrator::new(params, n).unwrap();
+        let mut amplitudes = Amplitudes(vec![0.0; n]);
+        let outcome = integrator
+            .integrate(ode, 0.0, &x0, 1.0, &mut amplitudes)
+            .unwrap();
+        (outcome, amplitudes.0)
+    };
+    let (reference, amplitudes) = run(&WithoutKinks(SystemOde::new(system, &parameters)), 1e-13);
+    let (landed, _) = run(&SystemOde::new(system, &parameters), 1e-10);
+    let (plain, _) = run(&WithoutKinks(SystemOde::new(system, &parameters)), 1e-10);
+    for (i, name) in system.state_names().iter().enumerate() {
+        for (label, run) in [("landed", &landed), ("plain", &plain)] {
+            let error = (run.x[i] - reference.x[i]).abs() / amplitudes[i];
+            assert!(error <= 1e-7, "{label} {name}: {error:e} of its amplitude");
+        }
+    }
+    assert!(landed.stats.breakpoint_landings > 0);
+    assert!(
+        4 * landed.stats.rhs_evaluations < 3 * plain.stats.rhs_evaluations,
+        "plain {:?} against landed {:?}",
+        plain.stats,
+        landed.stats
+    );
+}
