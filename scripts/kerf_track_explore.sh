@@ -85,6 +85,13 @@ bifur continue kerf-half-car-track --par V --range 20:200 \
 bifur continue kerf-half-car-track --par V --range 20:200 \
   --from results/kerf-track-period8.json --point PD1 --max-points 13 \
   -o results/kerf-track-period16.json
+# The period-32 orbits from the period-16 orbits' doubling, 5 orbits of
+# period 4.397 s (about 13 minutes; the run that made the file was
+# stopped after its fifth): stable up to their doubling at 50.85741 m/s,
+# the fifth interval ratio 4.606; the doublings accumulate at 50.8582.
+bifur continue kerf-half-car-track --par V --range 20:200 \
+  --from results/kerf-track-period16.json --point PD1 --max-points 5 \
+  -o results/kerf-track-period32.json
 # Figs 5.10/5.11's question, how much the cascade owes to the geometry
 # table between its 0.02 mm knots: the same sweep from the same start with
 # the table interpolated linearly (C0) and by an interpolating cubic spline
