@@ -1,6 +1,7 @@
 //! Landing steps on breakpoints ([`Breakpoints`]): values of a linear
-//! coordinate of the state at which the right-hand side is not smooth (the knots of an interpolated table, the
-//! rows of a coefficient table it looks up). A Runge–Kutta step that
+//! coordinate of the state at which the right-hand side is not smooth
+//! (the knots of an interpolated table, the rows of a coefficient table
+//! it looks up). A Runge–Kutta step that
 //! straddles such a kink has an error estimate of low order in the step,
 //! so the step-size controller, which assumes the method's order, rejects
 //! step after step there. An integrator that lands a step on the kink
@@ -32,8 +33,8 @@ const MOST_CORRECTIONS: usize = 4;
 const LANDING_TOLERANCE: f64 = 1e-12;
 
 impl Landing {
-    /// The landing onto the first kink that the step just attempted from
-    /// `x` to `x_new` (rates `rate_start`, `rate_end`, signed step `h`)
+    /// The landing onto the first kink that the step just attempted
+    /// between the states `ends` (with `rates` there, signed step `h` [s])
     /// straddles, over every set, and the step size [s] onto it; `None`
     /// when it straddles none.
     pub(crate) fn onto_first_kink(
