@@ -7,6 +7,12 @@
 # 19 item 1). About 65 minutes on two cores with other work beside it.
 set -e
 bifur() { cargo run --quiet --release -- "$@"; }
+# The branch of the moving-track half car from point $2 of the branch file
+# $1, up to $3 orbits, into $4.
+branch_from() {
+  bifur continue kerf-half-car-track --par V --range 20:200 \
+    --from "$1" --point "$2" --max-points "$3" -o "$4"
+}
 bifur explore kerf-half-car-track --par V --range 20:200 --values 10 \
   --perturb ws.y=0.5e-3,3e-3,5.5e-3 --perturb ws.psi=3e-3 --random 3 \
   --t-transient 30 --max-points 60 \
@@ -16,16 +22,12 @@ bifur plot results/kerf-track-eq.json results/kerf-track-explore-branch*.json --
   --title "KERF half car on the moving track: the branches explore continued"
 # The asymmetric orbits from the frame family's first symmetry-breaking
 # point (BPC1, 41.49 m/s): about 10 minutes.
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-explore-branch2-up.json --point BPC1 --max-points 40 \
-  -o results/kerf-track-bpc1.json
+branch_from results/kerf-track-explore-branch2-up.json BPC1 40 results/kerf-track-bpc1.json
 # The period-doubled orbits from that branch's PD1 (48.687 m/s): about 35
 # minutes. They form a bubble: stable up to their own period doubling at
 # 50.479 m/s, unstable on, rejoining the asymmetric orbits at their PD2
 # (64.197 m/s), after which the branch is the asymmetric orbit run twice.
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-bpc1.json --point PD1 --max-points 40 \
-  -o results/kerf-track-pd1.json
+branch_from results/kerf-track-bpc1.json PD1 40 results/kerf-track-pd1.json
 # A brute-force sweep up the doubled orbits (a start on them at 49.82 m/s,
 # 0.1 m/s steps to 53, 20 s transients, 10 s recorded; 1.5 min): the
 # period-doubling cascade 2, 4, 8, a chaotic band at 50.9-51.2 and a
@@ -66,32 +68,24 @@ done
 # 50.780 m/s. At the default amplitude the first orbit lands past that
 # window; the branch switch notices (its multipliers) and starts ten times
 # nearer, as it prints.
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-pd1.json --point PD1 --max-points 36 \
-  -o results/kerf-track-period4.json
+branch_from results/kerf-track-pd1.json PD1 36 results/kerf-track-period4.json
 # The period-8 orbits from the period-4 orbits' doubling (50.780 m/s), 8
 # orbits (about 12 minutes; the run that made the file was stopped after
 # its eighth orbit): stable up to their own period doubling at 50.8413
 # m/s. The four doublings' intervals shrink by 5.97 and then 4.88
 # (Feigenbaum's 4.669), accumulating near 50.858 m/s, where the sweep's
 # non-periodic band begins (docs/thesis.md).
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-period4.json --point PD1 --max-points 8 \
-  -o results/kerf-track-period8.json
+branch_from results/kerf-track-period4.json PD1 8 results/kerf-track-period8.json
 # The period-16 orbits from the period-8 orbits' doubling, 13 orbits
 # (about 20 minutes; the file was made in two runs, the second a
 # --resume of the first's 8 orbits): stable up to their doubling at
-# 50.85454 m/s, the fourth interval ratio 4.658 against Feigenbaum's 4.669.
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-period8.json --point PD1 --max-points 13 \
-  -o results/kerf-track-period16.json
+# 50.85454 m/s, the third interval ratio 4.658 against Feigenbaum's 4.669.
+branch_from results/kerf-track-period8.json PD1 13 results/kerf-track-period16.json
 # The period-32 orbits from the period-16 orbits' doubling, 5 orbits of
 # period 4.397 s (about 13 minutes; the run that made the file was
 # stopped after its fifth): stable up to their doubling at 50.85741 m/s,
-# the fifth interval ratio 4.606; the doublings accumulate at 50.8582.
-bifur continue kerf-half-car-track --par V --range 20:200 \
-  --from results/kerf-track-period16.json --point PD1 --max-points 5 \
-  -o results/kerf-track-period32.json
+# the fourth interval ratio 4.606; the doublings accumulate at 50.8582.
+branch_from results/kerf-track-period16.json PD1 5 results/kerf-track-period32.json
 # Figs 5.10/5.11's question, how much the cascade owes to the geometry
 # table between its 0.02 mm knots: the same sweep from the same start with
 # the table interpolated linearly (C0) and by an interpolating cubic spline
