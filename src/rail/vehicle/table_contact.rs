@@ -129,8 +129,8 @@ impl TableContact {
     /// table (the creep coefficients are interpolated linearly between
     /// its rows). The left wheel's are these negated.
     pub(crate) fn kinks(&self) -> Vec<f64> {
+        // The unit contacts are tabulated at the same rows (`unit_y`).
         let mut kinks = self.table.knots().to_vec();
-        kinks.extend_from_slice(&self.unit_y);
         let ratio = |y: f64| {
             let unit = self.unit_at(y);
             unit.a / unit.b
